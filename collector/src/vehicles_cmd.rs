@@ -1,0 +1,111 @@
+//! `mvcollect vehicles`: list a vehicle set as a table or JSON, or check a vehicle file.
+
+use std::io::Write;
+use std::path::Path;
+
+use anyhow::{Context, Result};
+use serde::Serialize;
+
+use mvdata_schemas::catalogue::check_profiles;
+use mvdata_schemas::{PhysicsLayout, VehicleProfile, VehicleSet};
+
+/// The JSON document of `mvcollect vehicles --json`.
+#[derive(Debug, Serialize)]
+pub struct VehicleListing<'a> {
+    pub vehicle_set: String,
+    pub torque_points: usize,
+    pub gears: usize,
+    pub dimension_names: Vec<String>,
+    pub vehicles: Vec<VehicleEntry<'a>>,
+}
+
+/// One vehicle of the listing.
+#[derive(Debug, Serialize)]
+pub struct VehicleEntry<'a> {
+    pub id: &'a str,
+    pub role: &'static str,
+    pub power_to_mass_w_per_kg: f64,
+    pub profile: &'a VehicleProfile,
+    pub physics_vector: Vec<f64>,
+    pub physics_mask: Vec<u8>,
+}
+
+/// Builds the listing of a set (fails if a profile does not fit the layout).
+pub fn listing<'a>(
+    set: &VehicleSet,
+    profiles: &'a [VehicleProfile],
+    layout: PhysicsLayout,
+) -> Result<VehicleListing<'a>> {
+    let vehicles = profiles
+        .iter()
+        .map(|p| {
+            let v = layout.vector(p)?;
+            Ok(VehicleEntry {
+                id: &p.id,
+                role: p.role.as_str(),
+                power_to_mass_w_per_kg: p.power_to_mass_w_per_kg(),
+                profile: p,
+                physics_vector: v.values,
+                physics_mask: v.mask,
+            })
+        })
+        .collect::<Result<Vec<_>, mvdata_schemas::ProfileError>>()?;
+    Ok(VehicleListing {
+        vehicle_set: set.to_string(),
+        torque_points: layout.torque_points,
+        gears: layout.gears,
+        dimension_names: layout.names(),
+        vehicles,
+    })
+}
+
+/// Writes the human-readable table.
+pub fn write_table(out: &mut impl Write, profiles: &[VehicleProfile]) -> std::io::Result<()> {
+    writeln!(
+        out,
+        "{:<36} {:<8} {:>8} {:>20} {:>7} {:>6}",
+        "id", "role", "mass_kg", "extent_m (l x w x h)", "W/kg", "gears"
+    )?;
+    for p in profiles {
+        let e = &p.extent;
+        writeln!(
+            out,
+            "{:<36} {:<8} {:>8.0} {:>20} {:>7.0} {:>6}",
+            p.id,
+            p.role.as_str(),
+            p.mass_kg,
+            format!("{:.2} x {:.2} x {:.2}", e.length_m, e.width_m, e.height_m),
+            p.power_to_mass_w_per_kg(),
+            p.gears.len()
+        )?;
+    }
+    Ok(())
+}
+
+/// `--check FILE`: prints every error to stderr; Ok(false) when the file has errors.
+pub fn check_file(path: &Path, layout: PhysicsLayout) -> Result<bool> {
+    let text = fs_err::read_to_string(path).context("reading the vehicle file")?;
+    let name = path.display().to_string();
+    match check_profiles(&text, &name) {
+        Ok(profiles) => {
+            let mut ok = true;
+            for p in &profiles {
+                if let Err(e) = layout.vector(p) {
+                    eprintln!("error: {name}: {e}");
+                    ok = false;
+                }
+            }
+            if ok {
+                eprintln!("{name}: {} valid vehicle profile(s)", profiles.len());
+            }
+            Ok(ok)
+        }
+        Err(errors) => {
+            for e in &errors {
+                eprintln!("error: {e}");
+            }
+            eprintln!("{name}: {} error(s)", errors.len());
+            Ok(false)
+        }
+    }
+}

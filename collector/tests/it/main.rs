@@ -1,0 +1,3 @@
+//! Integration tests of the `mvcollect` binary.
+
+mod vehicles_check;

@@ -1,0 +1,19 @@
+//! Shared data definitions of mvdata: vehicle physics profiles, the CARLA 0.9.12 catalogue,
+//! vehicle sets and the layout of the physics vector that conditions the driving model.
+//!
+//! Every other crate takes these types from here; nothing else defines what crosses a file
+//! boundary.
+
+pub mod catalogue;
+pub mod error;
+pub mod performance;
+pub mod physics_vector;
+pub mod profile;
+pub mod sampler;
+pub mod vehicle_set;
+
+pub use catalogue::{catalogue, parse_profiles, read_profiles};
+pub use error::{ProfileError, Result};
+pub use physics_vector::{PhysicsLayout, PhysicsVector};
+pub use profile::{Extent, Gear, Role, SensorMounts, SteerPoint, TorquePoint, VehicleProfile};
+pub use vehicle_set::VehicleSet;
