@@ -1,0 +1,111 @@
+//! Benchmark (not a test): time per SUMO step with 150 background vehicles, bare versus with
+//! the per-step work of an episode (ego move, background upkeep, nearby-vehicle readout within
+//! the LiDAR range, route signal states). Run: `cargo run --release -p mvdata-traffic --example bench_step`.
+
+use std::time::Instant;
+
+use mvdata_traffic::scene::EgoShape;
+use mvdata_traffic::{SceneConfig, Town, TownSpec, TrafficScene};
+
+const STEPS: usize = 2000;
+const BACKGROUND: usize = 150;
+const READOUT_RADIUS_M: f64 = 85.0;
+
+fn config() -> SceneConfig {
+    let cache = std::env::temp_dir().join("mvdata-bench-towns");
+    SceneConfig {
+        net_file: Town::Generated(TownSpec::default())
+            .net_file(&cache)
+            .unwrap(),
+        seed: 42,
+        background_vehicles: BACKGROUND,
+        route_length_m: STEPS as f64 * 0.05 * 8.0 + 20.0,
+        ego: EgoShape {
+            length_m: 4.9,
+            width_m: 2.1,
+            height_m: 1.5,
+        },
+    }
+}
+
+/// Seconds per step of SUMO's bare step on the scene (the ego stays where it was inserted).
+fn bare() -> f64 {
+    let mut scene = TrafficScene::start(&config()).unwrap();
+    let t = Instant::now();
+    for _ in 0..STEPS {
+        scene.sumo().step().unwrap();
+    }
+    let per_step = t.elapsed().as_secs_f64() / STEPS as f64;
+    scene.close().unwrap();
+    per_step
+}
+
+/// Per step: (whole loop, time inside SUMO's step alone, mean vehicles read). The rest of the
+/// loop is what the episode adds around the step: ego move, background upkeep, nearby-vehicle
+/// readout and the route's signal states.
+fn full(all_vehicles: bool) -> (f64, f64, f64) {
+    let mut scene = TrafficScene::start(&config()).unwrap();
+    let start_s = scene.route.points[0].s_m + 2.5;
+    let mut read = 0usize;
+    let radius = if all_vehicles {
+        1.0e6
+    } else {
+        READOUT_RADIUS_M
+    };
+    let mut in_step = 0.0;
+    let t = Instant::now();
+    for step in 1..=STEPS {
+        let pose = scene.pose_on_route(start_s + step as f64 * 0.4);
+        in_step += scene.step_timed(pose, 8.0).unwrap();
+        read += scene.nearby_vehicles(pose.position, radius).unwrap().len();
+        std::hint::black_box(scene.route_signal_states().unwrap());
+    }
+    let per_step = t.elapsed().as_secs_f64() / STEPS as f64;
+    scene.close().unwrap();
+    (per_step, in_step / STEPS as f64, read as f64 / STEPS as f64)
+}
+
+fn main() {
+    // Alternate the variants and keep each one's best of five: the machine is shared.
+    let mut best_bare = f64::INFINITY;
+    let mut best_full = (f64::INFINITY, 0.0, 0.0);
+    let mut best_all = (f64::INFINITY, 0.0, 0.0);
+    for _ in 0..5 {
+        best_bare = best_bare.min(bare());
+        let f = full(false);
+        if f.0 < best_full.0 {
+            best_full = f;
+        }
+        let a = full(true);
+        if a.0 < best_all.0 {
+            best_all = a;
+        }
+    }
+    let ms = |s: f64| s * 1e3;
+    println!("SUMO step, {BACKGROUND} background vehicles, {STEPS} steps (best of 5)");
+    println!("| variant | ms/step | vs bare step | added around the step (ms, vs bare) |");
+    println!("| --- | --- | --- | --- |");
+    println!(
+        "| bare SUMO step (ego not moved) | {:.3} | 1.00 | - |",
+        ms(best_bare)
+    );
+    for (name, (total, in_step, vehicles)) in [
+        (
+            format!("episode step, readout within {READOUT_RADIUS_M} m"),
+            best_full,
+        ),
+        (
+            "episode step, readout of every vehicle".to_owned(),
+            best_all,
+        ),
+    ] {
+        let added = total - in_step;
+        println!(
+            "| {name} ({vehicles:.0} vehicles read) | {:.3} | {:.2} | {:.3} ({:.0} %) |",
+            ms(total),
+            total / best_bare,
+            ms(added),
+            100.0 * added / best_bare
+        );
+    }
+}

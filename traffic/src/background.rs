@@ -1,0 +1,135 @@
+//! Background traffic: seeded SUMO vehicles spread over the network, sized like the CARLA
+//! fleet (one vehicle type per catalogue car), replaced when they finish so the count holds.
+
+use rand::Rng;
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+
+use crate::error::Result;
+use crate::road_map::RoadMap;
+use crate::sumo::{NewVehicle, Sumo, VehicleShape};
+
+/// Prefix of background vehicle ids (the ego is never among them).
+pub const BACKGROUND_PREFIX: &str = "bg.";
+/// Destinations tried per new vehicle before giving up on it this step.
+const ROUTE_TRIES: usize = 20;
+
+/// The background fleet.
+#[derive(Debug)]
+pub struct BackgroundTraffic {
+    target: usize,
+    rng: ChaCha8Rng,
+    next_id: u64,
+    alive: usize,
+    edges: Vec<String>,
+    vtypes: Vec<String>,
+}
+
+/// Vehicles for a density in vehicles per kilometre of lane (normal lanes only).
+pub fn vehicles_for_density(map: &RoadMap, per_lane_km: f64) -> usize {
+    let lane_km: f64 = map
+        .lanes
+        .iter()
+        .filter(|l| !l.internal)
+        .map(|l| l.length_m)
+        .sum::<f64>()
+        / 1000.0;
+    (lane_km * per_lane_km).round() as usize
+}
+
+impl BackgroundTraffic {
+    /// Registers one SUMO vehicle type per catalogue car and prepares `target` vehicles.
+    pub fn new(sumo: &mut Sumo, map: &RoadMap, target: usize, seed: u64) -> Result<Self> {
+        let mut vtypes = Vec::new();
+        for (i, profile) in mvdata_schemas::catalogue().iter().enumerate() {
+            let id = format!("{BACKGROUND_PREFIX}{}", profile.id);
+            let e = &profile.extent;
+            // A fixed palette by catalogue position keeps renders deterministic.
+            let shade = (37 * i % 200) as u8 + 40;
+            sumo.add_vehicle_type(
+                &id,
+                VehicleShape {
+                    length_m: e.length_m,
+                    width_m: e.width_m,
+                    height_m: e.height_m,
+                    min_gap_m: 2.5,
+                    vclass: "passenger",
+                    color: [shade, 255 - shade, (i * 53 % 255) as u8],
+                },
+            )?;
+            vtypes.push(id);
+        }
+        let mut edges: Vec<String> = map
+            .lanes
+            .iter()
+            .filter(|l| !l.internal && l.index == 0 && l.length_m > 15.0)
+            .map(|l| l.edge_id.clone())
+            .collect();
+        edges.dedup();
+        Ok(BackgroundTraffic {
+            target,
+            rng: ChaCha8Rng::seed_from_u64(seed ^ 0x6261_636b_6772_6f75),
+            next_id: 0,
+            alive: 0,
+            edges,
+            vtypes,
+        })
+    }
+
+    /// Vehicles that exist (driving, or waiting to be inserted).
+    pub fn alive(&self) -> usize {
+        self.alive
+    }
+
+    /// Counts the fleet (driving or waiting for insertion) and adds vehicles up to the target.
+    /// Vehicles that finished their route are gone from both lists, so they get replaced.
+    pub fn maintain(&mut self, sumo: &mut Sumo) -> Result<()> {
+        let mut alive = sumo.vehicle_ids()?;
+        alive.extend(sumo.pending_ids()?);
+        self.alive = alive
+            .iter()
+            .filter(|id| id.starts_with(BACKGROUND_PREFIX))
+            .count();
+        let mut failures = 0;
+        while self.alive < self.target && failures < ROUTE_TRIES && self.edges.len() > 1 {
+            if self.spawn(sumo)? {
+                self.alive += 1;
+            } else {
+                failures += 1;
+            }
+        }
+        Ok(())
+    }
+
+    /// Vehicles added since the start (replacements included).
+    pub fn spawned(&self) -> u64 {
+        self.next_id
+    }
+
+    fn spawn(&mut self, sumo: &mut Sumo) -> Result<bool> {
+        let from = &self.edges[self.rng.random_range(0..self.edges.len())];
+        let to = &self.edges[self.rng.random_range(0..self.edges.len())];
+        let vtype = &self.vtypes[self.rng.random_range(0..self.vtypes.len())];
+        if from == to {
+            return Ok(false);
+        }
+        let edges = sumo.find_route(from, to, vtype)?;
+        if edges.len() < 2 {
+            return Ok(false);
+        }
+        let n = self.next_id;
+        self.next_id += 1;
+        let route = format!("{BACKGROUND_PREFIX}route{n}");
+        let id = format!("{BACKGROUND_PREFIX}{n}");
+        sumo.add_route(&route, &edges)?;
+        sumo.add_vehicle(&NewVehicle {
+            id: &id,
+            route: &route,
+            vtype,
+            depart_lane: "random",
+            depart_pos: "random_free",
+            depart_speed: "max",
+        })?;
+        Ok(true)
+    }
+}

@@ -1,0 +1,318 @@
+//! The road map: a plain-Rust snapshot of the SUMO network taken once per episode (lanes and
+//! their connections, lane markings, junction shapes, traffic-light stop lines, boundary).
+//! It carries no FFI types, so sensors, the expert and recording read it freely.
+
+use std::collections::{BTreeMap, BTreeSet};
+
+use serde::{Deserialize, Serialize};
+
+use crate::error::Result;
+use crate::geometry::{Vec2, offset_polyline};
+use crate::sumo::{Sumo, XY};
+
+/// Turn direction of a connection, as SUMO classifies it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum Turn {
+    Straight,
+    Left,
+    Right,
+    PartialLeft,
+    PartialRight,
+    TurnAround,
+    Invalid,
+}
+
+impl Turn {
+    fn parse(sumo: &str) -> Turn {
+        match sumo {
+            "s" => Turn::Straight,
+            "l" => Turn::Left,
+            "r" => Turn::Right,
+            "L" => Turn::PartialLeft,
+            "R" => Turn::PartialRight,
+            "t" => Turn::TurnAround,
+            _ => Turn::Invalid,
+        }
+    }
+}
+
+/// A connection from the end of one lane to the start of another, through the junction.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct LaneLink {
+    pub to_lane: String,
+    /// The first internal (junction) lane of the connection; empty when there is none.
+    pub via_lane: String,
+    pub turn: Turn,
+    /// The traffic light and signal index controlling the connection, if any.
+    pub signal: Option<SignalRef>,
+}
+
+/// A traffic light's signal: the light's id and the index into its state string.
+#[derive(Debug, Clone, PartialEq, Eq, PartialOrd, Ord, Serialize, Deserialize)]
+pub struct SignalRef {
+    pub tls_id: String,
+    pub link_index: usize,
+}
+
+/// One lane.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Lane {
+    pub id: String,
+    pub edge_id: String,
+    /// 0 is the rightmost lane of its edge.
+    pub index: usize,
+    /// Internal lanes are the paths through junctions.
+    pub internal: bool,
+    /// Centre line in driving direction.
+    pub shape: Vec<Vec2>,
+    pub width_m: f64,
+    pub length_m: f64,
+    pub speed_limit_mps: f64,
+    pub allowed: Vec<String>,
+    pub links: Vec<LaneLink>,
+}
+
+/// Style of a painted line.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum MarkingKind {
+    Solid,
+    Dashed,
+}
+
+/// Colour of a painted line.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum MarkingColor {
+    White,
+    Yellow,
+}
+
+/// A painted lane boundary.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct LaneMarking {
+    pub points: Vec<Vec2>,
+    pub kind: MarkingKind,
+    pub color: MarkingColor,
+}
+
+/// Where vehicles on a lane must stop for a signal: a segment across the lane's end.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct StopLine {
+    pub lane_id: String,
+    pub signals: Vec<SignalRef>,
+    pub left: Vec2,
+    pub right: Vec2,
+}
+
+/// A junction's outline.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Junction {
+    pub id: String,
+    pub shape: Vec<Vec2>,
+}
+
+/// The whole snapshot. Lanes, junctions and stop lines are sorted by id.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RoadMap {
+    pub boundary_min: Vec2,
+    pub boundary_max: Vec2,
+    pub lanes: Vec<Lane>,
+    pub junctions: Vec<Junction>,
+    pub markings: Vec<LaneMarking>,
+    pub stop_lines: Vec<StopLine>,
+    /// Traffic light ids.
+    pub traffic_lights: Vec<String>,
+}
+
+fn v(p: &XY) -> Vec2 {
+    Vec2::new(p.x, p.y)
+}
+
+fn lane_index(id: &str) -> usize {
+    id.rsplit('_')
+        .next()
+        .and_then(|i| i.parse().ok())
+        .unwrap_or(0)
+}
+
+impl RoadMap {
+    /// Reads the loaded network from SUMO.
+    pub fn snapshot(sumo: &mut Sumo) -> Result<RoadMap> {
+        let (min, max) = sumo.net_boundary()?;
+
+        let mut traffic_lights = sumo.traffic_light_ids()?;
+        traffic_lights.sort();
+        // (from lane, to lane) -> signals controlling that connection.
+        let mut signals: BTreeMap<(String, String), Vec<SignalRef>> = BTreeMap::new();
+        for tls in &traffic_lights {
+            for link in sumo.traffic_light_links(tls)? {
+                signals
+                    .entry((link.from_lane.to_string(), link.to_lane.to_string()))
+                    .or_default()
+                    .push(SignalRef {
+                        tls_id: tls.clone(),
+                        link_index: link.index.max(0) as usize,
+                    });
+            }
+        }
+
+        let mut ids = sumo.lane_ids()?;
+        ids.sort();
+        let mut lanes = Vec::with_capacity(ids.len());
+        for id in ids {
+            let data = sumo.lane(&id)?;
+            let links = data
+                .links
+                .iter()
+                .map(|l| {
+                    let key = (id.clone(), l.to_lane.to_string());
+                    LaneLink {
+                        to_lane: l.to_lane.to_string(),
+                        via_lane: l.via_lane.to_string(),
+                        turn: Turn::parse(&l.direction),
+                        signal: signals.get(&key).and_then(|s| s.first().cloned()),
+                    }
+                })
+                .collect();
+            lanes.push(Lane {
+                index: lane_index(&id),
+                internal: id.starts_with(':'),
+                edge_id: data.edge_id,
+                shape: data.shape.iter().map(v).collect(),
+                width_m: data.width_m,
+                length_m: data.length_m,
+                speed_limit_mps: data.max_speed_mps,
+                allowed: data.allowed,
+                links,
+                id,
+            });
+        }
+
+        let mut junction_ids = sumo.junction_ids()?;
+        junction_ids.retain(|j| !j.starts_with(':'));
+        junction_ids.sort();
+        let mut junctions = Vec::with_capacity(junction_ids.len());
+        for id in junction_ids {
+            let shape = sumo.junction_shape(&id)?.iter().map(v).collect();
+            junctions.push(Junction { id, shape });
+        }
+
+        let mut edges = BTreeMap::new();
+        for edge in sumo.edge_ids()? {
+            if !edge.starts_with(':') {
+                let ends = sumo.edge_junctions(&edge)?;
+                edges.insert(edge, ends);
+            }
+        }
+        let markings = markings(&lanes, &edges);
+        let stop_lines = stop_lines(&lanes, &signals);
+        Ok(RoadMap {
+            boundary_min: v(&min),
+            boundary_max: v(&max),
+            lanes,
+            junctions,
+            markings,
+            stop_lines,
+            traffic_lights,
+        })
+    }
+
+    /// A lane by id (binary search: lanes are sorted).
+    pub fn lane(&self, id: &str) -> Option<&Lane> {
+        self.lanes
+            .binary_search_by(|l| l.id.as_str().cmp(id))
+            .ok()
+            .map(|i| &self.lanes[i])
+    }
+
+    /// The lanes of a normal edge, rightmost first.
+    pub fn edge_lanes(&self, edge_id: &str) -> Vec<&Lane> {
+        let mut lanes: Vec<&Lane> = self.lanes.iter().filter(|l| l.edge_id == edge_id).collect();
+        lanes.sort_by_key(|l| l.index);
+        lanes
+    }
+
+    /// Whether a point lies inside the network's bounding box (with a tolerance).
+    pub fn contains(&self, p: Vec2, tolerance_m: f64) -> bool {
+        p.x >= self.boundary_min.x - tolerance_m
+            && p.y >= self.boundary_min.y - tolerance_m
+            && p.x <= self.boundary_max.x + tolerance_m
+            && p.y <= self.boundary_max.y + tolerance_m
+    }
+}
+
+/// Lines of every normal edge: solid white at the right edge of the road, dashed white between
+/// lanes of one direction, solid yellow at the centre of a two-way road (solid white on a
+/// one-way road's left edge).
+fn markings(lanes: &[Lane], edges: &BTreeMap<String, (String, String)>) -> Vec<LaneMarking> {
+    let pairs: BTreeSet<(&str, &str)> = edges
+        .values()
+        .map(|(a, b)| (a.as_str(), b.as_str()))
+        .collect();
+    let mut by_edge: BTreeMap<&str, Vec<&Lane>> = BTreeMap::new();
+    for lane in lanes.iter().filter(|l| !l.internal) {
+        by_edge.entry(&lane.edge_id).or_default().push(lane);
+    }
+    let mut out = Vec::new();
+    for (edge, mut edge_lanes) in by_edge {
+        edge_lanes.sort_by_key(|l| l.index);
+        let two_way = edges
+            .get(edge)
+            .is_some_and(|(from, to)| pairs.contains(&(to.as_str(), from.as_str())));
+        for (i, lane) in edge_lanes.iter().enumerate() {
+            if i == 0 {
+                out.push(LaneMarking {
+                    points: offset_polyline(&lane.shape, -lane.width_m / 2.0),
+                    kind: MarkingKind::Solid,
+                    color: MarkingColor::White,
+                });
+            }
+            let last = i + 1 == edge_lanes.len();
+            let (kind, color) = match (last, two_way) {
+                (false, _) => (MarkingKind::Dashed, MarkingColor::White),
+                (true, true) => (MarkingKind::Solid, MarkingColor::Yellow),
+                (true, false) => (MarkingKind::Solid, MarkingColor::White),
+            };
+            // A two-way road's centre line is drawn once per direction, each half a line's
+            // width inside its own side, so the two coincide closely enough to read as one.
+            out.push(LaneMarking {
+                points: offset_polyline(&lane.shape, lane.width_m / 2.0),
+                kind,
+                color,
+            });
+        }
+    }
+    out
+}
+
+/// A stop line across the end of every lane whose connections are signalised.
+fn stop_lines(
+    lanes: &[Lane],
+    signals: &BTreeMap<(String, String), Vec<SignalRef>>,
+) -> Vec<StopLine> {
+    let mut by_lane: BTreeMap<&str, BTreeSet<SignalRef>> = BTreeMap::new();
+    for ((from, _), refs) in signals {
+        by_lane
+            .entry(from.as_str())
+            .or_default()
+            .extend(refs.iter().cloned());
+    }
+    let mut out = Vec::new();
+    for (lane_id, refs) in by_lane {
+        let Ok(i) = lanes.binary_search_by(|l| l.id.as_str().cmp(lane_id)) else {
+            continue;
+        };
+        let lane = &lanes[i];
+        let [.., a, b] = lane.shape.as_slice() else {
+            continue;
+        };
+        let heading = (*b - *a).heading();
+        let left = Vec2::new(-heading.sin(), heading.cos()) * (lane.width_m / 2.0);
+        out.push(StopLine {
+            lane_id: lane_id.to_owned(),
+            signals: refs.into_iter().collect(),
+            left: *b + left,
+            right: *b - left,
+        });
+    }
+    out
+}

@@ -1,0 +1,336 @@
+//! One episode's traffic: SUMO loaded on a town, the road map snapshot, the ego route, the
+//! background fleet, and the ego vehicle moved every step to the pose our own dynamics
+//! computed, so the background traffic reacts to it.
+
+use std::collections::BTreeMap;
+use std::path::PathBuf;
+
+use serde::{Deserialize, Serialize};
+
+use crate::background::{BACKGROUND_PREFIX, BackgroundTraffic};
+use crate::ego::{Pose2, center_pose_from_sumo, sumo_front_pose};
+use crate::error::{Result, TrafficError};
+use crate::geometry::Vec2;
+use crate::road_map::{RoadMap, SignalRef};
+use crate::route::{EgoRoute, RouteRequest, plan_route};
+use crate::sumo::{NewVehicle, Sumo, SumoConfig, VehicleShape};
+
+/// The ego's SUMO id.
+pub const EGO_ID: &str = "ego";
+const EGO_ROUTE_ID: &str = "ego.route";
+const EGO_TYPE_ID: &str = "ego.type";
+/// Background vehicles that finished are replaced every this many steps (0.5 s).
+const BACKGROUND_UPKEEP_STEPS: u64 = 10;
+/// How far from the ego SUMO looks for the lane it is on (it is placed exactly regardless).
+const EGO_LANE_MATCH_RADIUS_M: f64 = 10.0;
+
+/// The ego's box.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct EgoShape {
+    pub length_m: f64,
+    pub width_m: f64,
+    pub height_m: f64,
+}
+
+/// What one episode's traffic is made of.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SceneConfig {
+    pub net_file: PathBuf,
+    pub seed: u64,
+    pub background_vehicles: usize,
+    pub route_length_m: f64,
+    pub ego: EgoShape,
+}
+
+/// A vehicle near the ego, in our conventions (box centre, yaw counter-clockwise from +x).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct NearbyVehicle {
+    pub id: String,
+    pub type_id: String,
+    pub lane_id: String,
+    pub pose: Pose2,
+    pub speed_mps: f64,
+    pub accel_mps2: f64,
+    pub length_m: f64,
+    pub width_m: f64,
+    pub height_m: f64,
+    pub braking: bool,
+    pub blinker_left: bool,
+    pub blinker_right: bool,
+}
+
+/// What a signal shows.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum LightState {
+    Red,
+    RedYellow,
+    Yellow,
+    Green,
+    Off,
+}
+
+impl LightState {
+    /// Parses one character of SUMO's state string.
+    pub fn from_sumo(c: char) -> LightState {
+        match c {
+            'r' | 'R' | 's' => LightState::Red,
+            'u' => LightState::RedYellow,
+            'y' | 'Y' => LightState::Yellow,
+            'g' | 'G' => LightState::Green,
+            _ => LightState::Off,
+        }
+    }
+}
+
+/// A signal on the ego route and what it shows now.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RouteSignalState {
+    pub signal: SignalRef,
+    pub stop_s_m: f64,
+    pub state: LightState,
+}
+
+/// SUMO's vehicle signal bits (TraCI VEH_SIGNAL_*).
+const SIGNAL_BLINKER_RIGHT: i32 = 1;
+const SIGNAL_BLINKER_LEFT: i32 = 2;
+const SIGNAL_BRAKELIGHT: i32 = 8;
+
+/// The running traffic of one episode.
+#[derive(Debug)]
+pub struct TrafficScene {
+    sumo: Sumo,
+    pub road_map: RoadMap,
+    pub route: EgoRoute,
+    background: BackgroundTraffic,
+    ego: EgoShape,
+    steps: u64,
+}
+
+impl TrafficScene {
+    /// Loads the town, plans the ego route, inserts the ego at the route's start and the
+    /// background fleet.
+    pub fn start(config: &SceneConfig) -> Result<TrafficScene> {
+        let mut sumo = Sumo::start(&SumoConfig::new(&config.net_file, config.seed))?;
+        let road_map = RoadMap::snapshot(&mut sumo)?;
+        let route = plan_route(
+            &road_map,
+            RouteRequest {
+                length_m: config.route_length_m,
+                seed: config.seed,
+            },
+        )?;
+        let ego = config.ego;
+        sumo.add_vehicle_type(
+            EGO_TYPE_ID,
+            VehicleShape {
+                length_m: ego.length_m,
+                width_m: ego.width_m,
+                height_m: ego.height_m,
+                min_gap_m: 2.5,
+                vclass: "passenger",
+                color: [220, 30, 30],
+            },
+        )?;
+        sumo.add_route(EGO_ROUTE_ID, &route.edges)?;
+        let first_lane = road_map
+            .lane(&route.points[0].lane_id)
+            .map_or(0, |l| l.index)
+            .to_string();
+        sumo.add_vehicle(&NewVehicle {
+            id: EGO_ID,
+            route: EGO_ROUTE_ID,
+            vtype: EGO_TYPE_ID,
+            depart_lane: &first_lane,
+            depart_pos: "0",
+            depart_speed: "0",
+        })?;
+        sumo.make_externally_driven(EGO_ID)?;
+        let mut scene = TrafficScene {
+            background: BackgroundTraffic::new(
+                &mut sumo,
+                &road_map,
+                config.background_vehicles,
+                config.seed,
+            )?,
+            sumo,
+            road_map,
+            route,
+            ego,
+            steps: 0,
+        };
+        let start = scene.start_pose();
+        scene.move_ego(start, 0.0)?;
+        scene.sumo.step()?;
+        scene.check_ego()?;
+        scene.background.maintain(&mut scene.sumo)?;
+        Ok(scene)
+    }
+
+    /// Where the ego starts: its rear at the route's first point, heading along the route.
+    pub fn start_pose(&self) -> Pose2 {
+        self.pose_on_route(self.ego.length_m / 2.0)
+    }
+
+    /// The pose on the route centre-line at arc length `s_m` (nearest dense point).
+    pub fn pose_on_route(&self, s_m: f64) -> Pose2 {
+        let points = &self.route.points;
+        let i = points
+            .partition_point(|p| p.s_m < s_m)
+            .min(points.len() - 1);
+        Pose2 {
+            position: points[i].position,
+            yaw_rad: points[i].yaw_rad,
+        }
+    }
+
+    fn move_ego(&mut self, pose: Pose2, speed_mps: f64) -> Result<()> {
+        let (front, angle_deg) = sumo_front_pose(pose, self.ego.length_m);
+        self.sumo.move_to_xy_exact(
+            EGO_ID,
+            ("", 0),
+            crate::sumo::XY {
+                x: front.x,
+                y: front.y,
+            },
+            angle_deg,
+            EGO_LANE_MATCH_RADIUS_M,
+        )?;
+        self.sumo.set_speed(EGO_ID, speed_mps.max(0.0))
+    }
+
+    /// SUMO never teleports (`--time-to-teleport -1`, collisions only warn), so a lost ego is
+    /// one that SUMO removed.
+    fn check_ego(&mut self) -> Result<()> {
+        match self.sumo.vehicle_front(EGO_ID) {
+            Ok(_) => Ok(()),
+            Err(TrafficError::UnknownVehicle(_)) => {
+                Err(TrafficError::EgoLost("SUMO removed it".into()))
+            }
+            Err(e) => Err(e),
+        }
+    }
+
+    /// Advances one step with the ego placed at `ego` (from our dynamics) moving at `speed_mps`.
+    pub fn step(&mut self, ego: Pose2, speed_mps: f64) -> Result<()> {
+        self.step_timed(ego, speed_mps).map(|_| ())
+    }
+
+    /// [`TrafficScene::step`], returning the seconds spent inside SUMO's own step (for the
+    /// benchmarks' split of SUMO's cost from ours).
+    pub fn step_timed(&mut self, ego: Pose2, speed_mps: f64) -> Result<f64> {
+        self.move_ego(ego, speed_mps)?;
+        let started = std::time::Instant::now();
+        self.sumo.step()?;
+        let in_step_s = started.elapsed().as_secs_f64();
+        self.steps += 1;
+        self.check_ego()?;
+        if self.steps.is_multiple_of(BACKGROUND_UPKEEP_STEPS) {
+            self.background.maintain(&mut self.sumo)?;
+        }
+        Ok(in_step_s)
+    }
+
+    /// Simulation time, s.
+    pub fn time_s(&mut self) -> Result<f64> {
+        self.sumo.time_s()
+    }
+
+    /// The ego as SUMO has it (box-centre pose).
+    pub fn ego_in_sumo(&mut self) -> Result<Pose2> {
+        let r = self.sumo.vehicle(EGO_ID)?;
+        Ok(center_pose_from_sumo(
+            Vec2::new(r.front_x, r.front_y),
+            r.angle_deg,
+            r.length_m,
+        ))
+    }
+
+    /// Background vehicles that exist (driving or waiting for insertion).
+    pub fn background_alive(&self) -> usize {
+        self.background.alive()
+    }
+
+    /// Background vehicles added since the start (more than the target once some finished
+    /// and were replaced).
+    pub fn background_spawned(&self) -> u64 {
+        self.background.spawned()
+    }
+
+    /// Background vehicles driving on the network now.
+    pub fn background_driving(&mut self) -> Result<usize> {
+        Ok(self.sumo.vehicle_count()?.saturating_sub(1))
+    }
+
+    /// Every other vehicle whose centre lies within `radius_m` of `center`, sorted by id.
+    pub fn nearby_vehicles(&mut self, center: Vec2, radius_m: f64) -> Result<Vec<NearbyVehicle>> {
+        let mut out: Vec<NearbyVehicle> = self
+            .sumo
+            .vehicles_near(center.x, center.y, radius_m)?
+            .into_iter()
+            .filter(|r| r.id != EGO_ID)
+            .filter_map(|r| {
+                let pose =
+                    center_pose_from_sumo(Vec2::new(r.front_x, r.front_y), r.angle_deg, r.length_m);
+                (pose.position.distance(center) <= radius_m).then(|| NearbyVehicle {
+                    type_id: r.type_id.trim_start_matches(BACKGROUND_PREFIX).to_owned(),
+                    id: r.id,
+                    lane_id: r.lane_id,
+                    pose,
+                    speed_mps: r.speed_mps,
+                    accel_mps2: r.accel_mps2,
+                    length_m: r.length_m,
+                    width_m: r.width_m,
+                    height_m: r.height_m,
+                    braking: r.signals & SIGNAL_BRAKELIGHT != 0,
+                    blinker_left: r.signals & SIGNAL_BLINKER_LEFT != 0,
+                    blinker_right: r.signals & SIGNAL_BLINKER_RIGHT != 0,
+                })
+            })
+            .collect();
+        out.sort_by(|a, b| a.id.cmp(&b.id));
+        Ok(out)
+    }
+
+    /// The state string of every traffic light, by id.
+    pub fn traffic_light_states(&mut self) -> Result<BTreeMap<String, String>> {
+        let ids = self.road_map.traffic_lights.clone();
+        ids.into_iter()
+            .map(|id| {
+                let state = self.sumo.traffic_light_state(&id)?;
+                Ok((id, state))
+            })
+            .collect()
+    }
+
+    /// What each signal on the ego route shows now, in route order (reads only the lights
+    /// the route passes).
+    pub fn route_signal_states(&mut self) -> Result<Vec<RouteSignalState>> {
+        let mut states: BTreeMap<&str, String> = BTreeMap::new();
+        let mut out = Vec::with_capacity(self.route.signals.len());
+        for s in &self.route.signals {
+            let tls = s.signal.tls_id.as_str();
+            if !states.contains_key(tls) {
+                states.insert(tls, self.sumo.traffic_light_state(tls)?);
+            }
+            out.push(RouteSignalState {
+                signal: s.signal.clone(),
+                stop_s_m: s.stop_s_m,
+                state: states[tls]
+                    .chars()
+                    .nth(s.signal.link_index)
+                    .map_or(LightState::Off, LightState::from_sumo),
+            });
+        }
+        Ok(out)
+    }
+
+    /// Direct access for tests and benchmarks of the raw SUMO cost.
+    pub fn sumo(&mut self) -> &mut Sumo {
+        &mut self.sumo
+    }
+
+    /// Closes SUMO, reporting a failure to close.
+    pub fn close(self) -> Result<()> {
+        self.sumo.close()
+    }
+}

@@ -1,0 +1,207 @@
+//! Towns: procedural SUMO networks made with `netgenerate` (grid, spider, random; seeded, with
+//! signalised junctions), cached by their parameters, or any user `.net.xml`.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use crate::error::{Result, TrafficError};
+
+/// The parameters of a generated town.
+#[derive(Debug, Clone, PartialEq)]
+pub enum TownSpec {
+    /// A Manhattan grid of `junctions` x `junctions` signalised crossings `block_m` apart, with
+    /// dead-end streets of the same length around it.
+    Grid {
+        junctions: u32,
+        block_m: f64,
+        lanes: u32,
+    },
+    /// A spider web: `arms` radial roads crossing `circles` ring roads `ring_spacing_m` apart.
+    Spider {
+        arms: u32,
+        circles: u32,
+        ring_spacing_m: f64,
+        lanes: u32,
+    },
+    /// An irregular random network grown for `iterations` with netgenerate's seeded generator.
+    Random {
+        iterations: u32,
+        seed: u64,
+        lanes: u32,
+    },
+}
+
+impl Default for TownSpec {
+    /// The 500 m x 500 m town of `shared/guides/libsumo.md`: a 4 x 4 grid, 100 m blocks, two
+    /// lanes per direction, 16 signalised junctions.
+    fn default() -> Self {
+        TownSpec::Grid {
+            junctions: 4,
+            block_m: 100.0,
+            lanes: 2,
+        }
+    }
+}
+
+impl TownSpec {
+    /// A short, stable name of the parameters, used as the cache file name and as the town's
+    /// name in episode metadata.
+    pub fn name(&self) -> String {
+        match self {
+            TownSpec::Grid {
+                junctions,
+                block_m,
+                lanes,
+            } => format!("grid{junctions}x{junctions}-b{block_m}-l{lanes}"),
+            TownSpec::Spider {
+                arms,
+                circles,
+                ring_spacing_m,
+                lanes,
+            } => format!("spider-a{arms}-c{circles}-r{ring_spacing_m}-l{lanes}"),
+            TownSpec::Random {
+                iterations,
+                seed,
+                lanes,
+            } => format!("random-i{iterations}-s{seed}-l{lanes}"),
+        }
+    }
+
+    fn netgenerate_args(&self) -> Vec<String> {
+        let mut args: Vec<String> = match self {
+            TownSpec::Grid {
+                junctions,
+                block_m,
+                lanes,
+            } => vec![
+                "--grid".into(),
+                format!("--grid.number={junctions}"),
+                format!("--grid.length={block_m}"),
+                format!("--grid.attach-length={block_m}"),
+                format!("--default.lanenumber={lanes}"),
+            ],
+            TownSpec::Spider {
+                arms,
+                circles,
+                ring_spacing_m,
+                lanes,
+            } => vec![
+                "--spider".into(),
+                format!("--spider.arm-number={arms}"),
+                format!("--spider.circle-number={circles}"),
+                format!("--spider.space-radius={ring_spacing_m}"),
+                "--spider.omit-center".into(),
+                format!("--default.lanenumber={lanes}"),
+            ],
+            TownSpec::Random {
+                iterations,
+                seed,
+                lanes,
+            } => vec![
+                "--rand".into(),
+                format!("--rand.iterations={iterations}"),
+                "--rand.min-distance=80".into(),
+                "--rand.max-distance=200".into(),
+                "--rand.min-angle=60".into(),
+                format!("--seed={seed}"),
+                format!("--default.lanenumber={lanes}"),
+            ],
+        };
+        // Urban speed limit (50 km/h) and traffic lights where netgenerate would place them.
+        args.extend(
+            [
+                "--default.speed=13.89",
+                "--tls.guess",
+                "--no-turnarounds.except-deadend",
+            ]
+            .map(String::from),
+        );
+        args
+    }
+}
+
+/// A town to simulate in.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Town {
+    Generated(TownSpec),
+    /// A user's SUMO network (e.g. an OpenStreetMap import or a CARLA town via netconvert).
+    File(PathBuf),
+}
+
+impl Town {
+    pub fn name(&self) -> String {
+        match self {
+            Town::Generated(spec) => spec.name(),
+            Town::File(path) => path
+                .file_name()
+                .map(|n| n.to_string_lossy().trim_end_matches(".net.xml").to_owned())
+                .unwrap_or_else(|| path.display().to_string()),
+        }
+    }
+
+    /// The network file: the user's (checked by loading it once in a child process), or the
+    /// generated one (built into `cache_dir` once).
+    pub fn net_file(&self, cache_dir: &Path) -> Result<PathBuf> {
+        match self {
+            Town::File(path) if path.is_file() => {
+                crate::net_check::probe_net_file(path)?;
+                Ok(path.clone())
+            }
+            Town::File(path) => Err(TrafficError::NetMissing(path.clone())),
+            Town::Generated(spec) => generate(spec, cache_dir),
+        }
+    }
+}
+
+/// SUMO's install: `SUMO_HOME` when set, else the one the crate was built against.
+pub fn sumo_home() -> PathBuf {
+    std::env::var_os("SUMO_HOME")
+        .map(PathBuf::from)
+        .filter(|p| p.join("bin").is_dir())
+        .unwrap_or_else(|| PathBuf::from(env!("MVDATA_SUMO_HOME")))
+}
+
+/// Runs netgenerate unless the cache already holds this town; writes atomically (a temporary
+/// file renamed into place) so concurrent workers and crashes never leave a partial net.
+fn generate(spec: &TownSpec, cache_dir: &Path) -> Result<PathBuf> {
+    let path = cache_dir.join(format!("{}.net.xml", spec.name()));
+    if path.is_file() {
+        return Ok(path);
+    }
+    let io = |action, path: &Path| {
+        let path = path.to_owned();
+        move |source| TrafficError::Io {
+            action,
+            path,
+            source,
+        }
+    };
+    std::fs::create_dir_all(cache_dir).map_err(io("creating the town cache", cache_dir))?;
+    let tmp = cache_dir.join(format!(
+        ".{}.{}.tmp.net.xml",
+        spec.name(),
+        std::process::id()
+    ));
+    let home = sumo_home();
+    let tool = home.join("bin").join("netgenerate");
+    if !tool.is_file() {
+        return Err(TrafficError::ToolMissing(tool));
+    }
+    let output = Command::new(&tool)
+        .env("SUMO_HOME", &home)
+        .args(spec.netgenerate_args())
+        .arg(format!("--output-file={}", tmp.display()))
+        .args(["--no-warnings", "--verbose=false"])
+        .output()
+        .map_err(io("running", &tool))?;
+    if !output.status.success() || !tmp.is_file() {
+        let _ = std::fs::remove_file(&tmp);
+        return Err(TrafficError::Tool {
+            tool: format!("netgenerate {}", spec.netgenerate_args().join(" ")),
+            status: output.status.to_string(),
+            stderr: String::from_utf8_lossy(&output.stderr).trim().to_owned(),
+        });
+    }
+    std::fs::rename(&tmp, &path).map_err(io("renaming the generated town to", &path))?;
+    Ok(path)
+}
