@@ -2,4 +2,5 @@
 //! `mvcollect` command line. This crate is built up issue by issue; see docs/ARCHITECTURE.md.
 
 pub mod cli;
+pub mod dynamics;
 pub mod vehicles_cmd;

@@ -10,6 +10,8 @@ pub const GRAVITY_MPS2: f64 = 9.81;
 pub const AIR_DENSITY_KG_M3: f64 = 1.225;
 /// Rolling-resistance coefficient of a car tyre on asphalt.
 pub const ROLLING_RESISTANCE: f64 = 0.015;
+/// Share of engine torque that reaches the wheels.
+pub const DRIVETRAIN_EFFICIENCY: f64 = 0.9;
 
 const RAD_PER_S_PER_RPM: f64 = std::f64::consts::TAU / 60.0;
 
@@ -97,7 +99,8 @@ impl VehicleProfile {
             .filter_map(|g| {
                 let rpm = self.engine_rpm(speed_mps, g.ratio);
                 (rpm <= self.max_rpm).then(|| {
-                    self.torque_at_rpm(rpm) * g.ratio * self.final_ratio / self.wheel_radius_m
+                    self.torque_at_rpm(rpm) * g.ratio * self.final_ratio * DRIVETRAIN_EFFICIENCY
+                        / self.wheel_radius_m
                 })
             })
             .fold(0.0, f64::max)

@@ -1,3 +1,4 @@
 //! Integration tests of the `mvcollect` binary.
 
+mod dynamics;
 mod vehicles_check;
