@@ -23,6 +23,65 @@ pub struct Cli {
 pub enum Command {
     /// List the vehicle profiles of a set, or check a vehicle file.
     Vehicles(VehiclesArgs),
+    /// Drive every vehicle of a set with the expert (no sensors, nothing recorded) and print
+    /// a per-vehicle table of route completion, infraction penalty, driving score and
+    /// infractions.
+    Evaluate(EvaluateArgs),
+}
+
+/// Which town to drive in.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum TownKind {
+    Grid,
+    Spider,
+    Random,
+}
+
+/// Town, traffic and route options shared by the commands that drive.
+#[derive(Debug, Clone, Args)]
+pub struct WorldArgs {
+    /// Generated town kind (ignored with --net).
+    #[arg(long, value_enum, default_value_t = TownKind::Grid)]
+    pub town: TownKind,
+    /// Junctions per side (grid), arms (spider) or growth iterations (random).
+    #[arg(long, default_value_t = 4)]
+    pub town_size: u32,
+    /// Lanes per direction of generated towns.
+    #[arg(long, default_value_t = 2)]
+    pub lanes: u32,
+    /// A SUMO network to drive in instead of a generated town.
+    #[arg(long, value_name = "FILE")]
+    pub net: Option<PathBuf>,
+    /// Where generated towns are cached.
+    #[arg(long, value_name = "DIR")]
+    pub town_cache: Option<PathBuf>,
+    /// Ego routes per vehicle.
+    #[arg(long, default_value_t = 3)]
+    pub routes: usize,
+    /// Length of each ego route, m.
+    #[arg(long, default_value_t = 300.0)]
+    pub route_length_m: f64,
+    /// Background vehicles in the town.
+    #[arg(long, default_value_t = 100)]
+    pub traffic: usize,
+    /// Base seed: route i of every vehicle uses seed + i (the same routes and traffic for all).
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Standing still longer than this ends an episode as blocked, s.
+    #[arg(long, default_value_t = 180.0)]
+    pub blocked_after_s: f64,
+}
+
+/// Options of `mvcollect evaluate`.
+#[derive(Debug, Args)]
+pub struct EvaluateArgs {
+    #[arg(long, default_value = "catalogue", value_parser = parse_set)]
+    pub vehicle_set: VehicleSet,
+    #[command(flatten)]
+    pub world: WorldArgs,
+    /// Print the per-episode results as JSON on stdout instead of the table.
+    #[arg(long)]
+    pub json: bool,
 }
 
 /// The vehicle set: catalogue, train, holdout, sampled:N, sampled:N@SEED, or a TOML file.

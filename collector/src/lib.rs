@@ -1,6 +1,12 @@
 //! The collector: ego dynamics, the expert autopilot, sensors, episode recording and the
 //! `mvcollect` command line. This crate is built up issue by issue; see docs/ARCHITECTURE.md.
 
+pub mod boxes;
 pub mod cli;
 pub mod dynamics;
+pub mod episode;
+pub mod evaluate_cmd;
+pub mod expert;
+pub mod infractions;
+pub mod route_tracker;
 pub mod vehicles_cmd;

@@ -6,13 +6,14 @@ use std::process::ExitCode;
 use anyhow::{Context, Result};
 use clap::Parser;
 
-use mvdata_collector::cli::{Cli, CollectArgs, Command, VehiclesArgs};
-use mvdata_collector::vehicles_cmd;
+use mvdata_collector::cli::{Cli, CollectArgs, Command, EvaluateArgs, VehiclesArgs};
+use mvdata_collector::{evaluate_cmd, vehicles_cmd};
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Some(Command::Vehicles(args)) => vehicles(args),
+        Some(Command::Evaluate(args)) => evaluate(args),
         None => collect(cli.collect),
     };
     match result {
@@ -43,6 +44,34 @@ fn vehicles(args: VehiclesArgs) -> Result<ExitCode> {
         writeln!(stdout)?;
     } else {
         vehicles_cmd::write_table(&mut stdout, &profiles).context("writing the table")?;
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+fn evaluate(args: EvaluateArgs) -> Result<ExitCode> {
+    let profiles = args.vehicle_set.resolve()?;
+    let net = args.world.net_file()?;
+    let mut results = Vec::new();
+    let total = profiles.len() * args.world.routes;
+    for profile in &profiles {
+        for route in 0..args.world.routes {
+            let summary = evaluate_cmd::evaluate_one(profile, &args.world, &net, route)?;
+            eprintln!(
+                "[{}/{total}] {} route {route}: {:?}, DS {:.1}",
+                results.len() + 1,
+                profile.id,
+                summary.end,
+                summary.scores.driving_score
+            );
+            results.push(summary);
+        }
+    }
+    let mut stdout = std::io::stdout().lock();
+    if args.json {
+        serde_json::to_writer_pretty(&mut stdout, &results)?;
+        writeln!(stdout)?;
+    } else {
+        evaluate_cmd::write_table(&mut stdout, &results)?;
     }
     Ok(ExitCode::SUCCESS)
 }

@@ -150,6 +150,9 @@ rust::Vec<rust::String> tls_ids() { return strings(libsumo::TrafficLight::getIDL
 rust::String tls_state(rust::Str id) {
     return rust::String(libsumo::TrafficLight::getRedYellowGreenState(s(id)));
 }
+void tls_set_state(rust::Str id, rust::Str state) {
+    libsumo::TrafficLight::setRedYellowGreenState(s(id), s(state));
+}
 rust::Vec<TlsLink> tls_links(rust::Str id) {
     rust::Vec<TlsLink> out;
     const auto links = libsumo::TrafficLight::getControlledLinks(s(id));

@@ -59,5 +59,6 @@ rust::Vec<XY> junction_shape(rust::Str id);
 
 rust::Vec<rust::String> tls_ids();
 rust::String tls_state(rust::Str id);
+void tls_set_state(rust::Str id, rust::Str state);
 rust::Vec<TlsLink> tls_links(rust::Str id);
 }  // namespace mvshim

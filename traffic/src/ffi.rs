@@ -126,6 +126,7 @@ pub(crate) mod bridge {
 
         fn tls_ids() -> Result<Vec<String>>;
         fn tls_state(id: &str) -> Result<String>;
+        fn tls_set_state(id: &str, state: &str) -> Result<()>;
         fn tls_links(id: &str) -> Result<Vec<TlsLink>>;
     }
 }

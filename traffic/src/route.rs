@@ -35,6 +35,7 @@ pub struct RoutePoint {
     /// Arc length from the route's start, m.
     pub s_m: f64,
     pub lane_id: String,
+    pub lane_width_m: f64,
     pub speed_limit_mps: f64,
     pub option: RoadOption,
     pub in_junction: bool,
@@ -358,6 +359,7 @@ fn build(map: &RoadMap, start: &Lane, steps: &[Step<'_>], length_m: f64) -> Resu
             yaw_rad: wrap_angle((b - a).heading()),
             s_m: s,
             lane_id: lane.id.clone(),
+            lane_width_m: lane.width_m,
             speed_limit_mps: lane.speed_limit_mps,
             option: piece.option,
             in_junction: piece.in_junction,

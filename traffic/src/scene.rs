@@ -104,6 +104,7 @@ pub struct TrafficScene {
     background: BackgroundTraffic,
     ego: EgoShape,
     steps: u64,
+    parked: u64,
 }
 
 impl TrafficScene {
@@ -157,6 +158,7 @@ impl TrafficScene {
             route,
             ego,
             steps: 0,
+            parked: 0,
         };
         let start = scene.start_pose();
         scene.move_ego(start, 0.0)?;
@@ -322,6 +324,46 @@ impl TrafficScene {
             });
         }
         Ok(out)
+    }
+
+    /// Parks a vehicle of a catalogue type on a lane at a position (it never moves): a
+    /// static obstacle for tests and scenarios. Returns its id.
+    pub fn add_parked_vehicle(
+        &mut self,
+        lane_id: &str,
+        position_m: f64,
+        type_id: &str,
+    ) -> Result<String> {
+        let lane = self
+            .road_map
+            .lane(lane_id)
+            .ok_or_else(|| TrafficError::NoRoute(format!("no lane {lane_id} to park on")))?;
+        let (edge, index) = (lane.edge_id.clone(), lane.index.to_string());
+        self.parked += 1;
+        let id = format!("parked.{}", self.parked);
+        let route = format!("{id}.route");
+        self.sumo.add_route(&route, &[edge])?;
+        self.sumo.add_vehicle(&NewVehicle {
+            id: &id,
+            route: &route,
+            vtype: &format!("{BACKGROUND_PREFIX}{type_id}"),
+            depart_lane: &index,
+            depart_pos: &format!("{position_m}"),
+            depart_speed: "0",
+        })?;
+        self.sumo.make_externally_driven(&id)?;
+        self.sumo.set_speed(&id, 0.0)?;
+        Ok(id)
+    }
+
+    /// Sets every light to the same signal character (e.g. 'r'), for scripted scenarios.
+    pub fn force_all_lights(&mut self, signal: char) -> Result<()> {
+        for id in self.road_map.traffic_lights.clone() {
+            let len = self.sumo.traffic_light_state(&id)?.chars().count();
+            self.sumo
+                .set_traffic_light_state(&id, &signal.to_string().repeat(len))?;
+        }
+        Ok(())
     }
 
     /// Direct access for tests and benchmarks of the raw SUMO cost.

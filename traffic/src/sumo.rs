@@ -315,6 +315,11 @@ impl Sumo {
         ffi::tls_state(id).map_err(sumo_err("traffic light state"))
     }
 
+    /// Overrides a light's signals (SUMO keeps the state until its program would switch it).
+    pub fn set_traffic_light_state(&mut self, id: &str, state: &str) -> Result<()> {
+        ffi::tls_set_state(id, state).map_err(sumo_err("set traffic light state"))
+    }
+
     pub fn traffic_light_links(&mut self, id: &str) -> Result<Vec<TlsLink>> {
         ffi::tls_links(id).map_err(sumo_err("traffic light links"))
     }

@@ -1,4 +1,5 @@
 //! Integration tests of the `mvcollect` binary.
 
 mod dynamics;
+mod infractions;
 mod vehicles_check;

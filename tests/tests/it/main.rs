@@ -1,3 +1,4 @@
 //! End-to-end tests across crates: binaries run as a user runs them.
 
+mod expert_quality;
 mod vehicles;

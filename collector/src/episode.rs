@@ -1,0 +1,159 @@
+//! One episode without sensors: the traffic scene, the ego's dynamics driven by a `Driver`
+//! (the expert, or a scripted driver in tests), route tracking and the infraction monitor.
+//! An observer sees every step (recording builds on it).
+
+use std::path::PathBuf;
+
+use serde::{Deserialize, Serialize};
+
+use mvdata_schemas::VehicleProfile;
+use mvdata_traffic::geometry::Vec2;
+use mvdata_traffic::route::EgoRoute;
+use mvdata_traffic::scene::{EgoShape, NearbyVehicle, RouteSignalState};
+use mvdata_traffic::sumo::STEP_LENGTH_S;
+use mvdata_traffic::{Pose2, SceneConfig, TrafficScene};
+
+use crate::dynamics::{Control, Vehicle, VehicleState};
+use crate::expert::{Driver, Observation, Plan};
+use crate::infractions::{EpisodeEnd, EpisodeLimits, Infraction, InfractionMonitor, Scores};
+use crate::route_tracker::{RouteProgress, RouteTracker};
+
+/// Vehicles within this radius of the ego are read every step (the LiDAR's range), m.
+pub const PERCEPTION_RADIUS_M: f64 = 85.0;
+
+/// What an episode is made of.
+#[derive(Debug, Clone)]
+pub struct EpisodeConfig {
+    pub profile: VehicleProfile,
+    pub net_file: PathBuf,
+    pub seed: u64,
+    pub background_vehicles: usize,
+    pub route_length_m: f64,
+    pub limits: EpisodeLimits,
+}
+
+/// Everything known at one step, after the driver chose its control.
+#[derive(Debug)]
+pub struct StepView<'a> {
+    pub step: u64,
+    pub time_s: f64,
+    pub state: &'a VehicleState,
+    pub control: &'a Control,
+    pub plan: &'a Plan,
+    pub progress: RouteProgress,
+    pub route: &'a EgoRoute,
+    pub nearby: &'a [NearbyVehicle],
+    pub signals: &'a [RouteSignalState],
+    /// Infractions detected at this step.
+    pub events: &'a [Infraction],
+}
+
+/// The result of an episode.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct EpisodeSummary {
+    pub vehicle: String,
+    pub seed: u64,
+    pub end: EpisodeEnd,
+    pub steps: u64,
+    pub time_s: f64,
+    pub route_length_m: f64,
+    pub left_turns: usize,
+    pub right_turns: usize,
+    pub scores: Scores,
+    pub infractions: Vec<Infraction>,
+}
+
+/// A scene set-up hook (for scripted scenarios in tests: parked cars, forced lights).
+pub type SceneHook<'a> = &'a mut dyn FnMut(&mut TrafficScene) -> mvdata_traffic::Result<()>;
+
+/// Runs an episode to its end. `make_driver` gets the planned route; `setup` may change the
+/// scene before the first step; `observer` sees every step.
+pub fn run_episode(
+    config: &EpisodeConfig,
+    make_driver: &mut dyn FnMut(&EgoRoute) -> Box<dyn Driver>,
+    setup: Option<SceneHook<'_>>,
+    observer: &mut dyn FnMut(&StepView<'_>, &TrafficScene),
+) -> mvdata_traffic::Result<EpisodeSummary> {
+    let profile = &config.profile;
+    let e = &profile.extent;
+    let mut scene = TrafficScene::start(&SceneConfig {
+        net_file: config.net_file.clone(),
+        seed: config.seed,
+        background_vehicles: config.background_vehicles,
+        route_length_m: config.route_length_m,
+        ego: EgoShape {
+            length_m: e.length_m,
+            width_m: e.width_m,
+            height_m: e.height_m,
+        },
+    })?;
+    if let Some(setup) = setup {
+        setup(&mut scene)?;
+    }
+    let route = scene.route.clone();
+    let start = scene.start_pose();
+    let mut vehicle = Vehicle::new(profile, [start.position.x, start.position.y], start.yaw_rad);
+    let mut driver = make_driver(&route);
+    let mut tracker = RouteTracker::new();
+    let mut monitor = InfractionMonitor::new(&route, e.length_m, e.width_m, config.limits);
+    let mut step: u64 = 0;
+    let end = loop {
+        let time_s = step as f64 * STEP_LENGTH_S;
+        let state = vehicle.state();
+        let position = Vec2::new(state.position_m[0], state.position_m[1]);
+        let nearby = scene.nearby_vehicles(position, PERCEPTION_RADIUS_M)?;
+        let signals = scene.route_signal_states()?;
+        let progress = tracker.update(&route, position);
+        let events = monitor
+            .update(time_s, &state, progress, &route, &nearby, &signals)
+            .to_vec();
+        let (control, plan) = driver.drive(&Observation {
+            state: &state,
+            route: &route,
+            progress,
+            nearby: &nearby,
+            signals: &signals,
+        });
+        observer(
+            &StepView {
+                step,
+                time_s,
+                state: &state,
+                control: &control,
+                plan: &plan,
+                progress,
+                route: &route,
+                nearby: &nearby,
+                signals: &signals,
+                events: &events,
+            },
+            &scene,
+        );
+        if let Some(end) = monitor.end() {
+            break end;
+        }
+        vehicle.step(control, STEP_LENGTH_S);
+        let next = vehicle.state();
+        scene.step(
+            Pose2 {
+                position: Vec2::new(next.position_m[0], next.position_m[1]),
+                yaw_rad: next.yaw_rad,
+            },
+            next.speed_mps(),
+        )?;
+        step += 1;
+    };
+    scene.close()?;
+    Ok(EpisodeSummary {
+        vehicle: profile.id.clone(),
+        seed: config.seed,
+        end,
+        steps: step + 1,
+        time_s: step as f64 * STEP_LENGTH_S,
+        route_length_m: route.length_m(),
+        left_turns: route.left_turns,
+        right_turns: route.right_turns,
+        scores: monitor.scores(),
+        infractions: monitor.events().to_vec(),
+    })
+}

@@ -1,0 +1,136 @@
+//! `mvcollect evaluate`: the expert drives every vehicle of a set over the same seeded routes
+//! (no sensors, nothing written) and a per-vehicle table of scores is printed.
+
+use std::collections::BTreeMap;
+use std::io::Write;
+use std::path::PathBuf;
+
+use anyhow::{Context, Result};
+
+use mvdata_schemas::VehicleProfile;
+use mvdata_traffic::{Town, TownSpec};
+
+use crate::cli::{TownKind, WorldArgs};
+use crate::episode::{EpisodeConfig, EpisodeSummary, run_episode};
+use crate::expert::{Expert, ExpertRules};
+use crate::infractions::{EpisodeEnd, EpisodeLimits};
+
+impl WorldArgs {
+    /// The town these options name.
+    pub fn town(&self) -> Town {
+        match (&self.net, self.town) {
+            (Some(path), _) => Town::File(path.clone()),
+            (None, TownKind::Grid) => Town::Generated(TownSpec::Grid {
+                junctions: self.town_size,
+                block_m: 100.0,
+                lanes: self.lanes,
+            }),
+            (None, TownKind::Spider) => Town::Generated(TownSpec::Spider {
+                arms: self.town_size.max(3),
+                circles: 3,
+                ring_spacing_m: 90.0,
+                lanes: self.lanes,
+            }),
+            (None, TownKind::Random) => Town::Generated(TownSpec::Random {
+                iterations: 20 * self.town_size.max(1),
+                seed: self.seed,
+                lanes: self.lanes,
+            }),
+        }
+    }
+
+    pub fn town_cache_dir(&self) -> PathBuf {
+        self.town_cache
+            .clone()
+            .unwrap_or_else(|| std::env::temp_dir().join("mvdata-towns"))
+    }
+
+    /// The network file, generated (and cached) if needed.
+    pub fn net_file(&self) -> Result<PathBuf> {
+        let town = self.town();
+        town.net_file(&self.town_cache_dir())
+            .with_context(|| format!("preparing town {}", town.name()))
+    }
+
+    pub fn limits(&self) -> EpisodeLimits {
+        EpisodeLimits {
+            blocked_after_s: self.blocked_after_s,
+            ..EpisodeLimits::default()
+        }
+    }
+}
+
+/// Drives one vehicle over one route with the expert.
+pub fn evaluate_one(
+    profile: &VehicleProfile,
+    world: &WorldArgs,
+    net_file: &std::path::Path,
+    route: usize,
+) -> Result<EpisodeSummary> {
+    let config = EpisodeConfig {
+        profile: profile.clone(),
+        net_file: net_file.to_owned(),
+        seed: world.seed + route as u64,
+        background_vehicles: world.traffic,
+        route_length_m: world.route_length_m,
+        limits: world.limits(),
+    };
+    run_episode(
+        &config,
+        &mut |r| Box::new(Expert::new(profile, r, ExpertRules::default())),
+        None,
+        &mut |_, _| {},
+    )
+    .with_context(|| format!("episode of {} on route {route}", profile.id))
+}
+
+/// Writes the per-vehicle table: mean RC, IP, DS over the vehicle's episodes, clean count,
+/// and infraction counts by kind.
+pub fn write_table(out: &mut impl Write, results: &[EpisodeSummary]) -> std::io::Result<()> {
+    let mut by_vehicle: BTreeMap<&str, Vec<&EpisodeSummary>> = BTreeMap::new();
+    let mut order = Vec::new();
+    for r in results {
+        if !by_vehicle.contains_key(r.vehicle.as_str()) {
+            order.push(r.vehicle.as_str());
+        }
+        by_vehicle.entry(&r.vehicle).or_default().push(r);
+    }
+    writeln!(
+        out,
+        "| vehicle | episodes | clean | RC | IP | DS | completed | infractions |\n| --- | --- | --- | --- | --- | --- | --- | --- |"
+    )?;
+    for vehicle in order {
+        let eps = &by_vehicle[vehicle];
+        let n = eps.len() as f64;
+        let mean = |f: fn(&EpisodeSummary) -> f64| eps.iter().map(|e| f(e)).sum::<f64>() / n;
+        let mut kinds: BTreeMap<String, usize> = BTreeMap::new();
+        for e in eps.iter() {
+            for i in &e.infractions {
+                *kinds.entry(format!("{:?}", i.kind)).or_default() += 1;
+            }
+        }
+        let infractions = if kinds.is_empty() {
+            "-".to_owned()
+        } else {
+            kinds
+                .iter()
+                .map(|(k, c)| format!("{k} x{c}"))
+                .collect::<Vec<_>>()
+                .join(", ")
+        };
+        writeln!(
+            out,
+            "| {vehicle} | {} | {} | {:.1} | {:.3} | {:.1} | {} | {infractions} |",
+            eps.len(),
+            eps.iter().filter(|e| e.scores.is_clean()).count(),
+            mean(|e| e.scores.route_completion),
+            mean(|e| e.scores.infraction_penalty),
+            mean(|e| e.scores.driving_score),
+            eps.iter()
+                .filter(|e| e.end == EpisodeEnd::Completed)
+                .count(),
+        )?;
+    }
+    let clean = results.iter().filter(|e| e.scores.is_clean()).count();
+    writeln!(out, "\n{clean} of {} episodes clean", results.len())
+}

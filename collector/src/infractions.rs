@@ -1,0 +1,320 @@
+//! Infractions and driving scores with CARLA leaderboard semantics: collisions, red lights,
+//! driving outside the lanes, route deviation, blocked and route timeout; route completion
+//! RC, infraction penalty IP (a product of penalties, scaled by the share driven outside the
+//! lanes) and driving score DS = RC x IP.
+
+use std::collections::BTreeMap;
+
+use serde::{Deserialize, Serialize};
+
+use mvdata_traffic::Pose2;
+use mvdata_traffic::geometry::Vec2;
+use mvdata_traffic::route::EgoRoute;
+use mvdata_traffic::scene::{LightState, NearbyVehicle, RouteSignalState};
+
+use crate::boxes::OrientedBox;
+use crate::dynamics::VehicleState;
+use crate::route_tracker::RouteProgress;
+
+/// Leaderboard penalties.
+pub const PENALTY_COLLISION_PEDESTRIAN: f64 = 0.50;
+pub const PENALTY_COLLISION_VEHICLE: f64 = 0.60;
+pub const PENALTY_COLLISION_STATIC: f64 = 0.65;
+pub const PENALTY_RED_LIGHT: f64 = 0.70;
+pub const PENALTY_STOP_SIGN: f64 = 0.80;
+/// Off the route by more than this ends the episode, m.
+pub const ROUTE_DEVIATION_M: f64 = 30.0;
+/// Outside the lane: farther than half the lane width plus this from the lane centre, m.
+pub const OUTSIDE_LANE_MARGIN_M: f64 = 1.3;
+/// Slower than this counts as standing still (blocked), m/s.
+pub const BLOCKED_SPEED_MPS: f64 = 0.1;
+/// Repeated collisions with the same vehicle count once within this time, s.
+const COLLISION_COOLDOWN_S: f64 = 5.0;
+
+/// What happened.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum InfractionKind {
+    CollisionVehicle,
+    CollisionStatic,
+    CollisionPedestrian,
+    RedLight,
+    StopSign,
+    RouteDeviation,
+    Blocked,
+    RouteTimeout,
+}
+
+impl InfractionKind {
+    /// The factor the infraction multiplies IP by (1 for those that end the episode instead).
+    pub fn penalty(self) -> f64 {
+        match self {
+            InfractionKind::CollisionVehicle => PENALTY_COLLISION_VEHICLE,
+            InfractionKind::CollisionStatic => PENALTY_COLLISION_STATIC,
+            InfractionKind::CollisionPedestrian => PENALTY_COLLISION_PEDESTRIAN,
+            InfractionKind::RedLight => PENALTY_RED_LIGHT,
+            InfractionKind::StopSign => PENALTY_STOP_SIGN,
+            InfractionKind::RouteDeviation
+            | InfractionKind::Blocked
+            | InfractionKind::RouteTimeout => 1.0,
+        }
+    }
+}
+
+/// One infraction event.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Infraction {
+    pub kind: InfractionKind,
+    pub time_s: f64,
+    pub position: Vec2,
+    /// The other party (vehicle id, or the traffic light and its signal index).
+    pub other: Option<String>,
+}
+
+/// Why an episode ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum EpisodeEnd {
+    Completed,
+    RouteDeviation,
+    Blocked,
+    RouteTimeout,
+}
+
+/// The episode's scores.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Scores {
+    /// Percent of the route's length passed.
+    pub route_completion: f64,
+    /// Product of penalties (1 = none).
+    pub infraction_penalty: f64,
+    /// RC x IP, percent.
+    pub driving_score: f64,
+    /// Percent of the distance driven outside the lanes.
+    pub outside_lane_pct: f64,
+}
+
+impl Scores {
+    /// Clean: nothing lost (DS = 100).
+    pub fn is_clean(&self) -> bool {
+        self.driving_score >= 100.0 - 1e-9
+    }
+}
+
+/// Limits of an episode.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct EpisodeLimits {
+    /// Standing still for longer ends the episode (leaderboard: 180 s).
+    pub blocked_after_s: f64,
+    /// Route timeout per metre of route, plus a constant (leaderboard: 0.8 s/m + 5 s).
+    pub timeout_s_per_m: f64,
+    pub timeout_base_s: f64,
+}
+
+impl Default for EpisodeLimits {
+    fn default() -> Self {
+        EpisodeLimits {
+            blocked_after_s: 180.0,
+            timeout_s_per_m: 0.8,
+            timeout_base_s: 5.0,
+        }
+    }
+}
+
+/// Watches the ego step by step.
+#[derive(Debug, Clone)]
+pub struct InfractionMonitor {
+    limits: EpisodeLimits,
+    route_length_m: f64,
+    ego_length_m: f64,
+    ego_width_m: f64,
+    events: Vec<Infraction>,
+    last_collision_s: BTreeMap<String, f64>,
+    standing_since_s: Option<f64>,
+    previous_front_s: Option<f64>,
+    previous_position: Option<Vec2>,
+    distance_m: f64,
+    outside_m: f64,
+    progress_s: f64,
+    goal_distance_m: f64,
+    end: Option<EpisodeEnd>,
+}
+
+impl InfractionMonitor {
+    pub fn new(
+        route: &EgoRoute,
+        ego_length_m: f64,
+        ego_width_m: f64,
+        limits: EpisodeLimits,
+    ) -> Self {
+        InfractionMonitor {
+            limits,
+            route_length_m: route.length_m(),
+            ego_length_m,
+            ego_width_m,
+            events: Vec::new(),
+            last_collision_s: BTreeMap::new(),
+            standing_since_s: None,
+            previous_front_s: None,
+            previous_position: None,
+            distance_m: 0.0,
+            outside_m: 0.0,
+            progress_s: 0.0,
+            goal_distance_m: f64::INFINITY,
+            end: None,
+        }
+    }
+
+    /// All events so far.
+    pub fn events(&self) -> &[Infraction] {
+        &self.events
+    }
+
+    pub fn end(&self) -> Option<EpisodeEnd> {
+        self.end
+    }
+
+    /// Checks the ego at time `time_s`; returns the events this step added. After an end is
+    /// reached further updates add nothing.
+    pub fn update(
+        &mut self,
+        time_s: f64,
+        state: &VehicleState,
+        progress: RouteProgress,
+        route: &EgoRoute,
+        nearby: &[NearbyVehicle],
+        signals: &[RouteSignalState],
+    ) -> &[Infraction] {
+        let first_new = self.events.len();
+        if self.end.is_some() {
+            return &self.events[first_new..];
+        }
+        let position = Vec2::new(state.position_m[0], state.position_m[1]);
+        let add = |events: &mut Vec<Infraction>, kind, other: Option<String>| {
+            events.push(Infraction {
+                kind,
+                time_s,
+                position,
+                other,
+            })
+        };
+
+        // Collisions: the ego's box against every nearby box.
+        let ego_box = OrientedBox::new(
+            Pose2 {
+                position,
+                yaw_rad: state.yaw_rad,
+            },
+            self.ego_length_m,
+            self.ego_width_m,
+        );
+        for other in nearby {
+            if other.pose.position.distance(position) > self.ego_length_m + other.length_m {
+                continue;
+            }
+            let other_box = OrientedBox::new(other.pose, other.length_m, other.width_m);
+            if !ego_box.intersects(&other_box) {
+                continue;
+            }
+            let recent = self
+                .last_collision_s
+                .get(&other.id)
+                .is_some_and(|t| time_s - t < COLLISION_COOLDOWN_S);
+            self.last_collision_s.insert(other.id.clone(), time_s);
+            if !recent {
+                let kind = if other.id.starts_with("parked.") {
+                    InfractionKind::CollisionStatic
+                } else {
+                    InfractionKind::CollisionVehicle
+                };
+                add(&mut self.events, kind, Some(other.id.clone()));
+            }
+        }
+
+        // Red lights: the front bumper crossing a stop line while its signal is red.
+        let front_s = progress.s_m + self.ego_length_m / 2.0;
+        if let Some(previous) = self.previous_front_s {
+            for signal in signals {
+                let red = matches!(signal.state, LightState::Red | LightState::RedYellow);
+                if red && previous < signal.stop_s_m && front_s >= signal.stop_s_m {
+                    let s = &signal.signal;
+                    add(
+                        &mut self.events,
+                        InfractionKind::RedLight,
+                        Some(format!("{}#{}", s.tls_id, s.link_index)),
+                    );
+                }
+            }
+        }
+        self.previous_front_s = Some(front_s.max(self.previous_front_s.unwrap_or(f64::MIN)));
+
+        // Outside the lanes: distance driven farther than w/2 + 1.3 m from the route's lane centre.
+        if let Some(previous) = self.previous_position {
+            let step = previous.distance(position);
+            self.distance_m += step;
+            let lane_half = route.points[progress.index].lane_width_m / 2.0;
+            if progress.lateral_m > lane_half + OUTSIDE_LANE_MARGIN_M {
+                self.outside_m += step;
+            }
+        }
+        self.previous_position = Some(position);
+        self.progress_s = self.progress_s.max(progress.s_m);
+
+        // Episode ends.
+        let speed = state.speed_mps().abs();
+        if speed < BLOCKED_SPEED_MPS {
+            let since = *self.standing_since_s.get_or_insert(time_s);
+            if time_s - since > self.limits.blocked_after_s {
+                add(&mut self.events, InfractionKind::Blocked, None);
+                self.end = Some(EpisodeEnd::Blocked);
+            }
+        } else {
+            self.standing_since_s = None;
+        }
+        if self.end.is_none() && progress.lateral_m > ROUTE_DEVIATION_M {
+            add(&mut self.events, InfractionKind::RouteDeviation, None);
+            self.end = Some(EpisodeEnd::RouteDeviation);
+        }
+        let end_point = route.points.last().map_or(position, |p| p.position);
+        self.goal_distance_m = end_point.distance(position);
+        if self.end.is_none()
+            && self.progress_s >= self.route_length_m - 1.0
+            && self.goal_distance_m < 10.0
+        {
+            self.end = Some(EpisodeEnd::Completed);
+        }
+        let timeout =
+            self.limits.timeout_base_s + self.limits.timeout_s_per_m * self.route_length_m;
+        if self.end.is_none() && time_s > timeout {
+            add(&mut self.events, InfractionKind::RouteTimeout, None);
+            self.end = Some(EpisodeEnd::RouteTimeout);
+        }
+        &self.events[first_new..]
+    }
+
+    /// The scores as of now.
+    pub fn scores(&self) -> Scores {
+        let mut rc = (100.0 * self.progress_s / self.route_length_m.max(1e-9)).clamp(0.0, 100.0);
+        // Leaderboard: above 99 % within 10 m of the goal counts as the whole route.
+        if rc >= 99.0 && self.goal_distance_m < 10.0 {
+            rc = 100.0;
+        }
+        let outside_pct = if self.distance_m > 0.0 {
+            100.0 * self.outside_m / self.distance_m
+        } else {
+            0.0
+        };
+        let penalty: f64 = self
+            .events
+            .iter()
+            .map(|e| e.kind.penalty())
+            .product::<f64>()
+            * (1.0 - outside_pct / 100.0);
+        Scores {
+            route_completion: rc,
+            infraction_penalty: penalty,
+            driving_score: rc * penalty,
+            outside_lane_pct: outside_pct,
+        }
+    }
+}
