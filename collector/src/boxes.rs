@@ -83,7 +83,8 @@ mod tests {
         assert!(!a.intersects(&boxed(0.0, 3.1, std::f64::consts::FRAC_PI_2)));
         assert!(a.intersects(&boxed(0.0, 2.9, std::f64::consts::FRAC_PI_2)));
         // Diagonal: corner gaps that a circle test would get wrong.
-        let diagonal = boxed(3.2, 2.2, std::f64::consts::FRAC_PI_4);
+        let diagonal = boxed(3.5, 2.5, std::f64::consts::FRAC_PI_4);
+        assert!(a.intersects(&boxed(3.4, 2.4, std::f64::consts::FRAC_PI_4)));
         assert!(!a.intersects(&diagonal));
         assert_eq!(a.corners()[0], Vec2::new(2.0, 1.0));
     }
