@@ -27,6 +27,25 @@ pub enum Command {
     /// a per-vehicle table of route completion, infraction penalty, driving score and
     /// infractions.
     Evaluate(EvaluateArgs),
+    /// Drive a vehicle with the expert for a while and write what its sensors see at that
+    /// moment as PNG files: camera RGB, semantics and depth, and the LiDAR BEV grid.
+    Render(RenderArgs),
+}
+
+/// Options of `mvcollect render`.
+#[derive(Debug, Args)]
+pub struct RenderArgs {
+    /// The vehicle (an id from the catalogue).
+    #[arg(long, default_value = "vehicle.lincoln.mkz_2017")]
+    pub vehicle: String,
+    /// Sim time after which the frame is taken, s.
+    #[arg(long, default_value_t = 25.0)]
+    pub after_s: f64,
+    /// Directory for rgb.png, semantic.png, depth.png and bev.png.
+    #[arg(long, default_value = "render")]
+    pub out: PathBuf,
+    #[command(flatten)]
+    pub world: WorldArgs,
 }
 
 /// Which town to drive in.

@@ -53,7 +53,8 @@ pub struct StepView<'a> {
 pub struct EpisodeSummary {
     pub vehicle: String,
     pub seed: u64,
-    pub end: EpisodeEnd,
+    /// How it ended; `None` when the observer stopped it early.
+    pub end: Option<EpisodeEnd>,
     pub steps: u64,
     pub time_s: f64,
     pub route_length_m: f64,
@@ -62,6 +63,31 @@ pub struct EpisodeSummary {
     pub scores: Scores,
     pub infractions: Vec<Infraction>,
 }
+
+/// What the observer wants after a step.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Flow {
+    Continue,
+    /// End the episode here (its summary says how far it got).
+    Stop,
+}
+
+/// Why an episode could not run to its end.
+#[derive(Debug, thiserror::Error)]
+pub enum EpisodeError {
+    #[error(transparent)]
+    Traffic(#[from] mvdata_traffic::TrafficError),
+    /// The observer (e.g. the recorder) failed.
+    #[error("{0}")]
+    Observer(Box<dyn std::error::Error + Send + Sync>),
+}
+
+/// An observer of every step; it may read the scene (e.g. the traffic lights for sensors).
+pub type Observer<'a> = &'a mut dyn FnMut(
+    &StepView<'_>,
+    &mut TrafficScene,
+)
+    -> Result<Flow, Box<dyn std::error::Error + Send + Sync>>;
 
 /// A scene set-up hook (for scripted scenarios in tests: parked cars, forced lights).
 pub type SceneHook<'a> = &'a mut dyn FnMut(&mut TrafficScene) -> mvdata_traffic::Result<()>;
@@ -72,8 +98,8 @@ pub fn run_episode(
     config: &EpisodeConfig,
     make_driver: &mut dyn FnMut(&EgoRoute) -> Box<dyn Driver>,
     setup: Option<SceneHook<'_>>,
-    observer: &mut dyn FnMut(&StepView<'_>, &TrafficScene),
-) -> mvdata_traffic::Result<EpisodeSummary> {
+    observer: Observer<'_>,
+) -> Result<EpisodeSummary, EpisodeError> {
     let profile = &config.profile;
     let e = &profile.extent;
     let mut scene = TrafficScene::start(&SceneConfig {
@@ -114,7 +140,7 @@ pub fn run_episode(
             nearby: &nearby,
             signals: &signals,
         });
-        observer(
+        let flow = observer(
             &StepView {
                 step,
                 time_s,
@@ -127,10 +153,14 @@ pub fn run_episode(
                 signals: &signals,
                 events: &events,
             },
-            &scene,
-        );
+            &mut scene,
+        )
+        .map_err(EpisodeError::Observer)?;
         if let Some(end) = monitor.end() {
-            break end;
+            break Some(end);
+        }
+        if flow == Flow::Stop {
+            break None;
         }
         vehicle.step(control, STEP_LENGTH_S);
         let next = vehicle.state();

@@ -11,7 +11,7 @@ use mvdata_schemas::VehicleProfile;
 use mvdata_traffic::{Town, TownSpec};
 
 use crate::cli::{TownKind, WorldArgs};
-use crate::episode::{EpisodeConfig, EpisodeSummary, run_episode};
+use crate::episode::{EpisodeConfig, EpisodeSummary, Flow, run_episode};
 use crate::expert::{Expert, ExpertRules};
 use crate::infractions::{EpisodeEnd, EpisodeLimits};
 
@@ -79,7 +79,7 @@ pub fn evaluate_one(
         &config,
         &mut |r| Box::new(Expert::new(profile, r, ExpertRules::default())),
         None,
-        &mut |_, _| {},
+        &mut |_, _| Ok(Flow::Continue),
     )
     .with_context(|| format!("episode of {} on route {route}", profile.id))
 }
@@ -127,7 +127,7 @@ pub fn write_table(out: &mut impl Write, results: &[EpisodeSummary]) -> std::io:
             mean(|e| e.scores.infraction_penalty),
             mean(|e| e.scores.driving_score),
             eps.iter()
-                .filter(|e| e.end == EpisodeEnd::Completed)
+                .filter(|e| e.end == Some(EpisodeEnd::Completed))
                 .count(),
         )?;
     }

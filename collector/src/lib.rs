@@ -8,5 +8,7 @@ pub mod episode;
 pub mod evaluate_cmd;
 pub mod expert;
 pub mod infractions;
+pub mod render_cmd;
 pub mod route_tracker;
+pub mod sensors;
 pub mod vehicles_cmd;

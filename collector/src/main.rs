@@ -7,13 +7,19 @@ use anyhow::{Context, Result};
 use clap::Parser;
 
 use mvdata_collector::cli::{Cli, CollectArgs, Command, EvaluateArgs, VehiclesArgs};
-use mvdata_collector::{evaluate_cmd, vehicles_cmd};
+use mvdata_collector::{evaluate_cmd, render_cmd, vehicles_cmd};
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Some(Command::Vehicles(args)) => vehicles(args),
         Some(Command::Evaluate(args)) => evaluate(args),
+        Some(Command::Render(args)) => render_cmd::render(&args).map(|paths| {
+            for p in paths {
+                println!("{}", p.display());
+            }
+            ExitCode::SUCCESS
+        }),
         None => collect(cli.collect),
     };
     match result {

@@ -4,7 +4,7 @@
 use std::sync::{Mutex, MutexGuard};
 
 use mvdata_collector::dynamics::Control;
-use mvdata_collector::episode::{EpisodeConfig, EpisodeSummary, run_episode};
+use mvdata_collector::episode::{EpisodeConfig, EpisodeSummary, Flow, run_episode};
 use mvdata_collector::expert::{Driver, Expert, ExpertRules, Observation, Plan};
 use mvdata_collector::infractions::{
     EpisodeEnd, EpisodeLimits, InfractionKind, PENALTY_COLLISION_STATIC, PENALTY_RED_LIGHT,
@@ -57,6 +57,7 @@ fn run(
         if route.is_none() {
             route = Some(view.route.clone());
         }
+        Ok(Flow::Continue)
     })
     .unwrap();
     (summary, route.unwrap())
@@ -73,7 +74,7 @@ fn running_red_lights_is_detected_at_each_stop_line() {
         &mut expert(rules),
         &mut |scene| scene.force_all_lights('r'),
     );
-    assert_eq!(summary.end, EpisodeEnd::Completed);
+    assert_eq!(summary.end, Some(EpisodeEnd::Completed));
     let crossed: Vec<_> = route
         .signals
         .iter()
@@ -119,7 +120,7 @@ fn the_expert_waits_at_a_red_light_forever_and_is_blocked() {
         &mut expert(ExpertRules::default()),
         &mut |scene| scene.force_all_lights('r'),
     );
-    assert_eq!(summary.end, EpisodeEnd::Blocked);
+    assert_eq!(summary.end, Some(EpisodeEnd::Blocked));
     // No red light was run; it stopped before the first stop line.
     assert_eq!(summary.infractions.len(), 1, "{:?}", summary.infractions);
     assert_eq!(summary.infractions[0].kind, InfractionKind::Blocked);
@@ -195,7 +196,7 @@ fn hitting_a_parked_vehicle_is_one_static_collision() {
         "contact {d} m from the parked car"
     );
     assert!((summary.scores.infraction_penalty - PENALTY_COLLISION_STATIC).abs() < 1e-9);
-    assert_eq!(summary.end, EpisodeEnd::Completed);
+    assert_eq!(summary.end, Some(EpisodeEnd::Completed));
 }
 
 /// Brakes forever.
@@ -250,7 +251,7 @@ fn standing_still_forever_is_blocked_after_the_threshold() {
     let (summary, _) = run(&config(2, limits), &mut |_| Box::new(Stands), &mut |_| {
         Ok(())
     });
-    assert_eq!(summary.end, EpisodeEnd::Blocked);
+    assert_eq!(summary.end, Some(EpisodeEnd::Blocked));
     assert_eq!(summary.infractions.len(), 1);
     let event = &summary.infractions[0];
     assert_eq!(event.kind, InfractionKind::Blocked);
@@ -276,7 +277,7 @@ fn leaving_the_route_ends_the_episode() {
     assert!(
         matches!(
             summary.end,
-            EpisodeEnd::RouteTimeout | EpisodeEnd::RouteDeviation
+            Some(EpisodeEnd::RouteTimeout | EpisodeEnd::RouteDeviation)
         ),
         "{:?}",
         summary.end

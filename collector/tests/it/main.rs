@@ -2,4 +2,6 @@
 
 mod dynamics;
 mod infractions;
+mod render;
+mod sensors;
 mod vehicles_check;

@@ -1,0 +1,116 @@
+//! Benchmark (not a test): LiDAR rays per second per core, camera milliseconds per frame per
+//! core and BEV milliseconds, on the default town with its buildings and 150 vehicles.
+//! Run: `cargo run --release -p mvdata-collector --example bench_sensors`.
+
+use std::time::Instant;
+
+use mvdata_collector::sensors::rig::{RigConfig, SensorRig};
+use mvdata_collector::sensors::world::StaticWorld;
+use mvdata_collector::sensors::{bev, camera, lidar};
+use mvdata_traffic::scene::EgoShape;
+use mvdata_traffic::{SceneConfig, Town, TownSpec, TrafficScene};
+
+fn main() {
+    let cache = std::env::temp_dir().join("mvdata-bench-towns");
+    let profile = mvdata_schemas::catalogue()[0].clone();
+    let mut scene = TrafficScene::start(&SceneConfig {
+        net_file: Town::Generated(TownSpec::default())
+            .net_file(&cache)
+            .unwrap(),
+        seed: 42,
+        background_vehicles: 150,
+        route_length_m: 400.0,
+        ego: EgoShape {
+            length_m: 4.9,
+            width_m: 2.1,
+            height_m: 1.5,
+        },
+    })
+    .unwrap();
+    // Let the fleet spread out and drive the ego 60 m into the town.
+    for step in 1..=600 {
+        let pose = scene.pose_on_route(2.5 + step as f64 * 0.1);
+        scene.step(pose, 2.0).unwrap();
+    }
+    let ego = scene.pose_on_route(62.5);
+    let vehicles = scene.nearby_vehicles(ego.position, 1.0e6).unwrap();
+    let lights = scene.traffic_light_states().unwrap();
+    let world = StaticWorld::build(&scene.road_map, 42);
+    scene.close().unwrap();
+    let rig = SensorRig {
+        config: RigConfig::transfuser(&profile),
+        world,
+    };
+    let light = |tls: &str, i: usize| {
+        lights.get(tls).and_then(|s| s.chars().nth(i)).map_or(
+            mvdata_traffic::scene::LightState::Off,
+            mvdata_traffic::scene::LightState::from_sumo,
+        )
+    };
+    let prisms = rig.world.frame_prisms(&vehicles, &light);
+    println!(
+        "scene: {} vehicles, {} buildings, {} signal posts, {} prisms",
+        vehicles.len(),
+        rig.world.buildings.len(),
+        rig.world.posts.len(),
+        prisms.len()
+    );
+
+    let one_core = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .unwrap();
+    let c = &rig.config;
+    let rays = (c.lidar.columns() * c.lidar.channels) as f64;
+    let (lidar_s, points) =
+        one_core.install(|| best_of(5, 10, || lidar::scan(&c.lidar, &prisms, ego, 0)));
+    let mut image = camera::CameraImage::new(c.camera.width, c.camera.height);
+    let (camera_s, _) = one_core.install(|| {
+        best_of(5, 10, || {
+            camera::render(&c.camera, &rig.world, &prisms, ego, &mut image)
+        })
+    });
+    let (bev_s, _) = best_of(5, 50, || bev::histogram(&points));
+    let (two_lidar_s, _) = best_of(5, 10, || lidar::scan(&c.lidar, &prisms, ego, 0));
+    let (two_camera_s, _) = best_of(5, 10, || {
+        camera::render(&c.camera, &rig.world, &prisms, ego, &mut image)
+    });
+
+    println!(
+        "| sensor | figure (1 core) | target | all cores ({}) |",
+        rayon::current_num_threads()
+    );
+    println!("| --- | --- | --- | --- |");
+    println!(
+        "| LiDAR ({rays:.0} rays, {} points) | {:.1} Mrays/s | >= 20 Mrays/s | {:.1} Mrays/s |",
+        points.len(),
+        rays / lidar_s / 1e6,
+        rays / two_lidar_s / 1e6
+    );
+    println!(
+        "| camera {}x{} RGB+depth+semantic | {:.2} ms/frame | <= 4 ms | {:.2} ms |",
+        c.camera.width,
+        c.camera.height,
+        camera_s * 1e3,
+        two_camera_s * 1e3
+    );
+    println!(
+        "| BEV from {} points | {:.3} ms | <= 0.5 ms | - |",
+        points.len(),
+        bev_s * 1e3
+    );
+}
+
+/// Seconds per call: the best of `rounds` means over `calls` calls.
+fn best_of<T>(rounds: usize, calls: usize, mut f: impl FnMut() -> T) -> (f64, T) {
+    let mut best = f64::INFINITY;
+    let mut last = f();
+    for _ in 0..rounds {
+        let t = Instant::now();
+        for _ in 0..calls {
+            last = std::hint::black_box(f());
+        }
+        best = best.min(t.elapsed().as_secs_f64() / calls as f64);
+    }
+    (best, last)
+}

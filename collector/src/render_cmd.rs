@@ -1,0 +1,99 @@
+//! `mvcollect render`: one frame of the sensor rig as PNG files, to look at what the model sees.
+
+use std::path::Path;
+
+use anyhow::{Context, Result, bail};
+
+use mvdata_traffic::Pose2;
+use mvdata_traffic::geometry::Vec2;
+
+use crate::cli::RenderArgs;
+use crate::episode::{EpisodeConfig, Flow, run_episode};
+use crate::expert::{Expert, ExpertRules};
+use crate::sensors::bev::BEV_CELLS;
+use crate::sensors::preview;
+use crate::sensors::rig::{RigConfig, SensorFrame, SensorRig};
+use crate::sensors::world::StaticWorld;
+
+/// Drives, captures the frame at `after_s`, writes the PNGs; returns their paths.
+pub fn render(args: &RenderArgs) -> Result<Vec<std::path::PathBuf>> {
+    let profile = mvdata_schemas::catalogue()
+        .iter()
+        .find(|p| p.id == args.vehicle)
+        .with_context(|| format!("no catalogue vehicle `{}`", args.vehicle))?
+        .clone();
+    let config = EpisodeConfig {
+        profile: profile.clone(),
+        net_file: args.world.net_file()?,
+        seed: args.world.seed,
+        background_vehicles: args.world.traffic,
+        route_length_m: args.world.route_length_m,
+        limits: args.world.limits(),
+    };
+    let mut rig: Option<SensorRig> = None;
+    let mut frame: Option<SensorFrame> = None;
+    let capture_step = (args.after_s / mvdata_traffic::sumo::STEP_LENGTH_S).round() as u64;
+    run_episode(
+        &config,
+        &mut |route| Box::new(Expert::new(&profile, route, ExpertRules::default())),
+        None,
+        &mut |view, scene| {
+            let rig = rig.get_or_insert_with(|| SensorRig {
+                config: RigConfig::transfuser(&profile),
+                world: StaticWorld::build(&scene.road_map, config.seed),
+            });
+            if view.step < capture_step {
+                return Ok(Flow::Continue);
+            }
+            let ego = Pose2 {
+                position: Vec2::new(view.state.position_m[0], view.state.position_m[1]),
+                yaw_rad: view.state.yaw_rad,
+            };
+            let lights = scene.traffic_light_states()?;
+            frame = Some(rig.capture(ego, view.nearby, &lights, view.step));
+            Ok(Flow::Stop)
+        },
+    )?;
+    let Some(frame) = frame else {
+        bail!("the episode ended before {} s", args.after_s);
+    };
+    write_frame(&args.out, &frame)
+}
+
+/// Writes rgb.png, semantic.png, depth.png and bev.png of a frame.
+pub fn write_frame(dir: &Path, frame: &SensorFrame) -> Result<Vec<std::path::PathBuf>> {
+    fs_err::create_dir_all(dir)?;
+    let img = &frame.image;
+    let files = [
+        ("rgb.png", img.width, img.height, 3, img.rgb.clone()),
+        (
+            "semantic.png",
+            img.width,
+            img.height,
+            3,
+            preview::semantic_rgb(img),
+        ),
+        (
+            "depth.png",
+            img.width,
+            img.height,
+            1,
+            preview::depth_gray(img),
+        ),
+        (
+            "bev.png",
+            BEV_CELLS,
+            BEV_CELLS,
+            3,
+            preview::bev_rgb(&frame.bev),
+        ),
+    ];
+    let mut paths = Vec::new();
+    for (name, w, h, channels, data) in files {
+        let path = dir.join(name);
+        preview::write_png(&path, w, h, channels, &data)
+            .with_context(|| format!("writing {}", path.display()))?;
+        paths.push(path);
+    }
+    Ok(paths)
+}

@@ -1,0 +1,187 @@
+//! A level pinhole camera (TransFuser++: 1024 x 256, 110 degree horizontal field of view,
+//! no rotation) rendered in one pass: RGB (flat class colours, side faces shaded by a fixed
+//! sun, a sky gradient), depth (metres along the optical axis, as CARLA's depth camera; 1000 m
+//! for sky) and semantic labels (CARLA 0.9.12 class ids).
+//!
+//! Because the camera is level, every image column is a vertical fan of rays with one
+//! horizontal direction: footprints are intersected once per column (in parallel), then rows
+//! are filled in parallel.
+
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+use mvdata_traffic::Pose2;
+use mvdata_traffic::geometry::Vec2;
+
+use super::cast::{AzimuthBins, Hit, Span, column_spans, first_hit};
+use super::class;
+use super::world::{Prism, StaticWorld, Surface};
+
+/// Depth written for the sky, m (CARLA's far plane).
+pub const SKY_DEPTH_M: f32 = 1000.0;
+/// Prisms farther than this are not drawn, m.
+const DRAW_DISTANCE_M: f64 = 400.0;
+
+/// Camera settings.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct CameraConfig {
+    pub width: usize,
+    pub height: usize,
+    pub fov_deg: f64,
+    /// Position on the vehicle: x, y from the box centre, z above the ground, m.
+    pub mount_m: [f64; 3],
+}
+
+impl CameraConfig {
+    /// TransFuser++'s front camera at a mount.
+    pub fn transfuser(mount_m: [f64; 3]) -> Self {
+        CameraConfig {
+            width: 1024,
+            height: 256,
+            fov_deg: 110.0,
+            mount_m,
+        }
+    }
+
+    /// Focal length in pixels.
+    pub fn focal_px(&self) -> f64 {
+        self.width as f64 / 2.0 / (self.fov_deg.to_radians() / 2.0).tan()
+    }
+
+    /// The pixel (column, row) an ego-frame point projects to, if in front of the camera.
+    pub fn project(&self, point_ego: [f64; 3]) -> Option<(f64, f64)> {
+        let [mx, my, mz] = self.mount_m;
+        let (fwd, left, up) = (point_ego[0] - mx, point_ego[1] - my, point_ego[2] - mz);
+        if fwd <= 0.0 {
+            return None;
+        }
+        let f = self.focal_px();
+        Some((
+            self.width as f64 / 2.0 - f * left / fwd,
+            self.height as f64 / 2.0 - f * up / fwd,
+        ))
+    }
+}
+
+/// One rendered frame, row-major from the top-left pixel.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CameraImage {
+    pub width: usize,
+    pub height: usize,
+    /// Interleaved RGB, 3 bytes per pixel.
+    pub rgb: Vec<u8>,
+    pub depth_m: Vec<f32>,
+    pub semantic: Vec<u8>,
+}
+
+impl CameraImage {
+    pub fn new(width: usize, height: usize) -> Self {
+        CameraImage {
+            width,
+            height,
+            rgb: vec![0; width * height * 3],
+            depth_m: vec![0.0; width * height],
+            semantic: vec![0; width * height],
+        }
+    }
+}
+
+fn surface_color(s: Surface) -> [u8; 3] {
+    match s {
+        Surface::Road => [72, 72, 78],
+        Surface::LineWhite => [235, 235, 235],
+        Surface::LineYellow => [235, 200, 40],
+        Surface::Sidewalk => [160, 158, 150],
+        Surface::Ground => [96, 116, 70],
+    }
+}
+
+fn sky_color(row: usize, horizon: f64) -> [u8; 3] {
+    let t = (1.0 - row as f64 / horizon.max(1.0)).clamp(0.0, 1.0);
+    let mix = |a: f64, b: f64| (a + (b - a) * t) as u8;
+    [mix(170.0, 70.0), mix(200.0, 120.0), mix(235.0, 205.0)]
+}
+
+/// The sun's horizontal direction for shading side faces (world frame).
+const SUN: Vec2 = Vec2::new(0.6, 0.8);
+
+/// Renders a frame from the ego pose into `out` (which must have the configured size).
+pub fn render(
+    config: &CameraConfig,
+    world: &StaticWorld,
+    prisms: &[Prism],
+    ego: Pose2,
+    out: &mut CameraImage,
+) {
+    assert_eq!(
+        (out.width, out.height),
+        (config.width, config.height),
+        "image size"
+    );
+    let (w, h) = (config.width, config.height);
+    let f = config.focal_px();
+    let (cx, cy) = (w as f64 / 2.0, h as f64 / 2.0);
+    let forward = Vec2::from_heading(ego.yaw_rad);
+    let left = Vec2::new(-forward.y, forward.x);
+    let [mx, my, mz] = config.mount_m;
+    let origin = ego.position + forward * mx + left * my;
+    let bins = AzimuthBins::new(origin, prisms, DRAW_DISTANCE_M, 2048);
+
+    // Per column: the horizontal direction, its stretch (horizontal distance per unit of
+    // depth) and the spans of the prisms it passes.
+    let columns: Vec<(Vec2, f64, Vec<Span>)> = (0..w)
+        .into_par_iter()
+        .map(|u| {
+            let a = (u as f64 + 0.5 - cx) / f;
+            let stretch = (1.0 + a * a).sqrt();
+            let dir = (forward - left * a) * (1.0 / stretch);
+            let mut spans = Vec::new();
+            column_spans(
+                origin,
+                dir,
+                DRAW_DISTANCE_M,
+                bins.candidates(dir.heading()),
+                prisms,
+                &mut spans,
+            );
+            (dir, stretch, spans)
+        })
+        .collect();
+
+    let horizon = cy;
+    out.rgb
+        .par_chunks_mut(w * 3)
+        .zip(out.depth_m.par_chunks_mut(w))
+        .zip(out.semantic.par_chunks_mut(w))
+        .enumerate()
+        .for_each(|(v, ((rgb, depth), semantic))| {
+            let k = -(v as f64 + 0.5 - cy) / f;
+            for (u, (dir, stretch, spans)) in columns.iter().enumerate() {
+                let max_t = f64::from(SKY_DEPTH_M) * stretch;
+                let (color, d, c) = match first_hit(spans, prisms, mz, k / stretch, max_t) {
+                    Hit::Prism { t, prism, normal } => {
+                        let p = &prisms[prism as usize];
+                        let light = if normal == Vec2::default() {
+                            1.0
+                        } else {
+                            0.55 + 0.45 * (normal.x * SUN.x + normal.y * SUN.y).max(0.0)
+                        };
+                        let shade = |x: u8| (x as f64 * light) as u8;
+                        (
+                            [shade(p.color[0]), shade(p.color[1]), shade(p.color[2])],
+                            (t / stretch) as f32,
+                            p.class,
+                        )
+                    }
+                    Hit::Ground { t } => {
+                        let s = world.ground.surface(origin + *dir * t);
+                        (surface_color(s), (t / stretch) as f32, s.class())
+                    }
+                    Hit::Nothing => (sky_color(v, horizon), SKY_DEPTH_M, class::SKY),
+                };
+                rgb[3 * u..3 * u + 3].copy_from_slice(&color);
+                depth[u] = d;
+                semantic[u] = c;
+            }
+        });
+}

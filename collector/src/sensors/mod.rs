@@ -1,0 +1,29 @@
+//! Sensors: the scene they see (`world`), the shared 2.5D column ray caster (`cast`), the
+//! spinning LiDAR (`lidar`), the TransFuser++ BEV histogram (`bev`) and the camera (`camera`).
+//!
+//! The world is 2.5D: a flat ground (road, markings, sidewalks, ground) and vertical prisms
+//! (vehicles, buildings, poles, lamps). Both the LiDAR and the level pinhole camera cast rays in
+//! vertical fans: every ray of one LiDAR column or one image column shares its horizontal
+//! direction, so the footprint intersections are computed once per column and each ray only
+//! compares heights.
+
+pub mod bev;
+pub mod camera;
+pub mod cast;
+pub mod lidar;
+pub mod preview;
+pub mod rig;
+pub mod world;
+
+/// CARLA 0.9.12 semantic class ids.
+pub mod class {
+    pub const BUILDING: u8 = 1;
+    pub const POLE: u8 = 5;
+    pub const ROAD_LINE: u8 = 6;
+    pub const ROAD: u8 = 7;
+    pub const SIDEWALK: u8 = 8;
+    pub const VEHICLE: u8 = 10;
+    pub const SKY: u8 = 13;
+    pub const GROUND: u8 = 14;
+    pub const TRAFFIC_LIGHT: u8 = 18;
+}

@@ -1,0 +1,73 @@
+//! The sensor rig of one vehicle: its LiDAR and camera at the profile's mounts, over the
+//! episode's static world, producing one frame of every sensor at a time.
+
+use std::collections::BTreeMap;
+
+use serde::{Deserialize, Serialize};
+
+use mvdata_schemas::VehicleProfile;
+use mvdata_traffic::Pose2;
+use mvdata_traffic::scene::{LightState, NearbyVehicle};
+
+use super::bev;
+use super::camera::{self, CameraConfig, CameraImage};
+use super::lidar::{self, LidarConfig, LidarPoint};
+use super::world::StaticWorld;
+
+/// Sensor settings of a rig.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct RigConfig {
+    pub lidar: LidarConfig,
+    pub camera: CameraConfig,
+}
+
+impl RigConfig {
+    /// The TransFuser++ rig at a vehicle's mounts.
+    pub fn transfuser(profile: &VehicleProfile) -> RigConfig {
+        let mounts = profile.sensor_mounts();
+        RigConfig {
+            lidar: LidarConfig::transfuser(mounts.lidar_m),
+            camera: CameraConfig::transfuser(mounts.camera_m),
+        }
+    }
+}
+
+/// Everything the sensors produced at one instant.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SensorFrame {
+    pub points: Vec<LidarPoint>,
+    pub bev: Vec<u8>,
+    pub image: CameraImage,
+}
+
+/// A rig over a world.
+#[derive(Debug, Clone)]
+pub struct SensorRig {
+    pub config: RigConfig,
+    pub world: StaticWorld,
+}
+
+impl SensorRig {
+    /// One frame of every sensor. `light_states` maps traffic-light ids to SUMO state strings.
+    pub fn capture(
+        &self,
+        ego: Pose2,
+        vehicles: &[NearbyVehicle],
+        light_states: &BTreeMap<String, String>,
+        dropout_seed: u64,
+    ) -> SensorFrame {
+        let light = |tls: &str, index: usize| {
+            light_states
+                .get(tls)
+                .and_then(|s| s.chars().nth(index))
+                .map_or(LightState::Off, LightState::from_sumo)
+        };
+        let prisms = self.world.frame_prisms(vehicles, &light);
+        let points = lidar::scan(&self.config.lidar, &prisms, ego, dropout_seed);
+        let bev = bev::histogram(&points);
+        let c = &self.config.camera;
+        let mut image = CameraImage::new(c.width, c.height);
+        camera::render(c, &self.world, &prisms, ego, &mut image);
+        SensorFrame { points, bev, image }
+    }
+}

@@ -1,0 +1,474 @@
+//! What the sensors see: a ground map (road, lane markings, sidewalks, plain ground) rasterised
+//! once per episode from the road map, buildings placed deterministically off the road from the
+//! net and the seed, traffic-light poles with lamps, and each frame's vehicles as prisms.
+
+use rand::Rng;
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+
+use mvdata_traffic::Pose2;
+use mvdata_traffic::geometry::{Vec2, arc_lengths, offset_polyline};
+use mvdata_traffic::road_map::{MarkingColor, MarkingKind, RoadMap};
+use mvdata_traffic::scene::{LightState, NearbyVehicle};
+
+use super::class;
+
+/// Cell size of the ground map, m.
+pub const GROUND_CELL_M: f64 = 0.1;
+/// Ground-map tile side in cells (a tile is 25.6 m square).
+const TILE_CELLS: usize = 256;
+/// Width of the sidewalk along the outer edge of every road, m.
+pub const SIDEWALK_WIDTH_M: f64 = 2.5;
+/// Painted line width, m, and the dash pattern of dashed lines.
+const LINE_WIDTH_M: f64 = 0.15;
+const DASH_ON_M: f64 = 3.0;
+const DASH_OFF_M: f64 = 6.0;
+/// Buildings keep this far from road and sidewalk, m.
+const BUILDING_SETBACK_M: f64 = 2.0;
+
+/// What covers a ground cell.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[repr(u8)]
+pub enum Surface {
+    Ground = 0,
+    Road = 1,
+    Sidewalk = 2,
+    LineWhite = 3,
+    LineYellow = 4,
+}
+
+impl Surface {
+    fn from_code(c: u8) -> Surface {
+        match c {
+            1 => Surface::Road,
+            2 => Surface::Sidewalk,
+            3 => Surface::LineWhite,
+            4 => Surface::LineYellow,
+            _ => Surface::Ground,
+        }
+    }
+
+    /// The CARLA class id of the surface.
+    pub fn class(self) -> u8 {
+        match self {
+            Surface::Ground => class::GROUND,
+            Surface::Road => class::ROAD,
+            Surface::Sidewalk => class::SIDEWALK,
+            Surface::LineWhite | Surface::LineYellow => class::ROAD_LINE,
+        }
+    }
+}
+
+/// A tiled raster of surfaces; tiles exist only where something other than ground is.
+#[derive(Debug, Clone)]
+pub struct GroundMap {
+    origin: Vec2,
+    tiles_x: usize,
+    tiles_y: usize,
+    tiles: Vec<Option<Box<[u8]>>>,
+}
+
+impl GroundMap {
+    fn new(min: Vec2, max: Vec2) -> GroundMap {
+        let tile_m = TILE_CELLS as f64 * GROUND_CELL_M;
+        let tiles_x = ((max.x - min.x) / tile_m).ceil().max(1.0) as usize;
+        let tiles_y = ((max.y - min.y) / tile_m).ceil().max(1.0) as usize;
+        GroundMap {
+            origin: min,
+            tiles_x,
+            tiles_y,
+            tiles: vec![None; tiles_x * tiles_y],
+        }
+    }
+
+    #[inline]
+    fn cell(&self, p: Vec2) -> Option<(usize, usize)> {
+        let cx = (p.x - self.origin.x) * (1.0 / GROUND_CELL_M);
+        let cy = (p.y - self.origin.y) * (1.0 / GROUND_CELL_M);
+        // Truncation equals floor once negatives are excluded (and avoids a libm call).
+        if !(cx >= 0.0 && cy >= 0.0) {
+            return None;
+        }
+        let (cx, cy) = (cx as usize, cy as usize);
+        (cx < self.tiles_x * TILE_CELLS && cy < self.tiles_y * TILE_CELLS).then_some((cx, cy))
+    }
+
+    /// The surface at a point (ground outside the map).
+    #[inline]
+    pub fn surface(&self, p: Vec2) -> Surface {
+        let Some((cx, cy)) = self.cell(p) else {
+            return Surface::Ground;
+        };
+        let tile = (cy / TILE_CELLS) * self.tiles_x + cx / TILE_CELLS;
+        match &self.tiles[tile] {
+            Some(cells) => {
+                Surface::from_code(cells[(cy % TILE_CELLS) * TILE_CELLS + cx % TILE_CELLS])
+            }
+            None => Surface::Ground,
+        }
+    }
+
+    fn set(&mut self, cx: usize, cy: usize, s: Surface, only_over: Option<Surface>) {
+        let tile = (cy / TILE_CELLS) * self.tiles_x + cx / TILE_CELLS;
+        let cells = self.tiles[tile]
+            .get_or_insert_with(|| vec![0u8; TILE_CELLS * TILE_CELLS].into_boxed_slice());
+        let cell = &mut cells[(cy % TILE_CELLS) * TILE_CELLS + cx % TILE_CELLS];
+        if only_over.is_none_or(|o| *cell == o as u8) {
+            *cell = s as u8;
+        }
+    }
+
+    /// Paints a convex polygon (cells whose centre lies inside).
+    fn fill_convex(&mut self, poly: &[Vec2], s: Surface, only_over: Option<Surface>) {
+        if poly.len() < 3 {
+            return;
+        }
+        let (mut lo, mut hi) = (Vec2::new(f64::MAX, f64::MAX), Vec2::new(f64::MIN, f64::MIN));
+        for p in poly {
+            lo = Vec2::new(lo.x.min(p.x), lo.y.min(p.y));
+            hi = Vec2::new(hi.x.max(p.x), hi.y.max(p.y));
+        }
+        // Orientation, so "inside" is the same side of every edge.
+        let area: f64 = poly
+            .iter()
+            .zip(poly.iter().cycle().skip(1))
+            .map(|(a, b)| a.x * b.y - b.x * a.y)
+            .sum();
+        let sign = if area >= 0.0 { 1.0 } else { -1.0 };
+        let Some((x0, y0)) = self.cell(lo).or_else(|| self.cell(self.origin)) else {
+            return;
+        };
+        let x1 = ((hi.x - self.origin.x) / GROUND_CELL_M).floor().max(0.0) as usize;
+        let y1 = ((hi.y - self.origin.y) / GROUND_CELL_M).floor().max(0.0) as usize;
+        let x1 = x1.min(self.tiles_x * TILE_CELLS - 1);
+        let y1 = y1.min(self.tiles_y * TILE_CELLS - 1);
+        for cy in y0..=y1 {
+            let py = self.origin.y + (cy as f64 + 0.5) * GROUND_CELL_M;
+            for cx in x0..=x1 {
+                let px = self.origin.x + (cx as f64 + 0.5) * GROUND_CELL_M;
+                let inside = poly.iter().zip(poly.iter().cycle().skip(1)).all(|(a, b)| {
+                    sign * ((b.x - a.x) * (py - a.y) - (b.y - a.y) * (px - a.x)) >= 0.0
+                });
+                if inside {
+                    self.set(cx, cy, s, only_over);
+                }
+            }
+        }
+    }
+
+    /// Paints a band along a polyline between two lateral offsets (left positive).
+    fn fill_band(
+        &mut self,
+        line: &[Vec2],
+        left_m: f64,
+        right_m: f64,
+        s: Surface,
+        only_over: Option<Surface>,
+    ) {
+        let a = offset_polyline(line, left_m);
+        let b = offset_polyline(line, right_m);
+        for i in 0..line.len().saturating_sub(1) {
+            self.fill_convex(&[a[i], a[i + 1], b[i + 1], b[i]], s, only_over);
+        }
+    }
+}
+
+/// A vertical prism: a rectangular footprint from `z0_m` to `z1_m` above the ground.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Prism {
+    pub pose: Pose2,
+    pub half_length_m: f64,
+    pub half_width_m: f64,
+    pub z0_m: f64,
+    pub z1_m: f64,
+    pub class: u8,
+    pub color: [u8; 3],
+}
+
+impl Prism {
+    pub fn new(
+        pose: Pose2,
+        length_m: f64,
+        width_m: f64,
+        z: (f64, f64),
+        class: u8,
+        color: [u8; 3],
+    ) -> Prism {
+        Prism {
+            pose,
+            half_length_m: length_m / 2.0,
+            half_width_m: width_m / 2.0,
+            z0_m: z.0,
+            z1_m: z.1,
+            class,
+            color,
+        }
+    }
+
+    /// Largest distance of the footprint from its centre, m.
+    pub fn radius_m(&self) -> f64 {
+        self.half_length_m.hypot(self.half_width_m)
+    }
+}
+
+/// A traffic-light pole with its lamp, standing beside a stop line.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SignalPost {
+    pub tls_id: String,
+    pub link_index: usize,
+    pub position: Vec2,
+}
+
+/// The static part of the scene, built once per episode.
+#[derive(Debug, Clone)]
+pub struct StaticWorld {
+    pub ground: GroundMap,
+    pub buildings: Vec<Prism>,
+    pub posts: Vec<SignalPost>,
+}
+
+const POLE_HEIGHT_M: f64 = 3.5;
+const LAMP_HEIGHT_M: f64 = 1.0;
+
+impl StaticWorld {
+    /// A world of plain ground with nothing on it (for tests and calibration scenes).
+    pub fn empty() -> StaticWorld {
+        StaticWorld {
+            ground: GroundMap::new(Vec2::new(0.0, 0.0), Vec2::new(1.0, 1.0)),
+            buildings: Vec::new(),
+            posts: Vec::new(),
+        }
+    }
+
+    /// Rasterises the road map and places buildings (seeded) and signal posts.
+    pub fn build(map: &RoadMap, seed: u64) -> StaticWorld {
+        let margin = 40.0;
+        let min = map.boundary_min - Vec2::new(margin, margin);
+        let max = map.boundary_max + Vec2::new(margin, margin);
+        let mut ground = GroundMap::new(min, max);
+        // Roads: every lane's full width (junction paths too) and the junction areas.
+        for lane in &map.lanes {
+            ground.fill_band(
+                &lane.shape,
+                lane.width_m / 2.0,
+                -lane.width_m / 2.0,
+                Surface::Road,
+                None,
+            );
+        }
+        for junction in &map.junctions {
+            fill_polygon_fan(&mut ground, &junction.shape);
+        }
+        // Sidewalks along the outer edge of every normal edge's rightmost lane.
+        for lane in map.lanes.iter().filter(|l| !l.internal && l.index == 0) {
+            let edge = offset_polyline(&lane.shape, -lane.width_m / 2.0);
+            ground.fill_band(
+                &edge,
+                0.0,
+                -SIDEWALK_WIDTH_M,
+                Surface::Sidewalk,
+                Some(Surface::Ground),
+            );
+        }
+        // Markings, painted over road.
+        for marking in &map.markings {
+            let surface = match marking.color {
+                MarkingColor::White => Surface::LineWhite,
+                MarkingColor::Yellow => Surface::LineYellow,
+            };
+            match marking.kind {
+                MarkingKind::Solid => ground.fill_band(
+                    &marking.points,
+                    LINE_WIDTH_M / 2.0,
+                    -LINE_WIDTH_M / 2.0,
+                    surface,
+                    None,
+                ),
+                MarkingKind::Dashed => {
+                    for dash in dashes(&marking.points) {
+                        ground.fill_band(
+                            &dash,
+                            LINE_WIDTH_M / 2.0,
+                            -LINE_WIDTH_M / 2.0,
+                            surface,
+                            None,
+                        );
+                    }
+                }
+            }
+        }
+        let buildings = place_buildings(&ground, min, max, seed);
+        let posts = signal_posts(map);
+        StaticWorld {
+            ground,
+            buildings,
+            posts,
+        }
+    }
+
+    /// The prisms of a frame: buildings, posts with lamps in their current colours, vehicles.
+    pub fn frame_prisms(
+        &self,
+        vehicles: &[NearbyVehicle],
+        light: &dyn Fn(&str, usize) -> LightState,
+    ) -> Vec<Prism> {
+        let mut prisms = self.buildings.clone();
+        for post in &self.posts {
+            let pose = Pose2 {
+                position: post.position,
+                yaw_rad: 0.0,
+            };
+            prisms.push(Prism::new(
+                pose,
+                0.3,
+                0.3,
+                (0.0, POLE_HEIGHT_M),
+                class::POLE,
+                [90, 90, 90],
+            ));
+            let color = match light(&post.tls_id, post.link_index) {
+                LightState::Red => [230, 20, 20],
+                LightState::Yellow | LightState::RedYellow => [240, 200, 20],
+                LightState::Green => [20, 210, 60],
+                LightState::Off => [40, 40, 40],
+            };
+            prisms.push(Prism::new(
+                pose,
+                0.4,
+                0.4,
+                (POLE_HEIGHT_M, POLE_HEIGHT_M + LAMP_HEIGHT_M),
+                class::TRAFFIC_LIGHT,
+                color,
+            ));
+        }
+        for v in vehicles {
+            prisms.push(Prism::new(
+                v.pose,
+                v.length_m,
+                v.width_m,
+                (0.0, v.height_m),
+                class::VEHICLE,
+                vehicle_color(&v.id),
+            ));
+        }
+        prisms
+    }
+}
+
+/// A stable colour per vehicle id.
+pub fn vehicle_color(id: &str) -> [u8; 3] {
+    let mut h: u32 = 2_166_136_261;
+    for b in id.bytes() {
+        h = (h ^ b as u32).wrapping_mul(16_777_619);
+    }
+    [
+        (h & 0xff) as u8 / 2 + 60,
+        ((h >> 8) & 0xff) as u8 / 2 + 60,
+        ((h >> 16) & 0xff) as u8 / 2 + 60,
+    ]
+}
+
+/// Fills a (possibly non-convex, star-shaped) junction outline as a fan of triangles from its
+/// centroid.
+fn fill_polygon_fan(ground: &mut GroundMap, shape: &[Vec2]) {
+    if shape.len() < 3 {
+        return;
+    }
+    let n = shape.len() as f64;
+    let c = shape.iter().fold(Vec2::default(), |acc, p| acc + *p) * (1.0 / n);
+    for i in 0..shape.len() {
+        let (a, b) = (shape[i], shape[(i + 1) % shape.len()]);
+        ground.fill_convex(&[c, a, b], Surface::Road, None);
+    }
+}
+
+/// The "on" pieces of a dashed line.
+fn dashes(line: &[Vec2]) -> Vec<Vec<Vec2>> {
+    let s = arc_lengths(line);
+    let total = *s.last().unwrap_or(&0.0);
+    let mut out = Vec::new();
+    let mut start = 0.0;
+    while start < total {
+        let end = (start + DASH_ON_M).min(total);
+        let at = |d: f64| {
+            let i = s
+                .partition_point(|&c| c <= d)
+                .saturating_sub(1)
+                .min(line.len().saturating_sub(2));
+            let seg = (s[i + 1] - s[i]).max(1e-9);
+            line[i].lerp(line[i + 1], ((d - s[i]) / seg).clamp(0.0, 1.0))
+        };
+        if line.len() >= 2 {
+            out.push(vec![at(start), at(end)]);
+        }
+        start += DASH_ON_M + DASH_OFF_M;
+    }
+    out
+}
+
+/// Buildings on a jittered 16 m lattice, kept where the whole footprint plus a setback is plain
+/// ground; heights 6-30 m. Deterministic for a road map and seed.
+fn place_buildings(ground: &GroundMap, min: Vec2, max: Vec2, seed: u64) -> Vec<Prism> {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0x6275_696c_6469_6e67);
+    let spacing = 16.0;
+    let mut out = Vec::new();
+    let mut y = min.y + spacing / 2.0;
+    while y < max.y {
+        let mut x = min.x + spacing / 2.0;
+        while x < max.x {
+            let length = rng.random_range(8.0..14.0);
+            let width = rng.random_range(8.0..14.0);
+            let height = rng.random_range(6.0..30.0);
+            let jitter = Vec2::new(rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0));
+            let center = Vec2::new(x, y) + jitter;
+            let free = (0..=6).all(|i| {
+                (0..=6).all(|j| {
+                    let p = center
+                        + Vec2::new(
+                            (i as f64 / 6.0 - 0.5) * (length + 2.0 * BUILDING_SETBACK_M),
+                            (j as f64 / 6.0 - 0.5) * (width + 2.0 * BUILDING_SETBACK_M),
+                        );
+                    ground.surface(p) == Surface::Ground
+                })
+            });
+            if free {
+                let shade = rng.random_range(110..200u8);
+                out.push(Prism::new(
+                    Pose2 {
+                        position: center,
+                        yaw_rad: 0.0,
+                    },
+                    length,
+                    width,
+                    (0.0, height),
+                    class::BUILDING,
+                    [shade, shade - 20, shade - 40],
+                ));
+            }
+            x += spacing;
+        }
+        y += spacing;
+    }
+    out
+}
+
+/// One post per signalised approach edge, 1 m outside the right end of its rightmost stop line.
+fn signal_posts(map: &RoadMap) -> Vec<SignalPost> {
+    let mut out: Vec<SignalPost> = Vec::new();
+    for stop in &map.stop_lines {
+        let Some(lane) = map.lane(&stop.lane_id) else {
+            continue;
+        };
+        if lane.index != 0 || stop.signals.is_empty() {
+            continue;
+        }
+        let outward = stop.right - stop.left;
+        let outward = outward * (1.0 / outward.norm().max(1e-9));
+        out.push(SignalPost {
+            tls_id: stop.signals[0].tls_id.clone(),
+            link_index: stop.signals[0].link_index,
+            position: stop.right + outward * 1.0,
+        });
+    }
+    out
+}

@@ -1,0 +1,291 @@
+//! Sensor geometry with exact expectations: flat-ground LiDAR rings, a box in known BEV cells
+//! and image pixels, depth equal to the distance of the surface hit, semantic ids, road
+//! classes from a road map, range limits, and identical output with any number of threads.
+
+use mvdata_collector::sensors::bev::{self, BEV_CELLS};
+use mvdata_collector::sensors::camera::{self, CameraConfig, CameraImage, SKY_DEPTH_M};
+use mvdata_collector::sensors::class;
+use mvdata_collector::sensors::lidar::{self, LidarConfig};
+use mvdata_collector::sensors::world::{Prism, StaticWorld};
+use mvdata_traffic::Pose2;
+use mvdata_traffic::geometry::Vec2;
+use mvdata_traffic::road_map::{Lane, RoadMap};
+
+const MOUNT_LIDAR: [f64; 3] = [0.0, 0.0, 2.5];
+const MOUNT_CAMERA: [f64; 3] = [-1.5, 0.0, 2.0];
+
+/// The ego at (100, 50) heading north-east: every test also exercises the world transform.
+fn ego() -> Pose2 {
+    Pose2 {
+        position: Vec2::new(100.0, 50.0),
+        yaw_rad: std::f64::consts::FRAC_PI_4,
+    }
+}
+
+/// An ego-frame point in the world.
+fn world_point(x: f64, y: f64) -> Vec2 {
+    let e = ego();
+    let f = Vec2::from_heading(e.yaw_rad);
+    e.position + f * x + Vec2::new(-f.y, f.x) * y
+}
+
+/// A 4 m x 2 m x 1.5 m car with its centre `x` m ahead of the ego, parallel to it.
+fn car_ahead(x: f64) -> Prism {
+    Prism::new(
+        Pose2 {
+            position: world_point(x, 0.0),
+            yaw_rad: ego().yaw_rad,
+        },
+        4.0,
+        2.0,
+        (0.0, 1.5),
+        class::VEHICLE,
+        [200, 0, 0],
+    )
+}
+
+#[test]
+fn flat_ground_rays_land_on_their_rings_and_nothing_beyond_range() {
+    let config = LidarConfig::transfuser(MOUNT_LIDAR);
+    assert_eq!(config.columns(), 938);
+    let points = lidar::scan(&config, &[], ego(), 0);
+    let elevations = config.elevations_rad();
+    let mut per_ring = std::collections::BTreeMap::<i64, usize>::new();
+    for p in &points {
+        assert!(
+            p.z.abs() < 1e-4,
+            "a flat world has only ground points: z = {}",
+            p.z
+        );
+        let r = (p.x as f64).hypot(p.y as f64);
+        assert!(
+            (r * r + 2.5 * 2.5).sqrt() <= 85.0 + 1e-3,
+            "beyond range: {r}"
+        );
+        *per_ring.entry((r * 100.0).round() as i64).or_default() += 1;
+    }
+    // Every downward channel whose ground ring lies within 85 m gives a full ring at exactly
+    // mount height / tan(-elevation).
+    let expected: Vec<f64> = elevations
+        .iter()
+        .filter(|e| **e < 0.0)
+        .map(|e| 2.5 / (-e).tan())
+        .filter(|r| (r * r + 6.25).sqrt() <= 85.0)
+        .collect();
+    assert_eq!(points.len(), expected.len() * config.columns());
+    for r in &expected {
+        assert_eq!(
+            per_ring.get(&((r * 100.0).round() as i64)),
+            Some(&config.columns()),
+            "ring at {r} m"
+        );
+    }
+    // The lowest channel (-30 deg) lands at 4.33 m.
+    assert!((expected[0] - 2.5 / 30f64.to_radians().tan()).abs() < 1e-9);
+    assert!((expected[0] - 4.330).abs() < 1e-3);
+}
+
+#[test]
+fn a_box_lands_in_the_expected_bev_cells() {
+    let config = LidarConfig::transfuser(MOUNT_LIDAR);
+    let points = lidar::scan(&config, &[car_ahead(10.0)], ego(), 0);
+    let grid = bev::histogram(&points);
+    let above = &grid[BEV_CELLS * BEV_CELLS..];
+    // It spans x from 8 to 12 m (rows 80..=96; the roof is seen from above) and y from -1 to
+    // 1 m (columns 124..=132).
+    let (rear_row, _) = bev::cell_of(8.0, 0.0).unwrap();
+    assert_eq!(rear_row, 96);
+    let mut hit_cells = 0;
+    for row in 0..BEV_CELLS {
+        for col in 0..BEV_CELLS {
+            if above[row * BEV_CELLS + col] > 0 {
+                assert!(
+                    (80..=96).contains(&row) && (124..=132).contains(&col),
+                    "cell {row},{col}"
+                );
+                hit_cells += 1;
+            }
+        }
+    }
+    assert!(hit_cells >= 8, "{hit_cells}");
+    // The rear face is seen across its width.
+    for col in 125..=130 {
+        assert!(
+            above[rear_row * BEV_CELLS + col] > 0,
+            "rear face missing at column {col}"
+        );
+    }
+    // Points on the face are at x = 8 exactly.
+    let on_face: Vec<_> = points.iter().filter(|p| p.z > 0.2).collect();
+    assert!(
+        on_face
+            .iter()
+            .all(|p| (p.x - 8.0).abs() < 1e-3 || (p.z - 1.5).abs() < 1e-3)
+    );
+    // The box shadows the ground behind it: a ray grazing its roof edge (1.5 m at 12 m, from
+    // 2.5 m) meets the ground at 30 m, so no ground points lie between 12 and 30 m ahead.
+    assert!(
+        !points
+            .iter()
+            .any(|p| p.z < 0.2 && p.x > 12.1 && p.x < 29.9 && p.y.abs() < 0.5)
+    );
+    assert!(
+        points
+            .iter()
+            .any(|p| p.z < 0.2 && p.x > 30.0 && p.y.abs() < 0.5)
+    );
+}
+
+fn render(world: &StaticWorld, prisms: &[Prism]) -> CameraImage {
+    let config = CameraConfig::transfuser(MOUNT_CAMERA);
+    let mut image = CameraImage::new(config.width, config.height);
+    camera::render(&config, world, prisms, ego(), &mut image);
+    image
+}
+
+#[test]
+fn camera_pixels_have_the_right_class_and_depth() {
+    let config = CameraConfig::transfuser(MOUNT_CAMERA);
+    let image = render(&StaticWorld::empty(), &[car_ahead(10.0)]);
+    let at = |u: f64, v: f64| {
+        let i = v.floor() as usize * image.width + u.floor() as usize;
+        (
+            image.semantic[i],
+            image.depth_m[i],
+            [image.rgb[3 * i], image.rgb[3 * i + 1], image.rgb[3 * i + 2]],
+        )
+    };
+    // The middle of the car's rear face: 8 m ahead of the box centre, 9.5 m from the camera.
+    let (u, v) = config.project([8.0, 0.3, 0.75]).unwrap();
+    let (c, d, rgb) = at(u, v);
+    assert_eq!(c, class::VEHICLE);
+    assert!((d - 9.5).abs() < 1e-3, "depth {d}");
+    assert!(rgb[0] > 100 && rgb[1] == 0, "{rgb:?}");
+    // Just above the car's roof edge: the sky (level camera, nothing else in the world).
+    let (c, d, _) = at(u, config.project([8.0, 0.0, 1.6]).unwrap().1 - 80.0);
+    assert_eq!((c, d), (class::SKY, SKY_DEPTH_M));
+    // Ground 10 m in front of the camera and 2 m to the left.
+    let (u, v) = config.project([8.5, 2.0, 0.0]).unwrap();
+    let (c, d, _) = at(u, v);
+    assert_eq!(c, class::GROUND);
+    assert!((d - 10.0).abs() < 0.1, "ground depth {d}");
+    // The top row is sky, the bottom row ground everywhere.
+    assert!(
+        image.semantic[..image.width]
+            .iter()
+            .all(|c| *c == class::SKY)
+    );
+    assert!(
+        image.semantic[(image.height - 1) * image.width..]
+            .iter()
+            .all(|c| *c == class::GROUND)
+    );
+}
+
+#[test]
+fn road_lines_and_sidewalks_come_from_the_road_map() {
+    // One straight 2-lane road along the ego's heading (x from -50 to 150 ahead), markings as
+    // RoadMap::snapshot would make them.
+    let lane = |index: usize, y: f64| Lane {
+        id: format!("e_{index}"),
+        edge_id: "e".into(),
+        index,
+        internal: false,
+        shape: vec![world_point(-50.0, y), world_point(150.0, y)],
+        width_m: 3.2,
+        length_m: 200.0,
+        speed_limit_mps: 13.89,
+        allowed: vec![],
+        links: vec![],
+    };
+    let lanes = vec![lane(0, 0.0), lane(1, 3.2)];
+    use mvdata_traffic::road_map::{LaneMarking, MarkingColor, MarkingKind};
+    let markings = vec![
+        LaneMarking {
+            points: vec![world_point(-50.0, -1.6), world_point(150.0, -1.6)],
+            kind: MarkingKind::Solid,
+            color: MarkingColor::White,
+        },
+        LaneMarking {
+            points: vec![world_point(-50.0, 1.6), world_point(150.0, 1.6)],
+            kind: MarkingKind::Dashed,
+            color: MarkingColor::White,
+        },
+    ];
+    let map = RoadMap {
+        boundary_min: Vec2::new(0.0, 0.0),
+        boundary_max: Vec2::new(300.0, 300.0),
+        lanes,
+        junctions: vec![],
+        markings,
+        stop_lines: vec![],
+        traffic_lights: vec![],
+    };
+    let world = StaticWorld::build(&map, 1);
+    let config = CameraConfig::transfuser(MOUNT_CAMERA);
+    let image = render(&world, &[]);
+    let class_at = |x: f64, y: f64| {
+        let (u, v) = config.project([x, y, 0.0]).unwrap();
+        image.semantic[v.floor() as usize * image.width + u.floor() as usize]
+    };
+    assert_eq!(class_at(6.0, 0.5), class::ROAD);
+    assert_eq!(class_at(6.0, -1.6), class::ROAD_LINE);
+    assert_eq!(class_at(6.0, -3.0), class::SIDEWALK);
+    assert_eq!(class_at(6.0, -6.0), class::GROUND);
+    // The dashed line: on for 3 m, off for 6 m from its start at x = -50.
+    assert_eq!(class_at(5.5, 1.6), class::ROAD_LINE, "dash from 4 to 7 m");
+    assert_eq!(class_at(10.0, 1.6), class::ROAD, "gap from 7 to 13 m");
+    // No building stands on the road or sidewalk.
+    for b in &world.buildings {
+        assert!(
+            world.ground.surface(b.pose.position)
+                == mvdata_collector::sensors::world::Surface::Ground
+        );
+    }
+}
+
+#[test]
+fn sensors_give_identical_bytes_with_any_number_of_threads() {
+    let prisms: Vec<Prism> = (0..40)
+        .map(|i| {
+            let mut p = car_ahead(6.0 + i as f64 * 1.7);
+            p.pose.position =
+                p.pose.position + Vec2::new((i % 7) as f64 * 3.0 - 9.0, (i % 5) as f64 * 4.0 - 8.0);
+            p.pose.yaw_rad += i as f64 * 0.3;
+            p
+        })
+        .collect();
+    let config = LidarConfig {
+        dropout: 0.2,
+        ..LidarConfig::transfuser(MOUNT_LIDAR)
+    };
+    let run = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        pool.install(|| {
+            (
+                lidar::scan(&config, &prisms, ego(), 7),
+                render(&StaticWorld::empty(), &prisms),
+            )
+        })
+    };
+    let (points_1, image_1) = run(1);
+    let (points_3, image_3) = run(3);
+    assert_eq!(points_1, points_3);
+    assert_eq!(image_1, image_3);
+    // Drop-out is seeded: another seed drops other points, about 20 % of them.
+    let full = lidar::scan(
+        &LidarConfig {
+            dropout: 0.0,
+            ..config
+        },
+        &prisms,
+        ego(),
+        7,
+    )
+    .len() as f64;
+    assert!(((1.0 - points_1.len() as f64 / full) - 0.2).abs() < 0.01);
+    assert_ne!(lidar::scan(&config, &prisms, ego(), 8), points_1);
+}
