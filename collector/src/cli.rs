@@ -27,6 +27,13 @@ pub enum Command {
     /// a per-vehicle table of route completion, infraction penalty, driving score and
     /// infractions.
     Evaluate(EvaluateArgs),
+    /// Write the deterministic list of episodes (one JSON job per line) for `mvcollect run`.
+    Plan(PlanArgs),
+    /// Run a plan, or one shard of it (for clusters: each machine runs --shard I/N).
+    Run(RunArgs),
+    /// Record one episode (internal: used by the scheduler).
+    #[command(hide = true)]
+    Worker(WorkerArgs),
     /// Drive a vehicle with the expert for a while and write what its sensors see at that
     /// moment as PNG files: camera RGB, semantics and depth, and the LiDAR BEV grid.
     Render(RenderArgs),
@@ -75,13 +82,13 @@ pub struct WorldArgs {
     #[arg(long, value_name = "DIR")]
     pub town_cache: Option<PathBuf>,
     /// Ego routes per vehicle.
-    #[arg(long, default_value_t = 3)]
+    #[arg(long, default_value_t = 1)]
     pub routes: usize,
     /// Length of each ego route, m.
-    #[arg(long, default_value_t = 300.0)]
+    #[arg(long, default_value_t = 200.0)]
     pub route_length_m: f64,
     /// Background vehicles in the town.
-    #[arg(long, default_value_t = 100)]
+    #[arg(long, default_value_t = 80)]
     pub traffic: usize,
     /// Base seed: route i of every vehicle uses seed + i (the same routes and traffic for all).
     #[arg(long, default_value_t = 0)]
@@ -115,6 +122,63 @@ pub struct CollectArgs {
     /// Vehicles to collect: catalogue, train, holdout, sampled:N, sampled:N@SEED, or a TOML file.
     #[arg(long, default_value = "catalogue", value_parser = parse_set)]
     pub vehicle_set: VehicleSet,
+    #[command(flatten)]
+    pub world: WorldArgs,
+    #[command(flatten)]
+    pub run: RunFlags,
+}
+
+/// How a collection runs and where it writes.
+#[derive(Debug, Clone, Args)]
+pub struct RunFlags {
+    /// Output directory: episodes/, manifest.jsonl, logs/, towns/.
+    #[arg(long, default_value = "data")]
+    pub out: PathBuf,
+    /// Worker processes (default: the number of cores).
+    #[arg(long)]
+    pub jobs: Option<usize>,
+    /// Continue an interrupted run in --out: finished episodes (present, hash matching) are
+    /// kept, the rest recorded.
+    #[arg(long)]
+    pub resume: bool,
+    /// Extra attempts for an episode whose worker failed or crashed.
+    #[arg(long, default_value_t = 2)]
+    pub retries: u32,
+    /// Print the per-episode results as JSON on stdout instead of the per-vehicle table.
+    #[arg(long)]
+    pub json: bool,
+    /// No progress bar.
+    #[arg(long, short)]
+    pub quiet: bool,
+}
+
+/// Options of `mvcollect plan`.
+#[derive(Debug, Args)]
+pub struct PlanArgs {
+    #[arg(long, default_value = "catalogue", value_parser = parse_set)]
+    pub vehicle_set: VehicleSet,
+    #[command(flatten)]
+    pub world: WorldArgs,
+}
+
+/// Options of `mvcollect run`.
+#[derive(Debug, Args)]
+pub struct RunArgs {
+    /// A plan written by `mvcollect plan` (one JSON job per line).
+    #[arg(long, value_name = "FILE")]
+    pub plan: PathBuf,
+    /// Run only part I of N (0-based): jobs whose line number modulo N is I.
+    #[arg(long, value_name = "I/N")]
+    pub shard: Option<crate::collect::plan::Shard>,
+    #[command(flatten)]
+    pub run: RunFlags,
+}
+
+/// Options of the internal `mvcollect worker` (one episode; job on stdin, result on stdout).
+#[derive(Debug, Args)]
+pub struct WorkerArgs {
+    #[arg(long)]
+    pub out: PathBuf,
 }
 
 /// The physics vector layout (how many torque points and gears it holds).

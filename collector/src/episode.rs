@@ -64,6 +64,15 @@ pub struct EpisodeSummary {
     pub infractions: Vec<Infraction>,
 }
 
+/// Wall-clock seconds of the loop's own stages (for benchmarks; never recorded).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+pub struct LoopTimings {
+    /// SUMO: stepping, readout of nearby vehicles and signals.
+    pub sumo_s: f64,
+    /// The driver (expert) and the ego dynamics.
+    pub drive_s: f64,
+}
+
 /// What the observer wants after a step.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Flow {
@@ -99,7 +108,7 @@ pub fn run_episode(
     make_driver: &mut dyn FnMut(&EgoRoute) -> Box<dyn Driver>,
     setup: Option<SceneHook<'_>>,
     observer: Observer<'_>,
-) -> Result<EpisodeSummary, EpisodeError> {
+) -> Result<(EpisodeSummary, LoopTimings), EpisodeError> {
     let profile = &config.profile;
     let e = &profile.extent;
     let mut scene = TrafficScene::start(&SceneConfig {
@@ -123,12 +132,16 @@ pub fn run_episode(
     let mut tracker = RouteTracker::new();
     let mut monitor = InfractionMonitor::new(&route, e.length_m, e.width_m, config.limits);
     let mut step: u64 = 0;
+    let mut timings = LoopTimings::default();
     let end = loop {
+        let readout_started = std::time::Instant::now();
         let time_s = step as f64 * STEP_LENGTH_S;
         let state = vehicle.state();
         let position = Vec2::new(state.position_m[0], state.position_m[1]);
         let nearby = scene.nearby_vehicles(position, PERCEPTION_RADIUS_M)?;
         let signals = scene.route_signal_states()?;
+        timings.sumo_s += readout_started.elapsed().as_secs_f64();
+        let drive_started = std::time::Instant::now();
         let progress = tracker.update(&route, position);
         let events = monitor
             .update(time_s, &state, progress, &route, &nearby, &signals)
@@ -140,6 +153,7 @@ pub fn run_episode(
             nearby: &nearby,
             signals: &signals,
         });
+        timings.drive_s += drive_started.elapsed().as_secs_f64();
         let flow = observer(
             &StepView {
                 step,
@@ -162,8 +176,11 @@ pub fn run_episode(
         if flow == Flow::Stop {
             break None;
         }
+        let drive_started = std::time::Instant::now();
         vehicle.step(control, STEP_LENGTH_S);
         let next = vehicle.state();
+        timings.drive_s += drive_started.elapsed().as_secs_f64();
+        let step_started = std::time::Instant::now();
         scene.step(
             Pose2 {
                 position: Vec2::new(next.position_m[0], next.position_m[1]),
@@ -171,10 +188,11 @@ pub fn run_episode(
             },
             next.speed_mps(),
         )?;
+        timings.sumo_s += step_started.elapsed().as_secs_f64();
         step += 1;
     };
     scene.close()?;
-    Ok(EpisodeSummary {
+    let summary = EpisodeSummary {
         vehicle: profile.id.clone(),
         seed: config.seed,
         end,
@@ -185,5 +203,6 @@ pub fn run_episode(
         right_turns: route.right_turns,
         scores: monitor.scores(),
         infractions: monitor.events().to_vec(),
-    })
+    };
+    Ok((summary, timings))
 }

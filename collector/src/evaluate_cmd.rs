@@ -81,6 +81,7 @@ pub fn evaluate_one(
         None,
         &mut |_, _| Ok(Flow::Continue),
     )
+    .map(|(summary, _)| summary)
     .with_context(|| format!("episode of {} on route {route}", profile.id))
 }
 

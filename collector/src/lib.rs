@@ -3,11 +3,13 @@
 
 pub mod boxes;
 pub mod cli;
+pub mod collect;
 pub mod dynamics;
 pub mod episode;
 pub mod evaluate_cmd;
 pub mod expert;
 pub mod infractions;
+pub mod record;
 pub mod render_cmd;
 pub mod route_tracker;
 pub mod sensors;

@@ -6,7 +6,10 @@ use std::process::ExitCode;
 use anyhow::{Context, Result};
 use clap::Parser;
 
-use mvdata_collector::cli::{Cli, CollectArgs, Command, EvaluateArgs, VehiclesArgs};
+use mvdata_collector::cli::{
+    Cli, CollectArgs, Command, EvaluateArgs, PlanArgs, RunArgs, RunFlags, VehiclesArgs, WorkerArgs,
+};
+use mvdata_collector::collect::{plan, scheduler, worker};
 use mvdata_collector::{evaluate_cmd, render_cmd, vehicles_cmd};
 
 fn main() -> ExitCode {
@@ -14,6 +17,9 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Some(Command::Vehicles(args)) => vehicles(args),
         Some(Command::Evaluate(args)) => evaluate(args),
+        Some(Command::Plan(args)) => write_plan(args),
+        Some(Command::Run(args)) => run_plan(args),
+        Some(Command::Worker(args)) => run_worker(args),
         Some(Command::Render(args)) => render_cmd::render(&args).map(|paths| {
             for p in paths {
                 println!("{}", p.display());
@@ -87,16 +93,106 @@ fn collect(args: CollectArgs) -> Result<ExitCode> {
         .vehicle_set
         .resolve()
         .with_context(|| format!("resolving --vehicle-set {}", args.vehicle_set))?;
+    // Generate the town once, before the workers start.
+    let town = args.world.town();
+    std::fs::create_dir_all(&args.run.out)
+        .with_context(|| format!("creating {}", args.run.out.display()))?;
+    town.net_file(&args.run.out.join("towns"))
+        .with_context(|| format!("preparing town {}", town.name()))?;
+    let jobs = plan::build_plan(&profiles, &args.world);
+    run_jobs(&jobs, &args.run)
+}
+
+fn write_plan(args: PlanArgs) -> Result<ExitCode> {
+    let profiles = args.vehicle_set.resolve()?;
+    let mut stdout = std::io::stdout().lock();
+    for job in plan::build_plan(&profiles, &args.world) {
+        serde_json::to_writer(&mut stdout, &job)?;
+        writeln!(stdout)?;
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+fn run_plan(args: RunArgs) -> Result<ExitCode> {
+    let text = fs_err::read_to_string(&args.plan)?;
+    let mut jobs = Vec::new();
+    for (n, line) in text
+        .lines()
+        .enumerate()
+        .filter(|(_, l)| !l.trim().is_empty())
+    {
+        let job: plan::EpisodeJob = serde_json::from_str(line).with_context(|| {
+            format!(
+                "{}: line {}: not an episode job",
+                args.plan.display(),
+                n + 1
+            )
+        })?;
+        jobs.push(job);
+    }
+    let jobs = match args.shard {
+        Some(shard) => shard.select(&jobs),
+        None => jobs,
+    };
+    run_jobs(&jobs, &args.run)
+}
+
+fn run_jobs(jobs: &[plan::EpisodeJob], flags: &RunFlags) -> Result<ExitCode> {
+    let interrupted = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
+    let flag = interrupted.clone();
+    ctrlc::set_handler(move || flag.store(true, std::sync::atomic::Ordering::SeqCst))
+        .context("installing the Ctrl-C handler")?;
+    let options = scheduler::RunOptions {
+        out: flags.out.clone(),
+        parallel: flags
+            .jobs
+            .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get())),
+        retries: flags.retries,
+        resume: flags.resume,
+        quiet: flags.quiet,
+        worker_exe: std::env::current_exe().context("locating mvcollect")?,
+    };
+    let report = scheduler::run(jobs, &options, &interrupted)?;
+    let mut stdout = std::io::stdout().lock();
+    if flags.json {
+        serde_json::to_writer_pretty(&mut stdout, &report.entries)?;
+        writeln!(stdout)?;
+    } else {
+        scheduler::write_table(&mut stdout, &report.entries)?;
+    }
     eprintln!(
-        "vehicle set {}: {} vehicle(s) resolved.",
-        args.vehicle_set,
-        profiles.len()
+        "{} of {} episodes recorded ({} kept from a previous run), {} failed; {} frames in {:.1} s; manifest: {}",
+        report.entries.len() - report.failed(),
+        jobs.len(),
+        report.resumed,
+        report.failed(),
+        report.frames,
+        report.wall_s,
+        flags.out.join("manifest.jsonl").display()
     );
-    vehicles_cmd::write_table(&mut std::io::stderr().lock(), &profiles)?;
-    eprintln!(
-        "Episode collection (dynamics, expert, sensors, MCAP recording) is not built yet; \
-         see docs/ARCHITECTURE.md for what exists. Nothing was written."
-    );
+    if report.interrupted {
+        eprintln!(
+            "interrupted: finished episodes are intact; run again with --resume to complete the rest"
+        );
+        return Ok(ExitCode::from(130));
+    }
+    Ok(if report.failed() > 0 {
+        ExitCode::from(3)
+    } else {
+        ExitCode::SUCCESS
+    })
+}
+
+fn run_worker(args: WorkerArgs) -> Result<ExitCode> {
+    let mut input = String::new();
+    std::io::Read::read_to_string(&mut std::io::stdin(), &mut input)?;
+    let job: plan::EpisodeJob =
+        serde_json::from_str(&input).context("reading the job from stdin")?;
+    let result = worker::run_job(&job, &args.out)
+        .map_err(|e| anyhow::anyhow!("episode {}: {e}", job.episode))?;
+    let mut stdout = std::io::stdout().lock();
+    serde_json::to_writer(&mut stdout, &result)?;
+    writeln!(stdout)?;
     Ok(ExitCode::SUCCESS)
 }
 

@@ -9,6 +9,7 @@ pub mod error;
 pub mod performance;
 pub mod physics_vector;
 pub mod profile;
+pub mod proto;
 pub mod sampler;
 pub mod vehicle_set;
 

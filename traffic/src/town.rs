@@ -4,10 +4,13 @@
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
+use serde::{Deserialize, Serialize};
+
 use crate::error::{Result, TrafficError};
 
 /// The parameters of a generated town.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
 pub enum TownSpec {
     /// A Manhattan grid of `junctions` x `junctions` signalised crossings `block_m` apart, with
     /// dead-end streets of the same length around it.
@@ -121,7 +124,8 @@ impl TownSpec {
 }
 
 /// A town to simulate in.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
 pub enum Town {
     Generated(TownSpec),
     /// A user's SUMO network (e.g. an OpenStreetMap import or a CARLA town via netconvert).

@@ -59,7 +59,8 @@ fn run(
         }
         Ok(Flow::Continue)
     })
-    .unwrap();
+    .unwrap()
+    .0;
     (summary, route.unwrap())
 }
 

@@ -1,0 +1,78 @@
+//! `OUT/manifest.jsonl`: one JSON object per episode. Lines are appended as episodes finish
+//! (so a crash loses nothing), and the file is rewritten in plan order at the end.
+
+use std::io::{BufRead, Write};
+use std::path::Path;
+
+use serde::{Deserialize, Serialize};
+
+/// One episode's line.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ManifestEntry {
+    pub episode: String,
+    /// Relative to the output directory.
+    pub path: String,
+    pub vehicle: String,
+    pub town: String,
+    pub route_index: usize,
+    pub seed: u64,
+    /// `clean`, `infraction` or `failed`.
+    pub status: String,
+    pub frames: u64,
+    pub route_completion: f64,
+    pub infraction_penalty: f64,
+    pub driving_score: f64,
+    pub sha256: String,
+    pub bytes: u64,
+    pub attempts: u32,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub error: Option<String>,
+}
+
+pub const MANIFEST: &str = "manifest.jsonl";
+
+/// Reads a manifest, skipping lines that do not parse (a line cut by a crash); the later line
+/// of an episode wins.
+pub fn read(path: &Path) -> std::io::Result<Vec<ManifestEntry>> {
+    let file = match std::fs::File::open(path) {
+        Ok(f) => f,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(Vec::new()),
+        Err(e) => return Err(e),
+    };
+    let mut out: Vec<ManifestEntry> = Vec::new();
+    for line in std::io::BufReader::new(file).lines() {
+        let line = line?;
+        if let Ok(entry) = serde_json::from_str::<ManifestEntry>(&line) {
+            out.retain(|e| e.episode != entry.episode);
+            out.push(entry);
+        }
+    }
+    Ok(out)
+}
+
+/// Appends one line and flushes it to disk.
+pub fn append(path: &Path, entry: &ManifestEntry) -> std::io::Result<()> {
+    let mut file = std::fs::OpenOptions::new()
+        .create(true)
+        .append(true)
+        .open(path)?;
+    let mut line = serde_json::to_string(entry).map_err(std::io::Error::other)?;
+    line.push('\n');
+    file.write_all(line.as_bytes())?;
+    file.sync_data()
+}
+
+/// Rewrites the whole manifest atomically.
+pub fn rewrite(path: &Path, entries: &[ManifestEntry]) -> std::io::Result<()> {
+    let tmp = path.with_extension("jsonl.tmp");
+    {
+        let mut file = std::fs::File::create(&tmp)?;
+        for e in entries {
+            let mut line = serde_json::to_string(e).map_err(std::io::Error::other)?;
+            line.push('\n');
+            file.write_all(line.as_bytes())?;
+        }
+        file.sync_all()?;
+    }
+    std::fs::rename(&tmp, path)
+}

@@ -1,0 +1,118 @@
+//! The worker: records one episode job to its MCAP file and reports the result. It runs as
+//! `mvcollect worker --out DIR` with the job as JSON on stdin and the result as one JSON line
+//! on stdout, so a crash (or a SUMO segfault) costs only this episode.
+
+use std::path::Path;
+
+use serde::{Deserialize, Serialize};
+
+use mvdata_schemas::PhysicsLayout;
+
+use crate::episode::{EpisodeConfig, Flow, run_episode};
+use crate::expert::{Expert, ExpertRules};
+use crate::infractions::EpisodeLimits;
+use crate::record::recorder::{EpisodeMeta, RecordTimings, Recorder, end_name};
+use crate::sensors::rig::RigConfig;
+
+use super::plan::EpisodeJob;
+
+/// What a worker reports.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct WorkerResult {
+    pub episode: String,
+    pub path: String,
+    pub status: String,
+    pub end: String,
+    pub frames: u64,
+    pub steps: u64,
+    pub route_completion: f64,
+    pub infraction_penalty: f64,
+    pub driving_score: f64,
+    pub sha256: String,
+    pub bytes: u64,
+    /// Wall-clock seconds per stage (not part of any file).
+    pub timings: StageTimings,
+}
+
+/// Wall-clock seconds per stage of an episode.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+pub struct StageTimings {
+    pub total_s: f64,
+    pub sumo_s: f64,
+    pub drive_s: f64,
+    pub record: RecordTimings,
+}
+
+/// Records one job under `out`.
+pub fn run_job(
+    job: &EpisodeJob,
+    out: &Path,
+) -> Result<WorkerResult, Box<dyn std::error::Error + Send + Sync>> {
+    let started = std::time::Instant::now();
+    let net_file = job.town.net_file(&out.join("towns"))?;
+    let relative = job.relative_path();
+    let path = out.join(&relative);
+    let meta = EpisodeMeta {
+        episode: job.episode.clone(),
+        town: job.town.name(),
+        seed: job.seed,
+        route_index: job.route_index,
+        route_length_m: job.route_length_m,
+        net_file: net_file.clone(),
+    };
+    let config = EpisodeConfig {
+        profile: job.profile.clone(),
+        net_file,
+        seed: job.seed,
+        background_vehicles: job.traffic,
+        route_length_m: job.route_length_m,
+        limits: EpisodeLimits {
+            blocked_after_s: job.blocked_after_s,
+            ..EpisodeLimits::default()
+        },
+    };
+    let mut recorder = Recorder::create(
+        &path,
+        &job.profile,
+        meta,
+        RigConfig::transfuser(&job.profile),
+        PhysicsLayout::default(),
+    )?;
+    let profile = job.profile.clone();
+    let (summary, loop_timings) = run_episode(
+        &config,
+        &mut |route| Box::new(Expert::new(&profile, route, ExpertRules::default())),
+        None,
+        &mut |view, scene| {
+            recorder.on_step(view, scene)?;
+            Ok(Flow::Continue)
+        },
+    )?;
+    let frames = recorder.frames();
+    let record_timings = recorder.timings;
+    let written = recorder.finish(&summary)?;
+    Ok(WorkerResult {
+        episode: job.episode.clone(),
+        path: relative.to_string_lossy().into_owned(),
+        status: if summary.scores.is_clean() {
+            "clean"
+        } else {
+            "infraction"
+        }
+        .into(),
+        end: summary.end.map_or("stopped", end_name).into(),
+        frames,
+        steps: summary.steps,
+        route_completion: summary.scores.route_completion,
+        infraction_penalty: summary.scores.infraction_penalty,
+        driving_score: summary.scores.driving_score,
+        sha256: written.sha256,
+        bytes: written.bytes,
+        timings: StageTimings {
+            total_s: started.elapsed().as_secs_f64(),
+            sumo_s: loop_timings.sumo_s,
+            drive_s: loop_timings.drive_s,
+            record: record_timings,
+        },
+    })
+}

@@ -1,0 +1,403 @@
+//! Conversions from the episode's state to the recorded messages: Foxglove messages for
+//! sensors and scene, `mv.*` messages for ego, expert, route, physics and scores.
+
+use mvdata_schemas::proto::foxglove_messages as fg;
+use prost::bytes::Bytes;
+
+use mvdata_schemas::proto::mv;
+use mvdata_schemas::{PhysicsLayout, VehicleProfile};
+use mvdata_traffic::Pose2;
+use mvdata_traffic::geometry::Vec2;
+use mvdata_traffic::scene::{LightState, NearbyVehicle};
+
+use crate::sensors::bev::{BEV_CELLS, BEV_CELLS_PER_M, BEV_HALF_EXTENT_M};
+use crate::sensors::camera::{CameraConfig, CameraImage};
+use crate::sensors::lidar::LidarPoint;
+use crate::sensors::world::vehicle_color;
+
+use super::topics::{FRAME_CAMERA, FRAME_EGO, FRAME_LIDAR, FRAME_WORLD};
+
+/// Simulation time as a Foxglove timestamp.
+pub fn timestamp(time_ns: u64) -> fg::Timestamp {
+    fg::Timestamp::new(
+        (time_ns / 1_000_000_000) as u32,
+        (time_ns % 1_000_000_000) as u32,
+    )
+}
+
+fn v3(x: f64, y: f64, z: f64) -> fg::Vector3 {
+    fg::Vector3 { x, y, z }
+}
+
+/// Rotation about z by a yaw angle.
+pub fn yaw_quaternion(yaw_rad: f64) -> fg::Quaternion {
+    let (s, c) = (yaw_rad / 2.0).sin_cos();
+    fg::Quaternion {
+        x: 0.0,
+        y: 0.0,
+        z: s,
+        w: c,
+    }
+}
+
+/// The camera's optical frame (x right, y down, z forward) relative to the ego frame
+/// (x forward, y left, z up): optical x = -ego y, optical y = -ego z, optical z = ego x.
+pub const EGO_FROM_OPTICAL: fg::Quaternion = fg::Quaternion {
+    x: -0.5,
+    y: 0.5,
+    z: -0.5,
+    w: 0.5,
+};
+
+/// A point in the ego frame of a pose.
+pub fn to_ego(ego: Pose2, p: Vec2) -> Vec2 {
+    let d = p - ego.position;
+    let (s, c) = ego.yaw_rad.sin_cos();
+    Vec2::new(c * d.x + s * d.y, -s * d.x + c * d.y)
+}
+
+pub fn mv_vec2(v: Vec2) -> mv::Vec2 {
+    mv::Vec2 { x: v.x, y: v.y }
+}
+
+/// world -> ego -> {lidar, camera} transforms.
+pub fn transforms(
+    time_ns: u64,
+    ego: Pose2,
+    camera_mount: [f64; 3],
+    lidar_mount: [f64; 3],
+) -> fg::FrameTransforms {
+    let ts = Some(timestamp(time_ns));
+    fg::FrameTransforms {
+        transforms: vec![
+            fg::FrameTransform {
+                timestamp: ts,
+                parent_frame_id: FRAME_WORLD.into(),
+                child_frame_id: FRAME_EGO.into(),
+                translation: Some(v3(ego.position.x, ego.position.y, 0.0)),
+                rotation: Some(yaw_quaternion(ego.yaw_rad)),
+            },
+            fg::FrameTransform {
+                timestamp: ts,
+                parent_frame_id: FRAME_EGO.into(),
+                child_frame_id: FRAME_LIDAR.into(),
+                translation: Some(v3(lidar_mount[0], lidar_mount[1], lidar_mount[2])),
+                rotation: Some(yaw_quaternion(0.0)),
+            },
+            fg::FrameTransform {
+                timestamp: ts,
+                parent_frame_id: FRAME_EGO.into(),
+                child_frame_id: FRAME_CAMERA.into(),
+                translation: Some(v3(camera_mount[0], camera_mount[1], camera_mount[2])),
+                rotation: Some(EGO_FROM_OPTICAL),
+            },
+        ],
+    }
+}
+
+/// The camera RGB as JPEG (quality 95, OpenCV's default that TransFuser++ used).
+pub fn jpeg(image: &CameraImage) -> Vec<u8> {
+    let mut out = Vec::with_capacity(image.width * image.height / 4);
+    let encoder = jpeg_encoder::Encoder::new(&mut out, 95);
+    encoder
+        .encode(
+            &image.rgb,
+            image.width as u16,
+            image.height as u16,
+            jpeg_encoder::ColorType::Rgb,
+        )
+        .expect("encoding RGB into a Vec cannot fail");
+    out
+}
+
+pub fn compressed_image(time_ns: u64, jpeg: Vec<u8>) -> fg::CompressedImage {
+    fg::CompressedImage {
+        timestamp: Some(timestamp(time_ns)),
+        frame_id: FRAME_CAMERA.into(),
+        data: Bytes::from(jpeg),
+        format: "jpeg".into(),
+    }
+}
+
+/// Depth as 32FC1 (little-endian f32 metres along the optical axis).
+pub fn depth_image(time_ns: u64, image: &CameraImage) -> fg::RawImage {
+    let mut data = Vec::with_capacity(image.depth_m.len() * 4);
+    for d in &image.depth_m {
+        data.extend_from_slice(&d.to_le_bytes());
+    }
+    fg::RawImage {
+        timestamp: Some(timestamp(time_ns)),
+        frame_id: FRAME_CAMERA.into(),
+        width: image.width as u32,
+        height: image.height as u32,
+        encoding: "32FC1".into(),
+        step: (image.width * 4) as u32,
+        data: Bytes::from(data),
+    }
+}
+
+/// Semantic ids as mono8.
+pub fn semantic_image(time_ns: u64, image: &CameraImage) -> fg::RawImage {
+    fg::RawImage {
+        timestamp: Some(timestamp(time_ns)),
+        frame_id: FRAME_CAMERA.into(),
+        width: image.width as u32,
+        height: image.height as u32,
+        encoding: "mono8".into(),
+        step: image.width as u32,
+        data: Bytes::copy_from_slice(&image.semantic),
+    }
+}
+
+pub fn calibration(time_ns: u64, c: &CameraConfig) -> fg::CameraCalibration {
+    let f = c.focal_px();
+    let (cx, cy) = (c.width as f64 / 2.0, c.height as f64 / 2.0);
+    fg::CameraCalibration {
+        timestamp: Some(timestamp(time_ns)),
+        frame_id: FRAME_CAMERA.into(),
+        width: c.width as u32,
+        height: c.height as u32,
+        distortion_model: "plumb_bob".into(),
+        d: vec![0.0; 5],
+        k: vec![f, 0.0, cx, 0.0, f, cy, 0.0, 0.0, 1.0],
+        r: vec![1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0],
+        p: vec![f, 0.0, cx, 0.0, 0.0, f, cy, 0.0, 0.0, 0.0, 1.0, 0.0],
+    }
+}
+
+fn field(
+    name: &str,
+    offset: u32,
+    numeric: fg::packed_element_field::NumericType,
+) -> fg::PackedElementField {
+    fg::PackedElementField {
+        name: name.into(),
+        offset,
+        r#type: numeric as i32,
+    }
+}
+
+/// Points in the ego frame: x, y, z, intensity as little-endian f32 (16 bytes a point).
+pub fn point_cloud(time_ns: u64, points: &[LidarPoint]) -> fg::PointCloud {
+    use fg::packed_element_field::NumericType;
+    let mut data = Vec::with_capacity(points.len() * 16);
+    for p in points {
+        for v in [p.x, p.y, p.z, p.intensity] {
+            data.extend_from_slice(&v.to_le_bytes());
+        }
+    }
+    fg::PointCloud {
+        timestamp: Some(timestamp(time_ns)),
+        frame_id: FRAME_EGO.into(),
+        pose: Some(fg::Pose {
+            position: Some(v3(0.0, 0.0, 0.0)),
+            orientation: Some(yaw_quaternion(0.0)),
+        }),
+        point_stride: 16,
+        fields: vec![
+            field("x", 0, NumericType::Float32),
+            field("y", 4, NumericType::Float32),
+            field("z", 8, NumericType::Float32),
+            field("intensity", 12, NumericType::Float32),
+        ],
+        data: Bytes::from(data),
+    }
+}
+
+/// The BEV histogram as a Grid in the ego frame: cells interleave (below, above) u8 counts,
+/// rows and columns as in `sensors::bev` (row 0 front, column 0 left). The grid's corner is at
+/// ego (32, 32) and its axes point along ego -y (columns) and ego -x (rows).
+pub fn bev_grid(time_ns: u64, bev: &[u8]) -> fg::Grid {
+    use fg::packed_element_field::NumericType;
+    let n = BEV_CELLS * BEV_CELLS;
+    let mut data = Vec::with_capacity(2 * n);
+    for i in 0..n {
+        data.push(bev[i]);
+        data.push(bev[n + i]);
+    }
+    let cell = 1.0 / BEV_CELLS_PER_M;
+    fg::Grid {
+        timestamp: Some(timestamp(time_ns)),
+        frame_id: FRAME_EGO.into(),
+        pose: Some(fg::Pose {
+            position: Some(v3(BEV_HALF_EXTENT_M, BEV_HALF_EXTENT_M, 0.0)),
+            // 180 degrees about (1, -1, 0) / sqrt(2): grid x -> ego -y, grid y -> ego -x.
+            orientation: Some(fg::Quaternion {
+                x: std::f64::consts::FRAC_1_SQRT_2,
+                y: -std::f64::consts::FRAC_1_SQRT_2,
+                z: 0.0,
+                w: 0.0,
+            }),
+        }),
+        column_count: BEV_CELLS as u32,
+        cell_size: Some(fg::Vector2 { x: cell, y: cell }),
+        row_stride: (2 * BEV_CELLS) as u32,
+        cell_stride: 2,
+        fields: vec![
+            field("below", 0, NumericType::Uint8),
+            field("above", 1, NumericType::Uint8),
+        ],
+        data: Bytes::from(data),
+    }
+}
+
+fn color(rgb: [u8; 3]) -> fg::Color {
+    fg::Color {
+        r: rgb[0] as f64 / 255.0,
+        g: rgb[1] as f64 / 255.0,
+        b: rgb[2] as f64 / 255.0,
+        a: 1.0,
+    }
+}
+
+/// Boxes of nearby vehicles and the lamps of traffic lights, in the world frame; each entity
+/// lives until the next sensor frame.
+pub fn scene_update(
+    time_ns: u64,
+    vehicles: &[NearbyVehicle],
+    lamps: &[(String, Vec2, LightState)],
+) -> fg::SceneUpdate {
+    let ts = Some(timestamp(time_ns));
+    let lifetime = Some(fg::Duration::new(0, 250_000_000));
+    let cube = |pose: Pose2, z: f64, size: fg::Vector3, rgb: [u8; 3]| fg::CubePrimitive {
+        pose: Some(fg::Pose {
+            position: Some(v3(pose.position.x, pose.position.y, z)),
+            orientation: Some(yaw_quaternion(pose.yaw_rad)),
+        }),
+        size: Some(size),
+        color: Some(color(rgb)),
+    };
+    let mut entities = Vec::with_capacity(vehicles.len() + lamps.len());
+    for v in vehicles {
+        entities.push(fg::SceneEntity {
+            timestamp: ts,
+            frame_id: FRAME_WORLD.into(),
+            id: v.id.clone(),
+            lifetime,
+            frame_locked: false,
+            metadata: vec![
+                fg::KeyValuePair {
+                    key: "type".into(),
+                    value: v.type_id.clone(),
+                },
+                fg::KeyValuePair {
+                    key: "speed_mps".into(),
+                    value: format!("{:.3}", v.speed_mps),
+                },
+            ],
+            cubes: vec![cube(
+                v.pose,
+                v.height_m / 2.0,
+                v3(v.length_m, v.width_m, v.height_m),
+                vehicle_color(&v.id),
+            )],
+            ..Default::default()
+        });
+    }
+    for (id, position, state) in lamps {
+        let rgb = match state {
+            LightState::Red => [230, 20, 20],
+            LightState::Yellow | LightState::RedYellow => [240, 200, 20],
+            LightState::Green => [20, 210, 60],
+            LightState::Off => [40, 40, 40],
+        };
+        entities.push(fg::SceneEntity {
+            timestamp: ts,
+            frame_id: FRAME_WORLD.into(),
+            id: id.clone(),
+            lifetime,
+            metadata: vec![fg::KeyValuePair {
+                key: "state".into(),
+                value: light_name(*state).into(),
+            }],
+            cubes: vec![cube(
+                Pose2 {
+                    position: *position,
+                    yaw_rad: 0.0,
+                },
+                4.0,
+                v3(0.4, 0.4, 1.0),
+                rgb,
+            )],
+            ..Default::default()
+        });
+    }
+    fg::SceneUpdate {
+        deletions: Vec::new(),
+        entities,
+    }
+}
+
+pub fn light_name(state: LightState) -> &'static str {
+    match state {
+        LightState::Red => "red",
+        LightState::RedYellow => "red_yellow",
+        LightState::Yellow => "yellow",
+        LightState::Green => "green",
+        LightState::Off => "off",
+    }
+}
+
+/// The full profile with its raw physics vector, mask and dimension names.
+pub fn vehicle_physics(
+    profile: &VehicleProfile,
+    layout: PhysicsLayout,
+) -> Result<mv::VehiclePhysics, mvdata_schemas::ProfileError> {
+    let v = layout.vector(profile)?;
+    let mounts = profile.sensor_mounts();
+    let e = &profile.extent;
+    Ok(mv::VehiclePhysics {
+        id: profile.id.clone(),
+        name: profile.name.clone(),
+        role: profile.role.as_str().into(),
+        length_m: e.length_m,
+        width_m: e.width_m,
+        height_m: e.height_m,
+        mass_kg: profile.mass_kg,
+        max_rpm: profile.max_rpm,
+        torque_curve: profile
+            .torque_curve
+            .iter()
+            .map(|t| mv::TorquePoint {
+                rpm: t.rpm,
+                torque_nm: t.torque_nm,
+            })
+            .collect(),
+        final_ratio: profile.final_ratio,
+        gears: profile
+            .gears
+            .iter()
+            .map(|g| mv::Gear {
+                ratio: g.ratio,
+                up_ratio: g.up_ratio,
+                down_ratio: g.down_ratio,
+            })
+            .collect(),
+        gear_switch_time_s: profile.gear_switch_time_s,
+        drag_coefficient: profile.drag_coefficient,
+        center_of_mass_m: profile.center_of_mass_m.to_vec(),
+        wheelbase_m: profile.wheelbase_m,
+        track_width_m: profile.track_width_m,
+        wheel_radius_m: profile.wheel_radius_m,
+        tire_friction: profile.tire_friction,
+        max_steer_angle_deg: profile.max_steer_angle_deg,
+        steering_curve: profile
+            .steering_curve
+            .iter()
+            .map(|s| mv::SteerPoint {
+                speed_mps: s.speed_mps,
+                factor: s.factor,
+            })
+            .collect(),
+        max_brake_torque_front_nm: profile.max_brake_torque_front_nm,
+        max_brake_torque_rear_nm: profile.max_brake_torque_rear_nm,
+        camera_mount_m: mounts.camera_m.to_vec(),
+        lidar_mount_m: mounts.lidar_m.to_vec(),
+        physics_vector: v.values,
+        physics_mask: v.mask.iter().map(|m| *m as u32).collect(),
+        dimension_names: layout.names(),
+        torque_points: layout.torque_points as u32,
+        gear_slots: layout.gears as u32,
+        profile_toml: mvdata_schemas::catalogue::to_toml(std::slice::from_ref(profile)),
+    })
+}

@@ -1,0 +1,9 @@
+//! Recording an episode to one MCAP file: the writer (atomic, deterministic), the message
+//! conversions (Foxglove schemas for sensors and scene, `mv.*` protobuf for the rest), TransFuser++
+//! target points, and the recorder that turns every step into messages.
+
+pub mod messages;
+pub mod recorder;
+pub mod targets;
+pub mod topics;
+pub mod writer;

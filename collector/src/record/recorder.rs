@@ -1,0 +1,408 @@
+//! The episode recorder: an observer of the episode loop that writes every step's state,
+//! control, plan, targets, signals and transforms, and every 5th step (4 Hz) the sensors, to
+//! one MCAP file; the physics message first and the summary last.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use serde::{Deserialize, Serialize};
+
+use mvdata_schemas::proto::mv;
+use mvdata_schemas::{PhysicsLayout, VehicleProfile};
+use mvdata_traffic::Pose2;
+use mvdata_traffic::TrafficScene;
+use mvdata_traffic::geometry::Vec2;
+use mvdata_traffic::scene::LightState;
+
+use crate::episode::{EpisodeSummary, StepView};
+use crate::infractions::InfractionKind;
+use crate::sensors::rig::{RigConfig, SensorRig};
+use crate::sensors::world::StaticWorld;
+
+use super::messages::{self as m, mv_vec2, to_ego};
+use super::targets::TargetPlanner;
+use super::topics::*;
+use super::writer::{EpisodeWriter, WriteError, WrittenFile};
+
+/// What identifies an episode in its file.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct EpisodeMeta {
+    pub episode: String,
+    pub town: String,
+    pub seed: u64,
+    pub route_index: usize,
+    pub route_length_m: f64,
+    pub net_file: PathBuf,
+}
+
+/// Seconds spent per stage (for the benchmarks; never recorded, wall-clock is not
+/// deterministic).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+pub struct RecordTimings {
+    pub lidar_s: f64,
+    pub camera_s: f64,
+    pub encoding_s: f64,
+    pub mcap_s: f64,
+}
+
+/// Records one episode.
+#[derive(Debug)]
+pub struct Recorder {
+    writer: EpisodeWriter,
+    profile: VehicleProfile,
+    rig_config: RigConfig,
+    rig: Option<SensorRig>,
+    targets: Option<TargetPlanner>,
+    meta: EpisodeMeta,
+    frames: u64,
+    pub timings: RecordTimings,
+}
+
+fn ns(time_s: f64) -> u64 {
+    (time_s * 1e9).round() as u64
+}
+
+fn light_state_of(states: &BTreeMap<String, String>, tls: &str, index: usize) -> LightState {
+    states
+        .get(tls)
+        .and_then(|s| s.chars().nth(index))
+        .map_or(LightState::Off, LightState::from_sumo)
+}
+
+impl Recorder {
+    /// Starts the file: metadata, the SUMO network as an attachment, the physics message.
+    pub fn create(
+        path: &Path,
+        profile: &VehicleProfile,
+        meta: EpisodeMeta,
+        rig_config: RigConfig,
+        layout: PhysicsLayout,
+    ) -> Result<Recorder, Box<dyn std::error::Error + Send + Sync>> {
+        let mut writer = EpisodeWriter::create(path)?;
+        let net = std::fs::read(&meta.net_file)
+            .map_err(|e| format!("reading {}: {e}", meta.net_file.display()))?;
+        let fields: BTreeMap<String, String> = [
+            ("episode", meta.episode.clone()),
+            ("vehicle", profile.id.clone()),
+            ("vehicle_role", profile.role.as_str().to_owned()),
+            ("town", meta.town.clone()),
+            ("seed", meta.seed.to_string()),
+            ("route_index", meta.route_index.to_string()),
+            ("route_length_m", meta.route_length_m.to_string()),
+            ("software", format!("mvdata {}", env!("CARGO_PKG_VERSION"))),
+            (
+                "simulator",
+                "SUMO 1.28.0 (libsumo) for traffic; mvdata dynamics for the ego".to_owned(),
+            ),
+            (
+                "step_length_s",
+                mvdata_traffic::sumo::STEP_LENGTH_S.to_string(),
+            ),
+            ("sensor_every_steps", SENSOR_EVERY_STEPS.to_string()),
+            ("lidar", serde_json::to_string(&rig_config.lidar)?),
+            ("camera", serde_json::to_string(&rig_config.camera)?),
+        ]
+        .into_iter()
+        .map(|(k, v)| (k.to_owned(), v))
+        .collect();
+        writer.write_metadata(METADATA_EPISODE, fields)?;
+        writer.attach(&format!("{}.net.xml", meta.town), "application/xml", &net)?;
+        writer.write_mv(
+            VEHICLE_PHYSICS,
+            "mv.VehiclePhysics",
+            0,
+            &m::vehicle_physics(profile, layout)?,
+        )?;
+        Ok(Recorder {
+            writer,
+            profile: profile.clone(),
+            rig_config,
+            rig: None,
+            targets: None,
+            meta,
+            frames: 0,
+            timings: RecordTimings::default(),
+        })
+    }
+
+    /// Sensor frames written so far.
+    pub fn frames(&self) -> u64 {
+        self.frames
+    }
+
+    /// Writes one step.
+    pub fn on_step(
+        &mut self,
+        view: &StepView<'_>,
+        scene: &mut TrafficScene,
+    ) -> Result<(), Box<dyn std::error::Error + Send + Sync>> {
+        let t = ns(view.time_s);
+        let s = view.state;
+        let ego = Pose2 {
+            position: Vec2::new(s.position_m[0], s.position_m[1]),
+            yaw_rad: s.yaw_rad,
+        };
+        let route = view.route;
+        let point = &route.points[view.progress.index];
+        let started = Instant::now();
+
+        self.writer.write_mv(
+            EGO_STATE,
+            "mv.EgoState",
+            t,
+            &mv::EgoState {
+                time_s: view.time_s,
+                position_world_m: Some(mv_vec2(ego.position)),
+                yaw_rad: s.yaw_rad,
+                speed_mps: s.speed_mps(),
+                velocity_ego_mps: Some(mv::Vec2 {
+                    x: s.velocity_body_mps[0],
+                    y: s.velocity_body_mps[1],
+                }),
+                yaw_rate_rad_per_s: s.yaw_rate_rad_per_s,
+                accel_ego_mps2: Some(mv::Vec2 {
+                    x: s.accel_body_mps2[0],
+                    y: s.accel_body_mps2[1],
+                }),
+                steer_angle_rad: s.steer_angle_rad,
+                gear: s.gear as u32,
+                engine_rpm: s.engine_rpm,
+                route_s_m: view.progress.s_m,
+                route_lateral_m: view.progress.lateral_m,
+                in_junction: point.in_junction,
+                speed_limit_mps: point.speed_limit_mps,
+            },
+        )?;
+        let c = view.control;
+        self.writer.write_mv(
+            EGO_CONTROL,
+            "mv.EgoControl",
+            t,
+            &mv::EgoControl {
+                time_s: view.time_s,
+                throttle: c.throttle,
+                steer: c.steer,
+                brake: c.brake,
+            },
+        )?;
+        let plan = view.plan;
+        self.writer.write_mv(
+            EXPERT_PLAN,
+            "mv.ExpertPlan",
+            t,
+            &mv::ExpertPlan {
+                time_s: view.time_s,
+                path: plan
+                    .path
+                    .iter()
+                    .map(|p| mv::PlanPoint {
+                        position_ego_m: Some(mv_vec2(to_ego(ego, p.position))),
+                        speed_mps: p.speed_mps,
+                    })
+                    .collect(),
+                target_speed_mps: plan.target_speed_mps,
+                aim_point_ego_m: Some(mv_vec2(to_ego(ego, plan.aim_point))),
+                command: plan.command as u32,
+                in_junction: plan.in_junction,
+                vehicle_hazard: plan.vehicle_hazard,
+                light_hazard: plan.light_hazard,
+                leader_id: plan.leader.clone().unwrap_or_default(),
+            },
+        )?;
+        let targets = self
+            .targets
+            .get_or_insert_with(|| TargetPlanner::new(route));
+        let (target, next) = targets.update(ego.position);
+        self.writer.write_mv(
+            ROUTE_TARGET,
+            "mv.RouteTarget",
+            t,
+            &mv::RouteTarget {
+                time_s: view.time_s,
+                target_point_ego_m: Some(mv_vec2(to_ego(ego, target.position))),
+                target_point_next_ego_m: Some(mv_vec2(to_ego(ego, next.position))),
+                command: target.option as u32,
+                next_command: next.option as u32,
+                route_ego_m: route.points[view.progress.index..]
+                    .iter()
+                    .take(20)
+                    .map(|p| mv_vec2(to_ego(ego, p.position)))
+                    .collect(),
+            },
+        )?;
+        let front_s = view.progress.s_m + self.profile.extent.length_m / 2.0;
+        self.writer.write_mv(
+            TRAFFIC_LIGHTS,
+            "mv.TrafficLights",
+            t,
+            &mv::TrafficLights {
+                time_s: view.time_s,
+                signals: view
+                    .signals
+                    .iter()
+                    .filter(|sig| sig.stop_s_m >= front_s - 0.5)
+                    .map(|sig| mv::SignalState {
+                        tls_id: sig.signal.tls_id.clone(),
+                        link_index: sig.signal.link_index as u32,
+                        state: m::light_name(sig.state).into(),
+                        distance_m: sig.stop_s_m - front_s,
+                    })
+                    .collect(),
+            },
+        )?;
+        let mounts = (
+            self.rig_config.camera.mount_m,
+            self.rig_config.lidar.mount_m,
+        );
+        self.writer
+            .write_foxglove(TF, t, &m::transforms(t, ego, mounts.0, mounts.1))?;
+        for event in view.events {
+            self.writer.write_mv(
+                INFRACTIONS,
+                "mv.Infraction",
+                t,
+                &mv::Infraction {
+                    time_s: event.time_s,
+                    kind: kind_name(event.kind).into(),
+                    position_world_m: Some(mv_vec2(event.position)),
+                    other: event.other.clone().unwrap_or_default(),
+                    penalty: event.kind.penalty(),
+                },
+            )?;
+        }
+        self.timings.mcap_s += started.elapsed().as_secs_f64();
+
+        if view.step.is_multiple_of(SENSOR_EVERY_STEPS) {
+            self.record_sensors(t, ego, view, scene)?;
+        }
+        Ok(())
+    }
+
+    fn record_sensors(
+        &mut self,
+        t: u64,
+        ego: Pose2,
+        view: &StepView<'_>,
+        scene: &mut TrafficScene,
+    ) -> Result<(), Box<dyn std::error::Error + Send + Sync>> {
+        let rig_config = self.rig_config;
+        let seed = self.meta.seed;
+        let rig = self.rig.get_or_insert_with(|| SensorRig {
+            config: rig_config,
+            world: StaticWorld::build(&scene.road_map, seed),
+        });
+        let lights = scene.traffic_light_states()?;
+        let started = Instant::now();
+        let light = |tls: &str, i: usize| light_state_of(&lights, tls, i);
+        let prisms = rig.world.frame_prisms(view.nearby, &light);
+        let points = crate::sensors::lidar::scan(&rig.config.lidar, &prisms, ego, seed ^ view.step);
+        let bev = crate::sensors::bev::histogram(&points);
+        let lidar_done = Instant::now();
+        let c = &rig.config.camera;
+        let mut image = crate::sensors::camera::CameraImage::new(c.width, c.height);
+        crate::sensors::camera::render(c, &rig.world, &prisms, ego, &mut image);
+        let camera_done = Instant::now();
+        let jpeg = m::jpeg(&image);
+        let rgb = m::compressed_image(t, jpeg);
+        let depth = m::depth_image(t, &image);
+        let semantic = m::semantic_image(t, &image);
+        let calibration = m::calibration(t, c);
+        let cloud = m::point_cloud(t, &points);
+        let grid = m::bev_grid(t, &bev);
+        let lamps: Vec<(String, Vec2, LightState)> = rig
+            .world
+            .posts
+            .iter()
+            .filter(|p| p.position.distance(ego.position) < 100.0)
+            .map(|p| {
+                (
+                    format!("tls:{}#{}", p.tls_id, p.link_index),
+                    p.position,
+                    light(&p.tls_id, p.link_index),
+                )
+            })
+            .collect();
+        let actors = m::scene_update(t, view.nearby, &lamps);
+        let encoded = Instant::now();
+        self.writer.write_foxglove(CAMERA_RGB, t, &rgb)?;
+        self.writer.write_foxglove(CAMERA_DEPTH, t, &depth)?;
+        self.writer.write_foxglove(CAMERA_SEMANTIC, t, &semantic)?;
+        self.writer
+            .write_foxglove(CAMERA_CALIBRATION, t, &calibration)?;
+        self.writer.write_foxglove(LIDAR_POINTS, t, &cloud)?;
+        self.writer.write_foxglove(LIDAR_BEV, t, &grid)?;
+        self.writer.write_foxglove(SCENE_ACTORS, t, &actors)?;
+        let written = Instant::now();
+        self.timings.lidar_s += (lidar_done - started).as_secs_f64();
+        self.timings.camera_s += (camera_done - lidar_done).as_secs_f64();
+        self.timings.encoding_s += (encoded - camera_done).as_secs_f64();
+        self.timings.mcap_s += (written - encoded).as_secs_f64();
+        self.frames += 1;
+        Ok(())
+    }
+
+    /// Writes the summary and finishes the file.
+    pub fn finish(mut self, summary: &EpisodeSummary) -> Result<WrittenFile, WriteError> {
+        let mut counts: BTreeMap<&'static str, u32> = BTreeMap::new();
+        for i in &summary.infractions {
+            *counts.entry(kind_name(i.kind)).or_default() += 1;
+        }
+        let message = mv::EpisodeSummary {
+            episode: self.meta.episode.clone(),
+            vehicle: summary.vehicle.clone(),
+            town: self.meta.town.clone(),
+            seed: summary.seed,
+            status: if summary.scores.is_clean() {
+                "clean"
+            } else {
+                "infraction"
+            }
+            .into(),
+            end: summary.end.map_or("stopped", end_name).into(),
+            route_completion: summary.scores.route_completion,
+            infraction_penalty: summary.scores.infraction_penalty,
+            driving_score: summary.scores.driving_score,
+            outside_lane_pct: summary.scores.outside_lane_pct,
+            steps: summary.steps,
+            frames: self.frames,
+            duration_s: summary.time_s,
+            route_length_m: summary.route_length_m,
+            infractions: counts
+                .into_iter()
+                .map(|(kind, count)| mv::InfractionCount {
+                    kind: kind.into(),
+                    count,
+                })
+                .collect(),
+        };
+        let t = ns(summary.time_s);
+        self.writer
+            .write_mv(EPISODE_SUMMARY, "mv.EpisodeSummary", t, &message)?;
+        self.writer.finish()
+    }
+}
+
+/// The snake-case name of an infraction kind (as in the summary JSON).
+pub fn kind_name(kind: InfractionKind) -> &'static str {
+    match kind {
+        InfractionKind::CollisionVehicle => "collision_vehicle",
+        InfractionKind::CollisionStatic => "collision_static",
+        InfractionKind::CollisionPedestrian => "collision_pedestrian",
+        InfractionKind::RedLight => "red_light",
+        InfractionKind::StopSign => "stop_sign",
+        InfractionKind::RouteDeviation => "route_deviation",
+        InfractionKind::Blocked => "blocked",
+        InfractionKind::RouteTimeout => "route_timeout",
+    }
+}
+
+pub fn end_name(end: crate::infractions::EpisodeEnd) -> &'static str {
+    use crate::infractions::EpisodeEnd::*;
+    match end {
+        Completed => "completed",
+        RouteDeviation => "route_deviation",
+        Blocked => "blocked",
+        RouteTimeout => "route_timeout",
+    }
+}

@@ -1,0 +1,296 @@
+//! The MCAP writer of one episode: zstd chunks with message and chunk indexes, written to a
+//! temporary name and renamed only when complete (a crash never leaves a file that looks
+//! finished), deterministic (no wall-clock anywhere: log times are simulation time).
+
+use std::collections::BTreeMap;
+use std::fs::File;
+use std::io::{BufWriter, Read};
+use std::path::{Path, PathBuf};
+
+use mcap::records::MessageHeader;
+use mcap::{Attachment, Compression, WriteOptions, Writer};
+use prost::Message;
+use sha2::{Digest, Sha256};
+
+use mvdata_schemas::proto::{FoxgloveEncode, MV_DESCRIPTOR_SET};
+
+/// MCAP chunk size, bytes.
+const CHUNK_SIZE: u64 = 4 << 20;
+const ZSTD_LEVEL: u32 = 3;
+
+/// Errors while writing an episode file.
+#[derive(Debug, thiserror::Error)]
+pub enum WriteError {
+    #[error("MCAP error writing {}: {source}", path.display())]
+    Mcap {
+        path: PathBuf,
+        #[source]
+        source: mcap::McapError,
+    },
+    #[error("I/O error writing {}: {source}", path.display())]
+    Io {
+        path: PathBuf,
+        #[source]
+        source: std::io::Error,
+    },
+}
+
+/// A finished episode file.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct WrittenFile {
+    pub path: PathBuf,
+    pub bytes: u64,
+    pub sha256: String,
+}
+
+/// The temporary name an episode is written under.
+pub fn temporary_path(path: &Path) -> PathBuf {
+    let mut name = path.file_name().unwrap_or_default().to_os_string();
+    name.push(".partial");
+    path.with_file_name(name)
+}
+
+/// Writes one episode.
+pub struct EpisodeWriter {
+    writer: Option<Writer<BufWriter<File>>>,
+    path: PathBuf,
+    tmp: PathBuf,
+    channels: BTreeMap<&'static str, (u16, u32)>,
+    mv_schemas: BTreeMap<&'static str, u16>,
+}
+
+impl std::fmt::Debug for EpisodeWriter {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("EpisodeWriter")
+            .field("path", &self.path)
+            .finish_non_exhaustive()
+    }
+}
+
+impl EpisodeWriter {
+    /// Starts `path` (written as `path.partial` until [`EpisodeWriter::finish`]).
+    pub fn create(path: &Path) -> Result<EpisodeWriter, WriteError> {
+        let tmp = temporary_path(path);
+        let io = |source| WriteError::Io {
+            path: tmp.clone(),
+            source,
+        };
+        if let Some(dir) = path.parent() {
+            std::fs::create_dir_all(dir).map_err(io)?;
+        }
+        let file = File::create(&tmp).map_err(io)?;
+        let writer = WriteOptions::new()
+            .compression(Some(Compression::Zstd))
+            .compression_level(ZSTD_LEVEL)
+            .chunk_size(Some(CHUNK_SIZE))
+            .library(format!("mvdata {}", env!("CARGO_PKG_VERSION")))
+            .profile("")
+            .create(BufWriter::with_capacity(1 << 20, file))
+            .map_err(|source| WriteError::Mcap {
+                path: tmp.clone(),
+                source,
+            })?;
+        Ok(EpisodeWriter {
+            writer: Some(writer),
+            path: path.to_owned(),
+            tmp,
+            channels: BTreeMap::new(),
+            mv_schemas: BTreeMap::new(),
+        })
+    }
+
+    fn mcap_err(&self) -> impl Fn(mcap::McapError) -> WriteError + '_ {
+        |source| WriteError::Mcap {
+            path: self.tmp.clone(),
+            source,
+        }
+    }
+
+    fn writer(&mut self) -> &mut Writer<BufWriter<File>> {
+        self.writer
+            .as_mut()
+            .expect("the writer is open until finish")
+    }
+
+    fn write_raw(
+        &mut self,
+        topic: &'static str,
+        log_time_ns: u64,
+        data: &[u8],
+    ) -> Result<(), WriteError> {
+        let (channel_id, sequence) = {
+            let entry = self
+                .channels
+                .get_mut(topic)
+                .expect("channel registered before writing");
+            entry.1 += 1;
+            *entry
+        };
+        let header = MessageHeader {
+            channel_id,
+            sequence,
+            log_time: log_time_ns,
+            publish_time: log_time_ns,
+        };
+        let tmp = self.tmp.clone();
+        self.writer()
+            .write_to_known_channel(&header, data)
+            .map_err(|source| WriteError::Mcap { path: tmp, source })
+    }
+
+    /// Writes a Foxglove message on a topic (the channel and schema are added on first use).
+    pub fn write_foxglove<T: FoxgloveEncode>(
+        &mut self,
+        topic: &'static str,
+        log_time_ns: u64,
+        msg: &T,
+    ) -> Result<(), WriteError> {
+        if !self.channels.contains_key(topic) {
+            let schema = T::get_schema().expect("Foxglove messages have schemas");
+            let tmp = self.tmp.clone();
+            let err = |source| WriteError::Mcap {
+                path: tmp.clone(),
+                source,
+            };
+            let w = self.writer();
+            let schema_id = w
+                .add_schema(&schema.name, &schema.encoding, &schema.data)
+                .map_err(err)?;
+            let channel = w
+                .add_channel(
+                    schema_id,
+                    topic,
+                    &T::get_message_encoding(),
+                    &BTreeMap::new(),
+                )
+                .map_err(err)?;
+            self.channels.insert(topic, (channel, 0));
+        }
+        let mut buf = Vec::with_capacity(msg.encoded_len().unwrap_or(256));
+        msg.encode(&mut buf).expect("a Vec grows as needed");
+        self.write_raw(topic, log_time_ns, &buf)
+    }
+
+    /// Writes an `mv.*` message (`type_name` like `mv.EgoState`) on a topic.
+    pub fn write_mv<T: Message>(
+        &mut self,
+        topic: &'static str,
+        type_name: &'static str,
+        log_time_ns: u64,
+        msg: &T,
+    ) -> Result<(), WriteError> {
+        if !self.channels.contains_key(topic) {
+            let tmp = self.tmp.clone();
+            let err = |source| WriteError::Mcap {
+                path: tmp.clone(),
+                source,
+            };
+            let schema_id = match self.mv_schemas.get(type_name) {
+                Some(id) => *id,
+                None => {
+                    let id = self
+                        .writer()
+                        .add_schema(type_name, "protobuf", MV_DESCRIPTOR_SET)
+                        .map_err(err)?;
+                    self.mv_schemas.insert(type_name, id);
+                    id
+                }
+            };
+            let channel = self
+                .writer()
+                .add_channel(schema_id, topic, "protobuf", &BTreeMap::new())
+                .map_err(err)?;
+            self.channels.insert(topic, (channel, 0));
+        }
+        self.write_raw(topic, log_time_ns, &msg.encode_to_vec())
+    }
+
+    /// Writes a metadata record.
+    pub fn write_metadata(
+        &mut self,
+        name: &str,
+        fields: BTreeMap<String, String>,
+    ) -> Result<(), WriteError> {
+        let metadata = mcap::records::Metadata {
+            name: name.to_owned(),
+            metadata: fields,
+        };
+        let tmp = self.tmp.clone();
+        self.writer()
+            .write_metadata(&metadata)
+            .map_err(|source| WriteError::Mcap { path: tmp, source })
+    }
+
+    /// Attaches a file's bytes (times 0: deterministic).
+    pub fn attach(&mut self, name: &str, media_type: &str, data: &[u8]) -> Result<(), WriteError> {
+        let attachment = Attachment {
+            log_time: 0,
+            create_time: 0,
+            name: name.to_owned(),
+            media_type: media_type.to_owned(),
+            data: std::borrow::Cow::Borrowed(data),
+        };
+        let tmp = self.tmp.clone();
+        self.writer()
+            .attach(&attachment)
+            .map_err(|source| WriteError::Mcap { path: tmp, source })
+    }
+
+    /// Finishes the file (summary, indexes), syncs it and renames it into place.
+    pub fn finish(mut self) -> Result<WrittenFile, WriteError> {
+        let mut writer = self.writer.take().expect("finish once");
+        let err = self.mcap_err();
+        writer.finish().map_err(&err)?;
+        let buffered = writer.into_inner();
+        let io = |source| WriteError::Io {
+            path: self.tmp.clone(),
+            source,
+        };
+        let file = buffered.into_inner().map_err(|e| io(e.into_error()))?;
+        file.sync_all().map_err(io)?;
+        drop(file);
+        let (bytes, sha256) = hash_file(&self.tmp).map_err(io)?;
+        std::fs::rename(&self.tmp, &self.path).map_err(|source| WriteError::Io {
+            path: self.path.clone(),
+            source,
+        })?;
+        if let Some(dir) = self.path.parent()
+            && let Ok(d) = File::open(dir)
+        {
+            let _ = d.sync_all();
+        }
+        Ok(WrittenFile {
+            path: self.path.clone(),
+            bytes,
+            sha256,
+        })
+    }
+}
+
+impl Drop for EpisodeWriter {
+    /// An unfinished episode leaves nothing behind.
+    fn drop(&mut self) {
+        if let Some(writer) = self.writer.take() {
+            drop(writer);
+            let _ = std::fs::remove_file(&self.tmp);
+        }
+    }
+}
+
+/// Size and SHA-256 (hex) of a file.
+pub fn hash_file(path: &Path) -> std::io::Result<(u64, String)> {
+    let mut file = File::open(path)?;
+    let mut hasher = Sha256::new();
+    let mut buf = vec![0u8; 1 << 20];
+    let mut bytes = 0u64;
+    loop {
+        let n = file.read(&mut buf)?;
+        if n == 0 {
+            break;
+        }
+        hasher.update(&buf[..n]);
+        bytes += n as u64;
+    }
+    let digest = hasher.finalize();
+    Ok((bytes, digest.iter().map(|b| format!("{b:02x}")).collect()))
+}
