@@ -35,3 +35,35 @@ pub fn binary(package: &str, name: &str) -> PathBuf {
         .join(if release { "release" } else { "debug" })
         .join(name)
 }
+
+/// The project venv's Python (made by scripts/bootstrap.sh), for the independent readers.
+pub fn python() -> PathBuf {
+    workspace_root().join(".venv").join("bin").join("python")
+}
+
+/// Runs `mvcollect` with arguments; returns (exit code, stdout, stderr).
+pub fn mvcollect(args: &[&str]) -> (Option<i32>, String, String) {
+    let out = Command::new(binary("mvdata-collector", "mvcollect"))
+        .args(args)
+        .output()
+        .expect("running mvcollect");
+    (
+        out.status.code(),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+/// The episode files of an output directory with their SHA-256, from its manifest.
+pub fn episode_hashes(out: &Path) -> std::collections::BTreeMap<String, String> {
+    let text = std::fs::read_to_string(out.join("manifest.jsonl")).expect("a manifest");
+    text.lines()
+        .map(|l| {
+            let v: serde_json::Value = serde_json::from_str(l).expect("a JSON line");
+            (
+                v["episode"].as_str().unwrap().to_owned(),
+                v["sha256"].as_str().unwrap().to_owned(),
+            )
+        })
+        .collect()
+}

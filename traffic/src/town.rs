@@ -206,6 +206,36 @@ fn generate(spec: &TownSpec, cache_dir: &Path) -> Result<PathBuf> {
             stderr: String::from_utf8_lossy(&output.stderr).trim().to_owned(),
         });
     }
+    // netgenerate's header comment holds the date and the temporary path: drop it, so a town
+    // is the same bytes wherever and whenever it is generated (episodes attach it).
+    let text = std::fs::read_to_string(&tmp).map_err(io("reading", &tmp))?;
+    std::fs::write(&tmp, strip_generation_comment(&text)).map_err(io("writing", &tmp))?;
     std::fs::rename(&tmp, &path).map_err(io("renaming the generated town to", &path))?;
     Ok(path)
+}
+
+/// Removes the `<!-- generated on ... -->` comment that SUMO tools put at the top of a file.
+fn strip_generation_comment(text: &str) -> String {
+    match (text.find("<!-- generated on"), text.find("-->")) {
+        (Some(start), Some(end)) if end > start => {
+            let rest = text[end + 3..].trim_start_matches(['\r', '\n']);
+            format!("{}{}", &text[..start], rest)
+        }
+        _ => text.to_owned(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::strip_generation_comment;
+
+    #[test]
+    fn the_generation_comment_is_removed() {
+        let text = "<?xml version=\"1.0\"?>\n\n<!-- generated on 2026 by netgenerate\n<cfg/>\n-->\n\n<net/>\n";
+        assert_eq!(
+            strip_generation_comment(text),
+            "<?xml version=\"1.0\"?>\n\n<net/>\n"
+        );
+        assert_eq!(strip_generation_comment("<net/>"), "<net/>");
+    }
 }

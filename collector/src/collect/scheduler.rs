@@ -13,7 +13,7 @@ use std::time::{Duration, Instant};
 use anyhow::{Context, Result, bail};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
-use crate::record::writer::hash_file;
+use crate::record::writer::{hash_file, temporary_path};
 
 use super::manifest::{self, MANIFEST, ManifestEntry};
 use super::plan::EpisodeJob;
@@ -244,7 +244,12 @@ pub fn run(jobs: &[EpisodeJob], opts: &RunOptions, interrupted: &AtomicBool) -> 
                     }
                 }
                 None => {
-                    remove_partials(&episodes_dir)?;
+                    // Only this job's partial file: the other workers are still writing theirs.
+                    let partial = temporary_path(&opts.out.join(job.relative_path()));
+                    if partial.exists() {
+                        std::fs::remove_file(&partial)
+                            .with_context(|| format!("removing {}", partial.display()))?;
+                    }
                     let error = format!(
                         "{status}: {}",
                         log_tail(&opts.out.join("logs").join(format!("{}.log", job.episode)))

@@ -1,4 +1,5 @@
 //! End-to-end tests across crates: binaries run as a user runs them.
 
+mod collect;
 mod expert_quality;
 mod vehicles;

@@ -1,0 +1,84 @@
+#!/usr/bin/env python3
+"""Independent reader of mvcollect output: opens every episode of OUT/manifest.jsonl with the
+official Python `mcap` and `mcap-protobuf-support` packages (no mvdata code) and prints, as JSON,
+what it found: message counts per topic, schema names, the physics message, the summary, and
+checks of the sensor payloads (JPEG magic, image and grid sizes, point stride, class ids).
+
+    python read_episodes.py OUT
+"""
+import json
+import struct
+import sys
+from collections import Counter
+from pathlib import Path
+
+from mcap.reader import make_reader
+from mcap_protobuf.decoder import DecoderFactory
+from google.protobuf.json_format import MessageToDict
+
+
+def read_episode(path):
+    counts = Counter()
+    schemas = {}
+    out = {"problems": []}
+    problems = out["problems"]
+    semantic_classes = set()
+    last_time = {}
+    with open(path, "rb") as f:
+        reader = make_reader(f, decoder_factories=[DecoderFactory()])
+        summary = reader.get_summary()
+        for channel in summary.channels.values():
+            schemas[channel.topic] = summary.schemas[channel.schema_id].name
+        out["metadata"] = {m.name: dict(m.metadata) for m in reader.iter_metadata()}
+        out["attachments"] = [a.name for a in reader.iter_attachments()]
+        for schema, channel, message, decoded in reader.iter_decoded_messages(log_time_order=False):
+            topic = channel.topic
+            counts[topic] += 1
+            if message.log_time < last_time.get(topic, -1):
+                problems.append(f"{topic}: log times go backwards")
+            last_time[topic] = message.log_time
+            if topic == "/camera/front/rgb":
+                if decoded.format != "jpeg" or decoded.data[:2] != b"\xff\xd8":
+                    problems.append("rgb is not a JPEG")
+            elif topic == "/camera/front/depth":
+                if decoded.encoding != "32FC1" or len(decoded.data) != decoded.width * decoded.height * 4:
+                    problems.append("bad depth image")
+                elif counts[topic] == 1:
+                    out["depth_center_m"] = struct.unpack_from("<f", decoded.data, 4 * (decoded.height // 2 * decoded.width + decoded.width // 2))[0]
+            elif topic == "/camera/front/semantic":
+                if decoded.encoding != "mono8" or len(decoded.data) != decoded.width * decoded.height:
+                    problems.append("bad semantic image")
+                semantic_classes.update(set(decoded.data))
+                out["image_size"] = [decoded.width, decoded.height]
+            elif topic == "/lidar/points":
+                if decoded.point_stride != 16 or len(decoded.data) % 16 != 0:
+                    problems.append("bad point cloud")
+                out.setdefault("points_first_frame", len(decoded.data) // 16)
+            elif topic == "/lidar/bev":
+                if decoded.column_count != 256 or len(decoded.data) != 256 * 256 * 2:
+                    problems.append("bad bev grid")
+            elif topic == "/vehicle/physics":
+                out["physics"] = MessageToDict(decoded, preserving_proto_field_name=True)
+            elif topic == "/episode/summary":
+                out["summary"] = MessageToDict(decoded, preserving_proto_field_name=True)
+            elif topic == "/tf" and counts[topic] == 1:
+                out["tf_frames"] = [(t.parent_frame_id, t.child_frame_id) for t in decoded.transforms]
+    out["counts"] = dict(counts)
+    out["schemas"] = schemas
+    out["semantic_classes"] = sorted(semantic_classes)
+    return out
+
+
+def main(root):
+    root = Path(root)
+    report = {}
+    for line in (root / "manifest.jsonl").read_text().splitlines():
+        entry = json.loads(line)
+        if entry["status"] == "failed":
+            continue
+        report[entry["episode"]] = read_episode(root / entry["path"])
+    json.dump(report, sys.stdout)
+
+
+if __name__ == "__main__":
+    main(sys.argv[1])

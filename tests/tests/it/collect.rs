@@ -1,0 +1,424 @@
+//! The main job end to end: a short collection of a few vehicles, read back by the official
+//! Python MCAP readers; determinism across --jobs and shards; resume after a killed run; a
+//! failing episode recorded as failed while the others finish.
+
+use std::path::Path;
+use std::process::Command;
+
+use mvdata_schemas::catalogue;
+use mvdata_tests::{binary, episode_hashes, mvcollect, python, workspace_root};
+use serde_json::Value;
+
+const VEHICLES: [&str; 3] = [
+    "vehicle.lincoln.mkz_2017",
+    "vehicle.carlamotors.firetruck",
+    "vehicle.micro.microlino",
+];
+
+/// A vehicle file with a few catalogue cars.
+fn vehicle_file(dir: &Path) -> String {
+    let profiles: Vec<_> = catalogue()
+        .iter()
+        .filter(|p| VEHICLES.contains(&p.id.as_str()))
+        .cloned()
+        .collect();
+    let path = dir.join("vehicles.toml");
+    std::fs::write(&path, mvdata_schemas::catalogue::to_toml(&profiles)).unwrap();
+    path.to_string_lossy().into_owned()
+}
+
+fn short_world() -> Vec<&'static str> {
+    vec![
+        "--routes",
+        "1",
+        "--route-length-m",
+        "60",
+        "--traffic",
+        "30",
+        "--seed",
+        "4",
+        "--quiet",
+    ]
+}
+
+fn collect(vehicles: &str, out: &Path, extra: &[&str]) -> (Option<i32>, String, String) {
+    let out = out.to_string_lossy().into_owned();
+    let mut args = vec!["--vehicle-set", vehicles, "--out", &out];
+    args.extend(short_world());
+    args.extend_from_slice(extra);
+    mvcollect(&args)
+}
+
+#[test]
+fn a_short_catalogue_run_reads_back_with_the_python_mcap_readers() {
+    let dir = tempfile::tempdir().unwrap();
+    let vehicles = vehicle_file(dir.path());
+    let out = dir.path().join("data");
+    let (code, stdout, stderr) = collect(&vehicles, &out, &["--jobs", "2"]);
+    assert_eq!(code, Some(0), "{stderr}");
+    assert!(
+        stdout.contains("| vehicle.carlamotors.firetruck | 1 |"),
+        "{stdout}"
+    );
+
+    let manifest: Vec<Value> = std::fs::read_to_string(out.join("manifest.jsonl"))
+        .unwrap()
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    assert_eq!(manifest.len(), 3);
+    for (entry, id) in manifest.iter().zip(VEHICLES) {
+        assert_eq!(entry["vehicle"], id);
+        for key in [
+            "episode",
+            "path",
+            "town",
+            "seed",
+            "status",
+            "frames",
+            "route_completion",
+            "infraction_penalty",
+            "driving_score",
+            "sha256",
+        ] {
+            assert!(!entry[key].is_null(), "manifest lacks {key}");
+        }
+        assert!(matches!(
+            entry["status"].as_str(),
+            Some("clean" | "infraction")
+        ));
+        let file = out.join(entry["path"].as_str().unwrap());
+        let (bytes, sha) = hash(&file);
+        assert_eq!(entry["sha256"], sha.as_str());
+        assert_eq!(entry["bytes"], bytes);
+    }
+    assert!(
+        !std::fs::read_dir(out.join("episodes")).unwrap().any(|e| e
+            .unwrap()
+            .path()
+            .to_string_lossy()
+            .ends_with(".partial"))
+    );
+
+    let reader = workspace_root().join("tests/python/read_episodes.py");
+    let report = Command::new(python())
+        .arg(reader)
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(
+        report.status.success(),
+        "{}",
+        String::from_utf8_lossy(&report.stderr)
+    );
+    let report: Value = serde_json::from_slice(&report.stdout).unwrap();
+    for entry in &manifest {
+        let episode = &report[entry["episode"].as_str().unwrap()];
+        assert_eq!(
+            episode["problems"],
+            serde_json::json!([]),
+            "{}",
+            entry["episode"]
+        );
+        let counts = &episode["counts"];
+        let steps = counts["/ego/state"].as_u64().unwrap();
+        let frames = entry["frames"].as_u64().unwrap();
+        // State every 0.05 s step, sensors every 5th step (4 Hz), physics once, summary once.
+        for topic in [
+            "/ego/state",
+            "/ego/control",
+            "/expert/plan",
+            "/route/target",
+            "/traffic_lights",
+            "/tf",
+        ] {
+            assert_eq!(counts[topic], steps, "{topic}");
+        }
+        assert_eq!(frames, steps.div_ceil(5));
+        for topic in [
+            "/camera/front/rgb",
+            "/camera/front/depth",
+            "/camera/front/semantic",
+            "/lidar/points",
+            "/lidar/bev",
+            "/scene/actors",
+            "/camera/front/calibration",
+        ] {
+            assert_eq!(counts[topic], frames, "{topic}");
+        }
+        assert_eq!(counts["/vehicle/physics"], 1);
+        assert_eq!(counts["/episode/summary"], 1);
+        let schemas = &episode["schemas"];
+        assert_eq!(schemas["/camera/front/rgb"], "foxglove.CompressedImage");
+        assert_eq!(schemas["/lidar/points"], "foxglove.PointCloud");
+        assert_eq!(schemas["/lidar/bev"], "foxglove.Grid");
+        assert_eq!(schemas["/tf"], "foxglove.FrameTransforms");
+        assert_eq!(schemas["/scene/actors"], "foxglove.SceneUpdate");
+        assert_eq!(schemas["/ego/state"], "mv.EgoState");
+        assert_eq!(episode["image_size"], serde_json::json!([1024, 256]));
+        assert!(episode["points_first_frame"].as_u64().unwrap() > 20_000);
+        // Road, sky and ground are in every view.
+        for class in [7, 13, 14] {
+            assert!(
+                episode["semantic_classes"]
+                    .as_array()
+                    .unwrap()
+                    .contains(&Value::from(class)),
+                "class {class}"
+            );
+        }
+        assert_eq!(
+            episode["tf_frames"],
+            serde_json::json!([["world", "ego"], ["ego", "lidar"], ["ego", "camera_front"]])
+        );
+        assert_eq!(
+            episode["attachments"],
+            serde_json::json!(["grid4x4-b100-l2.net.xml"])
+        );
+        let meta = &episode["metadata"]["mvdata.episode"];
+        assert_eq!(meta["vehicle"], entry["vehicle"]);
+        assert_eq!(meta["seed"], "4");
+
+        // The physics message is the profile.
+        let profile = catalogue()
+            .iter()
+            .find(|p| p.id == entry["vehicle"])
+            .unwrap();
+        let physics = &episode["physics"];
+        assert_eq!(physics["id"], profile.id.as_str());
+        assert_eq!(physics["mass_kg"].as_f64().unwrap(), profile.mass_kg);
+        assert_eq!(
+            physics["wheelbase_m"].as_f64().unwrap(),
+            profile.wheelbase_m
+        );
+        assert_eq!(
+            physics["gears"].as_array().unwrap().len(),
+            profile.gears.len()
+        );
+        let layout = mvdata_schemas::PhysicsLayout::default();
+        let vector: Vec<f64> = physics["physics_vector"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|v| v.as_f64().unwrap())
+            .collect();
+        assert_eq!(vector, layout.vector(profile).unwrap().values);
+        assert_eq!(
+            physics["dimension_names"].as_array().unwrap().len(),
+            layout.len()
+        );
+        let summary = &episode["summary"];
+        assert_eq!(summary["vehicle"], entry["vehicle"]);
+        assert_eq!(summary["status"], entry["status"]);
+        assert_eq!(
+            summary["frames"].as_str().unwrap().parse::<u64>().unwrap(),
+            frames
+        );
+    }
+}
+
+fn hash(path: &Path) -> (u64, String) {
+    use sha2::Digest;
+    let bytes = std::fs::read(path).unwrap();
+    let digest = sha2::Sha256::digest(&bytes);
+    (
+        bytes.len() as u64,
+        digest.iter().map(|b| format!("{b:02x}")).collect(),
+    )
+}
+
+#[test]
+fn files_are_identical_for_any_jobs_and_shard_split_and_seeds_matter() {
+    let dir = tempfile::tempdir().unwrap();
+    let vehicles = vehicle_file(dir.path());
+    let one = dir.path().join("one");
+    let two = dir.path().join("two");
+    assert_eq!(collect(&vehicles, &one, &["--jobs", "1"]).0, Some(0));
+    assert_eq!(collect(&vehicles, &two, &["--jobs", "2"]).0, Some(0));
+    let reference = episode_hashes(&one);
+    assert_eq!(reference.len(), 3);
+    assert_eq!(episode_hashes(&two), reference);
+
+    // The same plan split into two shards on two "machines".
+    let mut args = vec!["plan", "--vehicle-set", &vehicles];
+    args.extend(short_world().into_iter().filter(|a| *a != "--quiet"));
+    let (code, plan, stderr) = mvcollect(&args);
+    assert_eq!(code, Some(0), "{stderr}");
+    assert_eq!(plan.lines().count(), 3);
+    let plan_file = dir.path().join("jobs.jsonl");
+    std::fs::write(&plan_file, plan).unwrap();
+    let mut merged = std::collections::BTreeMap::new();
+    for shard in ["0/2", "1/2"] {
+        let out = dir.path().join(format!("shard{}", &shard[..1]));
+        let (code, _, stderr) = mvcollect(&[
+            "run",
+            "--plan",
+            plan_file.to_str().unwrap(),
+            "--shard",
+            shard,
+            "--out",
+            out.to_str().unwrap(),
+            "--quiet",
+        ]);
+        assert_eq!(code, Some(0), "{stderr}");
+        merged.extend(episode_hashes(&out));
+    }
+    assert_eq!(merged, reference);
+
+    // Another seed gives other data.
+    let other = dir.path().join("other");
+    let out = other.to_string_lossy().into_owned();
+    let (code, _, _) = mvcollect(&[
+        "--vehicle-set",
+        &vehicles,
+        "--out",
+        &out,
+        "--routes",
+        "1",
+        "--route-length-m",
+        "60",
+        "--traffic",
+        "30",
+        "--seed",
+        "5",
+        "--quiet",
+    ]);
+    assert_eq!(code, Some(0));
+    let other_hashes: Vec<String> = episode_hashes(&other).into_values().collect();
+    assert!(reference.values().all(|h| !other_hashes.contains(h)));
+}
+
+#[test]
+fn a_killed_run_resumes_to_the_same_bytes() {
+    let dir = tempfile::tempdir().unwrap();
+    let vehicles = vehicle_file(dir.path());
+    let reference_dir = dir.path().join("reference");
+    assert_eq!(
+        collect(&vehicles, &reference_dir, &["--jobs", "1"]).0,
+        Some(0)
+    );
+    let reference = episode_hashes(&reference_dir);
+
+    // Start a run and kill it (and its workers) with SIGKILL once the first episode is done.
+    let out = dir.path().join("killed");
+    let out_s = out.to_string_lossy().into_owned();
+    let mut args = vec![
+        "--vehicle-set",
+        vehicles.as_str(),
+        "--out",
+        &out_s,
+        "--jobs",
+        "1",
+    ];
+    args.extend(short_world());
+    use std::os::unix::process::CommandExt;
+    let mut child = Command::new(binary("mvdata-collector", "mvcollect"))
+        .args(&args)
+        .process_group(0)
+        .spawn()
+        .unwrap();
+    let manifest = out.join("manifest.jsonl");
+    let deadline = std::time::Instant::now() + std::time::Duration::from_secs(120);
+    while std::fs::read_to_string(&manifest).map_or(0, |t| t.lines().count()) < 1 {
+        assert!(
+            std::time::Instant::now() < deadline,
+            "the first episode never finished"
+        );
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    let group = format!("-{}", child.id());
+    Command::new("kill")
+        .args(["-KILL", "--", &group])
+        .status()
+        .unwrap();
+    child.wait().unwrap();
+    let finished = std::fs::read_to_string(&manifest).unwrap().lines().count();
+    assert!(finished < 3, "the run finished before it was killed");
+
+    // Without --resume the output directory is refused; with it, the rest is recorded.
+    let (code, _, stderr) = collect(&vehicles, &out, &["--jobs", "1"]);
+    assert_eq!(code, Some(1));
+    assert!(stderr.contains("--resume"), "{stderr}");
+    let (code, _, stderr) = collect(&vehicles, &out, &["--jobs", "2", "--resume"]);
+    assert_eq!(code, Some(0), "{stderr}");
+    assert!(
+        stderr.contains(&format!("({finished} kept from a previous run)")),
+        "{stderr}"
+    );
+    assert_eq!(episode_hashes(&out), reference);
+    assert!(
+        !std::fs::read_dir(out.join("episodes")).unwrap().any(|e| e
+            .unwrap()
+            .path()
+            .to_string_lossy()
+            .ends_with(".partial"))
+    );
+}
+
+#[test]
+fn a_failing_episode_is_recorded_as_failed_and_the_others_finish() {
+    let dir = tempfile::tempdir().unwrap();
+    let vehicles = vehicle_file(dir.path());
+    let mut args = vec!["plan", "--vehicle-set", &vehicles];
+    args.extend(short_world().into_iter().filter(|a| *a != "--quiet"));
+    let (_, plan, _) = mvcollect(&args);
+    // The second job drives in a network that crashes SUMO.
+    let broken = dir.path().join("broken.net.xml");
+    std::fs::write(
+        &broken,
+        "<net><edge id=\"e\" from=\"nowhere\" to=\"x\"><lane id=\"e_0\"/></edge></net>",
+    )
+    .unwrap();
+    let jobs: Vec<String> = plan
+        .lines()
+        .enumerate()
+        .map(|(i, line)| {
+            let mut job: Value = serde_json::from_str(line).unwrap();
+            if i == 1 {
+                job["town"] = serde_json::json!({ "file": broken });
+            }
+            job.to_string()
+        })
+        .collect();
+    let plan_file = dir.path().join("jobs.jsonl");
+    std::fs::write(&plan_file, jobs.join("\n")).unwrap();
+    let out = dir.path().join("out");
+    let (code, _, stderr) = mvcollect(&[
+        "run",
+        "--plan",
+        plan_file.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--retries",
+        "1",
+        "--quiet",
+        "--json",
+    ]);
+    assert_eq!(
+        code,
+        Some(3),
+        "exit code 3: finished with data loss; {stderr}"
+    );
+    let manifest: Vec<Value> = std::fs::read_to_string(out.join("manifest.jsonl"))
+        .unwrap()
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    assert_eq!(manifest.len(), 3);
+    assert_eq!(manifest[1]["status"], "failed");
+    assert_eq!(manifest[1]["attempts"], 2);
+    let error = manifest[1]["error"].as_str().unwrap();
+    assert!(
+        error.contains("SUMO crashed loading it") && error.contains("broken.net.xml"),
+        "{error}"
+    );
+    for i in [0, 2] {
+        assert!(
+            matches!(manifest[i]["status"].as_str(), Some("clean" | "infraction")),
+            "{}",
+            manifest[i]
+        );
+        assert!(out.join(manifest[i]["path"].as_str().unwrap()).is_file());
+    }
+    assert!(!out.join(manifest[1]["path"].as_str().unwrap()).exists());
+}
