@@ -1,1 +1,198 @@
-fn main() {}
+//! `mvprep`: training shards from recorded episodes. Errors are reported once, here.
+//! Exit codes: 0 success, 1 error, 2 usage error, 3 finished but some episodes were skipped.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use anyhow::Result;
+use clap::{Args, Parser, Subcommand};
+
+use mvdata_preprocess::episode::Wanted;
+use mvdata_preprocess::labels::LabelConfig;
+use mvdata_preprocess::prep::{self, PrepConfig};
+use mvdata_schemas::PhysicsLayout;
+
+/// Turns mvcollect episodes into training shards any trainer can read (docs/shards.md).
+#[derive(Debug, Parser)]
+#[command(name = "mvprep", version)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Build shards from one or more mvcollect output directories.
+    Shards(ShardsArgs),
+}
+
+fn comma_list(s: &str) -> Result<Vec<String>, String> {
+    Ok(s.split(',')
+        .map(str::trim)
+        .filter(|x| !x.is_empty())
+        .map(String::from)
+        .collect())
+}
+
+#[derive(Debug, Args)]
+struct ShardsArgs {
+    /// mvcollect output directories (each with a manifest.jsonl).
+    #[arg(required = true)]
+    inputs: Vec<PathBuf>,
+    /// The dataset directory to create (must not exist).
+    #[arg(short, long)]
+    out: PathBuf,
+    /// Also use episodes with infractions (default: clean episodes only).
+    #[arg(long)]
+    include_infractions: bool,
+    /// Only these vehicles (comma-separated ids).
+    #[arg(long, value_parser = comma_list)]
+    vehicles: Option<Vec<String>>,
+    /// Leave out these vehicles (comma-separated ids).
+    #[arg(long, value_parser = comma_list)]
+    exclude: Option<Vec<String>>,
+    /// At most this many samples per vehicle (few-shot subsets).
+    #[arg(long)]
+    max_frames: Option<usize>,
+    /// Share of the train vehicles' episodes held back as the val split.
+    #[arg(long, default_value_t = 0.1)]
+    val_fraction: f64,
+    /// The holdout vehicles (comma-separated; default: those whose role is holdout).
+    #[arg(long, value_parser = comma_list)]
+    holdout: Option<Vec<String>>,
+    /// Future waypoints per sample.
+    #[arg(long, default_value_t = 8)]
+    pred_len: usize,
+    /// Time between waypoints, s.
+    #[arg(long, default_value_t = 0.25)]
+    wp_interval_s: f64,
+    /// Skip the first seconds of every episode.
+    #[arg(long, default_value_t = 2.5)]
+    skip_first_s: f64,
+    /// Torque-curve points in the physics vector.
+    #[arg(long, default_value_t = 4)]
+    torque_points: usize,
+    /// Gears in the physics vector.
+    #[arg(long, default_value_t = 9)]
+    gears: usize,
+    /// Normalisation bounds from a file (the `physics.bounds` of another dataset's index.json,
+    /// as {"dimension_names", "min", "max"}) instead of computing them over the train vehicles.
+    #[arg(long)]
+    bounds: Option<PathBuf>,
+    /// Target shard size, MiB.
+    #[arg(long, default_value_t = 256.0)]
+    shard_size_mb: f64,
+    /// Worker threads (default: the number of cores).
+    #[arg(long)]
+    jobs: Option<usize>,
+    /// Fail on the first unusable episode instead of skipping it.
+    #[arg(long)]
+    strict: bool,
+    /// Include the depth image in every sample.
+    #[arg(long)]
+    depth: bool,
+    /// Include the semantic image in every sample.
+    #[arg(long)]
+    semantics: bool,
+    /// Print the report as JSON on stdout.
+    #[arg(long)]
+    json: bool,
+}
+
+fn shards(a: ShardsArgs) -> Result<ExitCode> {
+    let config = PrepConfig {
+        inputs: a.inputs,
+        out: a.out,
+        include_infractions: a.include_infractions,
+        vehicles: a.vehicles,
+        exclude: a.exclude.unwrap_or_default(),
+        max_frames: a.max_frames,
+        val_fraction: a.val_fraction,
+        holdout: a.holdout,
+        labels: LabelConfig {
+            pred_len: a.pred_len,
+            wp_interval_s: a.wp_interval_s,
+            skip_first_s: a.skip_first_s,
+        },
+        layout: PhysicsLayout {
+            torque_points: a.torque_points,
+            gears: a.gears,
+        },
+        bounds_file: a.bounds,
+        shard_size_mb: a.shard_size_mb,
+        jobs: a
+            .jobs
+            .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get())),
+        strict: a.strict,
+        wanted: Wanted {
+            depth: a.depth,
+            semantic: a.semantics,
+        },
+    };
+    let report = prep::run(&config)?;
+    if a.json {
+        println!("{}", serde_json::to_string_pretty(&report)?);
+    } else {
+        println!("{}", report.out.display());
+    }
+    for s in &report.skipped {
+        eprintln!("skipped: {}", s.error);
+    }
+    eprintln!(
+        "samples: train {}, val {}, holdout {}; {} episode(s) skipped",
+        report.samples.get("train").unwrap_or(&0),
+        report.samples.get("val").unwrap_or(&0),
+        report.samples.get("holdout").unwrap_or(&0),
+        report.skipped.len()
+    );
+    Ok(if report.skipped.is_empty() {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::from(3)
+    })
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Shards(args) => shards(args),
+    };
+    result.unwrap_or_else(|e| {
+        eprintln!("error: {e:#}");
+        ExitCode::from(1)
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn parses_shards_options() {
+        let cli = Cli::try_parse_from([
+            "mvprep",
+            "shards",
+            "a",
+            "b",
+            "-o",
+            "out",
+            "--exclude",
+            "x,y",
+            "--holdout",
+            "z",
+            "--max-frames",
+            "10",
+        ])
+        .unwrap();
+        let Command::Shards(a) = cli.command;
+        assert_eq!(a.inputs, [PathBuf::from("a"), PathBuf::from("b")]);
+        assert_eq!(a.exclude, Some(vec!["x".to_owned(), "y".to_owned()]));
+        assert_eq!(a.holdout, Some(vec!["z".to_owned()]));
+        assert_eq!(a.max_frames, Some(10));
+        assert_eq!((a.pred_len, a.torque_points, a.gears), (8, 4, 9));
+        assert!(
+            Cli::try_parse_from(["mvprep", "shards", "-o", "out"]).is_err(),
+            "inputs are required"
+        );
+    }
+}

@@ -1,0 +1,9 @@
+//! mvprep: from recorded episodes (MCAP) to training shards with future-waypoint labels and
+//! normalised, zero-padded physics vectors; never links libsumo.
+
+pub mod episode;
+pub mod labels;
+pub mod physics;
+pub mod prep;
+pub mod sample;
+pub mod shard;

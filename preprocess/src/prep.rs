@@ -1,0 +1,557 @@
+//! `mvprep shards`: selects episodes from one or more `mvcollect` outputs, splits them
+//! (train, val, holdout), builds samples with waypoint labels and normalised physics, and writes
+//! shards, `index.json` and `stats.json` into a temporary directory renamed at the end.
+
+use std::collections::{BTreeMap, BTreeSet};
+use std::path::{Path, PathBuf};
+
+use anyhow::{Context, Result, bail};
+use rayon::prelude::*;
+use serde::Serialize;
+use serde_json::json;
+use sha2::{Digest, Sha256};
+
+use mvdata_schemas::PhysicsLayout;
+
+use crate::episode::{EpisodeData, Wanted, read_episode};
+use crate::labels::{LabelConfig, waypoints};
+use crate::physics::Bounds;
+use crate::sample::{Array, Sample};
+use crate::shard::{ShardInfo, ShardWriter, compress};
+
+/// The shard format version in index.json.
+pub const FORMAT_VERSION: u32 = 1;
+
+/// What to build.
+#[derive(Debug, Clone)]
+pub struct PrepConfig {
+    pub inputs: Vec<PathBuf>,
+    pub out: PathBuf,
+    pub include_infractions: bool,
+    pub vehicles: Option<Vec<String>>,
+    pub exclude: Vec<String>,
+    pub max_frames: Option<usize>,
+    pub val_fraction: f64,
+    pub holdout: Option<Vec<String>>,
+    pub labels: LabelConfig,
+    pub layout: PhysicsLayout,
+    pub bounds_file: Option<PathBuf>,
+    pub shard_size_mb: f64,
+    pub jobs: usize,
+    pub strict: bool,
+    pub wanted: Wanted,
+}
+
+/// An episode that could not be used.
+#[derive(Debug, Clone, Serialize)]
+pub struct Skipped {
+    pub path: String,
+    pub error: String,
+}
+
+/// What a run produced.
+#[derive(Debug, Clone, Serialize)]
+pub struct PrepReport {
+    pub out: PathBuf,
+    pub samples: BTreeMap<String, u64>,
+    pub episodes: BTreeMap<String, usize>,
+    pub skipped: Vec<Skipped>,
+    pub input_bytes: u64,
+}
+
+/// One selected episode.
+#[derive(Debug, Clone)]
+struct Selected {
+    episode: String,
+    path: PathBuf,
+    vehicle: String,
+}
+
+/// A vehicle's physics, from its episodes' physics message.
+#[derive(Debug, Clone)]
+struct VehiclePhysics {
+    role: String,
+    raw: Vec<f64>,
+    mask: Vec<u32>,
+}
+
+fn manifest_entries(dir: &Path) -> Result<Vec<serde_json::Value>> {
+    let path = dir.join("manifest.jsonl");
+    let text = fs_err::read_to_string(&path)
+        .with_context(|| format!("{} is not an mvcollect output", dir.display()))?;
+    text.lines()
+        .enumerate()
+        .filter(|(_, l)| !l.trim().is_empty())
+        .map(|(n, l)| {
+            serde_json::from_str(l)
+                .with_context(|| format!("{}: line {} is not JSON", path.display(), n + 1))
+        })
+        .collect()
+}
+
+/// A fraction in [0, 1) from an episode name (stable across runs and machines).
+fn unit_hash(name: &str) -> f64 {
+    let d = Sha256::digest(name.as_bytes());
+    u64::from_le_bytes(d[..8].try_into().expect("8 bytes")) as f64 / 2f64.powi(64)
+}
+
+/// The physics of an episode: its profile re-laid out for the requested layout.
+fn episode_physics(path: &Path, layout: PhysicsLayout) -> Result<(String, VehiclePhysics), String> {
+    use prost::Message;
+    let bytes = std::fs::read(path).map_err(|e| format!("{}: cannot read: {e}", path.display()))?;
+    if bytes.len() < 8 || &bytes[..8] != b"\x89MCAP0\r\n" {
+        return Err(format!("{}: not an MCAP file (bad magic)", path.display()));
+    }
+    let stream = mcap::MessageStream::new(&bytes)
+        .map_err(|e| format!("{}: invalid MCAP: {e}", path.display()))?;
+    for message in stream {
+        let message =
+            message.map_err(|e| format!("{}: corrupt or truncated MCAP: {e}", path.display()))?;
+        if message.channel.topic == "/vehicle/physics" {
+            let physics = mvdata_schemas::proto::mv::VehiclePhysics::decode(&message.data[..])
+                .map_err(|e| {
+                    format!("{}: /vehicle/physics does not decode: {e}", path.display())
+                })?;
+            let profiles = mvdata_schemas::parse_profiles(
+                &physics.profile_toml,
+                &format!("{} (/vehicle/physics)", path.display()),
+            )
+            .map_err(|e| e.to_string())?;
+            let v = layout
+                .vector(&profiles[0])
+                .map_err(|e| format!("{}: {e}", path.display()))?;
+            return Ok((
+                physics.id,
+                VehiclePhysics {
+                    role: physics.role,
+                    raw: v.values,
+                    mask: v.mask.iter().map(|m| *m as u32).collect(),
+                },
+            ));
+        }
+    }
+    Err(format!(
+        "{}: no /vehicle/physics message (not an mvcollect episode?)",
+        path.display()
+    ))
+}
+
+/// The samples of one episode, encoded and compressed.
+fn episode_samples(
+    data: &EpisodeData,
+    physics: &VehiclePhysics,
+    bounds: &Bounds,
+    labels: &LabelConfig,
+    episode: &str,
+    vehicle: &str,
+) -> (Vec<Vec<u8>>, EpisodeStats) {
+    let (normalized, outside) = bounds.normalize(&physics.raw, &physics.mask);
+    let d = physics.raw.len() as u32;
+    let mut stats = EpisodeStats::default();
+    let frames: Vec<(usize, &crate::episode::Frame)> = data
+        .frames
+        .iter()
+        .enumerate()
+        .filter(|(_, f)| f.time_s >= labels.skip_first_s - 1e-9)
+        .collect();
+    let out: Vec<Vec<u8>> = frames
+        .par_iter()
+        .filter_map(|(k, frame)| {
+            let wps = waypoints(&data.poses, frame.time_s, labels)?;
+            let (w, h) = frame.image_size;
+            let sample = Sample {
+                rgb_jpeg: frame.rgb_jpeg.clone(),
+                lidar_bev: Array::u8(&[2, 256, 256], frame.bev.clone()),
+                waypoints: Array::f32(&[labels.pred_len as u32, 2], wps.iter().flatten().copied()),
+                target_point: Array::f32(&[2], frame.target_point),
+                command: frame.command,
+                speed: frame.speed_mps,
+                control: Array::f32(&[3], frame.control),
+                physics: Array::f32(&[d], normalized.iter().copied()),
+                physics_mask: Array::u8(&[d], physics.mask.iter().map(|m| *m as u8).collect()),
+                physics_raw: Array::f32(&[d], physics.raw.iter().map(|v| *v as f32)),
+                vehicle: vehicle.to_owned(),
+                episode: episode.to_owned(),
+                frame: *k as u32,
+                time_s: frame.time_s,
+                depth: frame.depth.as_ref().map(|b| Array {
+                    dtype: "float32".into(),
+                    shape: vec![h, w],
+                    data: b.clone(),
+                }),
+                semantic: frame
+                    .semantic
+                    .as_ref()
+                    .map(|b| Array::u8(&[h, w], b.clone())),
+            };
+            Some((
+                compress(&sample),
+                wps.last().copied().unwrap_or([0.0, 0.0]),
+                frame.speed_mps,
+            ))
+        })
+        .collect::<Vec<_>>()
+        .into_iter()
+        .map(|(bytes, last_wp, speed)| {
+            stats.add(last_wp, speed);
+            bytes
+        })
+        .collect();
+    stats.physics_outside = if out.is_empty() { 0 } else { outside };
+    (out, stats)
+}
+
+#[derive(Debug, Clone, Default)]
+struct EpisodeStats {
+    samples: u64,
+    last_wp_sum: [f64; 2],
+    last_wp_min: [f64; 2],
+    last_wp_max: [f64; 2],
+    speed_sum: f64,
+    speed_max: f64,
+    physics_outside: usize,
+}
+
+impl EpisodeStats {
+    fn add(&mut self, wp: [f32; 2], speed: f32) {
+        if self.samples == 0 {
+            self.last_wp_min = [f64::INFINITY; 2];
+            self.last_wp_max = [f64::NEG_INFINITY; 2];
+        }
+        self.samples += 1;
+        for (i, &w) in wp.iter().enumerate() {
+            let w = f64::from(w);
+            self.last_wp_sum[i] += w;
+            self.last_wp_min[i] = self.last_wp_min[i].min(w);
+            self.last_wp_max[i] = self.last_wp_max[i].max(w);
+        }
+        self.speed_sum += speed as f64;
+        self.speed_max = self.speed_max.max(speed as f64);
+    }
+
+    fn merge(&mut self, o: &EpisodeStats) {
+        if o.samples == 0 {
+            return;
+        }
+        if self.samples == 0 {
+            self.last_wp_min = o.last_wp_min;
+            self.last_wp_max = o.last_wp_max;
+        }
+        self.samples += o.samples;
+        for i in 0..2 {
+            self.last_wp_sum[i] += o.last_wp_sum[i];
+            self.last_wp_min[i] = self.last_wp_min[i].min(o.last_wp_min[i]);
+            self.last_wp_max[i] = self.last_wp_max[i].max(o.last_wp_max[i]);
+        }
+        self.speed_sum += o.speed_sum;
+        self.speed_max = self.speed_max.max(o.speed_max);
+        self.physics_outside += o.physics_outside;
+    }
+
+    fn to_json(&self) -> serde_json::Value {
+        let n = self.samples.max(1) as f64;
+        json!({
+            "samples": self.samples,
+            "final_waypoint_mean_m": [self.last_wp_sum[0] / n, self.last_wp_sum[1] / n],
+            "final_waypoint_min_m": if self.samples > 0 { json!(self.last_wp_min) } else { json!(null) },
+            "final_waypoint_max_m": if self.samples > 0 { json!(self.last_wp_max) } else { json!(null) },
+            "speed_mean_mps": self.speed_sum / n,
+            "speed_max_mps": self.speed_max,
+        })
+    }
+}
+
+/// Builds the dataset.
+pub fn run(config: &PrepConfig) -> Result<PrepReport> {
+    if config.out.exists() {
+        bail!(
+            "{} already exists; choose another -o or remove it",
+            config.out.display()
+        );
+    }
+    // 1. Episodes from the manifests.
+    let mut selected: Vec<Selected> = Vec::new();
+    let mut seen = BTreeSet::new();
+    for dir in &config.inputs {
+        for entry in manifest_entries(dir)? {
+            let status = entry["status"].as_str().unwrap_or("failed");
+            let wanted =
+                status == "clean" || (config.include_infractions && status == "infraction");
+            let vehicle = entry["vehicle"].as_str().unwrap_or_default().to_owned();
+            let episode = entry["episode"].as_str().unwrap_or_default().to_owned();
+            let path = dir.join(entry["path"].as_str().unwrap_or_default());
+            if !wanted
+                || config.exclude.contains(&vehicle)
+                || config
+                    .vehicles
+                    .as_ref()
+                    .is_some_and(|v| !v.contains(&vehicle))
+            {
+                continue;
+            }
+            if !seen.insert(episode.clone()) {
+                continue;
+            }
+            selected.push(Selected {
+                episode,
+                path,
+                vehicle,
+            });
+        }
+    }
+    selected.sort_by(|a, b| a.episode.cmp(&b.episode));
+
+    // 2. Each episode's physics (the first message: cheap), checking every file on the way.
+    let mut skipped: Vec<Skipped> = Vec::new();
+    let physics: Vec<Result<(String, VehiclePhysics), String>> = pool(config.jobs)?.install(|| {
+        selected
+            .par_iter()
+            .map(|s| episode_physics(&s.path, config.layout))
+            .collect()
+    });
+    let mut vehicles: BTreeMap<String, VehiclePhysics> = BTreeMap::new();
+    let mut usable = Vec::new();
+    for (s, p) in selected.into_iter().zip(physics) {
+        match p {
+            Ok((id, phys)) => {
+                vehicles.entry(id).or_insert(phys);
+                usable.push(s);
+            }
+            Err(error) if config.strict => bail!(error),
+            Err(error) => skipped.push(Skipped {
+                path: s.path.display().to_string(),
+                error,
+            }),
+        }
+    }
+
+    // 3. Splits and normalisation bounds (over the train vehicles).
+    let is_holdout = |v: &str| match &config.holdout {
+        Some(ids) => ids.iter().any(|i| i == v),
+        None => vehicles.get(v).is_some_and(|p| p.role == "holdout"),
+    };
+    let split_of = |s: &Selected| {
+        if is_holdout(&s.vehicle) {
+            "holdout"
+        } else if unit_hash(&s.episode) < config.val_fraction {
+            "val"
+        } else {
+            "train"
+        }
+    };
+    let names = config.layout.names();
+    let bounds = match &config.bounds_file {
+        Some(path) => {
+            let b: Bounds = serde_json::from_str(&fs_err::read_to_string(path)?)
+                .with_context(|| format!("{}: not a bounds file", path.display()))?;
+            if b.dimension_names != names {
+                bail!(
+                    "{}: its dimension names do not match the physics layout ({} dimensions)",
+                    path.display(),
+                    names.len()
+                );
+            }
+            b
+        }
+        None => {
+            let train: Vec<(&[f64], &[u32])> = vehicles
+                .iter()
+                .filter(|(id, _)| !is_holdout(id))
+                .map(|(_, p)| (p.raw.as_slice(), p.mask.as_slice()))
+                .collect();
+            Bounds::from_vectors(names.clone(), &train)
+        }
+    };
+
+    // 4. Samples, split by split, in batches of episodes read in parallel (bounded memory).
+    let tmp = config.out.with_file_name(format!(
+        ".{}.partial-{}",
+        config
+            .out
+            .file_name()
+            .map(|n| n.to_string_lossy().into_owned())
+            .unwrap_or_default(),
+        std::process::id()
+    ));
+    if tmp.exists() {
+        fs_err::remove_dir_all(&tmp)?;
+    }
+    fs_err::create_dir_all(&tmp)?;
+    let result = write_dataset(
+        config,
+        &tmp,
+        &usable,
+        &split_of,
+        &vehicles,
+        &bounds,
+        &mut skipped,
+    );
+    let (index, stats, samples, episodes, input_bytes) = match result {
+        Ok(r) => r,
+        Err(e) => {
+            let _ = std::fs::remove_dir_all(&tmp);
+            return Err(e);
+        }
+    };
+    let stats = json!({ "splits": stats, "skipped": skipped });
+    fs_err::write(tmp.join("index.json"), serde_json::to_vec_pretty(&index)?)?;
+    fs_err::write(tmp.join("stats.json"), serde_json::to_vec_pretty(&stats)?)?;
+    fs_err::rename(&tmp, &config.out)?;
+    Ok(PrepReport {
+        out: config.out.clone(),
+        samples,
+        episodes,
+        skipped,
+        input_bytes,
+    })
+}
+
+type Written = (
+    serde_json::Value,
+    serde_json::Value,
+    BTreeMap<String, u64>,
+    BTreeMap<String, usize>,
+    u64,
+);
+
+fn pool(jobs: usize) -> Result<rayon::ThreadPool> {
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(jobs.max(1))
+        .thread_name(|i| format!("mvprep-{i}"))
+        .build()
+        .context("starting the worker threads")
+}
+
+fn write_dataset(
+    config: &PrepConfig,
+    root: &Path,
+    episodes: &[Selected],
+    split_of: &dyn Fn(&Selected) -> &'static str,
+    vehicles: &BTreeMap<String, VehiclePhysics>,
+    bounds: &Bounds,
+    skipped: &mut Vec<Skipped>,
+) -> Result<Written> {
+    let pool = pool(config.jobs)?;
+    let max_bytes = (config.shard_size_mb * 1024.0 * 1024.0) as u64;
+    let mut index_splits = serde_json::Map::new();
+    let mut stats_splits = serde_json::Map::new();
+    let mut samples_per_split = BTreeMap::new();
+    let mut episodes_per_split = BTreeMap::new();
+    let mut input_bytes = 0u64;
+    for split in ["train", "val", "holdout"] {
+        let of_split: Vec<&Selected> = episodes.iter().filter(|e| split_of(e) == split).collect();
+        let mut writer = ShardWriter::new(root, split, max_bytes)?;
+        let mut per_vehicle: BTreeMap<String, EpisodeStats> = BTreeMap::new();
+        let mut frames_left: BTreeMap<&str, usize> = BTreeMap::new();
+        let mut used_episodes = 0;
+        for batch in of_split.chunks(config.jobs.max(1) * 2) {
+            let read: Vec<(usize, Result<EpisodeData, String>)> = pool.install(|| {
+                batch
+                    .par_iter()
+                    .map(|e| {
+                        let bytes = std::fs::metadata(&e.path)
+                            .map(|m| m.len() as usize)
+                            .unwrap_or(0);
+                        (
+                            bytes,
+                            read_episode(&e.path, config.wanted).map_err(|err| err.to_string()),
+                        )
+                    })
+                    .collect()
+            });
+            for (selected, (bytes, data)) in batch.iter().zip(read) {
+                input_bytes += bytes as u64;
+                let data = match data {
+                    Ok(d) => d,
+                    Err(error) if config.strict => bail!(error),
+                    Err(error) => {
+                        skipped.push(Skipped {
+                            path: selected.path.display().to_string(),
+                            error,
+                        });
+                        continue;
+                    }
+                };
+                let physics = &vehicles[&data.physics.id];
+                let (frames, stats) = pool.install(|| {
+                    episode_samples(
+                        &data,
+                        physics,
+                        bounds,
+                        &config.labels,
+                        &selected.episode,
+                        &selected.vehicle,
+                    )
+                });
+                let left = frames_left
+                    .entry(&selected.vehicle)
+                    .or_insert(config.max_frames.unwrap_or(usize::MAX));
+                let take = frames.len().min(*left);
+                *left -= take;
+                for frame in &frames[..take] {
+                    writer.push(frame)?;
+                }
+                if take > 0 {
+                    used_episodes += 1;
+                }
+                let mut kept = stats.clone();
+                if take < frames.len() {
+                    // Statistics follow the samples actually kept only approximately when
+                    // --max-frames cuts an episode: scale the sums.
+                    let share = take as f64 / frames.len().max(1) as f64;
+                    kept.samples = take as u64;
+                    kept.last_wp_sum = [stats.last_wp_sum[0] * share, stats.last_wp_sum[1] * share];
+                    kept.speed_sum = stats.speed_sum * share;
+                }
+                per_vehicle
+                    .entry(selected.vehicle.clone())
+                    .or_default()
+                    .merge(&kept);
+            }
+        }
+        let shards: Vec<ShardInfo> = writer.finish()?;
+        let total: u64 = shards.iter().map(|s| s.samples).sum();
+        let mut all = EpisodeStats::default();
+        for s in per_vehicle.values() {
+            all.merge(s);
+        }
+        let vehicles_of_split: Vec<&String> = per_vehicle.keys().collect();
+        index_splits.insert(
+            split.into(),
+            json!({ "samples": total, "episodes": used_episodes, "vehicles": vehicles_of_split, "shards": shards }),
+        );
+        stats_splits.insert(
+            split.into(),
+            json!({
+                "all": all.to_json(),
+                "physics_values_outside_0_1": all.physics_outside,
+                "per_vehicle": per_vehicle.iter().map(|(v, s)| (v.clone(), s.to_json())).collect::<serde_json::Map<_, _>>(),
+            }),
+        );
+        samples_per_split.insert(split.to_owned(), total);
+        episodes_per_split.insert(split.to_owned(), used_episodes);
+    }
+    let index = json!({
+        "format": "mvdata-shards",
+        "format_version": FORMAT_VERSION,
+        "software": format!("mvprep {}", env!("CARGO_PKG_VERSION")),
+        "splits": index_splits,
+        "labels": { "pred_len": config.labels.pred_len, "wp_interval_s": config.labels.wp_interval_s, "skip_first_s": config.labels.skip_first_s },
+        "physics": {
+            "dimension_names": bounds.dimension_names,
+            "torque_points": config.layout.torque_points,
+            "gears": config.layout.gears,
+            "normalization": "min-max over the train vehicles; padded entries 0 with mask 0",
+            "bounds": { "min": bounds.min, "max": bounds.max },
+        },
+        "sample_fields": ["rgb_jpeg", "lidar_bev", "waypoints", "target_point", "command", "speed", "control", "physics", "physics_mask", "physics_raw", "vehicle", "episode", "frame", "time_s", "depth", "semantic"],
+        "val_fraction": config.val_fraction,
+    });
+    Ok((
+        index,
+        serde_json::Value::Object(stats_splits),
+        samples_per_split,
+        episodes_per_split,
+        input_bytes,
+    ))
+}
