@@ -26,14 +26,6 @@ enum Command {
     Shards(ShardsArgs),
 }
 
-fn comma_list(s: &str) -> Result<Vec<String>, String> {
-    Ok(s.split(',')
-        .map(str::trim)
-        .filter(|x| !x.is_empty())
-        .map(String::from)
-        .collect())
-}
-
 #[derive(Debug, Args)]
 struct ShardsArgs {
     /// mvcollect output directories (each with a manifest.jsonl).
@@ -46,10 +38,10 @@ struct ShardsArgs {
     #[arg(long)]
     include_infractions: bool,
     /// Only these vehicles (comma-separated ids).
-    #[arg(long, value_parser = comma_list)]
+    #[arg(long, value_delimiter = ',')]
     vehicles: Option<Vec<String>>,
     /// Leave out these vehicles (comma-separated ids).
-    #[arg(long, value_parser = comma_list)]
+    #[arg(long, value_delimiter = ',')]
     exclude: Option<Vec<String>>,
     /// At most this many samples per vehicle (few-shot subsets).
     #[arg(long)]
@@ -58,7 +50,7 @@ struct ShardsArgs {
     #[arg(long, default_value_t = 0.1)]
     val_fraction: f64,
     /// The holdout vehicles (comma-separated; default: those whose role is holdout).
-    #[arg(long, value_parser = comma_list)]
+    #[arg(long, value_delimiter = ',')]
     holdout: Option<Vec<String>>,
     /// Future waypoints per sample.
     #[arg(long, default_value_t = 8)]
