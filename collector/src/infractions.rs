@@ -295,8 +295,9 @@ impl InfractionMonitor {
     /// The scores as of now.
     pub fn scores(&self) -> Scores {
         let mut rc = (100.0 * self.progress_s / self.route_length_m.max(1e-9)).clamp(0.0, 100.0);
-        // Leaderboard: above 99 % within 10 m of the goal counts as the whole route.
-        if rc >= 99.0 && self.goal_distance_m < 10.0 {
+        // Reaching the end completes the route; above 99 % within 10 m of the goal counts as the
+        // whole route too (leaderboard).
+        if self.end == Some(EpisodeEnd::Completed) || (rc >= 99.0 && self.goal_distance_m < 10.0) {
             rc = 100.0;
         }
         let outside_pct = if self.distance_m > 0.0 {

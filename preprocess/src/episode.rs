@@ -81,7 +81,11 @@ pub fn read_episode(path: &Path, wanted: Wanted) -> Result<EpisodeData, EpisodeE
     if bytes.len() < 8 || &bytes[..8] != b"\x89MCAP0\r\n" {
         return Err(err("not an MCAP file (bad magic)".into()));
     }
-    let stream = mcap::MessageStream::new(&bytes).map_err(|e| err(format!("invalid MCAP: {e}")))?;
+    let stream = mcap::MessageStream::new_with_options(
+        &bytes,
+        mcap::read::Options::ValidateChunkCrcs.into(),
+    )
+    .map_err(|e| err(format!("invalid MCAP: {e}")))?;
     let mut physics = None;
     let mut summary = None;
     let mut poses = Vec::new();

@@ -102,8 +102,11 @@ fn episode_physics(path: &Path, layout: PhysicsLayout) -> Result<(String, Vehicl
     if bytes.len() < 8 || &bytes[..8] != b"\x89MCAP0\r\n" {
         return Err(format!("{}: not an MCAP file (bad magic)", path.display()));
     }
-    let stream = mcap::MessageStream::new(&bytes)
-        .map_err(|e| format!("{}: invalid MCAP: {e}", path.display()))?;
+    let stream = mcap::MessageStream::new_with_options(
+        &bytes,
+        mcap::read::Options::ValidateChunkCrcs.into(),
+    )
+    .map_err(|e| format!("{}: invalid MCAP: {e}", path.display()))?;
     for message in stream {
         let message =
             message.map_err(|e| format!("{}: corrupt or truncated MCAP: {e}", path.display()))?;

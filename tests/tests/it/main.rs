@@ -2,4 +2,5 @@
 
 mod collect;
 mod expert_quality;
+mod shards;
 mod vehicles;

@@ -1,0 +1,256 @@
+//! Corrupt, truncated and foreign episode files: each is skipped with an error naming the file
+//! and what is wrong (exit code 3), or is fatal with --strict; nothing panics.
+
+use std::process::Command;
+
+use crate::fixture::{Options, output_dir, write_episode};
+
+fn mvprep(args: &[&str]) -> (Option<i32>, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_mvprep"))
+        .args(args)
+        .output()
+        .unwrap();
+    (
+        out.status.code(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+#[test]
+fn a_good_fixture_makes_samples_with_exact_labels() {
+    let dir = tempfile::tempdir().unwrap();
+    let root = dir.path().join("in");
+    output_dir(&root, &[("good", "vehicle.lincoln.mkz_2017")]);
+    write_episode(
+        &root.join("episodes/good.mcap"),
+        "vehicle.lincoln.mkz_2017",
+        &Options::default(),
+    );
+    let out = dir.path().join("ds");
+    let (code, stderr) = mvprep(&[
+        "shards",
+        root.to_str().unwrap(),
+        "-o",
+        out.to_str().unwrap(),
+        "--val-fraction",
+        "0",
+    ]);
+    assert_eq!(code, Some(0), "{stderr}");
+    let index: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("index.json")).unwrap()).unwrap();
+    // 200 steps = 10 s; frames every 0.25 s from 2.5 s while 2 s of horizon remain: 2.5 .. 7.95.
+    let shard = &index["splits"]["train"]["shards"][0];
+    let samples =
+        mvdata_preprocess::shard::read_all(&out.join(shard["path"].as_str().unwrap())).unwrap();
+    assert_eq!(samples.len(), 22);
+    assert_eq!(samples[0].time_s, 2.5);
+    let wps = samples[0].waypoints.as_f32();
+    for k in 0..8 {
+        assert!((wps[2 * k] - 1.25 * (k + 1) as f32).abs() < 1e-4, "{wps:?}");
+        assert!(wps[2 * k + 1].abs() < 1e-6);
+    }
+    assert_eq!(samples[0].speed, 5.0);
+    assert_eq!(samples[0].command, 4);
+    assert_eq!(samples[0].control.as_f32(), [0.3, 0.0, 0.0]);
+    assert_eq!(samples[0].target_point.as_f32(), [20.0, 0.0]);
+    // BEV converted from the grid's interleaved cells to [2][256][256]: sample k is step
+    // 50 + 5k, whose 'above' count at the centre cell the fixture set to step % 6.
+    for (k, s) in samples.iter().enumerate() {
+        assert_eq!(
+            s.lidar_bev.data[256 * 256 + 128 * 256 + 128] as usize,
+            (50 + 5 * k) % 6
+        );
+        assert_eq!(s.lidar_bev.data[128 * 256 + 128], 0);
+    }
+    // Random access agrees with the stream.
+    let k = 7;
+    let one = mvdata_preprocess::shard::read_sample(
+        &out.join(shard["path"].as_str().unwrap()),
+        &out.join(shard["index_path"].as_str().unwrap()),
+        k,
+    )
+    .unwrap();
+    assert_eq!(one, samples[k]);
+}
+
+/// Builds an input with one good and one broken episode; returns the broken file's path.
+fn with_broken(
+    dir: &std::path::Path,
+    name: &str,
+    make: impl FnOnce(&std::path::Path),
+) -> std::path::PathBuf {
+    let root = dir.join("in");
+    output_dir(
+        &root,
+        &[
+            ("good", "vehicle.lincoln.mkz_2017"),
+            (name, "vehicle.audi.tt"),
+        ],
+    );
+    write_episode(
+        &root.join("episodes/good.mcap"),
+        "vehicle.lincoln.mkz_2017",
+        &Options::default(),
+    );
+    let bad = root.join(format!("episodes/{name}.mcap"));
+    make(&bad);
+    bad
+}
+
+#[test]
+fn every_broken_episode_is_named_skipped_or_fatal_with_strict() {
+    type Breaker = Box<dyn Fn(&std::path::Path)>;
+    let cases: Vec<(&str, Breaker, &str)> = vec![
+        (
+            "truncated",
+            Box::new(|p| {
+                write_episode(p, "vehicle.audi.tt", &Options::default());
+                let bytes = std::fs::read(p).unwrap();
+                std::fs::write(p, &bytes[..bytes.len() * 6 / 10]).unwrap();
+            }),
+            "truncated",
+        ),
+        (
+            "flipped",
+            Box::new(|p| {
+                write_episode(p, "vehicle.audi.tt", &Options::default());
+                let mut bytes = std::fs::read(p).unwrap();
+                // A byte in the middle of the first chunk's compressed records.
+                let summary = mcap::Summary::read(&bytes).unwrap().unwrap();
+                let chunk = &summary.chunk_indexes[0];
+                let i = (chunk.chunk_start_offset + chunk.chunk_length - chunk.compressed_size / 2)
+                    as usize;
+                bytes[i] ^= 0x40;
+                std::fs::write(p, bytes).unwrap();
+            }),
+            "MCAP",
+        ),
+        (
+            "not_mcap",
+            Box::new(|p| std::fs::write(p, b"PK\x03\x04 this is a zip, not an episode").unwrap()),
+            "not an MCAP file",
+        ),
+        (
+            "foreign",
+            Box::new(|p| {
+                write_episode(
+                    p,
+                    "vehicle.audi.tt",
+                    &Options {
+                        topics_prefix: "/other",
+                        ..Options::default()
+                    },
+                )
+            }),
+            "no /vehicle/physics",
+        ),
+        (
+            "no_physics",
+            Box::new(|p| {
+                write_episode(
+                    p,
+                    "vehicle.audi.tt",
+                    &Options {
+                        physics: false,
+                        ..Options::default()
+                    },
+                )
+            }),
+            "no /vehicle/physics",
+        ),
+        (
+            "no_frames",
+            Box::new(|p| {
+                write_episode(
+                    p,
+                    "vehicle.audi.tt",
+                    &Options {
+                        sensors: false,
+                        ..Options::default()
+                    },
+                )
+            }),
+            "no sensor frames",
+        ),
+        ("missing", Box::new(|_| {}), "cannot read"),
+    ];
+    for (name, make, reason) in cases {
+        let dir = tempfile::tempdir().unwrap();
+        let bad = with_broken(dir.path(), name, make);
+        let input = dir.path().join("in");
+        let out = dir.path().join("ds");
+        let (code, stderr) = mvprep(&[
+            "shards",
+            input.to_str().unwrap(),
+            "-o",
+            out.to_str().unwrap(),
+            "--val-fraction",
+            "0",
+        ]);
+        assert_eq!(code, Some(3), "{name}: {stderr}");
+        assert!(
+            stderr.contains(bad.to_str().unwrap()),
+            "{name}: the file is not named: {stderr}"
+        );
+        assert!(
+            stderr.contains(reason),
+            "{name}: `{reason}` not in {stderr}"
+        );
+        assert!(!stderr.contains("panicked"), "{name}: {stderr}");
+        // The good episode still made its samples; the skip is in stats.json.
+        let index: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(out.join("index.json")).unwrap())
+                .unwrap();
+        assert_eq!(index["splits"]["train"]["samples"], 22, "{name}");
+        let stats = std::fs::read_to_string(out.join("stats.json")).unwrap();
+        assert!(
+            stats.contains(name),
+            "{name}: skip not reported in stats.json"
+        );
+
+        let strict_out = dir.path().join("strict");
+        let (code, stderr) = mvprep(&[
+            "shards",
+            input.to_str().unwrap(),
+            "-o",
+            strict_out.to_str().unwrap(),
+            "--strict",
+        ]);
+        assert_eq!(code, Some(1), "{name}: {stderr}");
+        assert!(stderr.contains(reason), "{name}: {stderr}");
+        assert!(!strict_out.exists(), "{name}: a failed run left a dataset");
+        let leftovers: Vec<_> = std::fs::read_dir(dir.path())
+            .unwrap()
+            .flatten()
+            .filter(|e| e.file_name().to_string_lossy().contains("partial"))
+            .collect();
+        assert!(
+            leftovers.is_empty(),
+            "{name}: temporary directory left behind"
+        );
+    }
+}
+
+#[test]
+fn an_existing_output_and_a_missing_manifest_are_clear_errors() {
+    let dir = tempfile::tempdir().unwrap();
+    let (code, stderr) = mvprep(&[
+        "shards",
+        dir.path().join("nothing").to_str().unwrap(),
+        "-o",
+        dir.path().join("ds").to_str().unwrap(),
+    ]);
+    assert_eq!(code, Some(1));
+    assert!(
+        stderr.contains("is not an mvcollect output") && stderr.contains("nothing"),
+        "{stderr}"
+    );
+    let (code, stderr) = mvprep(&[
+        "shards",
+        dir.path().to_str().unwrap(),
+        "-o",
+        dir.path().to_str().unwrap(),
+    ]);
+    assert_eq!(code, Some(1));
+    assert!(stderr.contains("already exists"), "{stderr}");
+}

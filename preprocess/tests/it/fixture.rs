@@ -1,0 +1,186 @@
+//! A tiny but complete episode file, written with `mcap::Writer` and the wire types of
+//! `mvdata_schemas`: a car driving straight along +x at 5 m/s for `steps` 20 Hz steps.
+
+use std::collections::BTreeMap;
+use std::path::Path;
+
+use mvdata_schemas::proto::foxglove_messages as fg;
+use mvdata_schemas::proto::{FoxgloveEncode, MV_DESCRIPTOR_SET, mv};
+use prost::Message;
+
+pub struct Options {
+    pub steps: u64,
+    pub physics: bool,
+    pub sensors: bool,
+    pub topics_prefix: &'static str,
+}
+
+impl Default for Options {
+    fn default() -> Self {
+        Options {
+            steps: 200,
+            physics: true,
+            sensors: true,
+            topics_prefix: "",
+        }
+    }
+}
+
+pub fn write_episode(path: &Path, vehicle: &str, options: &Options) {
+    let profile = mvdata_schemas::catalogue()
+        .iter()
+        .find(|p| p.id == vehicle)
+        .unwrap();
+    let file = std::io::BufWriter::new(std::fs::File::create(path).unwrap());
+    let mut w = mcap::WriteOptions::new()
+        .compression(Some(mcap::Compression::Zstd))
+        .create(file)
+        .unwrap();
+    let mut channels: BTreeMap<String, u16> = BTreeMap::new();
+    let mut seq = 0;
+    let mut put =
+        |w: &mut mcap::Writer<_>, topic: &str, schema: (&str, &[u8]), t: u64, data: Vec<u8>| {
+            let topic = format!("{}{topic}", options.topics_prefix);
+            let id = *channels.entry(topic.clone()).or_insert_with(|| {
+                let s = w.add_schema(schema.0, "protobuf", schema.1).unwrap();
+                w.add_channel(s, &topic, "protobuf", &BTreeMap::new())
+                    .unwrap()
+            });
+            seq += 1;
+            w.write_to_known_channel(
+                &mcap::records::MessageHeader {
+                    channel_id: id,
+                    sequence: seq,
+                    log_time: t,
+                    publish_time: t,
+                },
+                &data,
+            )
+            .unwrap();
+        };
+    let mvs = |name| (name, MV_DESCRIPTOR_SET);
+    if options.physics {
+        let v = mvdata_schemas::PhysicsLayout::default()
+            .vector(profile)
+            .unwrap();
+        let msg = mv::VehiclePhysics {
+            id: profile.id.clone(),
+            role: profile.role.as_str().into(),
+            physics_vector: v.values,
+            physics_mask: v.mask.iter().map(|m| *m as u32).collect(),
+            profile_toml: mvdata_schemas::catalogue::to_toml(std::slice::from_ref(profile)),
+            ..Default::default()
+        };
+        put(
+            &mut w,
+            "/vehicle/physics",
+            mvs("mv.VehiclePhysics"),
+            0,
+            msg.encode_to_vec(),
+        );
+    }
+    let grid_schema = fg::Grid::get_schema().unwrap();
+    let image_schema = fg::CompressedImage::get_schema().unwrap();
+    for step in 0..options.steps {
+        let t = step * 50_000_000;
+        let time_s = step as f64 * 0.05;
+        let state = mv::EgoState {
+            time_s,
+            position_world_m: Some(mv::Vec2 {
+                x: 100.0 + 5.0 * time_s,
+                y: 20.0,
+            }),
+            speed_mps: 5.0,
+            ..Default::default()
+        };
+        put(
+            &mut w,
+            "/ego/state",
+            mvs("mv.EgoState"),
+            t,
+            state.encode_to_vec(),
+        );
+        put(
+            &mut w,
+            "/ego/control",
+            mvs("mv.EgoControl"),
+            t,
+            mv::EgoControl {
+                time_s,
+                throttle: 0.3,
+                ..Default::default()
+            }
+            .encode_to_vec(),
+        );
+        let target = mv::RouteTarget {
+            time_s,
+            target_point_ego_m: Some(mv::Vec2 { x: 20.0, y: 0.0 }),
+            command: 4,
+            ..Default::default()
+        };
+        put(
+            &mut w,
+            "/route/target",
+            mvs("mv.RouteTarget"),
+            t,
+            target.encode_to_vec(),
+        );
+        if options.sensors && step % 5 == 0 {
+            let rgb = fg::CompressedImage {
+                format: "jpeg".into(),
+                data: vec![0xff, 0xd8, 0xff, 0xd9].into(),
+                ..Default::default()
+            };
+            put(
+                &mut w,
+                "/camera/front/rgb",
+                (&image_schema.name, &image_schema.data),
+                t,
+                rgb.encode_to_vec(),
+            );
+            let mut data = vec![0u8; 2 * 256 * 256];
+            data[2 * (128 * 256 + 128) + 1] = (step % 6) as u8;
+            let grid = fg::Grid {
+                column_count: 256,
+                cell_stride: 2,
+                row_stride: 512,
+                data: data.into(),
+                ..Default::default()
+            };
+            put(
+                &mut w,
+                "/lidar/bev",
+                (&grid_schema.name, &grid_schema.data),
+                t,
+                grid.encode_to_vec(),
+            );
+        }
+    }
+    let summary = mv::EpisodeSummary {
+        vehicle: vehicle.into(),
+        status: "clean".into(),
+        ..Default::default()
+    };
+    put(
+        &mut w,
+        "/episode/summary",
+        mvs("mv.EpisodeSummary"),
+        options.steps * 50_000_000,
+        summary.encode_to_vec(),
+    );
+    w.finish().unwrap();
+}
+
+/// An mvcollect-like output directory: episodes and a manifest listing them as clean.
+pub fn output_dir(root: &Path, episodes: &[(&str, &str)]) {
+    std::fs::create_dir_all(root.join("episodes")).unwrap();
+    let mut lines = String::new();
+    for (episode, vehicle) in episodes {
+        lines.push_str(
+            &serde_json::json!({ "episode": episode, "path": format!("episodes/{episode}.mcap"), "vehicle": vehicle, "status": "clean" })
+                .to_string(),
+        );
+        lines.push('\n');
+    }
+    std::fs::write(root.join("manifest.jsonl"), lines).unwrap();
+}

@@ -1,0 +1,36 @@
+"""A PyTorch Dataset over mvdata shards (an example: it needs torch and Pillow, which the tests
+do not install). The physics vector and its mask are the conditioning input of MVAdapt-style
+models.
+
+    from torch.utils.data import DataLoader
+    loader = DataLoader(MVDataset("shards/", "train"), batch_size=32, shuffle=True, num_workers=4)
+"""
+import io
+
+import numpy as np
+import torch
+from PIL import Image
+
+from mvdata_shards import ShardDataset
+
+
+class MVDataset(torch.utils.data.Dataset):
+    def __init__(self, root, split="train"):
+        self.shards = ShardDataset(root, split)
+
+    def __len__(self):
+        return len(self.shards)
+
+    def __getitem__(self, k):
+        s = self.shards[k]
+        rgb = np.asarray(Image.open(io.BytesIO(s["rgb_jpeg"])).convert("RGB"))
+        return {
+            "rgb": torch.from_numpy(rgb.copy()).permute(2, 0, 1),            # uint8 [3, H, W]
+            "lidar_bev": torch.from_numpy(s["lidar_bev"].astype(np.float32) / 5.0),  # TF++ scaling
+            "waypoints": torch.from_numpy(s["waypoints"].copy()),
+            "target_point": torch.from_numpy(s["target_point"].copy()),
+            "command": torch.tensor(s["command"] - 1),                         # RoadOption -> 0..5
+            "speed": torch.tensor(s["speed"], dtype=torch.float32),
+            "physics": torch.from_numpy(s["physics"].copy()),
+            "physics_mask": torch.from_numpy(s["physics_mask"].astype(np.float32)),
+        }
