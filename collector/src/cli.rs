@@ -150,6 +150,9 @@ pub struct RunFlags {
     /// No progress bar.
     #[arg(long, short)]
     pub quiet: bool,
+    /// Also write the run's figures (frames, wall-clock, per-stage seconds) as JSON to FILE.
+    #[arg(long, value_name = "FILE")]
+    pub report: Option<PathBuf>,
 }
 
 /// Options of `mvcollect plan`.

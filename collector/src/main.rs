@@ -153,6 +153,17 @@ fn run_jobs(jobs: &[plan::EpisodeJob], flags: &RunFlags) -> Result<ExitCode> {
         worker_exe: std::env::current_exe().context("locating mvcollect")?,
     };
     let report = scheduler::run(jobs, &options, &interrupted)?;
+    if let Some(path) = &flags.report {
+        let figures = serde_json::json!({
+            "episodes": report.entries.len() - report.resumed,
+            "frames": report.frames,
+            "wall_s": report.wall_s,
+            "workers": options.parallel,
+            "bytes": report.entries.iter().map(|e| e.bytes).sum::<u64>(),
+            "timings": report.timings,
+        });
+        fs_err::write(path, serde_json::to_vec_pretty(&figures)?)?;
+    }
     let mut stdout = std::io::stdout().lock();
     if flags.json {
         serde_json::to_writer_pretty(&mut stdout, &report.entries)?;

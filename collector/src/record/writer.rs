@@ -21,7 +21,7 @@ const ZSTD_LEVEL: u32 = 3;
 /// Errors while writing an episode file.
 #[derive(Debug, thiserror::Error)]
 pub enum WriteError {
-    #[error("MCAP error writing {}: {source}", path.display())]
+    #[error("MCAP error writing {}: {}", path.display(), describe(source))]
     Mcap {
         path: PathBuf,
         #[source]
@@ -33,6 +33,14 @@ pub enum WriteError {
         #[source]
         source: std::io::Error,
     },
+}
+
+/// mcap's I/O errors say only "I/O error from writing"; show the operating system's reason.
+fn describe(e: &mcap::McapError) -> String {
+    match e {
+        mcap::McapError::Io(io) => format!("{e}: {io}"),
+        other => other.to_string(),
+    }
 }
 
 /// A finished episode file.

@@ -2,5 +2,6 @@
 
 mod collect;
 mod expert_quality;
+mod faults;
 mod shards;
 mod vehicles;

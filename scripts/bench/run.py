@@ -1,0 +1,191 @@
+#!/usr/bin/env python3
+"""Driver of scripts/bench.sh: runs every benchmark on fixed, seeded scenes and writes the table.
+Each row: what was measured, the figure, the target, and the reference measured in the same run.
+"""
+import argparse
+import json
+import os
+import platform
+import re
+import shutil
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[2]
+REL = ROOT / "target" / "release"
+PY = ROOT / ".venv" / "bin" / "python"
+
+
+def log(*a):
+    print(*a, file=sys.stderr, flush=True)
+
+
+def run(cmd, **kw):
+    log("$", " ".join(str(c) for c in cmd))
+    return subprocess.run([str(c) for c in cmd], check=True, text=True, capture_output=True, **kw)
+
+
+def timed(cmd):
+    """(wall seconds, max RSS in MiB of the command and its children, stdout)."""
+    started = time.perf_counter()
+    p = run(["/usr/bin/time", "-f", "MAXRSS_KB %M"] + [str(c) for c in cmd])
+    wall = time.perf_counter() - started
+    rss = int(re.search(r"MAXRSS_KB (\d+)", p.stderr).group(1)) / 1024
+    return wall, rss, p.stdout
+
+
+def vehicles_file(path, ids):
+    sys.path.insert(0, str(ROOT))
+    out = run([REL / "mvcollect", "vehicles", "--json"]).stdout
+    profiles = [v["profile"] for v in json.loads(out)["vehicles"] if v["id"] in ids]
+    # Back to TOML through mvcollect's own format: write JSON profiles as TOML tables.
+    lines = []
+    for p in profiles:
+        lines.append("[[vehicle]]")
+        for k, v in p.items():
+            lines.append(f"{k} = {toml_value(v)}")
+        lines.append("")
+    path.write_text("\n".join(lines))
+    return path
+
+
+def toml_value(v):
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, (int, float)):
+        return repr(float(v))
+    if isinstance(v, str):
+        return json.dumps(v)
+    if isinstance(v, list):
+        return "[" + ", ".join(toml_value(x) for x in v) + "]"
+    if isinstance(v, dict):
+        return "{ " + ", ".join(f"{k} = {toml_value(x)}" for k, x in v.items()) + " }"
+    raise TypeError(v)
+
+
+def collect(work, name, vehicles, jobs, routes, length, traffic):
+    out = work / name
+    report = work / f"{name}.json"
+    wall, rss, _ = timed([REL / "mvcollect", "--vehicle-set", vehicles, "--out", out, "--jobs", jobs, "--routes", routes,
+                          "--route-length-m", length, "--traffic", traffic, "--seed", 0, "--quiet", "--report", report])
+    r = json.loads(report.read_text())
+    r["max_rss_mib"] = rss
+    r["out"] = out
+    return r
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--smoke", action="store_true")
+    ap.add_argument("--work", type=Path)
+    args = ap.parse_args()
+    work = args.work or Path(tempfile.mkdtemp(prefix="mvdata-bench-"))
+    if work.exists():
+        shutil.rmtree(work)
+    work.mkdir(parents=True)
+    smoke = args.smoke
+    rows = []
+
+    def row(what, figure, target, reference, ok=None):
+        rows.append((what, figure, target, reference, "" if ok is None else ("yes" if ok else "**no**")))
+
+    # SUMO.
+    if not smoke:
+        out = run([REL / "examples" / "bench_step"]).stdout
+        bare = float(re.search(r"\| bare SUMO step \(ego not moved\) \| ([\d.]+)", out).group(1))
+        m = re.search(r"\| episode step, readout within 85 m \((\d+) vehicles read\) \| ([\d.]+) \| ([\d.]+) \| ([\d.]+) \((\d+) %\)", out)
+        row("SUMO: our ego move + readout + upkeep around a step (150 vehicles)", f"+{m.group(5)} % ({m.group(4)} ms)", "<= +30 %",
+            f"bare SUMO step {bare:.3f} ms", int(m.group(5)) <= 30)
+        row("SUMO: whole episode step vs bare step", f"{m.group(3)}x ({m.group(2)} ms)", "-", f"bare SUMO step {bare:.3f} ms")
+
+    # Sensors.
+    if not smoke:
+        out = run([REL / "examples" / "bench_sensors"]).stdout
+        lidar = re.search(r"\| LiDAR \((\d+) rays, (\d+) points\) \| ([\d.]+) Mrays/s", out)
+        cam = re.search(r"\| camera 1024x256 RGB\+depth\+semantic \| ([\d.]+) ms/frame", out)
+        bev = re.search(r"\| BEV from (\d+) points \| ([\d.]+) ms", out)
+        row("LiDAR rays per second per core (150 vehicles, 835 buildings)", f"{lidar.group(3)} Mrays/s", ">= 20 Mrays/s",
+            "C reference with azimuth binning: 39 Mrays/s (issue 5)", float(lidar.group(3)) >= 20)
+        row("camera RGB + depth + semantics 1024 x 256, per core", f"{cam.group(1)} ms/frame", "<= 4 ms", "-", float(cam.group(1)) <= 4)
+        row(f"BEV histogram from {bev.group(1)} points", f"{bev.group(2)} ms", "<= 0.5 ms", "-", float(bev.group(2)) <= 0.5)
+
+    # Collection: 1 worker on 2 vehicles, 2 workers on 4 vehicles (same routes), 4x the episodes for memory.
+    ids = ["vehicle.lincoln.mkz_2017", "vehicle.toyota.prius", "vehicle.carlamotors.firetruck", "vehicle.audi.tt"]
+    two = vehicles_file(work / "two.toml", ids[:2])
+    four = vehicles_file(work / "four.toml", ids)
+    length, traffic = (60, 20) if smoke else (200, 150)
+    c1 = collect(work, "jobs1", two, 1, 1, length, traffic)
+    c2 = collect(work, "jobs2", four, 2, 1, length, traffic)
+    fps1 = c1["frames"] / c1["wall_s"]
+    fps2 = c2["frames"] / c2["wall_s"]
+    row("collection: recorded 4 Hz frames per second, 1 worker (full rig, 150 vehicles)", f"{fps1:.1f} frames/s", ">= 60 frames/s per core",
+        "CARLA + TransFuser++: about 0.5 saved frames/s per GPU (issue 6)", fps1 >= 60)
+    row("collection: 2 workers on 2 cores", f"{fps2:.1f} frames/s ({fps2 / fps1:.2f}x)", ">= 1.8x of 1 worker", f"1 worker: {fps1:.1f} frames/s", fps2 / fps1 >= 1.8)
+    t = c1["timings"]
+    frames = c1["frames"]
+    split = {
+        "SUMO step and readout": t["sumo_s"], "dynamics and expert": t["drive_s"], "LiDAR + BEV": t["record"]["lidar_s"],
+        "camera": t["record"]["camera_s"], "encoding (JPEG, protobuf)": t["record"]["encoding_s"], "MCAP writing (zstd)": t["record"]["mcap_s"],
+    }
+    accounted = sum(split.values())
+    for name, s in split.items():
+        row(f"collection per recorded frame: {name}", f"{1000 * s / frames:.2f} ms", "-", f"{100 * s / max(accounted, 1e-9):.0f} % of the frame")
+    row("collection per recorded frame: total (1 worker)", f"{1000 * c1['wall_s'] / frames:.2f} ms", "<= 16.7 ms", f"{1000 * (t['total_s'] - accounted) / frames:.2f} ms outside the stages")
+    mcap_mb_s = c1["bytes"] / 2**20 / max(t["record"]["mcap_s"], 1e-9)
+    row("MCAP writing per core (zstd level 3 chunks)", f"{mcap_mb_s:.0f} MB/s", "-", f"{c1['bytes'] / 2**20 / frames:.2f} MB per frame written")
+
+    # mvprep against zstd -d and the Python pipeline on the same episodes.
+    episodes = sorted((c2["out"] / "episodes").glob("*.mcap"))
+    in_bytes = sum(p.stat().st_size for p in episodes)
+    wall, prep_rss, _ = timed([REL / "mvprep", "shards", c2["out"], "-o", work / "ds", "--jobs", 1, "--val-fraction", 0])
+    index = json.loads((work / "ds" / "index.json").read_text())
+    samples = sum(s["samples"] for s in index["splits"].values())
+    prep_mb_s = in_bytes / 2**20 / wall
+    raw = work / "payloads.bin"
+    run([REL / "examples" / "mcap_payloads", raw] + episodes)
+    run(["zstd", "-q", "-3", "-T1", "-f", raw, "-o", work / "payloads.zst"])
+    zst_bytes = (work / "payloads.zst").stat().st_size
+    started = time.perf_counter()
+    run(["zstd", "-q", "-d", "-T1", "-f", work / "payloads.zst", "-o", os.devnull])
+    zstd_mb_s = zst_bytes / 2**20 / (time.perf_counter() - started)
+    py = run([PY, ROOT / "scripts" / "bench" / "python_pipeline.py", work / "py.shard"] + episodes).stdout.split()
+    py_mb_s = int(py[0]) / 2**20 / float(py[2])
+    row("mvprep shards, 1 thread: input MB/s", f"{prep_mb_s:.0f} MB/s ({samples / wall:.0f} samples/s)", ">= 0.5x zstd -d",
+        f"zstd -d -T1 of the same payloads at level 3: {zstd_mb_s:.0f} MB/s ({prep_mb_s / zstd_mb_s:.2f}x)", prep_mb_s >= 0.5 * zstd_mb_s)
+    row("mvprep shards vs the Python pipeline (mcap + protobuf + numpy + msgpack + zstandard)", f"{prep_mb_s / py_mb_s:.1f}x", ">= 10x",
+        f"Python: {py_mb_s:.1f} MB/s ({int(py[1]) / float(py[2]):.0f} samples/s)", prep_mb_s / py_mb_s >= 10)
+
+    # Memory: a dataset 4x larger.
+    c4 = collect(work, "jobs2x4", four, 2, 1 if smoke else 4, length, traffic)
+    _, prep_rss4, _ = timed([REL / "mvprep", "shards", c4["out"], "-o", work / "ds4", "--jobs", 1, "--val-fraction", 0])
+    ep1, ep4 = len(episodes), len(list((c4["out"] / "episodes").glob("*.mcap")))
+    row("peak memory (max RSS): collection with 2 workers", f"{c2['max_rss_mib']:.0f} MiB", "flat", f"{ep4} episodes: {c4['max_rss_mib']:.0f} MiB")
+    row("peak memory (max RSS): mvprep, 1 thread", f"{prep_rss:.0f} MiB ({ep1} episodes)", "flat", f"{ep4} episodes: {prep_rss4:.0f} MiB",
+        prep_rss4 <= 1.25 * prep_rss + 50)
+
+    cpu = next((l.split(":", 1)[1].strip() for l in open("/proc/cpuinfo") if l.startswith("model name")), platform.processor())
+    header = [
+        "# Performance",
+        "",
+        "Written by `scripts/bench.sh` (do not edit): every figure measured in one run on this machine,",
+        "with its reference measured alongside. The machines are shared: compare ratios within a run.",
+        "",
+        f"- Machine: {os.cpu_count()} cores, {cpu}; {time.strftime('%Y-%m-%d')}.",
+        f"- Collection scene: the default town (4 x 4 grid), {traffic} background vehicles, {length} m routes, seed 0, full rig",
+        "  (camera RGB + depth + semantics at 1024 x 256, 64-channel LiDAR, BEV), 4 Hz sensors, 20 Hz state.",
+        "",
+        "| measured | figure | target | reference (same run) | meets target |",
+        "| --- | --- | --- | --- | --- |",
+    ]
+    table = "\n".join(header + [f"| {a} | {b} | {c} | {d} | {e} |" for a, b, c, d, e in rows]) + "\n"
+    print(table)
+    dest = work / "performance.md" if smoke else ROOT / "docs" / "performance.md"
+    dest.write_text(table)
+    log(f"wrote {dest}")
+
+
+if __name__ == "__main__":
+    main()

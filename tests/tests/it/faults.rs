@@ -1,0 +1,209 @@
+//! Faults a long collection must survive: Ctrl-C (SIGINT) stops cleanly and --resume completes
+//! to the same bytes; a write failure (file-size limit, as a full disk) fails only the episode
+//! being written, with a clear error, and loses nothing recorded before.
+
+use std::path::Path;
+use std::process::Command;
+use std::time::{Duration, Instant};
+
+use mvdata_schemas::catalogue;
+use mvdata_tests::{binary, episode_hashes, mvcollect};
+use serde_json::Value;
+
+fn vehicle_file(dir: &Path, name: &str, ids: &[&str]) -> String {
+    let profiles: Vec<_> = catalogue()
+        .iter()
+        .filter(|p| ids.contains(&p.id.as_str()))
+        .cloned()
+        .collect();
+    let path = dir.join(name);
+    std::fs::write(&path, mvdata_schemas::catalogue::to_toml(&profiles)).unwrap();
+    path.to_string_lossy().into_owned()
+}
+
+const WORLD: [&str; 9] = [
+    "--routes",
+    "1",
+    "--route-length-m",
+    "60",
+    "--traffic",
+    "30",
+    "--seed",
+    "8",
+    "--quiet",
+];
+
+fn manifest_lines(out: &Path) -> usize {
+    std::fs::read_to_string(out.join("manifest.jsonl")).map_or(0, |t| t.lines().count())
+}
+
+#[test]
+fn sigint_stops_cleanly_and_resume_gives_the_uninterrupted_bytes() {
+    let dir = tempfile::tempdir().unwrap();
+    let vehicles = vehicle_file(
+        dir.path(),
+        "v.toml",
+        &[
+            "vehicle.lincoln.mkz_2017",
+            "vehicle.audi.a2",
+            "vehicle.carlamotors.firetruck",
+        ],
+    );
+    let reference = dir.path().join("reference");
+    let mut args = vec![
+        "--vehicle-set",
+        vehicles.as_str(),
+        "--out",
+        reference.to_str().unwrap(),
+        "--jobs",
+        "1",
+    ];
+    args.extend(WORLD);
+    assert_eq!(mvcollect(&args).0, Some(0));
+
+    let out = dir.path().join("interrupted");
+    let mut args = vec![
+        "--vehicle-set",
+        vehicles.as_str(),
+        "--out",
+        out.to_str().unwrap(),
+        "--jobs",
+        "1",
+    ];
+    args.extend(WORLD);
+    let mut child = Command::new(binary("mvdata-collector", "mvcollect"))
+        .args(&args)
+        .spawn()
+        .unwrap();
+    let deadline = Instant::now() + Duration::from_secs(120);
+    while manifest_lines(&out) < 1 {
+        assert!(Instant::now() < deadline, "no episode finished");
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    // SIGINT to mvcollect alone (as `kill -INT`; a terminal's Ctrl-C would reach the workers too).
+    let sent = Instant::now();
+    Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    let status = child.wait().unwrap();
+    assert!(
+        sent.elapsed() < Duration::from_secs(5),
+        "took {:?} to stop",
+        sent.elapsed()
+    );
+    assert_eq!(status.code(), Some(130));
+    let finished = manifest_lines(&out);
+    assert!(
+        (1..3).contains(&finished),
+        "{finished} episodes finished before the interrupt"
+    );
+    // Every finished episode is intact; nothing half-written is left.
+    for (episode, sha) in episode_hashes(&out) {
+        assert_eq!(episode_hashes(&reference)[&episode], sha);
+    }
+    let leftovers: Vec<_> = std::fs::read_dir(out.join("episodes"))
+        .unwrap()
+        .flatten()
+        .filter(|e| e.path().to_string_lossy().ends_with(".partial"))
+        .collect();
+    assert!(leftovers.is_empty(), "{leftovers:?}");
+
+    let mut args = vec![
+        "--vehicle-set",
+        vehicles.as_str(),
+        "--out",
+        out.to_str().unwrap(),
+        "--jobs",
+        "2",
+        "--resume",
+    ];
+    args.extend(WORLD);
+    let (code, _, stderr) = mvcollect(&args);
+    assert_eq!(code, Some(0), "{stderr}");
+    assert_eq!(episode_hashes(&out), episode_hashes(&reference));
+}
+
+#[test]
+fn a_write_failure_fails_only_the_episode_being_written() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("data");
+    let first = vehicle_file(
+        dir.path(),
+        "first.toml",
+        &["vehicle.lincoln.mkz_2017", "vehicle.audi.a2"],
+    );
+    let mut args = vec![
+        "--vehicle-set",
+        first.as_str(),
+        "--out",
+        out.to_str().unwrap(),
+        "--jobs",
+        "2",
+    ];
+    args.extend(WORLD);
+    assert_eq!(mvcollect(&args).0, Some(0));
+    let before = episode_hashes(&out);
+
+    // The same collection extended by a third vehicle, resumed under a 4 MiB file-size limit
+    // (the way a full disk fails a write). The signal is ignored, so writes fail with EFBIG
+    // instead of killing the worker.
+    let more = vehicle_file(
+        dir.path(),
+        "more.toml",
+        &[
+            "vehicle.lincoln.mkz_2017",
+            "vehicle.audi.a2",
+            "vehicle.tesla.model3",
+        ],
+    );
+    let exe = binary("mvdata-collector", "mvcollect");
+    let script = format!(
+        "ulimit -f 4096; trap '' XFSZ; exec '{}' --vehicle-set '{}' --out '{}' --jobs 2 --resume --retries 1 {}",
+        exe.display(),
+        more,
+        out.display(),
+        WORLD.join(" ")
+    );
+    let result = Command::new("bash").args(["-c", &script]).output().unwrap();
+    let stderr = String::from_utf8_lossy(&result.stderr);
+    assert_eq!(result.status.code(), Some(3), "{stderr}");
+    let manifest: Vec<Value> = std::fs::read_to_string(out.join("manifest.jsonl"))
+        .unwrap()
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    assert_eq!(manifest.len(), 3);
+    let failed = &manifest[2];
+    assert_eq!(failed["vehicle"], "vehicle.tesla.model3");
+    assert_eq!(failed["status"], "failed");
+    let error = failed["error"].as_str().unwrap();
+    assert!(
+        error.contains("File too large") && error.contains(".mcap.partial"),
+        "{error}"
+    );
+    // Nothing that looks complete, nothing half-written, and the earlier episodes intact.
+    assert!(!out.join(failed["path"].as_str().unwrap()).exists());
+    let leftovers: Vec<_> = std::fs::read_dir(out.join("episodes"))
+        .unwrap()
+        .flatten()
+        .filter(|e| e.path().to_string_lossy().ends_with(".partial"))
+        .collect();
+    assert!(leftovers.is_empty(), "{leftovers:?}");
+    let after = episode_hashes(&out);
+    for (episode, sha) in before {
+        assert_eq!(after[&episode], sha);
+        let (_, actual) = hash(&out.join("episodes").join(format!("{episode}.mcap")));
+        assert_eq!(actual, sha, "{episode} changed on disk");
+    }
+}
+
+fn hash(path: &Path) -> (u64, String) {
+    use sha2::Digest;
+    let bytes = std::fs::read(path).unwrap();
+    let digest = sha2::Sha256::digest(&bytes);
+    (
+        bytes.len() as u64,
+        digest.iter().map(|b| format!("{b:02x}")).collect(),
+    )
+}
