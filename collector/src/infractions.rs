@@ -99,6 +99,15 @@ impl Scores {
     pub fn is_clean(&self) -> bool {
         self.driving_score >= 100.0 - 1e-9
     }
+
+    /// The episode status recorded in files and the manifest: `clean` or `infraction`.
+    pub fn status(&self) -> &'static str {
+        if self.is_clean() {
+            "clean"
+        } else {
+            "infraction"
+        }
+    }
 }
 
 /// Limits of an episode.

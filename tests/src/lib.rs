@@ -67,3 +67,27 @@ pub fn episode_hashes(out: &Path) -> std::collections::BTreeMap<String, String> 
         })
         .collect()
 }
+
+/// A vehicle file holding the catalogue cars with these ids; returns its path.
+pub fn vehicle_file(dir: &Path, name: &str, ids: &[&str]) -> String {
+    let profiles: Vec<_> = mvdata_schemas::catalogue()
+        .iter()
+        .filter(|p| ids.contains(&p.id.as_str()))
+        .cloned()
+        .collect();
+    let path = dir.join(name);
+    std::fs::write(&path, mvdata_schemas::catalogue::to_toml(&profiles))
+        .expect("writing the vehicle file");
+    path.to_string_lossy().into_owned()
+}
+
+/// Size and SHA-256 (hex) of a file, computed here independently of the code under test.
+pub fn sha256_file(path: &Path) -> (u64, String) {
+    use sha2::Digest;
+    let bytes = std::fs::read(path).expect("reading the file");
+    let digest = sha2::Sha256::digest(&bytes);
+    (
+        bytes.len() as u64,
+        digest.iter().map(|b| format!("{b:02x}")).collect(),
+    )
+}

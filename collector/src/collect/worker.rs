@@ -94,12 +94,7 @@ pub fn run_job(
     Ok(WorkerResult {
         episode: job.episode.clone(),
         path: relative.to_string_lossy().into_owned(),
-        status: if summary.scores.is_clean() {
-            "clean"
-        } else {
-            "infraction"
-        }
-        .into(),
+        status: summary.scores.status().into(),
         end: summary.end.map_or("stopped", end_name).into(),
         frames,
         steps: summary.steps,

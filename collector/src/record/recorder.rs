@@ -353,12 +353,7 @@ impl Recorder {
             vehicle: summary.vehicle.clone(),
             town: self.meta.town.clone(),
             seed: summary.seed,
-            status: if summary.scores.is_clean() {
-                "clean"
-            } else {
-                "infraction"
-            }
-            .into(),
+            status: summary.scores.status().into(),
             end: summary.end.map_or("stopped", end_name).into(),
             route_completion: summary.scores.route_completion,
             infraction_penalty: summary.scores.infraction_penalty,

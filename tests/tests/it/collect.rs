@@ -6,7 +6,9 @@ use std::path::Path;
 use std::process::Command;
 
 use mvdata_schemas::catalogue;
-use mvdata_tests::{binary, episode_hashes, mvcollect, python, workspace_root};
+use mvdata_tests::{
+    binary, episode_hashes, mvcollect, python, sha256_file, vehicle_file, workspace_root,
+};
 use serde_json::Value;
 
 const VEHICLES: [&str; 3] = [
@@ -16,15 +18,8 @@ const VEHICLES: [&str; 3] = [
 ];
 
 /// A vehicle file with a few catalogue cars.
-fn vehicle_file(dir: &Path) -> String {
-    let profiles: Vec<_> = catalogue()
-        .iter()
-        .filter(|p| VEHICLES.contains(&p.id.as_str()))
-        .cloned()
-        .collect();
-    let path = dir.join("vehicles.toml");
-    std::fs::write(&path, mvdata_schemas::catalogue::to_toml(&profiles)).unwrap();
-    path.to_string_lossy().into_owned()
+fn vehicles_file(dir: &Path) -> String {
+    vehicle_file(dir, "vehicles.toml", &VEHICLES)
 }
 
 fn short_world() -> Vec<&'static str> {
@@ -52,7 +47,7 @@ fn collect(vehicles: &str, out: &Path, extra: &[&str]) -> (Option<i32>, String, 
 #[test]
 fn a_short_catalogue_run_reads_back_with_the_python_mcap_readers() {
     let dir = tempfile::tempdir().unwrap();
-    let vehicles = vehicle_file(dir.path());
+    let vehicles = vehicles_file(dir.path());
     let out = dir.path().join("data");
     let (code, stdout, stderr) = collect(&vehicles, &out, &["--jobs", "2"]);
     assert_eq!(code, Some(0), "{stderr}");
@@ -88,7 +83,7 @@ fn a_short_catalogue_run_reads_back_with_the_python_mcap_readers() {
             Some("clean" | "infraction")
         ));
         let file = out.join(entry["path"].as_str().unwrap());
-        let (bytes, sha) = hash(&file);
+        let (bytes, sha) = sha256_file(&file);
         assert_eq!(entry["sha256"], sha.as_str());
         assert_eq!(entry["bytes"], bytes);
     }
@@ -217,20 +212,10 @@ fn a_short_catalogue_run_reads_back_with_the_python_mcap_readers() {
     }
 }
 
-fn hash(path: &Path) -> (u64, String) {
-    use sha2::Digest;
-    let bytes = std::fs::read(path).unwrap();
-    let digest = sha2::Sha256::digest(&bytes);
-    (
-        bytes.len() as u64,
-        digest.iter().map(|b| format!("{b:02x}")).collect(),
-    )
-}
-
 #[test]
 fn files_are_identical_for_any_jobs_and_shard_split_and_seeds_matter() {
     let dir = tempfile::tempdir().unwrap();
-    let vehicles = vehicle_file(dir.path());
+    let vehicles = vehicles_file(dir.path());
     let one = dir.path().join("one");
     let two = dir.path().join("two");
     assert_eq!(collect(&vehicles, &one, &["--jobs", "1"]).0, Some(0));
@@ -291,7 +276,7 @@ fn files_are_identical_for_any_jobs_and_shard_split_and_seeds_matter() {
 #[test]
 fn a_killed_run_resumes_to_the_same_bytes() {
     let dir = tempfile::tempdir().unwrap();
-    let vehicles = vehicle_file(dir.path());
+    let vehicles = vehicles_file(dir.path());
     let reference_dir = dir.path().join("reference");
     assert_eq!(
         collect(&vehicles, &reference_dir, &["--jobs", "1"]).0,
@@ -358,7 +343,7 @@ fn a_killed_run_resumes_to_the_same_bytes() {
 #[test]
 fn a_failing_episode_is_recorded_as_failed_and_the_others_finish() {
     let dir = tempfile::tempdir().unwrap();
-    let vehicles = vehicle_file(dir.path());
+    let vehicles = vehicles_file(dir.path());
     let mut args = vec!["plan", "--vehicle-set", &vehicles];
     args.extend(short_world().into_iter().filter(|a| *a != "--quiet"));
     let (_, plan, _) = mvcollect(&args);

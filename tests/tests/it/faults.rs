@@ -6,20 +6,8 @@ use std::path::Path;
 use std::process::Command;
 use std::time::{Duration, Instant};
 
-use mvdata_schemas::catalogue;
-use mvdata_tests::{binary, episode_hashes, mvcollect};
+use mvdata_tests::{binary, episode_hashes, mvcollect, sha256_file, vehicle_file};
 use serde_json::Value;
-
-fn vehicle_file(dir: &Path, name: &str, ids: &[&str]) -> String {
-    let profiles: Vec<_> = catalogue()
-        .iter()
-        .filter(|p| ids.contains(&p.id.as_str()))
-        .cloned()
-        .collect();
-    let path = dir.join(name);
-    std::fs::write(&path, mvdata_schemas::catalogue::to_toml(&profiles)).unwrap();
-    path.to_string_lossy().into_owned()
-}
 
 const WORLD: [&str; 9] = [
     "--routes",
@@ -193,17 +181,7 @@ fn a_write_failure_fails_only_the_episode_being_written() {
     let after = episode_hashes(&out);
     for (episode, sha) in before {
         assert_eq!(after[&episode], sha);
-        let (_, actual) = hash(&out.join("episodes").join(format!("{episode}.mcap")));
+        let (_, actual) = sha256_file(&out.join("episodes").join(format!("{episode}.mcap")));
         assert_eq!(actual, sha, "{episode} changed on disk");
     }
-}
-
-fn hash(path: &Path) -> (u64, String) {
-    use sha2::Digest;
-    let bytes = std::fs::read(path).unwrap();
-    let digest = sha2::Sha256::digest(&bytes);
-    (
-        bytes.len() as u64,
-        digest.iter().map(|b| format!("{b:02x}")).collect(),
-    )
 }

@@ -1,5 +1,6 @@
 //! End-to-end tests across crates: binaries run as a user runs them.
 
+mod bench_smoke;
 mod collect;
 mod expert_quality;
 mod faults;

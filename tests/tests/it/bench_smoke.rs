@@ -1,0 +1,44 @@
+//! The benchmark command works end to end (a smoke run at tiny sizes; figures are not checked,
+//! tests never assert speed).
+
+use std::process::Command;
+
+use mvdata_tests::workspace_root;
+
+#[test]
+fn the_benchmark_command_writes_its_table() {
+    let dir = tempfile::tempdir().unwrap();
+    let work = dir.path().join("work");
+    let out = Command::new("bash")
+        .arg(workspace_root().join("scripts/bench.sh"))
+        .args(["--smoke", "--work"])
+        .arg(&work)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let table = std::fs::read_to_string(work.join("performance.md")).unwrap();
+    for row in [
+        "collection: recorded 4 Hz frames per second, 1 worker",
+        "collection: 2 workers on 2 cores",
+        "collection per recorded frame: MCAP writing (zstd)",
+        "MCAP writing per core",
+        "mvprep shards, 1 thread: input MB/s",
+        "mvprep shards vs the Python pipeline",
+        "peak memory (max RSS): mvprep, 1 thread",
+    ] {
+        assert!(table.contains(row), "row `{row}` missing:\n{table}");
+    }
+    // Every row has a figure: no empty cells in the figure column.
+    for line in table
+        .lines()
+        .filter(|l| l.starts_with("| ") && !l.starts_with("| measured") && !l.starts_with("| ---"))
+    {
+        let cells: Vec<&str> = line.split('|').map(str::trim).collect();
+        assert!(cells.len() >= 5 && !cells[2].is_empty(), "{line}");
+    }
+    assert_eq!(String::from_utf8_lossy(&out.stdout).trim(), table.trim());
+}
