@@ -135,7 +135,7 @@ def main():
         row(f"collection per recorded frame: {name}", f"{1000 * s / frames:.2f} ms", "-", f"{100 * s / max(accounted, 1e-9):.0f} % of the frame")
     row("collection per recorded frame: total (1 worker)", f"{1000 * c1['wall_s'] / frames:.2f} ms", "<= 16.7 ms", f"{1000 * (t['total_s'] - accounted) / frames:.2f} ms outside the stages")
     mcap_mb_s = c1["bytes"] / 2**20 / max(t["record"]["mcap_s"], 1e-9)
-    row("MCAP writing per core (zstd level 3 chunks)", f"{mcap_mb_s:.0f} MB/s", "-", f"{c1['bytes'] / 2**20 / frames:.2f} MB per frame written")
+    row("MCAP writing per core (zstd level 1 chunks)", f"{mcap_mb_s:.0f} MB/s", "-", f"{c1['bytes'] / 2**20 / frames:.2f} MB per frame written")
 
     # mvprep against zstd -d and the Python pipeline on the same episodes.
     episodes = sorted((c2["out"] / "episodes").glob("*.mcap"))

@@ -16,7 +16,9 @@ use mvdata_schemas::proto::{FoxgloveEncode, MV_DESCRIPTOR_SET};
 
 /// MCAP chunk size, bytes.
 const CHUNK_SIZE: u64 = 4 << 20;
-const ZSTD_LEVEL: u32 = 3;
+/// zstd level of the chunks: 1 compresses the sensor payloads nearly as well as 3 (JPEG is
+/// already compressed, depth and points barely compress) at about half the time.
+const ZSTD_LEVEL: u32 = 1;
 
 /// Errors while writing an episode file.
 #[derive(Debug, thiserror::Error)]
