@@ -146,7 +146,7 @@ def main():
     prep_mb_s = in_bytes / 2**20 / wall
     raw = work / "payloads.bin"
     run([REL / "examples" / "mcap_payloads", raw] + episodes)
-    run(["zstd", "-q", "-3", "-T1", "-f", raw, "-o", work / "payloads.zst"])
+    run(["zstd", "-q", "-1", "-T1", "-f", raw, "-o", work / "payloads.zst"])
     zst_bytes = (work / "payloads.zst").stat().st_size
     started = time.perf_counter()
     run(["zstd", "-q", "-d", "-T1", "-f", work / "payloads.zst", "-o", os.devnull])
@@ -154,7 +154,7 @@ def main():
     py = run([PY, ROOT / "scripts" / "bench" / "python_pipeline.py", work / "py.shard"] + episodes).stdout.split()
     py_mb_s = int(py[0]) / 2**20 / float(py[2])
     row("mvprep shards, 1 thread: input MB/s", f"{prep_mb_s:.0f} MB/s ({samples / wall:.0f} samples/s)", ">= 0.5x zstd -d",
-        f"zstd -d -T1 of the same payloads at level 3: {zstd_mb_s:.0f} MB/s ({prep_mb_s / zstd_mb_s:.2f}x)", prep_mb_s >= 0.5 * zstd_mb_s)
+        f"zstd -d -T1 of the same payloads at level 1: {zstd_mb_s:.0f} MB/s ({prep_mb_s / zstd_mb_s:.2f}x)", prep_mb_s >= 0.5 * zstd_mb_s)
     row("mvprep shards vs the Python pipeline (mcap + protobuf + numpy + msgpack + zstandard)", f"{prep_mb_s / py_mb_s:.1f}x", ">= 10x",
         f"Python: {py_mb_s:.1f} MB/s ({int(py[1]) / float(py[2]):.0f} samples/s)", prep_mb_s / py_mb_s >= 10)
 
