@@ -73,19 +73,117 @@ struct Partial {
 
 /// Reads an episode file.
 pub fn read_episode(path: &Path, wanted: Wanted) -> Result<EpisodeData, EpisodeError> {
+    let bytes = std::fs::read(path).map_err(|e| EpisodeError {
+        path: path.to_owned(),
+        what: format!("cannot read: {e}"),
+    })?;
+    read_episode_bytes(&bytes, path, wanted)
+}
+
+/// Receives (topic, log time in ns, payload) of each message.
+pub type MessageHandler<'a, E> = dyn FnMut(&str, u64, &[u8]) -> Result<(), E> + 'a;
+
+/// Why [`for_each_message`] stopped early.
+#[derive(Debug)]
+pub enum MessageError<E> {
+    Mcap(String),
+    Handler(E),
+}
+
+/// Calls `f(topic, log_time_ns, data)` for every message, in file order. Each chunk's CRC is
+/// checked before any of its records is parsed, and records are limited in length, so corrupt
+/// input is an error, never a huge allocation.
+pub fn for_each_message<E>(
+    bytes: &[u8],
+    f: &mut MessageHandler<'_, E>,
+) -> Result<(), MessageError<E>> {
+    use mcap::records::Record;
+    use mcap::sans_io::linear_reader::{LinearReadEvent, LinearReader, LinearReaderOptions};
+    let options = LinearReaderOptions::default()
+        .with_prevalidate_chunk_crcs(true)
+        .with_record_length_limit(MAX_CHUNK_BYTES as usize);
+    let mut reader = LinearReader::new_with_options(options);
+    let mut remaining = bytes;
+    let mut topics: BTreeMap<u16, String> = BTreeMap::new();
+    let mcap_err =
+        |e: mcap::McapError| MessageError::Mcap(format!("corrupt or truncated MCAP: {e}"));
+    while let Some(event) = reader.next_event() {
+        match event.map_err(mcap_err)? {
+            LinearReadEvent::ReadRequest(n) => {
+                let k = n.min(remaining.len());
+                reader.insert(k).copy_from_slice(&remaining[..k]);
+                reader.notify_read(k);
+                remaining = &remaining[k..];
+            }
+            LinearReadEvent::Record { opcode, data } => {
+                match mcap::parse_record(opcode, data).map_err(mcap_err)? {
+                    Record::Channel(c) => {
+                        topics.insert(c.id, c.topic);
+                    }
+                    Record::Message { header, data } => {
+                        let topic = topics.get(&header.channel_id).ok_or_else(|| {
+                            MessageError::Mcap(format!(
+                                "corrupt MCAP: a message on unknown channel {}",
+                                header.channel_id
+                            ))
+                        })?;
+                        f(topic, header.log_time, &data).map_err(MessageError::Handler)?;
+                    }
+                    _ => {}
+                }
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Largest decompressed chunk accepted, bytes (mvcollect writes 4 MiB chunks).
+const MAX_CHUNK_BYTES: u64 = 256 << 20;
+
+/// Refuses chunks whose header claims more decompressed bytes than any episode chunk has: the
+/// MCAP reader would try to allocate that much at once (found by fuzzing: an edited size field
+/// asked for 8 EB and aborted the process).
+pub fn precheck_chunks(bytes: &[u8]) -> Result<(), String> {
+    const CHUNK: u8 = 0x06;
+    let le = |b: &[u8], at: usize| -> Option<u64> {
+        Some(u64::from_le_bytes(b.get(at..at + 8)?.try_into().ok()?))
+    };
+    let mut at = 8; // after the magic
+    while at + 9 <= bytes.len() {
+        let op = bytes[at];
+        let Some(len) = le(bytes, at + 1) else { break };
+        let body = at + 9;
+        if op == CHUNK
+            && let Some(uncompressed) = le(bytes, body + 16)
+            && uncompressed > MAX_CHUNK_BYTES
+        {
+            return Err(format!(
+                "corrupt MCAP: a chunk at byte {at} claims {uncompressed} decompressed bytes"
+            ));
+        }
+        match usize::try_from(len).ok().and_then(|l| body.checked_add(l)) {
+            Some(next) if next <= bytes.len() => at = next,
+            // A length past the end: the MCAP reader reports the truncation itself.
+            _ => break,
+        }
+    }
+    Ok(())
+}
+
+/// Reads an episode from its bytes (`path` names it in errors).
+pub fn read_episode_bytes(
+    bytes: &[u8],
+    path: &Path,
+    wanted: Wanted,
+) -> Result<EpisodeData, EpisodeError> {
     let err = |what: String| EpisodeError {
         path: path.to_owned(),
         what,
     };
-    let bytes = std::fs::read(path).map_err(|e| err(format!("cannot read: {e}")))?;
     if bytes.len() < 8 || &bytes[..8] != b"\x89MCAP0\r\n" {
         return Err(err("not an MCAP file (bad magic)".into()));
     }
-    let stream = mcap::MessageStream::new_with_options(
-        &bytes,
-        mcap::read::Options::ValidateChunkCrcs.into(),
-    )
-    .map_err(|e| err(format!("invalid MCAP: {e}")))?;
+    precheck_chunks(bytes).map_err(err)?;
     let mut physics = None;
     let mut summary = None;
     let mut poses = Vec::new();
@@ -93,11 +191,7 @@ pub fn read_episode(path: &Path, wanted: Wanted) -> Result<EpisodeData, EpisodeE
     let mut speeds: BTreeMap<u64, f32> = BTreeMap::new();
     let mut targets: BTreeMap<u64, ([f32; 2], u32)> = BTreeMap::new();
     let mut partial: BTreeMap<u64, Partial> = BTreeMap::new();
-    for message in stream {
-        let message = message.map_err(|e| err(format!("corrupt or truncated MCAP: {e}")))?;
-        let t = message.log_time;
-        let data: &[u8] = &message.data;
-        let topic = message.channel.topic.as_str();
+    let mut handle = |topic: &str, t: u64, data: &[u8]| -> Result<(), EpisodeError> {
         let decode_err = |e: prost::DecodeError| {
             err(format!("message on {topic} at {t} ns does not decode: {e}"))
         };
@@ -163,7 +257,12 @@ pub fn read_episode(path: &Path, wanted: Wanted) -> Result<EpisodeData, EpisodeE
             }
             _ => {}
         }
-    }
+        Ok(())
+    };
+    for_each_message(bytes, &mut handle).map_err(|e| match e {
+        MessageError::Mcap(what) => err(what),
+        MessageError::Handler(e) => e,
+    })?;
     let physics = physics
         .ok_or_else(|| err("no /vehicle/physics message (not an mvcollect episode?)".into()))?;
     let summary =

@@ -2,6 +2,7 @@
 //! normalised, zero-padded physics vectors; never links libsumo.
 
 pub mod episode;
+pub mod fixture;
 pub mod labels;
 pub mod physics;
 pub mod prep;

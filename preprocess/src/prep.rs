@@ -102,36 +102,38 @@ fn episode_physics(path: &Path, layout: PhysicsLayout) -> Result<(String, Vehicl
     if bytes.len() < 8 || &bytes[..8] != b"\x89MCAP0\r\n" {
         return Err(format!("{}: not an MCAP file (bad magic)", path.display()));
     }
-    let stream = mcap::MessageStream::new_with_options(
-        &bytes,
-        mcap::read::Options::ValidateChunkCrcs.into(),
-    )
-    .map_err(|e| format!("{}: invalid MCAP: {e}", path.display()))?;
-    for message in stream {
-        let message =
-            message.map_err(|e| format!("{}: corrupt or truncated MCAP: {e}", path.display()))?;
-        if message.channel.topic == "/vehicle/physics" {
-            let physics = mvdata_schemas::proto::mv::VehiclePhysics::decode(&message.data[..])
-                .map_err(|e| {
-                    format!("{}: /vehicle/physics does not decode: {e}", path.display())
-                })?;
-            let profiles = mvdata_schemas::parse_profiles(
-                &physics.profile_toml,
-                &format!("{} (/vehicle/physics)", path.display()),
-            )
-            .map_err(|e| e.to_string())?;
-            let v = layout
-                .vector(&profiles[0])
-                .map_err(|e| format!("{}: {e}", path.display()))?;
-            return Ok((
-                physics.id,
-                VehiclePhysics {
-                    role: physics.role,
-                    raw: v.values,
-                    mask: v.mask.iter().map(|m| *m as u32).collect(),
-                },
-            ));
+    crate::episode::precheck_chunks(&bytes).map_err(|e| format!("{}: {e}", path.display()))?;
+    let mut found = None;
+    // Stop at the physics message (an episode's first): the handler's error ends the walk.
+    let walk = crate::episode::for_each_message(&bytes, &mut |topic, _, data| {
+        if topic == "/vehicle/physics" {
+            found = Some(mvdata_schemas::proto::mv::VehiclePhysics::decode(data));
+            return Err(());
         }
+        Ok(())
+    });
+    if let Err(crate::episode::MessageError::Mcap(what)) = walk {
+        return Err(format!("{}: {what}", path.display()));
+    }
+    if let Some(decoded) = found {
+        let physics = decoded
+            .map_err(|e| format!("{}: /vehicle/physics does not decode: {e}", path.display()))?;
+        let profiles = mvdata_schemas::parse_profiles(
+            &physics.profile_toml,
+            &format!("{} (/vehicle/physics)", path.display()),
+        )
+        .map_err(|e| e.to_string())?;
+        let v = layout
+            .vector(&profiles[0])
+            .map_err(|e| format!("{}: {e}", path.display()))?;
+        return Ok((
+            physics.id,
+            VehiclePhysics {
+                role: physics.role,
+                raw: v.values,
+                mask: v.mask.iter().map(|m| *m as u32).collect(),
+            },
+        ));
     }
     Err(format!(
         "{}: no /vehicle/physics message (not an mvcollect episode?)",

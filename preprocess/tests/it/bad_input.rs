@@ -3,7 +3,7 @@
 
 use std::process::Command;
 
-use crate::fixture::{Options, output_dir, write_episode};
+use mvdata_preprocess::fixture::{Options, output_dir, write_episode};
 
 fn mvprep(args: &[&str]) -> (Option<i32>, String) {
     let out = Command::new(env!("CARGO_BIN_EXE_mvprep"))
@@ -253,4 +253,36 @@ fn an_existing_output_and_a_missing_manifest_are_clear_errors() {
     ]);
     assert_eq!(code, Some(1));
     assert!(stderr.contains("already exists"), "{stderr}");
+}
+
+/// Inputs the `episode` fuzz target found (fuzz/): each must give an error, never abort.
+#[test]
+fn fuzz_regressions_are_errors_not_crashes() {
+    use mvdata_preprocess::episode::{Wanted, read_episode_bytes};
+    use mvdata_preprocess::fixture::{apply_edits, episode_bytes};
+    let valid = episode_bytes(
+        "vehicle.lincoln.mkz_2017",
+        &Options {
+            steps: 80,
+            ..Options::default()
+        },
+    );
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fuzz_regressions");
+    let mut seen = 0;
+    for entry in std::fs::read_dir(dir).unwrap() {
+        let edits = std::fs::read(entry.unwrap().path()).unwrap();
+        let mut bytes = valid.clone();
+        apply_edits(&mut bytes, &edits);
+        let result = read_episode_bytes(
+            &bytes,
+            std::path::Path::new("edited.mcap"),
+            Wanted {
+                depth: true,
+                semantic: true,
+            },
+        );
+        assert!(result.is_err(), "an edited episode decoded");
+        seen += 1;
+    }
+    assert!(seen >= 1);
 }

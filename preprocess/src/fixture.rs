@@ -1,5 +1,6 @@
 //! A tiny but complete episode file, written with `mcap::Writer` and the wire types of
-//! `mvdata_schemas`: a car driving straight along +x at 5 m/s for `steps` 20 Hz steps.
+//! `mvdata_schemas`: a car driving straight along +x at 5 m/s for `steps` 20 Hz steps. Used by
+//! the tests and the fuzz targets (it is not part of the pipeline).
 
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -8,6 +9,8 @@ use mvdata_schemas::proto::foxglove_messages as fg;
 use mvdata_schemas::proto::{FoxgloveEncode, MV_DESCRIPTOR_SET, mv};
 use prost::Message;
 
+/// What the fixture contains.
+#[derive(Debug, Clone)]
 pub struct Options {
     pub steps: u64,
     pub physics: bool,
@@ -26,15 +29,20 @@ impl Default for Options {
     }
 }
 
+/// Writes the episode file.
 pub fn write_episode(path: &Path, vehicle: &str, options: &Options) {
+    std::fs::write(path, episode_bytes(vehicle, options)).unwrap();
+}
+
+/// The episode file's bytes.
+pub fn episode_bytes(vehicle: &str, options: &Options) -> Vec<u8> {
     let profile = mvdata_schemas::catalogue()
         .iter()
         .find(|p| p.id == vehicle)
         .unwrap();
-    let file = std::io::BufWriter::new(std::fs::File::create(path).unwrap());
     let mut w = mcap::WriteOptions::new()
         .compression(Some(mcap::Compression::Zstd))
-        .create(file)
+        .create(std::io::Cursor::new(Vec::new()))
         .unwrap();
     let mut channels: BTreeMap<String, u16> = BTreeMap::new();
     let mut seq = 0;
@@ -169,6 +177,7 @@ pub fn write_episode(path: &Path, vehicle: &str, options: &Options) {
         summary.encode_to_vec(),
     );
     w.finish().unwrap();
+    w.into_inner().into_inner()
 }
 
 /// An mvcollect-like output directory: episodes and a manifest listing them as clean.
@@ -183,4 +192,19 @@ pub fn output_dir(root: &Path, episodes: &[(&str, &str)]) {
         lines.push('\n');
     }
     std::fs::write(root.join("manifest.jsonl"), lines).unwrap();
+}
+
+/// Applies fuzzer edits to episode bytes: 5-byte groups (u32 offset, xor byte), then an
+/// optional u16 cut. Shared by the `episode` fuzz target and its regression tests.
+pub fn apply_edits(bytes: &mut Vec<u8>, edits: &[u8]) {
+    let mut groups = edits.chunks_exact(5);
+    for edit in &mut groups {
+        let offset =
+            u32::from_le_bytes([edit[0], edit[1], edit[2], edit[3]]) as usize % bytes.len();
+        bytes[offset] ^= edit[4];
+    }
+    if let [a, b, ..] = groups.remainder() {
+        let cut = u16::from_le_bytes([*a, *b]) as usize % bytes.len();
+        bytes.truncate(cut);
+    }
 }
