@@ -185,3 +185,85 @@ fn a_write_failure_fails_only_the_episode_being_written() {
         assert_eq!(actual, sha, "{episode} changed on disk");
     }
 }
+
+#[test]
+fn a_worker_killed_mid_episode_is_retried_and_the_run_finishes() {
+    let dir = tempfile::tempdir().unwrap();
+    let vehicles = vehicle_file(
+        dir.path(),
+        "v.toml",
+        &["vehicle.lincoln.mkz_2017", "vehicle.audi.a2"],
+    );
+    let out = dir.path().join("data");
+    let mut args = vec![
+        "--vehicle-set",
+        vehicles.as_str(),
+        "--out",
+        out.to_str().unwrap(),
+        "--jobs",
+        "1",
+    ];
+    args.extend(WORLD);
+    let mut child = Command::new(binary("mvdata-collector", "mvcollect"))
+        .args(&args)
+        .spawn()
+        .unwrap();
+    // The first worker, once it has started writing its episode.
+    let deadline = Instant::now() + Duration::from_secs(120);
+    let worker = loop {
+        assert!(Instant::now() < deadline, "no worker appeared");
+        let partial_exists = std::fs::read_dir(out.join("episodes"))
+            .map(|d| {
+                d.flatten()
+                    .any(|e| e.path().to_string_lossy().ends_with(".partial"))
+            })
+            .unwrap_or(false);
+        let workers = Command::new("pgrep")
+            .args(["-P", &child.id().to_string()])
+            .output()
+            .unwrap();
+        let pid = String::from_utf8_lossy(&workers.stdout)
+            .lines()
+            .next()
+            .map(str::to_owned);
+        if let (true, Some(pid)) = (partial_exists, pid) {
+            break pid;
+        }
+        std::thread::sleep(Duration::from_millis(10));
+    };
+    Command::new("kill")
+        .args(["-KILL", &worker])
+        .status()
+        .unwrap();
+    let status = child.wait().unwrap();
+    assert_eq!(
+        status.code(),
+        Some(0),
+        "the run goes on and every episode is recorded"
+    );
+    let manifest: Vec<Value> = std::fs::read_to_string(out.join("manifest.jsonl"))
+        .unwrap()
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    assert_eq!(manifest.len(), 2);
+    assert_eq!(
+        manifest[0]["attempts"], 2,
+        "the killed episode was retried: {}",
+        manifest[0]
+    );
+    for entry in &manifest {
+        assert!(
+            matches!(entry["status"].as_str(), Some("clean" | "infraction")),
+            "{entry}"
+        );
+        let (_, sha) = sha256_file(&out.join(entry["path"].as_str().unwrap()));
+        assert_eq!(entry["sha256"], sha.as_str());
+    }
+    let leftovers: Vec<_> = std::fs::read_dir(out.join("episodes"))
+        .unwrap()
+        .flatten()
+        .filter(|e| e.path().to_string_lossy().ends_with(".partial"))
+        .collect();
+    assert!(leftovers.is_empty(), "{leftovers:?}");
+}
