@@ -3,7 +3,7 @@
 //! physics message and the summary. Any corrupt, truncated or foreign file is an error that
 //! names the file and what is wrong; nothing panics.
 
-use std::collections::BTreeMap;
+use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
 
 use prost::Message;
@@ -97,14 +97,72 @@ pub fn for_each_message<E>(
     bytes: &[u8],
     f: &mut MessageHandler<'_, E>,
 ) -> Result<(), MessageError<E>> {
+    walk(bytes, false, &mut BTreeMap::new(), None, f)
+}
+
+/// Like [`for_each_message`] for the messages of some topics only: through the summary's chunk
+/// indexes, chunks without any of them are skipped without being decompressed (episodes keep the
+/// large sensor payloads in chunks of their own). Without a summary it reads everything.
+pub fn for_each_message_of<E>(
+    bytes: &[u8],
+    topics: &[&str],
+    f: &mut MessageHandler<'_, E>,
+) -> Result<(), MessageError<E>> {
+    let Ok(Some(summary)) = mcap::Summary::read(bytes) else {
+        return for_each_message(bytes, f);
+    };
+    let mut channels: BTreeMap<u16, String> = summary
+        .channels
+        .iter()
+        .map(|(id, c)| (*id, c.topic.clone()))
+        .collect();
+    let wanted: BTreeSet<u16> = channels
+        .iter()
+        .filter(|(_, t)| topics.contains(&t.as_str()))
+        .map(|(id, _)| *id)
+        .collect();
+    let mut chunks: Vec<&mcap::records::ChunkIndex> = summary.chunk_indexes.iter().collect();
+    chunks.sort_by_key(|c| c.chunk_start_offset);
+    for chunk in chunks {
+        if !chunk
+            .message_index_offsets
+            .keys()
+            .any(|id| wanted.contains(id))
+        {
+            continue;
+        }
+        let record = usize::try_from(chunk.chunk_start_offset)
+            .ok()
+            .zip(usize::try_from(chunk.chunk_length).ok())
+            .and_then(|(start, len)| bytes.get(start..start.checked_add(len)?))
+            .ok_or_else(|| {
+                MessageError::Mcap(format!(
+                    "corrupt MCAP: a chunk index points outside the file (offset {})",
+                    chunk.chunk_start_offset
+                ))
+            })?;
+        walk(record, true, &mut channels, Some(&wanted), f)?;
+    }
+    Ok(())
+}
+
+/// Walks the records of `buf` (a whole file, or one bare chunk record) and hands on messages.
+fn walk<E>(
+    buf: &[u8],
+    bare_record: bool,
+    channels: &mut BTreeMap<u16, String>,
+    only: Option<&BTreeSet<u16>>,
+    f: &mut MessageHandler<'_, E>,
+) -> Result<(), MessageError<E>> {
     use mcap::records::Record;
     use mcap::sans_io::linear_reader::{LinearReadEvent, LinearReader, LinearReaderOptions};
     let options = LinearReaderOptions::default()
+        .with_skip_start_magic(bare_record)
+        .with_skip_end_magic(bare_record)
         .with_prevalidate_chunk_crcs(true)
         .with_record_length_limit(MAX_CHUNK_BYTES as usize);
     let mut reader = LinearReader::new_with_options(options);
-    let mut remaining = bytes;
-    let mut topics: BTreeMap<u16, String> = BTreeMap::new();
+    let mut remaining = buf;
     let mcap_err =
         |e: mcap::McapError| MessageError::Mcap(format!("corrupt or truncated MCAP: {e}"));
     while let Some(event) = reader.next_event() {
@@ -118,10 +176,13 @@ pub fn for_each_message<E>(
             LinearReadEvent::Record { opcode, data } => {
                 match mcap::parse_record(opcode, data).map_err(mcap_err)? {
                     Record::Channel(c) => {
-                        topics.insert(c.id, c.topic);
+                        channels.insert(c.id, c.topic);
                     }
                     Record::Message { header, data } => {
-                        let topic = topics.get(&header.channel_id).ok_or_else(|| {
+                        if only.is_some_and(|ids| !ids.contains(&header.channel_id)) {
+                            continue;
+                        }
+                        let topic = channels.get(&header.channel_id).ok_or_else(|| {
                             MessageError::Mcap(format!(
                                 "corrupt MCAP: a message on unknown channel {}",
                                 header.channel_id
@@ -259,7 +320,22 @@ pub fn read_episode_bytes(
         }
         Ok(())
     };
-    for_each_message(bytes, &mut handle).map_err(|e| match e {
+    let mut topics = vec![
+        "/vehicle/physics",
+        "/episode/summary",
+        "/ego/state",
+        "/ego/control",
+        "/route/target",
+        "/camera/front/rgb",
+        "/lidar/bev",
+    ];
+    if wanted.depth {
+        topics.push("/camera/front/depth");
+    }
+    if wanted.semantic {
+        topics.push("/camera/front/semantic");
+    }
+    for_each_message_of(bytes, &topics, &mut handle).map_err(|e| match e {
         MessageError::Mcap(what) => err(what),
         MessageError::Handler(e) => e,
     })?;

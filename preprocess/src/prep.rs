@@ -95,10 +95,23 @@ fn unit_hash(name: &str) -> f64 {
     u64::from_le_bytes(d[..8].try_into().expect("8 bytes")) as f64 / 2f64.powi(64)
 }
 
+/// Bytes read from the start of an episode to find its physics message.
+const HEAD_BYTES: u64 = 16 << 20;
+
 /// The physics of an episode: its profile re-laid out for the requested layout.
 fn episode_physics(path: &Path, layout: PhysicsLayout) -> Result<(String, VehiclePhysics), String> {
     use prost::Message;
-    let bytes = std::fs::read(path).map_err(|e| format!("{}: cannot read: {e}", path.display()))?;
+    // The physics message comes first: the file's head holds it (episodes use 4 MiB chunks).
+    let mut bytes = Vec::new();
+    std::io::Read::read_to_end(
+        &mut std::io::Read::take(
+            std::fs::File::open(path)
+                .map_err(|e| format!("{}: cannot read: {e}", path.display()))?,
+            HEAD_BYTES,
+        ),
+        &mut bytes,
+    )
+    .map_err(|e| format!("{}: cannot read: {e}", path.display()))?;
     if bytes.len() < 8 || &bytes[..8] != b"\x89MCAP0\r\n" {
         return Err(format!("{}: not an MCAP file (bad magic)", path.display()));
     }

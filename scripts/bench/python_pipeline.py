@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """The straightforward Python pipeline mvprep is compared with (scripts/bench.sh): the same work
-on the same episodes with the usual libraries - mcap + mcap-protobuf-support to decode, numpy
-for labels and physics, msgpack + zstandard to write samples in mvprep's format.
+on the same episodes with the usual libraries - mcap + mcap-protobuf-support to decode (reading
+only the topics a sample needs, as mvprep does), numpy for labels and physics, msgpack +
+zstandard to write samples in mvprep's format.
 
     python_pipeline.py OUT EPISODE.mcap ...    (prints: input bytes, samples, seconds)
 """
@@ -17,6 +18,8 @@ from mcap.reader import make_reader
 from mcap_protobuf.decoder import DecoderFactory
 
 PRED_LEN, INTERVAL, SKIP = 8, 0.25, 2.5
+# Only what a sample needs: the indexed reader then skips the chunks of the other topics.
+TOPICS = ["/ego/state", "/ego/control", "/route/target", "/camera/front/rgb", "/lidar/bev", "/vehicle/physics"]
 
 
 def arr(dtype, shape, a):
@@ -34,7 +37,7 @@ def main(out, paths):
             poses, frames, physics = [], {}, None
             with open(path, "rb") as f:
                 reader = make_reader(f, decoder_factories=[DecoderFactory()])
-                for _, channel, message, m in reader.iter_decoded_messages():
+                for _, channel, message, m in reader.iter_decoded_messages(topics=TOPICS):
                     t = message.log_time
                     topic = channel.topic
                     if topic == "/ego/state":

@@ -140,7 +140,7 @@ def main():
     # mvprep against zstd -d and the Python pipeline on the same episodes.
     episodes = sorted((c2["out"] / "episodes").glob("*.mcap"))
     in_bytes = sum(p.stat().st_size for p in episodes)
-    wall, prep_rss, _ = timed([REL / "mvprep", "shards", c2["out"], "-o", work / "ds", "--jobs", 1, "--val-fraction", 0])
+    wall, prep_rss, _ = timed([REL / "mvprep", "shards", c2["out"], "-o", work / "ds", "--jobs", 1, "--val-fraction", 0, "--include-infractions"])
     index = json.loads((work / "ds" / "index.json").read_text())
     samples = sum(s["samples"] for s in index["splits"].values())
     prep_mb_s = in_bytes / 2**20 / wall
@@ -160,7 +160,7 @@ def main():
 
     # Memory: a dataset 4x larger.
     c4 = collect(work, "jobs2x4", four, 2, 1 if smoke else 4, length, traffic)
-    _, prep_rss4, _ = timed([REL / "mvprep", "shards", c4["out"], "-o", work / "ds4", "--jobs", 1, "--val-fraction", 0])
+    _, prep_rss4, _ = timed([REL / "mvprep", "shards", c4["out"], "-o", work / "ds4", "--jobs", 1, "--val-fraction", 0, "--include-infractions"])
     ep1, ep4 = len(episodes), len(list((c4["out"] / "episodes").glob("*.mcap")))
     row("peak memory (max RSS): collection with 2 workers", f"{c2['max_rss_mib']:.0f} MiB", "flat", f"{ep4} episodes: {c4['max_rss_mib']:.0f} MiB")
     row("peak memory (max RSS): mvprep, 1 thread", f"{prep_rss:.0f} MiB ({ep1} episodes)", "flat", f"{ep4} episodes: {prep_rss4:.0f} MiB",

@@ -325,14 +325,19 @@ impl Recorder {
             .collect();
         let actors = m::scene_update(t, view.nearby, &lamps);
         let encoded = Instant::now();
+        // The light topics go with the state of the surrounding steps; depth, semantics and the
+        // point cloud (most of the bytes) get a chunk of their own, which readers that need only
+        // the other topics skip without decompressing.
         self.writer.write_foxglove(CAMERA_RGB, t, &rgb)?;
-        self.writer.write_foxglove(CAMERA_DEPTH, t, &depth)?;
-        self.writer.write_foxglove(CAMERA_SEMANTIC, t, &semantic)?;
         self.writer
             .write_foxglove(CAMERA_CALIBRATION, t, &calibration)?;
-        self.writer.write_foxglove(LIDAR_POINTS, t, &cloud)?;
         self.writer.write_foxglove(LIDAR_BEV, t, &grid)?;
         self.writer.write_foxglove(SCENE_ACTORS, t, &actors)?;
+        self.writer.end_chunk()?;
+        self.writer.write_foxglove(CAMERA_DEPTH, t, &depth)?;
+        self.writer.write_foxglove(CAMERA_SEMANTIC, t, &semantic)?;
+        self.writer.write_foxglove(LIDAR_POINTS, t, &cloud)?;
+        self.writer.end_chunk()?;
         let written = Instant::now();
         self.timings.lidar_s += (lidar_done - started).as_secs_f64();
         self.timings.camera_s += (camera_done - lidar_done).as_secs_f64();

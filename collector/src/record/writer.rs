@@ -215,6 +215,16 @@ impl EpisodeWriter {
         self.write_raw(topic, log_time_ns, &msg.encode_to_vec())
     }
 
+    /// Ends the current chunk, so the next messages start a new one (the recorder keeps each
+    /// frame's large sensor payloads in chunks of their own, which readers that need only the
+    /// other topics skip without decompressing).
+    pub fn end_chunk(&mut self) -> Result<(), WriteError> {
+        let tmp = self.tmp.clone();
+        self.writer()
+            .flush()
+            .map_err(|source| WriteError::Mcap { path: tmp, source })
+    }
+
     /// Writes a metadata record.
     pub fn write_metadata(
         &mut self,
