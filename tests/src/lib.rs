@@ -91,3 +91,24 @@ pub fn sha256_file(path: &Path) -> (u64, String) {
         digest.iter().map(|b| format!("{b:02x}")).collect(),
     )
 }
+
+/// Half-written episode files (`*.partial`) left in an output directory.
+pub fn partial_files(out: &Path) -> Vec<PathBuf> {
+    std::fs::read_dir(out.join("episodes"))
+        .map(|dir| {
+            dir.flatten()
+                .map(|e| e.path())
+                .filter(|p| p.to_string_lossy().ends_with(".partial"))
+                .collect()
+        })
+        .unwrap_or_default()
+}
+
+/// The lines of an output directory's manifest.
+pub fn manifest(out: &Path) -> Vec<serde_json::Value> {
+    std::fs::read_to_string(out.join("manifest.jsonl"))
+        .expect("a manifest")
+        .lines()
+        .map(|l| serde_json::from_str(l).expect("a JSON line"))
+        .collect()
+}

@@ -7,7 +7,8 @@ use std::process::Command;
 
 use mvdata_schemas::catalogue;
 use mvdata_tests::{
-    binary, episode_hashes, mvcollect, python, sha256_file, vehicle_file, workspace_root,
+    binary, episode_hashes, manifest, mvcollect, partial_files, python, sha256_file, vehicle_file,
+    workspace_root,
 };
 use serde_json::Value;
 
@@ -56,11 +57,7 @@ fn a_short_catalogue_run_reads_back_with_the_python_mcap_readers() {
         "{stdout}"
     );
 
-    let manifest: Vec<Value> = std::fs::read_to_string(out.join("manifest.jsonl"))
-        .unwrap()
-        .lines()
-        .map(|l| serde_json::from_str(l).unwrap())
-        .collect();
+    let manifest: Vec<Value> = manifest(&out);
     assert_eq!(manifest.len(), 3);
     for (entry, id) in manifest.iter().zip(VEHICLES) {
         assert_eq!(entry["vehicle"], id);
@@ -87,13 +84,7 @@ fn a_short_catalogue_run_reads_back_with_the_python_mcap_readers() {
         assert_eq!(entry["sha256"], sha.as_str());
         assert_eq!(entry["bytes"], bytes);
     }
-    assert!(
-        !std::fs::read_dir(out.join("episodes")).unwrap().any(|e| e
-            .unwrap()
-            .path()
-            .to_string_lossy()
-            .ends_with(".partial"))
-    );
+    assert!(partial_files(&out).is_empty());
 
     let reader = workspace_root().join("tests/python/read_episodes.py");
     let report = Command::new(python())
@@ -331,13 +322,7 @@ fn a_killed_run_resumes_to_the_same_bytes() {
         "{stderr}"
     );
     assert_eq!(episode_hashes(&out), reference);
-    assert!(
-        !std::fs::read_dir(out.join("episodes")).unwrap().any(|e| e
-            .unwrap()
-            .path()
-            .to_string_lossy()
-            .ends_with(".partial"))
-    );
+    assert!(partial_files(&out).is_empty());
 }
 
 #[test]
@@ -384,11 +369,7 @@ fn a_failing_episode_is_recorded_as_failed_and_the_others_finish() {
         Some(3),
         "exit code 3: finished with data loss; {stderr}"
     );
-    let manifest: Vec<Value> = std::fs::read_to_string(out.join("manifest.jsonl"))
-        .unwrap()
-        .lines()
-        .map(|l| serde_json::from_str(l).unwrap())
-        .collect();
+    let manifest: Vec<Value> = manifest(&out);
     assert_eq!(manifest.len(), 3);
     assert_eq!(manifest[1]["status"], "failed");
     assert_eq!(manifest[1]["attempts"], 2);

@@ -6,7 +6,9 @@ use std::path::Path;
 use std::process::Command;
 use std::time::{Duration, Instant};
 
-use mvdata_tests::{binary, episode_hashes, mvcollect, sha256_file, vehicle_file};
+use mvdata_tests::{
+    binary, episode_hashes, manifest, mvcollect, partial_files, sha256_file, vehicle_file,
+};
 use serde_json::Value;
 
 const WORLD: [&str; 9] = [
@@ -90,11 +92,7 @@ fn sigint_stops_cleanly_and_resume_gives_the_uninterrupted_bytes() {
     for (episode, sha) in episode_hashes(&out) {
         assert_eq!(episode_hashes(&reference)[&episode], sha);
     }
-    let leftovers: Vec<_> = std::fs::read_dir(out.join("episodes"))
-        .unwrap()
-        .flatten()
-        .filter(|e| e.path().to_string_lossy().ends_with(".partial"))
-        .collect();
+    let leftovers = partial_files(&out);
     assert!(leftovers.is_empty(), "{leftovers:?}");
 
     let mut args = vec![
@@ -156,11 +154,7 @@ fn a_write_failure_fails_only_the_episode_being_written() {
     let result = Command::new("bash").args(["-c", &script]).output().unwrap();
     let stderr = String::from_utf8_lossy(&result.stderr);
     assert_eq!(result.status.code(), Some(3), "{stderr}");
-    let manifest: Vec<Value> = std::fs::read_to_string(out.join("manifest.jsonl"))
-        .unwrap()
-        .lines()
-        .map(|l| serde_json::from_str(l).unwrap())
-        .collect();
+    let manifest: Vec<Value> = manifest(&out);
     assert_eq!(manifest.len(), 3);
     let failed = &manifest[2];
     assert_eq!(failed["vehicle"], "vehicle.tesla.model3");
@@ -172,11 +166,7 @@ fn a_write_failure_fails_only_the_episode_being_written() {
     );
     // Nothing that looks complete, nothing half-written, and the earlier episodes intact.
     assert!(!out.join(failed["path"].as_str().unwrap()).exists());
-    let leftovers: Vec<_> = std::fs::read_dir(out.join("episodes"))
-        .unwrap()
-        .flatten()
-        .filter(|e| e.path().to_string_lossy().ends_with(".partial"))
-        .collect();
+    let leftovers = partial_files(&out);
     assert!(leftovers.is_empty(), "{leftovers:?}");
     let after = episode_hashes(&out);
     for (episode, sha) in before {
@@ -241,11 +231,7 @@ fn a_worker_killed_mid_episode_is_retried_and_the_run_finishes() {
         Some(0),
         "the run goes on and every episode is recorded"
     );
-    let manifest: Vec<Value> = std::fs::read_to_string(out.join("manifest.jsonl"))
-        .unwrap()
-        .lines()
-        .map(|l| serde_json::from_str(l).unwrap())
-        .collect();
+    let manifest: Vec<Value> = manifest(&out);
     assert_eq!(manifest.len(), 2);
     assert_eq!(
         manifest[0]["attempts"], 2,
@@ -260,10 +246,6 @@ fn a_worker_killed_mid_episode_is_retried_and_the_run_finishes() {
         let (_, sha) = sha256_file(&out.join(entry["path"].as_str().unwrap()));
         assert_eq!(entry["sha256"], sha.as_str());
     }
-    let leftovers: Vec<_> = std::fs::read_dir(out.join("episodes"))
-        .unwrap()
-        .flatten()
-        .filter(|e| e.path().to_string_lossy().ends_with(".partial"))
-        .collect();
+    let leftovers = partial_files(&out);
     assert!(leftovers.is_empty(), "{leftovers:?}");
 }
