@@ -196,10 +196,6 @@ impl Vehicle {
         self.engine_rpm = self.wheel_rpm(self.gear_index).max(IDLE_RPM);
     }
 
-    pub fn profile(&self) -> &VehicleProfile {
-        &self.profile
-    }
-
     /// The largest road-wheel angle available at a speed, rad.
     pub fn max_steer_angle_at(&self, speed_mps: f64) -> f64 {
         self.params.max_road_wheel_angle_rad * self.profile.steer_factor_at(speed_mps.abs())

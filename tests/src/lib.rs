@@ -112,3 +112,19 @@ pub fn manifest(out: &Path) -> Vec<serde_json::Value> {
         .map(|l| serde_json::from_str(l).expect("a JSON line"))
         .collect()
 }
+
+/// World options of the short collections the tests record: one 60 m route, 30 background
+/// vehicles, quiet.
+pub fn short_world(seed: &'static str) -> [&'static str; 9] {
+    [
+        "--routes",
+        "1",
+        "--route-length-m",
+        "60",
+        "--traffic",
+        "30",
+        "--seed",
+        seed,
+        "--quiet",
+    ]
+}

@@ -39,7 +39,6 @@ void sim_close() { libsumo::Simulation::close(); }
 void sim_step() { libsumo::Simulation::step(); }
 double sim_time() { return libsumo::Simulation::getTime(); }
 rust::Vec<XY> sim_net_boundary() { return points(libsumo::Simulation::getNetBoundary()); }
-rust::Vec<rust::String> sim_arrived_ids() { return strings(libsumo::Simulation::getArrivedIDList()); }
 rust::Vec<rust::String> sim_pending_ids() { return strings(libsumo::Simulation::getPendingVehicles()); }
 rust::Vec<rust::String> sim_find_route(rust::Str from_edge, rust::Str to_edge, rust::Str vtype) {
     return strings(libsumo::Simulation::findRoute(s(from_edge), s(to_edge), s(vtype)).edges);

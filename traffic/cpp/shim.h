@@ -15,7 +15,6 @@ void sim_close();
 void sim_step();
 double sim_time();
 rust::Vec<XY> sim_net_boundary();
-rust::Vec<rust::String> sim_arrived_ids();
 rust::Vec<rust::String> sim_pending_ids();
 rust::Vec<rust::String> sim_find_route(rust::Str from_edge, rust::Str to_edge, rust::Str vtype);
 

@@ -25,18 +25,6 @@ pub struct BackgroundTraffic {
     vtypes: Vec<String>,
 }
 
-/// Vehicles for a density in vehicles per kilometre of lane (normal lanes only).
-pub fn vehicles_for_density(map: &RoadMap, per_lane_km: f64) -> usize {
-    let lane_km: f64 = map
-        .lanes
-        .iter()
-        .filter(|l| !l.internal)
-        .map(|l| l.length_m)
-        .sum::<f64>()
-        / 1000.0;
-    (lane_km * per_lane_km).round() as usize
-}
-
 impl BackgroundTraffic {
     /// Registers one SUMO vehicle type per catalogue car and prepares `target` vehicles.
     pub fn new(sumo: &mut Sumo, map: &RoadMap, target: usize, seed: u64) -> Result<Self> {

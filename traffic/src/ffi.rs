@@ -62,7 +62,6 @@ pub(crate) mod bridge {
         fn sim_step() -> Result<()>;
         fn sim_time() -> Result<f64>;
         fn sim_net_boundary() -> Result<Vec<XY>>;
-        fn sim_arrived_ids() -> Result<Vec<String>>;
         fn sim_pending_ids() -> Result<Vec<String>>;
         fn sim_find_route(from_edge: &str, to_edge: &str, vtype: &str) -> Result<Vec<String>>;
 

@@ -147,10 +147,6 @@ impl Sumo {
         }
     }
 
-    pub fn arrived_ids(&mut self) -> Result<Vec<String>> {
-        ffi::sim_arrived_ids().map_err(sumo_err("arrived ids"))
-    }
-
     /// Vehicles added but not yet inserted into the network.
     pub fn pending_ids(&mut self) -> Result<Vec<String>> {
         ffi::sim_pending_ids().map_err(sumo_err("pending ids"))

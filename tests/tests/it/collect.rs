@@ -7,8 +7,8 @@ use std::process::Command;
 
 use mvdata_schemas::catalogue;
 use mvdata_tests::{
-    binary, episode_hashes, manifest, mvcollect, partial_files, python, sha256_file, vehicle_file,
-    workspace_root,
+    binary, episode_hashes, manifest, mvcollect, partial_files, python, sha256_file, short_world,
+    vehicle_file, workspace_root,
 };
 use serde_json::Value;
 
@@ -23,24 +23,10 @@ fn vehicles_file(dir: &Path) -> String {
     vehicle_file(dir, "vehicles.toml", &VEHICLES)
 }
 
-fn short_world() -> Vec<&'static str> {
-    vec![
-        "--routes",
-        "1",
-        "--route-length-m",
-        "60",
-        "--traffic",
-        "30",
-        "--seed",
-        "4",
-        "--quiet",
-    ]
-}
-
 fn collect(vehicles: &str, out: &Path, extra: &[&str]) -> (Option<i32>, String, String) {
     let out = out.to_string_lossy().into_owned();
     let mut args = vec!["--vehicle-set", vehicles, "--out", &out];
-    args.extend(short_world());
+    args.extend(short_world("4"));
     args.extend_from_slice(extra);
     mvcollect(&args)
 }
@@ -217,7 +203,7 @@ fn files_are_identical_for_any_jobs_and_shard_split_and_seeds_matter() {
 
     // The same plan split into two shards on two "machines".
     let mut args = vec!["plan", "--vehicle-set", &vehicles];
-    args.extend(short_world().into_iter().filter(|a| *a != "--quiet"));
+    args.extend(short_world("4").into_iter().filter(|a| *a != "--quiet"));
     let (code, plan, stderr) = mvcollect(&args);
     assert_eq!(code, Some(0), "{stderr}");
     assert_eq!(plan.lines().count(), 3);
@@ -244,21 +230,9 @@ fn files_are_identical_for_any_jobs_and_shard_split_and_seeds_matter() {
     // Another seed gives other data.
     let other = dir.path().join("other");
     let out = other.to_string_lossy().into_owned();
-    let (code, _, _) = mvcollect(&[
-        "--vehicle-set",
-        &vehicles,
-        "--out",
-        &out,
-        "--routes",
-        "1",
-        "--route-length-m",
-        "60",
-        "--traffic",
-        "30",
-        "--seed",
-        "5",
-        "--quiet",
-    ]);
+    let mut args = vec!["--vehicle-set", vehicles.as_str(), "--out", &out];
+    args.extend(short_world("5"));
+    let (code, _, _) = mvcollect(&args);
     assert_eq!(code, Some(0));
     let other_hashes: Vec<String> = episode_hashes(&other).into_values().collect();
     assert!(reference.values().all(|h| !other_hashes.contains(h)));
@@ -286,7 +260,7 @@ fn a_killed_run_resumes_to_the_same_bytes() {
         "--jobs",
         "1",
     ];
-    args.extend(short_world());
+    args.extend(short_world("4"));
     use std::os::unix::process::CommandExt;
     let mut child = Command::new(binary("mvdata-collector", "mvcollect"))
         .args(&args)
@@ -330,7 +304,7 @@ fn a_failing_episode_is_recorded_as_failed_and_the_others_finish() {
     let dir = tempfile::tempdir().unwrap();
     let vehicles = vehicles_file(dir.path());
     let mut args = vec!["plan", "--vehicle-set", &vehicles];
-    args.extend(short_world().into_iter().filter(|a| *a != "--quiet"));
+    args.extend(short_world("4").into_iter().filter(|a| *a != "--quiet"));
     let (_, plan, _) = mvcollect(&args);
     // The second job drives in a network that crashes SUMO.
     let broken = dir.path().join("broken.net.xml");

@@ -7,21 +7,10 @@ use std::process::Command;
 use std::time::{Duration, Instant};
 
 use mvdata_tests::{
-    binary, episode_hashes, manifest, mvcollect, partial_files, sha256_file, vehicle_file,
+    binary, episode_hashes, manifest, mvcollect, partial_files, sha256_file, short_world,
+    vehicle_file,
 };
 use serde_json::Value;
-
-const WORLD: [&str; 9] = [
-    "--routes",
-    "1",
-    "--route-length-m",
-    "60",
-    "--traffic",
-    "30",
-    "--seed",
-    "8",
-    "--quiet",
-];
 
 fn manifest_lines(out: &Path) -> usize {
     std::fs::read_to_string(out.join("manifest.jsonl")).map_or(0, |t| t.lines().count())
@@ -48,7 +37,7 @@ fn sigint_stops_cleanly_and_resume_gives_the_uninterrupted_bytes() {
         "--jobs",
         "1",
     ];
-    args.extend(WORLD);
+    args.extend(short_world("8"));
     assert_eq!(mvcollect(&args).0, Some(0));
 
     let out = dir.path().join("interrupted");
@@ -60,7 +49,7 @@ fn sigint_stops_cleanly_and_resume_gives_the_uninterrupted_bytes() {
         "--jobs",
         "1",
     ];
-    args.extend(WORLD);
+    args.extend(short_world("8"));
     let mut child = Command::new(binary("mvdata-collector", "mvcollect"))
         .args(&args)
         .spawn()
@@ -104,7 +93,7 @@ fn sigint_stops_cleanly_and_resume_gives_the_uninterrupted_bytes() {
         "2",
         "--resume",
     ];
-    args.extend(WORLD);
+    args.extend(short_world("8"));
     let (code, _, stderr) = mvcollect(&args);
     assert_eq!(code, Some(0), "{stderr}");
     assert_eq!(episode_hashes(&out), episode_hashes(&reference));
@@ -127,7 +116,7 @@ fn a_write_failure_fails_only_the_episode_being_written() {
         "--jobs",
         "2",
     ];
-    args.extend(WORLD);
+    args.extend(short_world("8"));
     assert_eq!(mvcollect(&args).0, Some(0));
     let before = episode_hashes(&out);
 
@@ -149,7 +138,7 @@ fn a_write_failure_fails_only_the_episode_being_written() {
         exe.display(),
         more,
         out.display(),
-        WORLD.join(" ")
+        short_world("8").join(" ")
     );
     let result = Command::new("bash").args(["-c", &script]).output().unwrap();
     let stderr = String::from_utf8_lossy(&result.stderr);
@@ -193,7 +182,7 @@ fn a_worker_killed_mid_episode_is_retried_and_the_run_finishes() {
         "--jobs",
         "1",
     ];
-    args.extend(WORLD);
+    args.extend(short_world("8"));
     let mut child = Command::new(binary("mvdata-collector", "mvcollect"))
         .args(&args)
         .spawn()
