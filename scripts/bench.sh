@@ -14,8 +14,9 @@ if [ ${#missing[@]} -gt 0 ]; then
   if [ "$(id -u)" -eq 0 ]; then SUDO=""; else SUDO="sudo"; fi
   $SUDO apt-get update -qq >&2 && DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq "${missing[@]}" >&2
 fi
-cargo build --release --locked -p mvdata-collector -p mvdata-preprocess -p mvdata-traffic --bins >&2
+# The same features as scripts/run.sh, so both leave the same binaries in target/release.
+cargo build --release --locked -p mvdata-collector -p mvdata-preprocess -p mvdata-traffic --features mvdata-preprocess/rerun --bins >&2
 cargo build --release --locked -p mvdata-traffic --example bench_step >&2
 cargo build --release --locked -p mvdata-collector --example bench_sensors >&2
-cargo build --release --locked -p mvdata-preprocess --example mcap_payloads >&2
+cargo build --release --locked -p mvdata-preprocess --features rerun --example mcap_payloads >&2
 exec .venv/bin/python scripts/bench/run.py "$@"

@@ -3,6 +3,8 @@
 
 pub mod episode;
 pub mod fixture;
+#[cfg(feature = "rerun")]
+pub mod inspect;
 pub mod labels;
 pub mod physics;
 pub mod prep;

@@ -24,6 +24,28 @@ struct Cli {
 enum Command {
     /// Build shards from one or more mvcollect output directories.
     Shards(ShardsArgs),
+    /// Show an episode (EPISODE.mcap) or samples of a dataset (a directory with index.json) in
+    /// Rerun: write an .rrd file or open a viewer (docs/inspection.md).
+    Rerun(RerunArgs),
+}
+
+#[derive(Debug, Args)]
+struct RerunArgs {
+    /// An episode file or a dataset directory written by `mvprep shards`.
+    input: PathBuf,
+    /// The .rrd file to write (default: the input's name with .rrd, in the current directory).
+    #[arg(short, long, conflicts_with = "spawn")]
+    out: Option<PathBuf>,
+    /// Open a Rerun viewer (`rerun` on the PATH) instead of writing a file.
+    #[arg(long)]
+    spawn: bool,
+    /// Dataset: the split to show.
+    #[arg(long, default_value = "train")]
+    split: String,
+    /// Dataset: the sample to show, or a range `A..B` (B excluded), numbered across the split's
+    /// shards.
+    #[arg(long, default_value = "0")]
+    sample: String,
 }
 
 #[derive(Debug, Args)]
@@ -144,10 +166,82 @@ fn shards(a: ShardsArgs) -> Result<ExitCode> {
     })
 }
 
+/// `A` or `A..B` as (first, count).
+fn parse_sample_range(text: &str) -> Result<(usize, usize)> {
+    let bad = || anyhow::anyhow!("--sample {text:?}: expected K or A..B with A < B");
+    match text.split_once("..") {
+        None => Ok((text.parse().map_err(|_| bad())?, 1)),
+        Some((a, b)) => {
+            let (a, b): (usize, usize) =
+                (a.parse().map_err(|_| bad())?, b.parse().map_err(|_| bad())?);
+            if a < b { Ok((a, b - a)) } else { Err(bad()) }
+        }
+    }
+}
+
+#[cfg(feature = "rerun")]
+fn rerun(a: RerunArgs) -> Result<ExitCode> {
+    use mvdata_preprocess::inspect::{self, SampleRange, Sink};
+    let is_dataset = a.input.is_dir();
+    let sink = if a.spawn {
+        Sink::Spawn
+    } else {
+        let default = || {
+            let stem = a
+                .input
+                .file_stem()
+                .map(|s| s.to_string_lossy().into_owned())
+                .unwrap_or_default();
+            if is_dataset {
+                PathBuf::from(format!(
+                    "{stem}-{}-{}.rrd",
+                    a.split,
+                    a.sample.replace("..", "-")
+                ))
+            } else {
+                PathBuf::from(format!("{stem}.rrd"))
+            }
+        };
+        Sink::File(a.out.clone().unwrap_or_else(default))
+    };
+    if is_dataset {
+        let (first, count) = parse_sample_range(&a.sample)?;
+        let range = SampleRange {
+            split: a.split.clone(),
+            first,
+            count,
+        };
+        let n = inspect::log_samples(&a.input, &range, &sink)?;
+        eprintln!("{n} sample(s) of {} / {}", a.input.display(), a.split);
+    } else {
+        let r = inspect::log_episode(&a.input, &sink)?;
+        eprintln!(
+            "{}: {} steps, {} frames, {} infraction(s)",
+            a.input.display(),
+            r.steps,
+            r.frames,
+            r.infractions
+        );
+    }
+    if let Sink::File(path) = &sink {
+        println!("{}", path.display());
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+#[cfg(not(feature = "rerun"))]
+fn rerun(a: RerunArgs) -> Result<ExitCode> {
+    parse_sample_range(&a.sample)?;
+    anyhow::bail!(
+        "this mvprep was built without Rerun support: build it with `cargo build --release -p mvdata-preprocess --features rerun` (scripts/run.sh does)"
+    )
+}
+
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Shards(args) => shards(args),
+        Command::Rerun(args) => rerun(args),
     };
     result.unwrap_or_else(|e| {
         eprintln!("error: {e:#}");
@@ -176,7 +270,9 @@ mod tests {
             "10",
         ])
         .unwrap();
-        let Command::Shards(a) = cli.command;
+        let Command::Shards(a) = cli.command else {
+            panic!("parsed as shards")
+        };
         assert_eq!(a.inputs, [PathBuf::from("a"), PathBuf::from("b")]);
         assert_eq!(a.exclude, Some(vec!["x".to_owned(), "y".to_owned()]));
         assert_eq!(a.holdout, Some(vec!["z".to_owned()]));
@@ -185,6 +281,24 @@ mod tests {
         assert!(
             Cli::try_parse_from(["mvprep", "shards", "-o", "out"]).is_err(),
             "inputs are required"
+        );
+    }
+
+    #[test]
+    fn parses_sample_ranges() {
+        assert_eq!(parse_sample_range("7").unwrap(), (7, 1));
+        assert_eq!(parse_sample_range("3..10").unwrap(), (3, 7));
+        for bad in ["", "x", "5..5", "6..2", "1..", "-1"] {
+            assert!(parse_sample_range(bad).is_err(), "{bad:?}");
+        }
+        let cli = Cli::try_parse_from(["mvprep", "rerun", "ep.mcap", "--spawn"]).unwrap();
+        let Command::Rerun(a) = cli.command else {
+            panic!("parsed as rerun")
+        };
+        assert!(a.spawn && a.out.is_none());
+        assert!(
+            Cli::try_parse_from(["mvprep", "rerun", "ep.mcap", "--spawn", "-o", "x.rrd"]).is_err(),
+            "--spawn and -o exclude each other"
         );
     }
 }

@@ -4,6 +4,7 @@
 //! Every other crate takes these types from here; nothing else defines what crosses a file
 //! boundary.
 
+pub mod carla;
 pub mod catalogue;
 pub mod error;
 pub mod performance;

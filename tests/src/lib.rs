@@ -20,6 +20,10 @@ pub fn binary(package: &str, name: &str) -> PathBuf {
     build
         .current_dir(workspace_root())
         .args(["build", "--quiet", "-p", package, "--bin", name]);
+    // The same features as this test build, or cargo would rebuild mvprep without Rerun.
+    if package == "mvdata-preprocess" && cfg!(feature = "rerun") {
+        build.args(["--features", "rerun"]);
+    }
     if release {
         build.arg("--release");
     }

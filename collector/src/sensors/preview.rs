@@ -6,42 +6,17 @@ use std::path::Path;
 
 use super::bev::{BEV_CELLS, BEV_MAX_COUNT};
 use super::camera::CameraImage;
-use super::class;
 
-/// The CARLA 0.9.12 semantic palette for the classes the scene has.
-pub fn class_color(c: u8) -> [u8; 3] {
-    match c {
-        class::BUILDING => [70, 70, 70],
-        class::POLE => [153, 153, 153],
-        class::ROAD_LINE => [157, 234, 50],
-        class::ROAD => [128, 64, 128],
-        class::SIDEWALK => [244, 35, 232],
-        class::VEHICLE => [0, 0, 142],
-        class::SKY => [70, 130, 180],
-        class::GROUND => [81, 0, 81],
-        class::TRAFFIC_LIGHT => [250, 170, 30],
-        _ => [0, 0, 0],
-    }
-}
-
-/// CARLA's logarithmic depth in 8 bits: 255 x (1 + ln(d / 1000) / 5.70378), clipped.
-pub fn depth_u8(depth_m: f32) -> u8 {
-    let normalized = (depth_m / 1000.0).max(1e-6);
-    ((1.0 + normalized.ln() / 5.70378).clamp(0.0, 1.0) * 255.0).round() as u8
-}
+use mvdata_schemas::carla::{class_rgb, depth_log_u8};
 
 /// The semantic labels as a colour image.
 pub fn semantic_rgb(image: &CameraImage) -> Vec<u8> {
-    image
-        .semantic
-        .iter()
-        .flat_map(|c| class_color(*c))
-        .collect()
+    image.semantic.iter().flat_map(|c| class_rgb(*c)).collect()
 }
 
 /// The depth as an 8-bit grey image.
 pub fn depth_gray(image: &CameraImage) -> Vec<u8> {
-    image.depth_m.iter().map(|d| depth_u8(*d)).collect()
+    image.depth_m.iter().map(|d| depth_log_u8(*d)).collect()
 }
 
 /// The BEV grid as colour: red for points above the split, green at ground level, the ego's

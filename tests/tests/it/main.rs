@@ -4,5 +4,7 @@ mod bench_smoke;
 mod collect;
 mod expert_quality;
 mod faults;
+#[cfg(feature = "rerun")]
+mod inspect;
 mod shards;
 mod vehicles;
