@@ -9,4 +9,6 @@ pub mod labels;
 pub mod physics;
 pub mod prep;
 pub mod sample;
+pub mod select;
 pub mod shard;
+pub mod transfuser;

@@ -24,9 +24,90 @@ struct Cli {
 enum Command {
     /// Build shards from one or more mvcollect output directories.
     Shards(ShardsArgs),
+    /// Export episodes in another trainer's on-disk layout (docs/transfuser-export.md).
+    Export(ExportArgs),
     /// Show an episode (EPISODE.mcap) or samples of a dataset (a directory with index.json) in
     /// Rerun: write an .rrd file or open a viewer (docs/inspection.md).
     Rerun(RerunArgs),
+}
+
+/// Layouts `mvprep export` writes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+enum ExportFormat {
+    /// TransFuser++ / carla_garage: route folders of rgb, semantics, depth, lidar (LAZ),
+    /// measurements and boxes per frame, one folder per vehicle.
+    Transfuser,
+}
+
+#[derive(Debug, Args)]
+struct ExportArgs {
+    /// mvcollect output directories (each with a manifest.jsonl).
+    #[arg(required = true)]
+    inputs: Vec<PathBuf>,
+    /// The directory to create (must not exist).
+    #[arg(short, long)]
+    out: PathBuf,
+    /// The layout to write.
+    #[arg(long, value_enum, default_value_t = ExportFormat::Transfuser)]
+    format: ExportFormat,
+    /// Also export episodes with infractions (default: clean episodes only).
+    #[arg(long)]
+    include_infractions: bool,
+    /// Only these vehicles (comma-separated ids).
+    #[arg(long, value_delimiter = ',')]
+    vehicles: Option<Vec<String>>,
+    /// Leave out these vehicles (comma-separated ids).
+    #[arg(long, value_delimiter = ',')]
+    exclude: Option<Vec<String>>,
+    /// Worker threads (default: the number of cores).
+    #[arg(long)]
+    jobs: Option<usize>,
+    /// Fail on the first unusable episode instead of skipping it.
+    #[arg(long)]
+    strict: bool,
+    /// Print the report as JSON on stdout.
+    #[arg(long)]
+    json: bool,
+}
+
+fn export(a: ExportArgs) -> Result<ExitCode> {
+    use mvdata_preprocess::select::Filter;
+    use mvdata_preprocess::transfuser::{self, ExportConfig};
+    let ExportFormat::Transfuser = a.format;
+    let report = transfuser::run(&ExportConfig {
+        inputs: a.inputs,
+        out: a.out,
+        filter: Filter {
+            include_infractions: a.include_infractions,
+            vehicles: a.vehicles,
+            exclude: a.exclude.unwrap_or_default(),
+        },
+        jobs: a.jobs.unwrap_or_else(default_jobs),
+        strict: a.strict,
+    })?;
+    if a.json {
+        println!("{}", serde_json::to_string_pretty(&report)?);
+    } else {
+        println!("{}", report.out.display());
+    }
+    for s in &report.skipped {
+        eprintln!("skipped: {}", s.error);
+    }
+    let frames: usize = report.routes.iter().map(|r| r.frames).sum();
+    eprintln!(
+        "{} route folder(s), {frames} frames; {} episode(s) skipped",
+        report.routes.len(),
+        report.skipped.len()
+    );
+    Ok(if report.skipped.is_empty() {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::from(3)
+    })
+}
+
+fn default_jobs() -> usize {
+    std::thread::available_parallelism().map_or(1, |n| n.get())
 }
 
 #[derive(Debug, Args)]
@@ -134,9 +215,7 @@ fn shards(a: ShardsArgs) -> Result<ExitCode> {
         },
         bounds_file: a.bounds,
         shard_size_mb: a.shard_size_mb,
-        jobs: a
-            .jobs
-            .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get())),
+        jobs: a.jobs.unwrap_or_else(default_jobs),
         strict: a.strict,
         wanted: Wanted {
             depth: a.depth,
@@ -241,6 +320,7 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Shards(args) => shards(args),
+        Command::Export(args) => export(args),
         Command::Rerun(args) => rerun(args),
     };
     result.unwrap_or_else(|e| {

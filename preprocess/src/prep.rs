@@ -2,7 +2,7 @@
 //! (train, val, holdout), builds samples with waypoint labels and normalised physics, and writes
 //! shards, `index.json` and `stats.json` into a temporary directory renamed at the end.
 
-use std::collections::{BTreeMap, BTreeSet};
+use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result, bail};
@@ -17,6 +17,7 @@ use crate::episode::{EpisodeData, Wanted, read_episode};
 use crate::labels::{LabelConfig, waypoints};
 use crate::physics::Bounds;
 use crate::sample::{Array, Sample};
+use crate::select::{Filter, Selected, select};
 use crate::shard::{ShardInfo, ShardWriter, compress};
 
 /// The shard format version in index.json.
@@ -59,34 +60,12 @@ pub struct PrepReport {
     pub input_bytes: u64,
 }
 
-/// One selected episode.
-#[derive(Debug, Clone)]
-struct Selected {
-    episode: String,
-    path: PathBuf,
-    vehicle: String,
-}
-
 /// A vehicle's physics, from its episodes' physics message.
 #[derive(Debug, Clone)]
 struct VehiclePhysics {
     role: String,
     raw: Vec<f64>,
     mask: Vec<u32>,
-}
-
-fn manifest_entries(dir: &Path) -> Result<Vec<serde_json::Value>> {
-    let path = dir.join("manifest.jsonl");
-    let text = fs_err::read_to_string(&path)
-        .with_context(|| format!("{} is not an mvcollect output", dir.display()))?;
-    text.lines()
-        .enumerate()
-        .filter(|(_, l)| !l.trim().is_empty())
-        .map(|(n, l)| {
-            serde_json::from_str(l)
-                .with_context(|| format!("{}: line {} is not JSON", path.display(), n + 1))
-        })
-        .collect()
 }
 
 /// A fraction in [0, 1) from an episode name (stable across runs and machines).
@@ -288,36 +267,14 @@ pub fn run(config: &PrepConfig) -> Result<PrepReport> {
         );
     }
     // 1. Episodes from the manifests.
-    let mut selected: Vec<Selected> = Vec::new();
-    let mut seen = BTreeSet::new();
-    for dir in &config.inputs {
-        for entry in manifest_entries(dir)? {
-            let status = entry["status"].as_str().unwrap_or("failed");
-            let wanted =
-                status == "clean" || (config.include_infractions && status == "infraction");
-            let vehicle = entry["vehicle"].as_str().unwrap_or_default().to_owned();
-            let episode = entry["episode"].as_str().unwrap_or_default().to_owned();
-            let path = dir.join(entry["path"].as_str().unwrap_or_default());
-            if !wanted
-                || config.exclude.contains(&vehicle)
-                || config
-                    .vehicles
-                    .as_ref()
-                    .is_some_and(|v| !v.contains(&vehicle))
-            {
-                continue;
-            }
-            if !seen.insert(episode.clone()) {
-                continue;
-            }
-            selected.push(Selected {
-                episode,
-                path,
-                vehicle,
-            });
-        }
-    }
-    selected.sort_by(|a, b| a.episode.cmp(&b.episode));
+    let selected = select(
+        &config.inputs,
+        &Filter {
+            include_infractions: config.include_infractions,
+            vehicles: config.vehicles.clone(),
+            exclude: config.exclude.clone(),
+        },
+    )?;
 
     // 2. Each episode's physics (the first message: cheap), checking every file on the way.
     let mut skipped: Vec<Skipped> = Vec::new();
@@ -432,7 +389,7 @@ type Written = (
     u64,
 );
 
-fn pool(jobs: usize) -> Result<rayon::ThreadPool> {
+pub(crate) fn pool(jobs: usize) -> Result<rayon::ThreadPool> {
     rayon::ThreadPoolBuilder::new()
         .num_threads(jobs.max(1))
         .thread_name(|i| format!("mvprep-{i}"))

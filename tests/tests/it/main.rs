@@ -7,4 +7,5 @@ mod faults;
 #[cfg(feature = "rerun")]
 mod inspect;
 mod shards;
+mod transfuser;
 mod vehicles;

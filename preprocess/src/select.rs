@@ -1,0 +1,77 @@
+//! Which episodes of one or more `mvcollect` outputs a command uses, from their manifests.
+
+use std::collections::BTreeSet;
+use std::path::{Path, PathBuf};
+
+use anyhow::{Context, Result};
+
+/// The episode filter shared by `mvprep shards` and `mvprep export`.
+#[derive(Debug, Clone, Default)]
+pub struct Filter {
+    /// Also episodes with infractions (failed ones never).
+    pub include_infractions: bool,
+    /// Only these vehicles.
+    pub vehicles: Option<Vec<String>>,
+    /// Never these vehicles.
+    pub exclude: Vec<String>,
+}
+
+/// One selected episode, as its manifest line describes it.
+#[derive(Debug, Clone)]
+pub struct Selected {
+    pub episode: String,
+    pub path: PathBuf,
+    pub vehicle: String,
+    pub town: String,
+    pub route_index: u64,
+    pub seed: u64,
+}
+
+fn manifest_entries(dir: &Path) -> Result<Vec<serde_json::Value>> {
+    let path = dir.join("manifest.jsonl");
+    let text = fs_err::read_to_string(&path)
+        .with_context(|| format!("{} is not an mvcollect output", dir.display()))?;
+    text.lines()
+        .enumerate()
+        .filter(|(_, l)| !l.trim().is_empty())
+        .map(|(n, l)| {
+            serde_json::from_str(l)
+                .with_context(|| format!("{}: line {} is not JSON", path.display(), n + 1))
+        })
+        .collect()
+}
+
+/// The episodes of the manifests of `inputs` that pass `filter`, each once, sorted by name.
+pub fn select(inputs: &[PathBuf], filter: &Filter) -> Result<Vec<Selected>> {
+    let mut selected: Vec<Selected> = Vec::new();
+    let mut seen = BTreeSet::new();
+    for dir in inputs {
+        for entry in manifest_entries(dir)? {
+            let status = entry["status"].as_str().unwrap_or("failed");
+            let wanted =
+                status == "clean" || (filter.include_infractions && status == "infraction");
+            let vehicle = entry["vehicle"].as_str().unwrap_or_default().to_owned();
+            let episode = entry["episode"].as_str().unwrap_or_default().to_owned();
+            if !wanted
+                || filter.exclude.contains(&vehicle)
+                || filter
+                    .vehicles
+                    .as_ref()
+                    .is_some_and(|v| !v.contains(&vehicle))
+                || !seen.insert(episode.clone())
+            {
+                continue;
+            }
+            selected.push(Selected {
+                path: dir.join(entry["path"].as_str().unwrap_or_default()),
+                town: entry["town"].as_str().unwrap_or_default().to_owned(),
+                route_index: entry["route_index"].as_u64().unwrap_or(0),
+                seed: entry["seed"].as_u64().unwrap_or(0),
+                episode,
+                vehicle,
+            });
+        }
+    }
+    selected.sort_by(|a, b| a.episode.cmp(&b.episode));
+    Ok(selected)
+}

@@ -1,0 +1,189 @@
+//! `mvprep export --format transfuser`: episodes in the on-disk layout of TransFuser++
+//! (carla_garage), one folder per vehicle for MVAdapt (docs/transfuser-export.md):
+//!
+//! ```text
+//! OUT/vehicles.json
+//! OUT/<vehicle id>/Routes_<town>_Repetition<seed>/<town>_route<r>_seed<seed>/
+//!     rgb/0000.jpg  semantics/0000.png  depth/0000.png  lidar/0000.laz
+//!     measurements/0000.json.gz  boxes/0000.json.gz  ...  results.json.gz
+//! ```
+//!
+//! Written into a temporary directory renamed at the end; an unusable episode is skipped and
+//! reported (or fatal with `strict`), and its folder removed.
+
+mod carla;
+mod files;
+mod route;
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+use anyhow::{Result, bail};
+use rayon::prelude::*;
+use serde::Serialize;
+use serde_json::json;
+
+pub use route::{BOX_RANGE_M, RouteExport, export_route};
+
+use crate::prep::{Skipped, pool};
+use crate::select::{Filter, Selected, select};
+
+/// What to export.
+#[derive(Debug, Clone)]
+pub struct ExportConfig {
+    pub inputs: Vec<PathBuf>,
+    pub out: PathBuf,
+    pub filter: Filter,
+    pub jobs: usize,
+    pub strict: bool,
+}
+
+/// One exported route folder.
+#[derive(Debug, Clone, Serialize)]
+pub struct ExportedRoute {
+    pub episode: String,
+    pub vehicle: String,
+    /// Relative to the output directory.
+    pub path: String,
+    pub frames: usize,
+    pub lidar_points: u64,
+}
+
+/// What a run produced.
+#[derive(Debug, Clone, Serialize)]
+pub struct ExportReport {
+    pub out: PathBuf,
+    pub routes: Vec<ExportedRoute>,
+    pub skipped: Vec<Skipped>,
+}
+
+/// The route folder of an episode, relative to the output directory.
+pub fn route_folder(s: &Selected) -> PathBuf {
+    Path::new(&s.vehicle)
+        .join(format!("Routes_{}_Repetition{}", s.town, s.seed))
+        .join(format!(
+            "{}_route{:03}_seed{}",
+            s.town, s.route_index, s.seed
+        ))
+}
+
+/// Runs the export.
+pub fn run(config: &ExportConfig) -> Result<ExportReport> {
+    if config.out.exists() {
+        bail!(
+            "{} already exists; choose another -o or remove it",
+            config.out.display()
+        );
+    }
+    let selected = select(&config.inputs, &config.filter)?;
+    let tmp = config.out.with_file_name(format!(
+        ".{}.partial-{}",
+        config
+            .out
+            .file_name()
+            .map(|n| n.to_string_lossy().into_owned())
+            .unwrap_or_default(),
+        std::process::id()
+    ));
+    if tmp.exists() {
+        fs_err::remove_dir_all(&tmp)?;
+    }
+    fs_err::create_dir_all(&tmp)?;
+    let result = export_all(config, &selected, &tmp);
+    match result {
+        Ok((routes, skipped)) => {
+            fs_err::rename(&tmp, &config.out)?;
+            Ok(ExportReport {
+                out: config.out.clone(),
+                routes,
+                skipped,
+            })
+        }
+        Err(e) => {
+            let _ = std::fs::remove_dir_all(&tmp);
+            Err(e)
+        }
+    }
+}
+
+type Exported = (Vec<ExportedRoute>, Vec<Skipped>);
+
+fn export_all(config: &ExportConfig, selected: &[Selected], root: &Path) -> Result<Exported> {
+    let results: Vec<Result<RouteExport, String>> = pool(config.jobs)?.install(|| {
+        selected
+            .par_iter()
+            .map(|s| {
+                let dir = root.join(route_folder(s));
+                let r =
+                    export_route(&s.path, &dir).map_err(|e| format!("{}: {e}", s.path.display()));
+                if r.is_err() {
+                    let _ = std::fs::remove_dir_all(&dir);
+                }
+                r
+            })
+            .collect()
+    });
+    let mut routes = Vec::new();
+    let mut skipped = Vec::new();
+    let mut vehicles: BTreeMap<String, serde_json::Value> = BTreeMap::new();
+    for (s, r) in selected.iter().zip(results) {
+        match r {
+            Ok(done) => {
+                if let Some(physics) = &done.physics {
+                    vehicles
+                        .entry(s.vehicle.clone())
+                        .or_insert_with(|| vehicle_entry(physics));
+                }
+                routes.push(ExportedRoute {
+                    episode: s.episode.clone(),
+                    vehicle: s.vehicle.clone(),
+                    path: route_folder(s).to_string_lossy().into_owned(),
+                    frames: done.frames,
+                    lidar_points: done.lidar_points,
+                });
+            }
+            Err(error) if config.strict => bail!(error),
+            Err(error) => skipped.push(Skipped {
+                path: s.path.display().to_string(),
+                error,
+            }),
+        }
+    }
+    // Vehicle folders whose every episode was skipped are left empty: remove them.
+    for s in selected {
+        let dir = root.join(&s.vehicle);
+        if !vehicles.contains_key(&s.vehicle) && dir.exists() {
+            fs_err::remove_dir_all(&dir)?;
+        }
+    }
+    let index = json!({
+        "format": "mvdata-transfuser-export",
+        "format_version": 1,
+        "software": format!("mvprep {}", env!("CARGO_PKG_VERSION")),
+        "vehicles": vehicles,
+    });
+    fs_err::write(
+        root.join("vehicles.json"),
+        serde_json::to_vec_pretty(&index)?,
+    )?;
+    Ok((routes, skipped))
+}
+
+/// A vehicle folder's entry in vehicles.json: the full profile and its physics vector.
+fn vehicle_entry(p: &mvdata_schemas::proto::mv::VehiclePhysics) -> serde_json::Value {
+    let profile = mvdata_schemas::parse_profiles(&p.profile_toml, "/vehicle/physics")
+        .ok()
+        .and_then(|v| v.into_iter().next());
+    json!({
+        "id": p.id,
+        "name": p.name,
+        "role": p.role,
+        "profile": profile,
+        "profile_toml": p.profile_toml,
+        "physics_vector": p.physics_vector,
+        "physics_mask": p.physics_mask,
+        "dimension_names": p.dimension_names,
+        "torque_points": p.torque_points,
+        "gears": p.gear_slots,
+    })
+}

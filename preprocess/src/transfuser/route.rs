@@ -1,0 +1,624 @@
+//! One episode as a TransFuser++ route folder: `rgb/`, `semantics/`, `depth/`, `lidar/`,
+//! `measurements/`, `boxes/` per 4 Hz frame (`%04d`), and `results.json.gz`.
+//!
+//! Two passes over the file: the 20 Hz state, plan, targets, actors and the camera JPEGs first
+//! (the light chunks), then the depth, semantic and point-cloud chunks one frame at a time, so
+//! memory stays at one frame whatever the episode's length.
+
+use std::collections::BTreeMap;
+use std::path::Path;
+
+use prost::Message;
+use serde_json::{Value, json};
+
+use mvdata_schemas::carla::depth_linear_u8;
+use mvdata_schemas::proto::foxglove_messages as fg;
+use mvdata_schemas::proto::mv;
+
+use super::carla;
+use super::files::{write_gray_png, write_json_gz, write_laz};
+use crate::episode::{MessageError, for_each_message_of, precheck_chunks};
+
+/// Boxes of actors this close to the ego are exported (TransFuser++: 40 m).
+pub const BOX_RANGE_M: f64 = 40.0;
+
+/// What one route folder got.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct RouteExport {
+    pub frames: usize,
+    pub lidar_points: u64,
+    pub physics: Option<mv::VehiclePhysics>,
+}
+
+const LIGHT_TOPICS: [&str; 9] = [
+    "/vehicle/physics",
+    "/episode/summary",
+    "/ego/state",
+    "/ego/control",
+    "/expert/plan",
+    "/route/target",
+    "/traffic_lights",
+    "/scene/actors",
+    "/camera/front/rgb",
+];
+const HEAVY_TOPICS: [&str; 3] = [
+    "/camera/front/depth",
+    "/camera/front/semantic",
+    "/lidar/points",
+];
+const INFRACTIONS: &str = "/infractions";
+
+/// The 20 Hz messages of one step.
+#[derive(Default)]
+struct Step {
+    state: Option<mv::EgoState>,
+    control: Option<mv::EgoControl>,
+    plan: Option<mv::ExpertPlan>,
+    target: Option<mv::RouteTarget>,
+    lights: Option<mv::TrafficLights>,
+}
+
+/// Everything but the heavy sensor payloads.
+#[derive(Default)]
+struct Light {
+    physics: Option<mv::VehiclePhysics>,
+    summary: Option<mv::EpisodeSummary>,
+    steps: BTreeMap<u64, Step>,
+    actors: BTreeMap<u64, fg::SceneUpdate>,
+    /// Sensor frame log times, in order: frame k is `frames[k]`.
+    frames: Vec<u64>,
+    infractions: Vec<mv::Infraction>,
+}
+
+/// Writes the route folder `dir` (created) from the episode at `path`.
+pub fn export_route(path: &Path, dir: &Path) -> Result<RouteExport, String> {
+    let bytes = std::fs::read(path).map_err(|e| format!("cannot read: {e}"))?;
+    if bytes.len() < 8 || &bytes[..8] != b"\x89MCAP0\r\n" {
+        return Err("not an MCAP file (bad magic)".into());
+    }
+    precheck_chunks(&bytes)?;
+    for sub in [
+        "rgb",
+        "semantics",
+        "depth",
+        "lidar",
+        "measurements",
+        "boxes",
+    ] {
+        std::fs::create_dir_all(dir.join(sub))
+            .map_err(|e| format!("{}: {e}", dir.join(sub).display()))?;
+    }
+    let light = read_light(&bytes, dir)?;
+    let physics = light
+        .physics
+        .clone()
+        .ok_or("no /vehicle/physics message (not an mvcollect episode?)")?;
+    let summary = light
+        .summary
+        .clone()
+        .ok_or("no /episode/summary message (unfinished episode?)")?;
+    if light.frames.is_empty() {
+        return Err("the episode has no sensor frames".into());
+    }
+    let frame_of: BTreeMap<u64, usize> = light
+        .frames
+        .iter()
+        .enumerate()
+        .map(|(k, t)| (*t, k))
+        .collect();
+    let mut written = vec![[false; 3]; light.frames.len()];
+    let mut lidar_points = 0u64;
+    let mut heavy = |topic: &str, t: u64, data: &[u8]| -> Result<(), String> {
+        let k = *frame_of
+            .get(&t)
+            .ok_or_else(|| format!("{topic} at {t} ns has no camera frame"))?;
+        let bad = |e: prost::DecodeError| format!("{topic} at {t} ns does not decode: {e}");
+        let file = |sub: &str, ext: &str| dir.join(sub).join(format!("{k:04}.{ext}"));
+        let io = |p: &Path, e: std::io::Error| format!("{}: {e}", p.display());
+        match topic {
+            "/camera/front/depth" => {
+                let m = fg::RawImage::decode(data).map_err(bad)?;
+                let depth: Vec<u8> = m
+                    .data
+                    .chunks_exact(4)
+                    .map(|b| depth_linear_u8(f32::from_le_bytes([b[0], b[1], b[2], b[3]])))
+                    .collect();
+                let p = file("depth", "png");
+                check_size(&m, depth.len(), topic)?;
+                write_gray_png(&p, m.width, m.height, &depth).map_err(|e| io(&p, e))?;
+                written[k][0] = true;
+            }
+            "/camera/front/semantic" => {
+                let m = fg::RawImage::decode(data).map_err(bad)?;
+                check_size(&m, m.data.len(), topic)?;
+                let p = file("semantics", "png");
+                write_gray_png(&p, m.width, m.height, &m.data).map_err(|e| io(&p, e))?;
+                written[k][1] = true;
+            }
+            _ => {
+                let cloud = fg::PointCloud::decode(data).map_err(bad)?;
+                let points = ego_points(&cloud).map_err(|e| format!("{topic} at {t} ns: {e}"))?;
+                lidar_points += points.len() as u64;
+                let carla_points: Vec<[f64; 3]> = points
+                    .iter()
+                    .map(|p| {
+                        let [x, y] = carla::point(f64::from(p[0]), f64::from(p[1]));
+                        [x, y, f64::from(p[2])]
+                    })
+                    .collect();
+                write_laz(&file("lidar", "laz"), &carla_points)?;
+                let boxes = frame_boxes(&light, &physics, t, &points)?;
+                let p = file("boxes", "json.gz");
+                write_json_gz(&p, &boxes).map_err(|e| io(&p, e))?;
+                written[k][2] = true;
+            }
+        }
+        Ok(())
+    };
+    for_each_message_of(&bytes, &HEAVY_TOPICS, &mut heavy).map_err(|e| match e {
+        MessageError::Mcap(what) | MessageError::Handler(what) => what,
+    })?;
+    for (k, done) in written.iter().enumerate() {
+        for (i, what) in ["depth image", "semantic image", "point cloud"]
+            .iter()
+            .enumerate()
+        {
+            if !done[i] {
+                return Err(format!("sensor frame {k} has no {what}"));
+            }
+        }
+    }
+    for (k, t) in light.frames.iter().enumerate() {
+        let m = measurement(&light, *t)?;
+        let p = dir.join("measurements").join(format!("{k:04}.json.gz"));
+        write_json_gz(&p, &m).map_err(|e| format!("{}: {e}", p.display()))?;
+    }
+    let p = dir.join("results.json.gz");
+    write_json_gz(&p, &results(&summary, &light.infractions))
+        .map_err(|e| format!("{}: {e}", p.display()))?;
+    Ok(RouteExport {
+        frames: light.frames.len(),
+        lidar_points,
+        physics: Some(physics),
+    })
+}
+
+fn check_size(m: &fg::RawImage, pixels: usize, topic: &str) -> Result<(), String> {
+    if pixels != (m.width as usize) * (m.height as usize) {
+        return Err(format!(
+            "{topic}: {pixels} pixels for a {} x {} image",
+            m.width, m.height
+        ));
+    }
+    Ok(())
+}
+
+/// Pass 1: state, plan, targets, actors; the camera JPEGs are written as they come.
+fn read_light(bytes: &[u8], dir: &Path) -> Result<Light, String> {
+    let mut light = Light::default();
+    let mut handle = |topic: &str, t: u64, data: &[u8]| -> Result<(), String> {
+        let bad = |e: prost::DecodeError| format!("{topic} at {t} ns does not decode: {e}");
+        match topic {
+            "/vehicle/physics" => {
+                light.physics = Some(mv::VehiclePhysics::decode(data).map_err(bad)?)
+            }
+            "/episode/summary" => {
+                light.summary = Some(mv::EpisodeSummary::decode(data).map_err(bad)?)
+            }
+            "/ego/state" => {
+                light.steps.entry(t).or_default().state =
+                    Some(mv::EgoState::decode(data).map_err(bad)?)
+            }
+            "/ego/control" => {
+                light.steps.entry(t).or_default().control =
+                    Some(mv::EgoControl::decode(data).map_err(bad)?)
+            }
+            "/expert/plan" => {
+                light.steps.entry(t).or_default().plan =
+                    Some(mv::ExpertPlan::decode(data).map_err(bad)?)
+            }
+            "/route/target" => {
+                light.steps.entry(t).or_default().target =
+                    Some(mv::RouteTarget::decode(data).map_err(bad)?)
+            }
+            "/traffic_lights" => {
+                light.steps.entry(t).or_default().lights =
+                    Some(mv::TrafficLights::decode(data).map_err(bad)?)
+            }
+            "/scene/actors" => {
+                light
+                    .actors
+                    .insert(t, fg::SceneUpdate::decode(data).map_err(bad)?);
+            }
+            INFRACTIONS => light
+                .infractions
+                .push(mv::Infraction::decode(data).map_err(bad)?),
+            _ => {
+                let image = fg::CompressedImage::decode(data).map_err(bad)?;
+                let k = light.frames.len();
+                if light.frames.last().is_some_and(|last| *last >= t) {
+                    return Err(format!("camera frames out of order at {t} ns"));
+                }
+                light.frames.push(t);
+                let p = dir.join("rgb").join(format!("{k:04}.jpg"));
+                std::fs::write(&p, &image.data).map_err(|e| format!("{}: {e}", p.display()))?;
+            }
+        }
+        Ok(())
+    };
+    let mut topics = LIGHT_TOPICS.to_vec();
+    topics.push(INFRACTIONS);
+    for_each_message_of(bytes, &topics, &mut handle).map_err(|e| match e {
+        MessageError::Mcap(what) | MessageError::Handler(what) => what,
+    })?;
+    Ok(light)
+}
+
+/// Points (x, y, z) of a cloud in the ego frame.
+fn ego_points(cloud: &fg::PointCloud) -> Result<Vec<[f32; 3]>, String> {
+    let offset = |name: &str| {
+        cloud
+            .fields
+            .iter()
+            .find(|f| f.name == name)
+            .map(|f| f.offset as usize)
+            .ok_or_else(|| format!("no field {name:?}"))
+    };
+    let (ox, oy, oz) = (offset("x")?, offset("y")?, offset("z")?);
+    let stride = cloud.point_stride as usize;
+    if stride < 12 || [ox, oy, oz].iter().any(|o| o + 4 > stride) {
+        return Err(format!("bad point stride {stride}"));
+    }
+    let f = |p: &[u8], at: usize| f32::from_le_bytes([p[at], p[at + 1], p[at + 2], p[at + 3]]);
+    Ok(cloud
+        .data
+        .chunks_exact(stride)
+        .map(|p| [f(p, ox), f(p, oy), f(p, oz)])
+        .collect())
+}
+
+fn step_at(light: &Light, t: u64) -> Result<(&Step, &mv::EgoState), String> {
+    let step = light
+        .steps
+        .get(&t)
+        .ok_or_else(|| format!("no 20 Hz messages at the frame at {t} ns"))?;
+    let state = step
+        .state
+        .as_ref()
+        .ok_or_else(|| format!("no /ego/state at {t} ns"))?;
+    Ok((step, state))
+}
+
+fn vec2(v: Option<&mv::Vec2>) -> [f64; 2] {
+    let v = v.copied().unwrap_or_default();
+    carla::point(v.x, v.y)
+}
+
+/// One frame's `measurements/NNNN.json.gz` (docs/transfuser-export.md lists every field).
+fn measurement(light: &Light, t: u64) -> Result<Value, String> {
+    let (step, s) = step_at(light, t)?;
+    let plan = step
+        .plan
+        .as_ref()
+        .ok_or_else(|| format!("no /expert/plan at {t} ns"))?;
+    let target = step
+        .target
+        .as_ref()
+        .ok_or_else(|| format!("no /route/target at {t} ns"))?;
+    let control = step
+        .control
+        .as_ref()
+        .ok_or_else(|| format!("no /ego/control at {t} ns"))?;
+    let p = s.position_world_m.unwrap_or_default();
+    let aim = vec2(plan.aim_point_ego_m.as_ref());
+    Ok(json!({
+        "pos_global": carla::point(p.x, p.y),
+        "theta": carla::yaw(s.yaw_rad),
+        "speed": s.speed_mps,
+        "target_speed": plan.target_speed_mps,
+        "target_point": vec2(target.target_point_ego_m.as_ref()),
+        "target_point_next": vec2(target.target_point_next_ego_m.as_ref()),
+        "command": target.command,
+        "next_command": target.next_command,
+        "aim_wp": aim,
+        "route": target.route_ego_m.iter().map(|q| carla::point(q.x, q.y)).collect::<Vec<_>>(),
+        "steer": -control.steer,
+        "throttle": control.throttle,
+        "brake": control.brake,
+        "junction": plan.in_junction || s.in_junction,
+        "vehicle_hazard": plan.vehicle_hazard,
+        "light_hazard": plan.light_hazard,
+        "walker_hazard": false,
+        "stop_sign_hazard": false,
+        "stop_sign_close": false,
+        "walker_close": false,
+        "angle": aim[1].atan2(aim[0]).to_degrees() / 90.0,
+        "ego_matrix": carla::matrix(p.x, p.y, 0.0, s.yaw_rad),
+        "augmentation_translation": 0.0,
+        "augmentation_rotation": 0.0,
+        "time_s": s.time_s,
+        "speed_limit": s.speed_limit_mps,
+        "gear": s.gear,
+        "engine_rpm": s.engine_rpm,
+    }))
+}
+
+/// One frame's `boxes/NNNN.json.gz`: the ego, then vehicles and traffic lights within 40 m,
+/// in the ego's CARLA frame; `num_points` counts the LiDAR points inside each vehicle's box.
+fn frame_boxes(
+    light: &Light,
+    physics: &mv::VehiclePhysics,
+    t: u64,
+    points: &[[f32; 3]],
+) -> Result<Vec<Value>, String> {
+    let (step, s) = step_at(light, t)?;
+    let p0 = s.position_world_m.unwrap_or_default();
+    let (sin0, cos0) = s.yaw_rad.sin_cos();
+    // World -> our ego frame.
+    let to_ego = |x: f64, y: f64| {
+        let (dx, dy) = (x - p0.x, y - p0.y);
+        (cos0 * dx + sin0 * dy, -sin0 * dx + cos0 * dy)
+    };
+    let mut boxes = vec![json!({
+        "class": "ego_car",
+        "extent": [physics.length_m / 2.0, physics.width_m / 2.0, physics.height_m / 2.0],
+        "position": [0.0, 0.0, physics.height_m / 2.0],
+        "yaw": 0.0,
+        "num_points": -1,
+        "distance": -1,
+        "speed": s.speed_mps,
+        "brake": step.control.as_ref().map_or(0.0, |c| c.brake),
+        "id": physics.id,
+        "matrix": carla::matrix(p0.x, p0.y, 0.0, s.yaw_rad),
+    })];
+    let Some(update) = light.actors.get(&t) else {
+        return Ok(boxes);
+    };
+    let affecting = lamps_ahead(update, step, physics.length_m / 2.0, &to_ego);
+    for entity in &update.entities {
+        let Some(cube) = entity.cubes.first() else {
+            continue;
+        };
+        let pose = cube.pose.unwrap_or_default();
+        let c = pose.position.unwrap_or_default();
+        let q = pose.orientation.unwrap_or_default();
+        let size = cube.size.unwrap_or_default();
+        let yaw_world = 2.0 * q.z.atan2(q.w);
+        let (ex, ey) = to_ego(c.x, c.y);
+        let distance = ex.hypot(ey);
+        if distance > BOX_RANGE_M {
+            continue;
+        }
+        let meta = |key: &str| {
+            entity
+                .metadata
+                .iter()
+                .find(|kv| kv.key == key)
+                .map(|kv| kv.value.as_str())
+        };
+        let [px, py] = carla::point(ex, ey);
+        let extent = [size.x / 2.0, size.y / 2.0, size.z / 2.0];
+        let rel_yaw = carla::normalize_angle(carla::yaw(yaw_world - s.yaw_rad));
+        if let Some(state) = meta("state") {
+            let affects_ego = affecting.contains(&entity.id.as_str());
+            boxes.push(json!({
+                "class": "traffic_light",
+                "extent": extent,
+                "position": [px, py, c.z],
+                "yaw": rel_yaw,
+                "distance": distance,
+                "state": carla::light_state(state),
+                "id": entity.id,
+                "affects_ego": affects_ego,
+                "matrix": carla::matrix(c.x, c.y, c.z, 0.0),
+            }));
+        } else {
+            let inside = count_inside(points, (ex, ey), yaw_world - s.yaw_rad, extent, c.z);
+            boxes.push(json!({
+                "class": "car",
+                "extent": extent,
+                "position": [px, py, c.z],
+                "yaw": rel_yaw,
+                "num_points": inside,
+                "distance": distance,
+                "speed": meta("speed_mps").and_then(|v| v.parse::<f64>().ok()).unwrap_or(0.0),
+                "brake": 0.0,
+                "id": entity.id,
+                "type_id": meta("type").unwrap_or_default(),
+                "matrix": carla::matrix(c.x, c.y, c.z - size.z / 2.0, yaw_world),
+            }));
+        }
+    }
+    Ok(boxes)
+}
+
+/// The lamps of the signals on the ego's route: lamps stand on the right of their approach's
+/// stop line (one per approach, ids `tls:<tls id>#<link>`), so for each signal ahead it is
+/// its traffic light's lamp nearest to that stop line (`distance_m` ahead of the front
+/// bumper), if within 15 m of it.
+fn lamps_ahead<'a>(
+    update: &'a fg::SceneUpdate,
+    step: &Step,
+    half_length_m: f64,
+    to_ego: &dyn Fn(f64, f64) -> (f64, f64),
+) -> Vec<&'a str> {
+    let Some(lights) = &step.lights else {
+        return Vec::new();
+    };
+    lights
+        .signals
+        .iter()
+        .filter_map(|sig| {
+            let stop_x = sig.distance_m + half_length_m;
+            update
+                .entities
+                .iter()
+                .filter(|e| {
+                    e.id.strip_prefix("tls:")
+                        .and_then(|rest| rest.rsplit_once('#'))
+                        .is_some_and(|(tls, _)| tls == sig.tls_id)
+                })
+                .filter_map(|e| {
+                    let c = e.cubes.first()?.pose?.position?;
+                    let (x, y) = to_ego(c.x, c.y);
+                    Some(((x - stop_x).hypot(y), e.id.as_str()))
+                })
+                .filter(|(d, _)| *d <= 15.0)
+                .min_by(|a, b| a.0.total_cmp(&b.0))
+                .map(|(_, id)| id)
+        })
+        .collect()
+}
+
+/// LiDAR points (our ego frame) inside a box centred at `centre` (ego frame, z `centre_z`)
+/// turned by `yaw` relative to the ego, with half extents `extent`.
+fn count_inside(
+    points: &[[f32; 3]],
+    centre: (f64, f64),
+    yaw: f64,
+    extent: [f64; 3],
+    centre_z: f64,
+) -> u64 {
+    let (s, c) = yaw.sin_cos();
+    points
+        .iter()
+        .filter(|p| {
+            let (dx, dy) = (f64::from(p[0]) - centre.0, f64::from(p[1]) - centre.1);
+            let (lx, ly) = (c * dx + s * dy, -s * dx + c * dy);
+            lx.abs() <= extent[0]
+                && ly.abs() <= extent[1]
+                && (f64::from(p[2]) - centre_z).abs() <= extent[2]
+        })
+        .count() as u64
+}
+
+/// `results.json.gz` in the leaderboard's route-record shape.
+fn results(summary: &mv::EpisodeSummary, infractions: &[mv::Infraction]) -> Value {
+    let mut lists: BTreeMap<&str, Vec<String>> = [
+        "collisions_layout",
+        "collisions_pedestrian",
+        "collisions_vehicle",
+        "red_light",
+        "stop_infraction",
+        "outside_route_lanes",
+        "min_speed_infractions",
+        "yield_emergency_vehicle_infractions",
+        "scenario_timeouts",
+        "route_dev",
+        "vehicle_blocked",
+        "route_timeout",
+    ]
+    .into_iter()
+    .map(|k| (k, Vec::new()))
+    .collect();
+    for i in infractions {
+        let key = match i.kind.as_str() {
+            "collision_vehicle" => "collisions_vehicle",
+            "collision_static" => "collisions_layout",
+            "collision_pedestrian" => "collisions_pedestrian",
+            "red_light" => "red_light",
+            "stop_sign" => "stop_infraction",
+            "route_deviation" => "route_dev",
+            "blocked" => "vehicle_blocked",
+            "route_timeout" => "route_timeout",
+            _ => continue,
+        };
+        let p = i.position_world_m.unwrap_or_default();
+        let [x, y] = carla::point(p.x, p.y);
+        let other = if i.other.is_empty() {
+            String::new()
+        } else {
+            format!(" with {}", i.other)
+        };
+        if let Some(list) = lists.get_mut(key) {
+            list.push(format!(
+                "{}{other} at (x={x:.1}, y={y:.1}), t={:.2} s",
+                i.kind, i.time_s
+            ));
+        }
+    }
+    if summary.outside_lane_pct > 0.0
+        && let Some(list) = lists.get_mut("outside_route_lanes")
+    {
+        list.push(format!(
+            "Agent went outside its route lanes for about {:.2}% of the completed route",
+            summary.outside_lane_pct
+        ));
+    }
+    let status = match summary.end.as_str() {
+        "completed" => "Completed",
+        "route_deviation" => "Failed - Agent deviated from the route",
+        "blocked" => "Failed - Agent got blocked",
+        "route_timeout" => "Failed - Agent timed out",
+        _ => "Failed",
+    };
+    json!({
+        "route_id": summary.episode,
+        "status": status,
+        "num_infractions": infractions.len(),
+        "infractions": lists,
+        "scores": {
+            "score_route": summary.route_completion,
+            "score_penalty": summary.infraction_penalty,
+            "score_composed": summary.driving_score,
+        },
+        "meta": {
+            "route_length": summary.route_length_m,
+            "duration_game": summary.duration_s,
+            "vehicle": summary.vehicle,
+            "town": summary.town,
+            "seed": summary.seed,
+        },
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn points_inside_a_turned_box() {
+        // A 4 x 2 x 1.5 m car 10 m ahead, turned 90 degrees: it spans x 9..11, y -2..2.
+        let extent = [2.0, 1.0, 0.75];
+        let yaw = std::f64::consts::FRAC_PI_2;
+        let points = [
+            [10.0, 1.9, 0.5], // inside (along the car's length)
+            [10.9, 0.0, 1.4], // inside
+            [11.2, 0.0, 0.5], // outside: beyond the half width
+            [10.0, 0.0, 1.6], // outside: above the roof
+            [0.0, 0.0, 0.5],  // far away
+        ];
+        assert_eq!(count_inside(&points, (10.0, 0.0), yaw, extent, 0.75), 2);
+    }
+
+    #[test]
+    fn results_map_infractions_to_leaderboard_keys() {
+        let summary = mv::EpisodeSummary {
+            episode: "e".into(),
+            end: "completed".into(),
+            route_completion: 100.0,
+            infraction_penalty: 0.6,
+            driving_score: 60.0,
+            ..Default::default()
+        };
+        let r = results(
+            &summary,
+            &[mv::Infraction {
+                kind: "collision_vehicle".into(),
+                other: "veh7".into(),
+                ..Default::default()
+            }],
+        );
+        assert_eq!(r["scores"]["score_composed"], 60.0);
+        assert_eq!(r["status"], "Completed");
+        assert_eq!(r["num_infractions"], 1);
+        assert_eq!(
+            r["infractions"]["collisions_vehicle"]
+                .as_array()
+                .unwrap()
+                .len(),
+            1
+        );
+        assert_eq!(r["infractions"]["red_light"].as_array().unwrap().len(), 0);
+    }
+}
