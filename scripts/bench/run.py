@@ -158,6 +158,17 @@ def main():
     row("mvprep shards vs the Python pipeline (mcap + protobuf + numpy + msgpack + zstandard)", f"{prep_mb_s / py_mb_s:.1f}x", ">= 10x",
         f"Python: {py_mb_s:.1f} MB/s ({int(py[1]) / float(py[2]):.0f} samples/s)", prep_mb_s / py_mb_s >= 10)
 
+    # The other outputs of the same episodes: the TransFuser++ layout and a Rerun recording.
+    frames_in = sum(json.loads(l)["frames"] for l in (c2["out"] / "manifest.jsonl").read_text().splitlines())
+    wall_tf, tf_rss, _ = timed([REL / "mvprep", "export", c2["out"], "-o", work / "tfpp", "--jobs", 1, "--include-infractions"])
+    row("mvprep export --format transfuser, 1 thread", f"{frames_in / wall_tf:.0f} frames/s ({in_bytes / 2**20 / wall_tf:.0f} MB/s)", "-",
+        f"mvprep shards on the same episodes: {samples / wall:.0f} samples/s; max RSS {tf_rss:.0f} MiB")
+    wall_rr, rr_rss, _ = timed([REL / "mvprep", "rerun", episodes[0], "-o", work / "episode.rrd"])
+    ep_frames = next(e["frames"] for e in map(json.loads, (c2["out"] / "manifest.jsonl").read_text().splitlines())
+                     if Path(e["path"]).name == episodes[0].name)
+    row("mvprep rerun: an episode to .rrd", f"{ep_frames / wall_rr:.0f} frames/s ({wall_rr:.2f} s for {ep_frames} frames)", "-",
+        f"{(work / 'episode.rrd').stat().st_size / 2**20:.0f} MiB .rrd from a {episodes[0].stat().st_size / 2**20:.0f} MiB episode; max RSS {rr_rss:.0f} MiB")
+
     # Memory: a dataset 4x larger.
     c4 = collect(work, "jobs2x4", four, 2, 1 if smoke else 4, length, traffic)
     _, prep_rss4, _ = timed([REL / "mvprep", "shards", c4["out"], "-o", work / "ds4", "--jobs", 1, "--val-fraction", 0, "--include-infractions"])

@@ -48,6 +48,28 @@ class Recording:
                 rows[chunk.entity_path].append((t, batch, i))
         self.rows = {k: sorted(v, key=lambda r: r[0]) for k, v in rows.items()}
 
+    def blueprint_origins(self, path):
+        """(view kind, origin) of every view of the file's blueprint."""
+        reader = rr.experimental.RrdReader(path)
+        check(len(reader.blueprints()) == 1, "the file carries one blueprint")
+        views = []
+        for chunk in reader.stream(store=reader.blueprints()[0]).to_chunks():
+            batch = chunk.to_record_batch()
+            if "ViewBlueprint:space_origin" in batch.schema.names:
+                kind = batch.column("ViewBlueprint:class_identifier")[0].as_py()[0]
+                views.append((kind, batch.column("ViewBlueprint:space_origin")[0].as_py()[0]))
+        return views
+
+    def check_layout(self, path):
+        """Every view of the blueprint shows logged data: its origin or something under it."""
+        entities = set(self.rows) | set(self.static)
+        views = self.blueprint_origins(path)
+        check(len(views) >= 5, f"a layout with views, not {views}")
+        for kind, origin in views:
+            check(any(e == origin or e.startswith(origin + "/") for e in entities),
+                  f"the {kind} view at {origin} would be empty")
+        return len(views)
+
     def count(self, path):
         return len(self.rows.get(path, []))
 
@@ -144,7 +166,8 @@ def check_episode(rrd, mcap_path):
     doc = str(rec.static_value("/vehicle/physics", "TextDocument:text")[0])
     check(physics.id in doc and "physics vector" in doc.lower(), "the physics document names the vehicle")
     check(rec.count("/episode/summary") == 1, "one summary")
-    return {"frames": n_frames, "steps": n_steps, "lanes": len(lanes),
+    views = rec.check_layout(rrd)
+    return {"frames": n_frames, "views": views, "steps": n_steps, "lanes": len(lanes),
             "max_pose_error_m": max_pose_error, "entities": sorted(rec.rows) + sorted(rec.static)}
 
 
@@ -174,7 +197,7 @@ def check_samples(rrd, dataset, split, first, count):
     table = str(rec.value("/sample/physics/table", 0, "TextDocument:text"))
     names = ds.physics_names
     check(all(n in table for n in names), "the physics table names every dimension")
-    return {"samples": count, "dimensions": len(names)}
+    return {"samples": count, "dimensions": len(names), "views": rec.check_layout(rrd)}
 
 
 if __name__ == "__main__":

@@ -476,6 +476,15 @@ impl Logger<'_> {
         self.log(
             paths::SUMMARY,
             &rerun::TextDocument::from_markdown(markdown),
+        )?;
+        // The log's last line, so it is never empty: how many events it holds.
+        self.log(
+            paths::INFRACTIONS,
+            &rerun::TextLog::new(format!(
+                "end of episode ({}): {} infraction(s), status {}",
+                s.end, self.counts.infractions, s.status
+            ))
+            .with_level(rerun::TextLogLevel::INFO),
         )
     }
 

@@ -28,6 +28,8 @@ fn the_benchmark_command_writes_its_table() {
         "MCAP writing per core",
         "mvprep shards, 1 thread: input MB/s",
         "mvprep shards vs the Python pipeline",
+        "mvprep export --format transfuser, 1 thread",
+        "mvprep rerun: an episode to .rrd",
         "peak memory (max RSS): mvprep, 1 thread",
     ] {
         assert!(table.contains(row), "row `{row}` missing:\n{table}");

@@ -74,6 +74,8 @@ fn episodes_and_samples_read_back_with_the_rerun_sdk() {
     assert_eq!(report["frames"], entry["frames"]);
     assert!(report["steps"].as_u64().unwrap() >= 5 * (entry["frames"].as_u64().unwrap() - 1));
     assert!(report["lanes"].as_u64().unwrap() > 10);
+    // The layout: 12 views (camera, depth, semantics, world, BEV, 4 plots, 3 documents).
+    assert_eq!(report["views"], 12);
     for path in [
         "/camera/rgb",
         "/bev/grid",
@@ -129,6 +131,7 @@ fn episodes_and_samples_read_back_with_the_rerun_sdk() {
     ]);
     assert_eq!(report["samples"], 4);
     assert_eq!(report["dimensions"], 45);
+    assert_eq!(report["views"], 8);
 
     // A sample past the end is an error naming the dataset; nothing is written.
     let rrd = dir.path().join("none.rrd");
