@@ -107,6 +107,7 @@ pub fn log_episode(path: &Path, sink: &Sink) -> Result<EpisodeRecording, Inspect
             log_road(rec, lines)?;
         }
         let mut logger = Logger {
+            path,
             rec,
             clock,
             poses: &poses,
@@ -296,6 +297,8 @@ fn log_road(rec: &rerun::RecordingStream, lines: &super::RoadLines) -> Result<()
 
 /// Logs each message as it comes.
 struct Logger<'a> {
+    /// The episode file, for errors.
+    path: &'a Path,
     rec: &'a rerun::RecordingStream,
     clock: Clock,
     poses: &'a [PoseSample],
@@ -305,8 +308,9 @@ struct Logger<'a> {
 
 impl Logger<'_> {
     fn message(&mut self, topic: &str, t: u64, data: &[u8]) -> Result<(), InspectError> {
-        let bad = |e: prost::DecodeError| {
-            InspectError::Rerun(format!("message on {topic} at {t} ns does not decode: {e}"))
+        let bad = |e: prost::DecodeError| InspectError::Input {
+            path: self.path.to_owned(),
+            what: format!("message on {topic} at {t} ns does not decode: {e}"),
         };
         self.clock.set(self.rec, t);
         match topic {
