@@ -41,16 +41,24 @@ enum ExportFormat {
 
 #[derive(Debug, Args)]
 struct ExportArgs {
+    #[command(flatten)]
+    common: CommonArgs,
+    /// The layout to write.
+    #[arg(long, value_enum, default_value_t = ExportFormat::Transfuser)]
+    format: ExportFormat,
+}
+
+/// What `mvprep shards` and `mvprep export` share: inputs, output, the episode selection, and
+/// how to run.
+#[derive(Debug, Args)]
+struct CommonArgs {
     /// mvcollect output directories (each with a manifest.jsonl).
     #[arg(required = true)]
     inputs: Vec<PathBuf>,
     /// The directory to create (must not exist).
     #[arg(short, long)]
     out: PathBuf,
-    /// The layout to write.
-    #[arg(long, value_enum, default_value_t = ExportFormat::Transfuser)]
-    format: ExportFormat,
-    /// Also export episodes with infractions (default: clean episodes only).
+    /// Also use episodes with infractions (default: clean episodes only).
     #[arg(long)]
     include_infractions: bool,
     /// Only these vehicles (comma-separated ids).
@@ -70,22 +78,33 @@ struct ExportArgs {
     json: bool,
 }
 
+impl CommonArgs {
+    fn filter(&self) -> mvdata_preprocess::select::Filter {
+        mvdata_preprocess::select::Filter {
+            include_infractions: self.include_infractions,
+            vehicles: self.vehicles.clone(),
+            exclude: self.exclude.clone().unwrap_or_default(),
+        }
+    }
+
+    fn jobs(&self) -> usize {
+        self.jobs
+            .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
+    }
+}
+
 fn export(a: ExportArgs) -> Result<ExitCode> {
-    use mvdata_preprocess::select::Filter;
     use mvdata_preprocess::transfuser::{self, ExportConfig};
     let ExportFormat::Transfuser = a.format;
+    let c = a.common;
     let report = transfuser::run(&ExportConfig {
-        inputs: a.inputs,
-        out: a.out,
-        filter: Filter {
-            include_infractions: a.include_infractions,
-            vehicles: a.vehicles,
-            exclude: a.exclude.unwrap_or_default(),
-        },
-        jobs: a.jobs.unwrap_or_else(default_jobs),
-        strict: a.strict,
+        filter: c.filter(),
+        jobs: c.jobs(),
+        inputs: c.inputs,
+        out: c.out,
+        strict: c.strict,
     })?;
-    if a.json {
+    if c.json {
         println!("{}", serde_json::to_string_pretty(&report)?);
     } else {
         println!("{}", report.out.display());
@@ -104,10 +123,6 @@ fn export(a: ExportArgs) -> Result<ExitCode> {
     } else {
         ExitCode::from(3)
     })
-}
-
-fn default_jobs() -> usize {
-    std::thread::available_parallelism().map_or(1, |n| n.get())
 }
 
 #[derive(Debug, Args)]
@@ -131,21 +146,8 @@ struct RerunArgs {
 
 #[derive(Debug, Args)]
 struct ShardsArgs {
-    /// mvcollect output directories (each with a manifest.jsonl).
-    #[arg(required = true)]
-    inputs: Vec<PathBuf>,
-    /// The dataset directory to create (must not exist).
-    #[arg(short, long)]
-    out: PathBuf,
-    /// Also use episodes with infractions (default: clean episodes only).
-    #[arg(long)]
-    include_infractions: bool,
-    /// Only these vehicles (comma-separated ids).
-    #[arg(long, value_delimiter = ',')]
-    vehicles: Option<Vec<String>>,
-    /// Leave out these vehicles (comma-separated ids).
-    #[arg(long, value_delimiter = ',')]
-    exclude: Option<Vec<String>>,
+    #[command(flatten)]
+    common: CommonArgs,
     /// At most this many samples per vehicle (few-shot subsets).
     #[arg(long)]
     max_frames: Option<usize>,
@@ -177,30 +179,21 @@ struct ShardsArgs {
     /// Target shard size, MiB.
     #[arg(long, default_value_t = 256.0)]
     shard_size_mb: f64,
-    /// Worker threads (default: the number of cores).
-    #[arg(long)]
-    jobs: Option<usize>,
-    /// Fail on the first unusable episode instead of skipping it.
-    #[arg(long)]
-    strict: bool,
     /// Include the depth image in every sample.
     #[arg(long)]
     depth: bool,
     /// Include the semantic image in every sample.
     #[arg(long)]
     semantics: bool,
-    /// Print the report as JSON on stdout.
-    #[arg(long)]
-    json: bool,
 }
 
 fn shards(a: ShardsArgs) -> Result<ExitCode> {
+    let c = a.common;
     let config = PrepConfig {
-        inputs: a.inputs,
-        out: a.out,
-        include_infractions: a.include_infractions,
-        vehicles: a.vehicles,
-        exclude: a.exclude.unwrap_or_default(),
+        filter: c.filter(),
+        jobs: c.jobs(),
+        inputs: c.inputs,
+        out: c.out,
         max_frames: a.max_frames,
         val_fraction: a.val_fraction,
         holdout: a.holdout,
@@ -215,15 +208,14 @@ fn shards(a: ShardsArgs) -> Result<ExitCode> {
         },
         bounds_file: a.bounds,
         shard_size_mb: a.shard_size_mb,
-        jobs: a.jobs.unwrap_or_else(default_jobs),
-        strict: a.strict,
+        strict: c.strict,
         wanted: Wanted {
             depth: a.depth,
             semantic: a.semantics,
         },
     };
     let report = prep::run(&config)?;
-    if a.json {
+    if c.json {
         println!("{}", serde_json::to_string_pretty(&report)?);
     } else {
         println!("{}", report.out.display());
@@ -353,8 +345,8 @@ mod tests {
         let Command::Shards(a) = cli.command else {
             panic!("parsed as shards")
         };
-        assert_eq!(a.inputs, [PathBuf::from("a"), PathBuf::from("b")]);
-        assert_eq!(a.exclude, Some(vec!["x".to_owned(), "y".to_owned()]));
+        assert_eq!(a.common.inputs, [PathBuf::from("a"), PathBuf::from("b")]);
+        assert_eq!(a.common.exclude, Some(vec!["x".to_owned(), "y".to_owned()]));
         assert_eq!(a.holdout, Some(vec!["z".to_owned()]));
         assert_eq!(a.max_frames, Some(10));
         assert_eq!((a.pred_len, a.torque_points, a.gears), (8, 4, 9));

@@ -17,7 +17,7 @@ use crate::episode::{EpisodeData, Wanted, read_episode};
 use crate::labels::{LabelConfig, waypoints};
 use crate::physics::Bounds;
 use crate::sample::{Array, Sample};
-use crate::select::{Filter, Selected, select};
+use crate::select::{Filter, Selected, partial_dir, select};
 use crate::shard::{ShardInfo, ShardWriter, compress};
 
 /// The shard format version in index.json.
@@ -28,9 +28,8 @@ pub const FORMAT_VERSION: u32 = 1;
 pub struct PrepConfig {
     pub inputs: Vec<PathBuf>,
     pub out: PathBuf,
-    pub include_infractions: bool,
-    pub vehicles: Option<Vec<String>>,
-    pub exclude: Vec<String>,
+    /// Which episodes of the inputs' manifests.
+    pub filter: Filter,
     pub max_frames: Option<usize>,
     pub val_fraction: f64,
     pub holdout: Option<Vec<String>>,
@@ -267,14 +266,7 @@ pub fn run(config: &PrepConfig) -> Result<PrepReport> {
         );
     }
     // 1. Episodes from the manifests.
-    let selected = select(
-        &config.inputs,
-        &Filter {
-            include_infractions: config.include_infractions,
-            vehicles: config.vehicles.clone(),
-            exclude: config.exclude.clone(),
-        },
-    )?;
+    let selected = select(&config.inputs, &config.filter)?;
 
     // 2. Each episode's physics (the first message: cheap), checking every file on the way.
     let mut skipped: Vec<Skipped> = Vec::new();
@@ -339,19 +331,7 @@ pub fn run(config: &PrepConfig) -> Result<PrepReport> {
     };
 
     // 4. Samples, split by split, in batches of episodes read in parallel (bounded memory).
-    let tmp = config.out.with_file_name(format!(
-        ".{}.partial-{}",
-        config
-            .out
-            .file_name()
-            .map(|n| n.to_string_lossy().into_owned())
-            .unwrap_or_default(),
-        std::process::id()
-    ));
-    if tmp.exists() {
-        fs_err::remove_dir_all(&tmp)?;
-    }
-    fs_err::create_dir_all(&tmp)?;
+    let tmp = partial_dir(&config.out)?;
     let result = write_dataset(
         config,
         &tmp,

@@ -1,9 +1,25 @@
-//! Which episodes of one or more `mvcollect` outputs a command uses, from their manifests.
+//! Which episodes of one or more `mvcollect` outputs a command uses, from their manifests, and
+//! the temporary directory its output is built in.
 
 use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result};
+
+/// Makes the empty temporary directory a command's output `out` is built in
+/// (`.<name>.partial-<pid>` next to it), to be renamed to `out` once complete.
+pub fn partial_dir(out: &Path) -> Result<PathBuf> {
+    let name = out
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    let tmp = out.with_file_name(format!(".{name}.partial-{}", std::process::id()));
+    if tmp.exists() {
+        fs_err::remove_dir_all(&tmp)?;
+    }
+    fs_err::create_dir_all(&tmp)?;
+    Ok(tmp)
+}
 
 /// The episode filter shared by `mvprep shards` and `mvprep export`.
 #[derive(Debug, Clone, Default)]

@@ -132,3 +132,21 @@ pub fn short_world(seed: &'static str) -> [&'static str; 9] {
         "--quiet",
     ]
 }
+
+/// Records a short collection (`short_world(seed)`) of these catalogue vehicles into
+/// `dir/data`; returns that output directory.
+pub fn collect_short(dir: &Path, ids: &[&str], seed: &'static str) -> PathBuf {
+    let vehicles = vehicle_file(dir, "vehicles.toml", ids);
+    let out = dir.join("data");
+    let out_arg = out.to_string_lossy().into_owned();
+    let mut args = vec![
+        "--vehicle-set",
+        vehicles.as_str(),
+        "--out",
+        out_arg.as_str(),
+    ];
+    args.extend(short_world(seed));
+    let (code, _, stderr) = mvcollect(&args);
+    assert_eq!(code, Some(0), "{stderr}");
+    out
+}

@@ -26,7 +26,7 @@ use serde_json::json;
 pub use route::{BOX_RANGE_M, RouteExport, export_route};
 
 use crate::prep::{Skipped, pool};
-use crate::select::{Filter, Selected, select};
+use crate::select::{Filter, Selected, partial_dir, select};
 
 /// What to export.
 #[derive(Debug, Clone)]
@@ -76,19 +76,7 @@ pub fn run(config: &ExportConfig) -> Result<ExportReport> {
         );
     }
     let selected = select(&config.inputs, &config.filter)?;
-    let tmp = config.out.with_file_name(format!(
-        ".{}.partial-{}",
-        config
-            .out
-            .file_name()
-            .map(|n| n.to_string_lossy().into_owned())
-            .unwrap_or_default(),
-        std::process::id()
-    ));
-    if tmp.exists() {
-        fs_err::remove_dir_all(&tmp)?;
-    }
-    fs_err::create_dir_all(&tmp)?;
+    let tmp = partial_dir(&config.out)?;
     let result = export_all(config, &selected, &tmp);
     match result {
         Ok((routes, skipped)) => {

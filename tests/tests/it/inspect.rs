@@ -5,9 +5,7 @@
 use std::path::Path;
 use std::process::{Command, Output};
 
-use mvdata_tests::{
-    binary, manifest, mvcollect, python, short_world, vehicle_file, workspace_root,
-};
+use mvdata_tests::{binary, collect_short, manifest, python, workspace_root};
 use serde_json::Value;
 
 fn mvprep(args: &[&std::ffi::OsStr]) -> Output {
@@ -32,18 +30,7 @@ fn check_rrd(args: &[&std::ffi::OsStr]) -> Value {
 }
 
 fn collect(dir: &Path) -> std::path::PathBuf {
-    let vehicles = vehicle_file(dir, "vehicles.toml", &["vehicle.audi.tt"]);
-    let out = dir.join("data");
-    let mut args = vec![
-        "--vehicle-set",
-        vehicles.as_str(),
-        "--out",
-        out.to_str().unwrap(),
-    ];
-    args.extend(short_world("8"));
-    let (code, _, stderr) = mvcollect(&args);
-    assert_eq!(code, Some(0), "{stderr}");
-    out
+    collect_short(dir, &["vehicle.audi.tt"], "8")
 }
 
 #[test]

@@ -7,9 +7,7 @@ use std::collections::BTreeMap;
 use std::path::Path;
 use std::process::{Command, Output};
 
-use mvdata_tests::{
-    binary, manifest, mvcollect, python, sha256_file, short_world, vehicle_file, workspace_root,
-};
+use mvdata_tests::{binary, collect_short, manifest, python, sha256_file, workspace_root};
 use serde_json::Value;
 
 fn mvprep(args: &[&str]) -> Output {
@@ -20,22 +18,11 @@ fn mvprep(args: &[&str]) -> Output {
 }
 
 fn collect(dir: &Path) -> std::path::PathBuf {
-    let vehicles = vehicle_file(
+    collect_short(
         dir,
-        "vehicles.toml",
         &["vehicle.mini.cooper_s", "vehicle.carlamotors.firetruck"],
-    );
-    let out = dir.join("data");
-    let mut args = vec![
-        "--vehicle-set",
-        vehicles.as_str(),
-        "--out",
-        out.to_str().unwrap(),
-    ];
-    args.extend(short_world("6"));
-    let (code, _, stderr) = mvcollect(&args);
-    assert_eq!(code, Some(0), "{stderr}");
-    out
+        "6",
+    )
 }
 
 /// Every file under `root` with its SHA-256.
