@@ -80,13 +80,20 @@ def collect(work, name, vehicles, jobs, routes, length, traffic):
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--smoke", action="store_true")
-    ap.add_argument("--work", type=Path)
+    ap.add_argument("--work", type=Path, help="keep the work files here (default: a temporary directory, removed)")
     args = ap.parse_args()
     work = args.work or Path(tempfile.mkdtemp(prefix="mvdata-bench-"))
     if work.exists():
         shutil.rmtree(work)
     work.mkdir(parents=True)
-    smoke = args.smoke
+    try:
+        bench(work, args.smoke)
+    finally:
+        if args.work is None:
+            shutil.rmtree(work, ignore_errors=True)
+
+
+def bench(work, smoke):
     rows = []
 
     def row(what, figure, target, reference, ok=None):
