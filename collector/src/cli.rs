@@ -137,6 +137,10 @@ pub struct RunFlags {
     /// Worker processes (default: the number of cores).
     #[arg(long)]
     pub jobs: Option<usize>,
+    /// Threads each worker renders and casts rays on (default: the cores shared out among
+    /// the workers, at least 1). The recorded bytes are the same for any number.
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..))]
+    pub threads_per_worker: Option<u32>,
     /// Continue an interrupted run in --out: finished episodes (present, hash matching) are
     /// kept, the rest recorded.
     #[arg(long)]
@@ -182,6 +186,9 @@ pub struct RunArgs {
 pub struct WorkerArgs {
     #[arg(long)]
     pub out: PathBuf,
+    /// Threads for the camera and the LiDAR.
+    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..))]
+    pub threads: u32,
 }
 
 /// The physics vector layout (how many torque points and gears it holds).

@@ -142,11 +142,15 @@ fn run_jobs(jobs: &[plan::EpisodeJob], flags: &RunFlags) -> Result<ExitCode> {
     let flag = interrupted.clone();
     ctrlc::set_handler(move || flag.store(true, std::sync::atomic::Ordering::SeqCst))
         .context("installing the Ctrl-C handler")?;
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let parallel = flags.jobs.unwrap_or(cores).max(1);
     let options = scheduler::RunOptions {
         out: flags.out.clone(),
-        parallel: flags
-            .jobs
-            .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get())),
+        parallel,
+        // Workers that each spread over every core would only contend: share the cores out.
+        worker_threads: flags
+            .threads_per_worker
+            .unwrap_or((cores / parallel).max(1) as u32),
         retries: flags.retries,
         resume: flags.resume,
         quiet: flags.quiet,
@@ -159,6 +163,7 @@ fn run_jobs(jobs: &[plan::EpisodeJob], flags: &RunFlags) -> Result<ExitCode> {
             "frames": report.frames,
             "wall_s": report.wall_s,
             "workers": options.parallel,
+            "threads_per_worker": options.worker_threads,
             "bytes": report.entries.iter().map(|e| e.bytes).sum::<u64>(),
             "timings": report.timings,
         });
@@ -199,6 +204,10 @@ fn run_worker(args: WorkerArgs) -> Result<ExitCode> {
     std::io::Read::read_to_string(&mut std::io::stdin(), &mut input)?;
     let job: plan::EpisodeJob =
         serde_json::from_str(&input).context("reading the job from stdin")?;
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(args.threads as usize)
+        .build_global()
+        .context("starting the worker's threads")?;
     let result = worker::run_job(&job, &args.out)
         .map_err(|e| anyhow::anyhow!("episode {}: {e}", job.episode))?;
     let mut stdout = std::io::stdout().lock();

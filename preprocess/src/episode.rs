@@ -3,13 +3,18 @@
 //! physics message and the summary. Any corrupt, truncated or foreign file is an error that
 //! names the file and what is wrong; nothing panics.
 
-use std::collections::{BTreeMap, BTreeSet};
+use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 use prost::Message;
 
 use mvdata_schemas::proto::foxglove_messages as fg;
 use mvdata_schemas::proto::mv;
+
+pub use crate::mcap_io::{
+    FileSource, MessageError, MessageHandler, Source, for_each_message, for_each_message_of,
+    precheck_chunks,
+};
 
 /// Why an episode file cannot be used.
 #[derive(Debug, thiserror::Error)]
@@ -27,6 +32,42 @@ pub struct PoseSample {
     pub y_m: f64,
     pub yaw_rad: f64,
     pub speed_mps: f64,
+}
+
+/// The pose of an `/ego/state` message.
+pub fn decode_pose(data: &[u8]) -> Result<PoseSample, prost::DecodeError> {
+    let s = mv::EgoState::decode(data)?;
+    let p = s.position_world_m.unwrap_or_default();
+    Ok(PoseSample {
+        time_s: s.time_s,
+        x_m: p.x,
+        y_m: p.y,
+        yaw_rad: s.yaw_rad,
+        speed_mps: s.speed_mps,
+    })
+}
+
+/// The x, y, z of each point of a cloud (f32 fields, found by name).
+pub fn cloud_xyz(cloud: &fg::PointCloud) -> Result<Vec<[f32; 3]>, String> {
+    let offset = |name: &str| {
+        cloud
+            .fields
+            .iter()
+            .find(|f| f.name == name)
+            .map(|f| f.offset as usize)
+            .ok_or_else(|| format!("no field {name:?}"))
+    };
+    let (ox, oy, oz) = (offset("x")?, offset("y")?, offset("z")?);
+    let stride = cloud.point_stride as usize;
+    if stride < 12 || [ox, oy, oz].iter().any(|o| o + 4 > stride) {
+        return Err(format!("bad point stride {stride}"));
+    }
+    let f = |p: &[u8], at: usize| f32::from_le_bytes([p[at], p[at + 1], p[at + 2], p[at + 3]]);
+    Ok(cloud
+        .data
+        .chunks_exact(stride)
+        .map(|p| [f(p, ox), f(p, oy), f(p, oz)])
+        .collect())
 }
 
 /// One 4 Hz sensor frame with the state at its time.
@@ -71,164 +112,13 @@ struct Partial {
     image_size: (u32, u32),
 }
 
-/// Reads an episode file.
+/// Reads an episode file (only the chunks of the topics a sample needs).
 pub fn read_episode(path: &Path, wanted: Wanted) -> Result<EpisodeData, EpisodeError> {
-    let bytes = std::fs::read(path).map_err(|e| EpisodeError {
+    let source = FileSource::open(path).map_err(|e| EpisodeError {
         path: path.to_owned(),
         what: format!("cannot read: {e}"),
     })?;
-    read_episode_bytes(&bytes, path, wanted)
-}
-
-/// Receives (topic, log time in ns, payload) of each message.
-pub type MessageHandler<'a, E> = dyn FnMut(&str, u64, &[u8]) -> Result<(), E> + 'a;
-
-/// Why [`for_each_message`] stopped early.
-#[derive(Debug)]
-pub enum MessageError<E> {
-    Mcap(String),
-    Handler(E),
-}
-
-/// Calls `f(topic, log_time_ns, data)` for every message, in file order. Each chunk's CRC is
-/// checked before any of its records is parsed, and records are limited in length, so corrupt
-/// input is an error, never a huge allocation.
-pub fn for_each_message<E>(
-    bytes: &[u8],
-    f: &mut MessageHandler<'_, E>,
-) -> Result<(), MessageError<E>> {
-    walk(bytes, false, &mut BTreeMap::new(), None, f)
-}
-
-/// Like [`for_each_message`] for the messages of some topics only: through the summary's chunk
-/// indexes, chunks without any of them are skipped without being decompressed (episodes keep the
-/// large sensor payloads in chunks of their own). Without a summary it reads everything.
-pub fn for_each_message_of<E>(
-    bytes: &[u8],
-    topics: &[&str],
-    f: &mut MessageHandler<'_, E>,
-) -> Result<(), MessageError<E>> {
-    let Ok(Some(summary)) = mcap::Summary::read(bytes) else {
-        return for_each_message(bytes, f);
-    };
-    let mut channels: BTreeMap<u16, String> = summary
-        .channels
-        .iter()
-        .map(|(id, c)| (*id, c.topic.clone()))
-        .collect();
-    let wanted: BTreeSet<u16> = channels
-        .iter()
-        .filter(|(_, t)| topics.contains(&t.as_str()))
-        .map(|(id, _)| *id)
-        .collect();
-    let mut chunks: Vec<&mcap::records::ChunkIndex> = summary.chunk_indexes.iter().collect();
-    chunks.sort_by_key(|c| c.chunk_start_offset);
-    for chunk in chunks {
-        if !chunk
-            .message_index_offsets
-            .keys()
-            .any(|id| wanted.contains(id))
-        {
-            continue;
-        }
-        let record = usize::try_from(chunk.chunk_start_offset)
-            .ok()
-            .zip(usize::try_from(chunk.chunk_length).ok())
-            .and_then(|(start, len)| bytes.get(start..start.checked_add(len)?))
-            .ok_or_else(|| {
-                MessageError::Mcap(format!(
-                    "corrupt MCAP: a chunk index points outside the file (offset {})",
-                    chunk.chunk_start_offset
-                ))
-            })?;
-        walk(record, true, &mut channels, Some(&wanted), f)?;
-    }
-    Ok(())
-}
-
-/// Walks the records of `buf` (a whole file, or one bare chunk record) and hands on messages.
-fn walk<E>(
-    buf: &[u8],
-    bare_record: bool,
-    channels: &mut BTreeMap<u16, String>,
-    only: Option<&BTreeSet<u16>>,
-    f: &mut MessageHandler<'_, E>,
-) -> Result<(), MessageError<E>> {
-    use mcap::records::Record;
-    use mcap::sans_io::linear_reader::{LinearReadEvent, LinearReader, LinearReaderOptions};
-    let options = LinearReaderOptions::default()
-        .with_skip_start_magic(bare_record)
-        .with_skip_end_magic(bare_record)
-        .with_prevalidate_chunk_crcs(true)
-        .with_record_length_limit(MAX_CHUNK_BYTES as usize);
-    let mut reader = LinearReader::new_with_options(options);
-    let mut remaining = buf;
-    let mcap_err =
-        |e: mcap::McapError| MessageError::Mcap(format!("corrupt or truncated MCAP: {e}"));
-    while let Some(event) = reader.next_event() {
-        match event.map_err(mcap_err)? {
-            LinearReadEvent::ReadRequest(n) => {
-                let k = n.min(remaining.len());
-                reader.insert(k).copy_from_slice(&remaining[..k]);
-                reader.notify_read(k);
-                remaining = &remaining[k..];
-            }
-            LinearReadEvent::Record { opcode, data } => {
-                match mcap::parse_record(opcode, data).map_err(mcap_err)? {
-                    Record::Channel(c) => {
-                        channels.insert(c.id, c.topic);
-                    }
-                    Record::Message { header, data } => {
-                        if only.is_some_and(|ids| !ids.contains(&header.channel_id)) {
-                            continue;
-                        }
-                        let topic = channels.get(&header.channel_id).ok_or_else(|| {
-                            MessageError::Mcap(format!(
-                                "corrupt MCAP: a message on unknown channel {}",
-                                header.channel_id
-                            ))
-                        })?;
-                        f(topic, header.log_time, &data).map_err(MessageError::Handler)?;
-                    }
-                    _ => {}
-                }
-            }
-        }
-    }
-    Ok(())
-}
-
-/// Largest decompressed chunk accepted, bytes (mvcollect writes 4 MiB chunks).
-const MAX_CHUNK_BYTES: u64 = 256 << 20;
-
-/// Refuses chunks whose header claims more decompressed bytes than any episode chunk has: the
-/// MCAP reader would try to allocate that much at once (found by fuzzing: an edited size field
-/// asked for 8 EB and aborted the process).
-pub fn precheck_chunks(bytes: &[u8]) -> Result<(), String> {
-    const CHUNK: u8 = 0x06;
-    let le = |b: &[u8], at: usize| -> Option<u64> {
-        Some(u64::from_le_bytes(b.get(at..at + 8)?.try_into().ok()?))
-    };
-    let mut at = 8; // after the magic
-    while at + 9 <= bytes.len() {
-        let op = bytes[at];
-        let Some(len) = le(bytes, at + 1) else { break };
-        let body = at + 9;
-        if op == CHUNK
-            && let Some(uncompressed) = le(bytes, body + 16)
-            && uncompressed > MAX_CHUNK_BYTES
-        {
-            return Err(format!(
-                "corrupt MCAP: a chunk at byte {at} claims {uncompressed} decompressed bytes"
-            ));
-        }
-        match usize::try_from(len).ok().and_then(|l| body.checked_add(l)) {
-            Some(next) if next <= bytes.len() => at = next,
-            // A length past the end: the MCAP reader reports the truncation itself.
-            _ => break,
-        }
-    }
-    Ok(())
+    read_episode_from(&source, path, wanted)
 }
 
 /// Reads an episode from its bytes (`path` names it in errors).
@@ -237,14 +127,23 @@ pub fn read_episode_bytes(
     path: &Path,
     wanted: Wanted,
 ) -> Result<EpisodeData, EpisodeError> {
+    read_episode_from(bytes, path, wanted)
+}
+
+/// Reads an episode from a file or bytes (`path` names it in errors).
+pub fn read_episode_from<S: Source + ?Sized>(
+    source: &S,
+    path: &Path,
+    wanted: Wanted,
+) -> Result<EpisodeData, EpisodeError> {
     let err = |what: String| EpisodeError {
         path: path.to_owned(),
         what,
     };
-    if bytes.len() < 8 || &bytes[..8] != b"\x89MCAP0\r\n" {
+    let mut magic = [0u8; 8];
+    if source.read_at(0, &mut magic).is_err() || &magic != b"\x89MCAP0\r\n" {
         return Err(err("not an MCAP file (bad magic)".into()));
     }
-    precheck_chunks(bytes).map_err(err)?;
     let mut physics = None;
     let mut summary = None;
     let mut poses = Vec::new();
@@ -264,16 +163,9 @@ pub fn read_episode_bytes(
                 summary = Some(mv::EpisodeSummary::decode(data).map_err(decode_err)?)
             }
             "/ego/state" => {
-                let s = mv::EgoState::decode(data).map_err(decode_err)?;
-                let p = s.position_world_m.unwrap_or_default();
-                speeds.insert(t, s.speed_mps as f32);
-                poses.push(PoseSample {
-                    time_s: s.time_s,
-                    x_m: p.x,
-                    y_m: p.y,
-                    yaw_rad: s.yaw_rad,
-                    speed_mps: s.speed_mps,
-                });
+                let pose = decode_pose(data).map_err(decode_err)?;
+                speeds.insert(t, pose.speed_mps as f32);
+                poses.push(pose);
             }
             "/ego/control" => {
                 let c = mv::EgoControl::decode(data).map_err(decode_err)?;
@@ -335,7 +227,7 @@ pub fn read_episode_bytes(
     if wanted.semantic {
         topics.push("/camera/front/semantic");
     }
-    for_each_message_of(bytes, &topics, &mut handle).map_err(|e| match e {
+    for_each_message_of(source, &topics, &mut handle).map_err(|e| match e {
         MessageError::Mcap(what) => err(what),
         MessageError::Handler(e) => e,
     })?;

@@ -6,6 +6,7 @@ pub mod fixture;
 #[cfg(feature = "rerun")]
 pub mod inspect;
 pub mod labels;
+pub mod mcap_io;
 pub mod physics;
 pub mod prep;
 pub mod sample;

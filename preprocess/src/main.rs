@@ -104,21 +104,30 @@ fn export(a: ExportArgs) -> Result<ExitCode> {
         out: c.out,
         strict: c.strict,
     })?;
-    if c.json {
-        println!("{}", serde_json::to_string_pretty(&report)?);
+    let frames: usize = report.routes.iter().map(|r| r.frames).sum();
+    let counts = format!("{} route folder(s), {frames} frames", report.routes.len());
+    finish(c.json, &report, &report.out, &report.skipped, &counts)
+}
+
+/// Prints what a command wrote (`--json`: the whole report on stdout; otherwise its output
+/// directory) and the skipped episodes; exit code 3 when any was skipped.
+fn finish(
+    json: bool,
+    report: &impl serde::Serialize,
+    out: &std::path::Path,
+    skipped: &[prep::Skipped],
+    counts: &str,
+) -> Result<ExitCode> {
+    if json {
+        println!("{}", serde_json::to_string_pretty(report)?);
     } else {
-        println!("{}", report.out.display());
+        println!("{}", out.display());
     }
-    for s in &report.skipped {
+    for s in skipped {
         eprintln!("skipped: {}", s.error);
     }
-    let frames: usize = report.routes.iter().map(|r| r.frames).sum();
-    eprintln!(
-        "{} route folder(s), {frames} frames; {} episode(s) skipped",
-        report.routes.len(),
-        report.skipped.len()
-    );
-    Ok(if report.skipped.is_empty() {
+    eprintln!("{counts}; {} episode(s) skipped", skipped.len());
+    Ok(if skipped.is_empty() {
         ExitCode::SUCCESS
     } else {
         ExitCode::from(3)
@@ -215,26 +224,13 @@ fn shards(a: ShardsArgs) -> Result<ExitCode> {
         },
     };
     let report = prep::run(&config)?;
-    if c.json {
-        println!("{}", serde_json::to_string_pretty(&report)?);
-    } else {
-        println!("{}", report.out.display());
-    }
-    for s in &report.skipped {
-        eprintln!("skipped: {}", s.error);
-    }
-    eprintln!(
-        "samples: train {}, val {}, holdout {}; {} episode(s) skipped",
+    let counts = format!(
+        "samples: train {}, val {}, holdout {}",
         report.samples.get("train").unwrap_or(&0),
         report.samples.get("val").unwrap_or(&0),
         report.samples.get("holdout").unwrap_or(&0),
-        report.skipped.len()
     );
-    Ok(if report.skipped.is_empty() {
-        ExitCode::SUCCESS
-    } else {
-        ExitCode::from(3)
-    })
+    finish(c.json, &report, &report.out, &report.skipped, &counts)
 }
 
 /// `A` or `A..B` as (first, count).

@@ -12,8 +12,9 @@ use sha2::{Digest, Sha256};
 
 use crate::sample::Sample;
 
-/// zstd level of sample frames.
-pub const ZSTD_LEVEL: i32 = 3;
+/// zstd level of sample frames: level 3 made shards only 2.6 % smaller at 1.35x the time of a
+/// whole `mvprep shards` run (measured).
+pub const ZSTD_LEVEL: i32 = 1;
 
 /// A written shard, as index.json lists it.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -26,9 +27,20 @@ pub struct ShardInfo {
     pub sha256: String,
 }
 
+thread_local! {
+    /// One compression context per thread, reused from sample to sample (creating one per
+    /// sample cost more than compressing some samples).
+    static COMPRESSOR: std::cell::RefCell<zstd::bulk::Compressor<'static>> =
+        std::cell::RefCell::new(
+            zstd::bulk::Compressor::new(ZSTD_LEVEL).expect("zstd accepts its own levels"),
+        );
+}
+
 /// Compresses one encoded sample into its frame.
 pub fn compress(sample: &Sample) -> Vec<u8> {
-    zstd::bulk::compress(&sample.to_msgpack(), ZSTD_LEVEL)
+    let msgpack = sample.to_msgpack();
+    COMPRESSOR
+        .with_borrow_mut(|c| c.compress(&msgpack))
         .expect("compressing into memory cannot fail")
 }
 

@@ -28,7 +28,7 @@ def arr(dtype, shape, a):
 
 def main(out, paths):
     started = time.perf_counter()
-    cctx = zstandard.ZstdCompressor(level=3)
+    cctx = zstandard.ZstdCompressor(level=1)  # mvprep's level (preprocess/src/shard.rs)
     total_bytes = 0
     samples = 0
     with open(out, "wb") as shard:

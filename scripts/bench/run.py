@@ -67,10 +67,12 @@ def toml_value(v):
 
 
 def collect(work, name, vehicles, jobs, routes, length, traffic):
+    """One collection with `jobs` single-threaded workers (one core each)."""
     out = work / name
     report = work / f"{name}.json"
-    wall, rss, _ = timed([REL / "mvcollect", "--vehicle-set", vehicles, "--out", out, "--jobs", jobs, "--routes", routes,
-                          "--route-length-m", length, "--traffic", traffic, "--seed", 0, "--quiet", "--report", report])
+    wall, rss, _ = timed([REL / "mvcollect", "--vehicle-set", vehicles, "--out", out, "--jobs", jobs, "--threads-per-worker", 1,
+                          "--routes", routes, "--route-length-m", length, "--traffic", traffic, "--seed", 0, "--quiet",
+                          "--report", report])
     r = json.loads(report.read_text())
     r["max_rss_mib"] = rss
     r["out"] = out
@@ -128,9 +130,10 @@ def bench(work, smoke):
     c2 = collect(work, "jobs2", four, 2, 1, length, traffic)
     fps1 = c1["frames"] / c1["wall_s"]
     fps2 = c2["frames"] / c2["wall_s"]
-    row("collection: recorded 4 Hz frames per second, 1 worker (full rig, 150 vehicles)", f"{fps1:.1f} frames/s", ">= 60 frames/s per core",
-        "CARLA + TransFuser++: about 0.5 saved frames/s per GPU (issue 6)", fps1 >= 60)
+    row("collection: recorded 4 Hz frames per second, 1 worker on 1 core (full rig, 150 vehicles)", f"{fps1:.1f} frames/s",
+        ">= 60 frames/s per core", "CARLA + TransFuser++: about 0.5 saved frames/s per GPU (issue 6)", fps1 >= 60)
     row("collection: 2 workers on 2 cores", f"{fps2:.1f} frames/s ({fps2 / fps1:.2f}x)", ">= 1.8x of 1 worker", f"1 worker: {fps1:.1f} frames/s", fps2 / fps1 >= 1.8)
+    per_core_row = len(rows)  # filled in by the longer run below
     t = c1["timings"]
     frames = c1["frames"]
     split = {
@@ -162,8 +165,12 @@ def bench(work, smoke):
     py_mb_s = int(py[0]) / 2**20 / float(py[2])
     row("mvprep shards, 1 thread: input MB/s", f"{prep_mb_s:.0f} MB/s ({samples / wall:.0f} samples/s)", ">= 0.5x zstd -d",
         f"zstd -d -T1 of the same payloads at level 1: {zstd_mb_s:.0f} MB/s ({prep_mb_s / zstd_mb_s:.2f}x)", prep_mb_s >= 0.5 * zstd_mb_s)
-    row("mvprep shards vs the Python pipeline (mcap + protobuf + numpy + msgpack + zstandard)", f"{prep_mb_s / py_mb_s:.1f}x", ">= 10x",
-        f"Python: {py_mb_s:.1f} MB/s ({int(py[1]) / float(py[2]):.0f} samples/s)", prep_mb_s / py_mb_s >= 10)
+    row("mvprep shards vs the Python pipeline (mcap + protobuf + numpy + msgpack + zstandard), 1 thread each",
+        f"{prep_mb_s / py_mb_s:.1f}x", ">= 10x", f"Python: {py_mb_s:.1f} MB/s ({int(py[1]) / float(py[2]):.0f} samples/s)",
+        prep_mb_s / py_mb_s >= 10)
+    wall2, _, _ = timed([REL / "mvprep", "shards", c2["out"], "-o", work / "ds2", "--jobs", 2, "--val-fraction", 0, "--include-infractions"])
+    row("mvprep shards, 2 threads: input MB/s", f"{in_bytes / 2**20 / wall2:.0f} MB/s ({samples / wall2:.0f} samples/s)", "-",
+        f"{wall / wall2:.2f}x of 1 thread; {in_bytes / 2**20 / wall2 / py_mb_s:.1f}x the Python pipeline")
 
     # The other outputs of the same episodes: the TransFuser++ layout and a Rerun recording.
     frames_in = sum(json.loads(l)["frames"] for l in (c2["out"] / "manifest.jsonl").read_text().splitlines())
@@ -178,6 +185,10 @@ def bench(work, smoke):
 
     # Memory: a dataset 4x larger.
     c4 = collect(work, "jobs2x4", four, 2, 1 if smoke else 4, length, traffic)
+    fps4 = c4["frames"] / c4["wall_s"]
+    row(f"collection: frames per second per core, every core busy (2 workers, {c4['episodes']} episodes)", f"{fps4 / 2:.1f} frames/s",
+        ">= 60 frames/s per core", f"1M frames in {1e6 / fps4 / 3600:.2f} h on this machine", fps4 / 2 >= 60)
+    rows.insert(per_core_row, rows.pop())
     _, prep_rss4, _ = timed([REL / "mvprep", "shards", c4["out"], "-o", work / "ds4", "--jobs", 1, "--val-fraction", 0, "--include-infractions"])
     ep1, ep4 = len(episodes), len(list((c4["out"] / "episodes").glob("*.mcap")))
     row("peak memory (max RSS): collection with 2 workers", f"{c2['max_rss_mib']:.0f} MiB", "flat", f"{ep4} episodes: {c4['max_rss_mib']:.0f} MiB")

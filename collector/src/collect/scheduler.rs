@@ -24,6 +24,8 @@ use super::worker::{StageTimings, WorkerResult};
 pub struct RunOptions {
     pub out: PathBuf,
     pub parallel: usize,
+    /// Threads per worker (`mvcollect worker --threads`).
+    pub worker_threads: u32,
     /// Extra attempts after a worker fails.
     pub retries: u32,
     pub resume: bool,
@@ -115,6 +117,8 @@ fn spawn(opts: &RunOptions, job: &EpisodeJob) -> Result<Child> {
         .arg("worker")
         .arg("--out")
         .arg(&opts.out)
+        .arg("--threads")
+        .arg(opts.worker_threads.to_string())
         .stdin(Stdio::piped())
         .stdout(Stdio::piped())
         .stderr(Stdio::from(log))

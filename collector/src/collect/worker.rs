@@ -43,7 +43,8 @@ pub struct StageTimings {
     pub record: RecordTimings,
 }
 
-/// Records one job under `out`.
+/// Records one job under `out` (the sensors run on rayon's global pool, which the caller
+/// sizes).
 pub fn run_job(
     job: &EpisodeJob,
     out: &Path,

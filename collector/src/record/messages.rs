@@ -123,9 +123,9 @@ pub fn compressed_image(time_ns: u64, jpeg: Vec<u8>) -> fg::CompressedImage {
 
 /// Depth as 32FC1 (little-endian f32 metres along the optical axis).
 pub fn depth_image(time_ns: u64, image: &CameraImage) -> fg::RawImage {
-    let mut data = Vec::with_capacity(image.depth_m.len() * 4);
-    for d in &image.depth_m {
-        data.extend_from_slice(&d.to_le_bytes());
+    let mut data = vec![0u8; image.depth_m.len() * 4];
+    for (bytes, d) in data.chunks_exact_mut(4).zip(&image.depth_m) {
+        bytes.copy_from_slice(&d.to_le_bytes());
     }
     fg::RawImage {
         timestamp: Some(timestamp(time_ns)),
@@ -182,11 +182,12 @@ fn field(
 /// Points in the ego frame: x, y, z, intensity as little-endian f32 (16 bytes a point).
 pub fn point_cloud(time_ns: u64, points: &[LidarPoint]) -> fg::PointCloud {
     use fg::packed_element_field::NumericType;
-    let mut data = Vec::with_capacity(points.len() * 16);
-    for p in points {
-        for v in [p.x, p.y, p.z, p.intensity] {
-            data.extend_from_slice(&v.to_le_bytes());
-        }
+    let mut data = vec![0u8; points.len() * 16];
+    for (bytes, p) in data.chunks_exact_mut(16).zip(points) {
+        bytes[0..4].copy_from_slice(&p.x.to_le_bytes());
+        bytes[4..8].copy_from_slice(&p.y.to_le_bytes());
+        bytes[8..12].copy_from_slice(&p.z.to_le_bytes());
+        bytes[12..16].copy_from_slice(&p.intensity.to_le_bytes());
     }
     fg::PointCloud {
         timestamp: Some(timestamp(time_ns)),
@@ -212,10 +213,11 @@ pub fn point_cloud(time_ns: u64, points: &[LidarPoint]) -> fg::PointCloud {
 pub fn bev_grid(time_ns: u64, bev: &[u8]) -> fg::Grid {
     use fg::packed_element_field::NumericType;
     let n = BEV_CELLS * BEV_CELLS;
-    let mut data = Vec::with_capacity(2 * n);
-    for i in 0..n {
-        data.push(bev[i]);
-        data.push(bev[n + i]);
+    let (below, above) = bev.split_at(n);
+    let mut data = vec![0u8; 2 * n];
+    for ((cell, b), a) in data.chunks_exact_mut(2).zip(below).zip(above) {
+        cell[0] = *b;
+        cell[1] = *a;
     }
     let cell = 1.0 / BEV_CELLS_PER_M;
     fg::Grid {

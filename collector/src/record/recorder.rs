@@ -17,6 +17,7 @@ use mvdata_traffic::scene::LightState;
 
 use crate::episode::{EpisodeSummary, StepView};
 use crate::infractions::InfractionKind;
+use crate::sensors::camera::CameraImage;
 use crate::sensors::rig::{RigConfig, SensorRig};
 use crate::sensors::world::StaticWorld;
 
@@ -53,6 +54,7 @@ pub struct Recorder {
     profile: VehicleProfile,
     rig_config: RigConfig,
     rig: Option<SensorRig>,
+    image: Option<CameraImage>,
     targets: Option<TargetPlanner>,
     meta: EpisodeMeta,
     frames: u64,
@@ -119,6 +121,7 @@ impl Recorder {
             profile: profile.clone(),
             rig_config,
             rig: None,
+            image: None,
             targets: None,
             meta,
             frames: 0,
@@ -300,13 +303,16 @@ impl Recorder {
         let bev = crate::sensors::bev::histogram(&points);
         let lidar_done = Instant::now();
         let c = &rig.config.camera;
-        let mut image = crate::sensors::camera::CameraImage::new(c.width, c.height);
-        crate::sensors::camera::render(c, &rig.world, &prisms, ego, &mut image);
+        // Every pixel is drawn each frame: the image's buffers are reused.
+        let image = self
+            .image
+            .get_or_insert_with(|| CameraImage::new(c.width, c.height));
+        crate::sensors::camera::render(c, &rig.world, &prisms, ego, image);
         let camera_done = Instant::now();
-        let jpeg = m::jpeg(&image);
+        let jpeg = m::jpeg(image);
         let rgb = m::compressed_image(t, jpeg);
-        let depth = m::depth_image(t, &image);
-        let semantic = m::semantic_image(t, &image);
+        let depth = m::depth_image(t, image);
+        let semantic = m::semantic_image(t, image);
         let calibration = m::calibration(t, c);
         let cloud = m::point_cloud(t, &points);
         let grid = m::bev_grid(t, &bev);

@@ -67,6 +67,8 @@ pub struct EpisodeWriter {
     tmp: PathBuf,
     channels: BTreeMap<&'static str, (u16, u32)>,
     mv_schemas: BTreeMap<&'static str, u16>,
+    /// The encoding buffer, reused from message to message (sensor messages are megabytes).
+    buf: Vec<u8>,
 }
 
 impl std::fmt::Debug for EpisodeWriter {
@@ -92,6 +94,11 @@ impl EpisodeWriter {
         let writer = WriteOptions::new()
             .compression(Some(Compression::Zstd))
             .compression_level(ZSTD_LEVEL)
+            // zstd on the worker's own thread: the workers already keep every core busy, and
+            // handing each chunk to a compression thread cost more in locking and switching
+            // than it saved (measured). The bytes are fixed by this choice: zstd's
+            // multi-threaded format differs from its single-threaded one.
+            .compression_threads(0)
             .chunk_size(Some(CHUNK_SIZE))
             .library(format!("mvdata {}", env!("CARGO_PKG_VERSION")))
             .profile("")
@@ -106,6 +113,7 @@ impl EpisodeWriter {
             tmp,
             channels: BTreeMap::new(),
             mv_schemas: BTreeMap::new(),
+            buf: Vec::new(),
         })
     }
 
@@ -176,9 +184,9 @@ impl EpisodeWriter {
                 .map_err(err)?;
             self.channels.insert(topic, (channel, 0));
         }
-        let mut buf = Vec::with_capacity(msg.encoded_len().unwrap_or(256));
-        msg.encode(&mut buf).expect("a Vec grows as needed");
-        self.write_raw(topic, log_time_ns, &buf)
+        self.write_encoded(topic, log_time_ns, |buf| {
+            msg.encode(buf).expect("a Vec grows as needed")
+        })
     }
 
     /// Writes an `mv.*` message (`type_name` like `mv.EgoState`) on a topic.
@@ -212,7 +220,24 @@ impl EpisodeWriter {
                 .map_err(err)?;
             self.channels.insert(topic, (channel, 0));
         }
-        self.write_raw(topic, log_time_ns, &msg.encode_to_vec())
+        self.write_encoded(topic, log_time_ns, |buf| {
+            msg.encode(buf).expect("a Vec grows as needed")
+        })
+    }
+
+    /// Encodes a message into the reused buffer and writes it.
+    fn write_encoded(
+        &mut self,
+        topic: &'static str,
+        log_time_ns: u64,
+        encode: impl FnOnce(&mut Vec<u8>),
+    ) -> Result<(), WriteError> {
+        let mut buf = std::mem::take(&mut self.buf);
+        buf.clear();
+        encode(&mut buf);
+        let written = self.write_raw(topic, log_time_ns, &buf);
+        self.buf = buf;
+        written
     }
 
     /// Ends the current chunk, so the next messages start a new one (the recorder keeps each
@@ -267,9 +292,15 @@ impl EpisodeWriter {
             source,
         };
         let file = buffered.into_inner().map_err(|e| io(e.into_error()))?;
-        file.sync_all().map_err(io)?;
+        // Hash (from the page cache) while the disk syncs: the worker would wait for either.
+        let (synced, hashed) = std::thread::scope(|s| {
+            let sync = s.spawn(|| file.sync_all());
+            let hashed = hash_file(&self.tmp);
+            (sync.join().expect("sync_all does not panic"), hashed)
+        });
+        synced.map_err(io)?;
         drop(file);
-        let (bytes, sha256) = hash_file(&self.tmp).map_err(io)?;
+        let (bytes, sha256) = hashed.map_err(io)?;
         std::fs::rename(&self.tmp, &self.path).map_err(|source| WriteError::Io {
             path: self.path.clone(),
             source,

@@ -156,6 +156,7 @@ pub fn render(
         .enumerate()
         .for_each(|(v, ((rgb, depth), semantic))| {
             let k = -(v as f64 + 0.5 - cy) / f;
+            let sky = sky_color(v, horizon);
             for (u, (dir, stretch, spans)) in columns.iter().enumerate() {
                 let max_t = f64::from(SKY_DEPTH_M) * stretch;
                 let (color, d, c) = match first_hit(spans, prisms, mz, k / stretch, max_t) {
@@ -177,7 +178,7 @@ pub fn render(
                         let s = world.ground.surface(origin + *dir * t);
                         (surface_color(s), (t / stretch) as f32, s.class())
                     }
-                    Hit::Nothing => (sky_color(v, horizon), SKY_DEPTH_M, class::SKY),
+                    Hit::Nothing => (sky, SKY_DEPTH_M, class::SKY),
                 };
                 rgb[3 * u..3 * u + 3].copy_from_slice(&color);
                 depth[u] = d;

@@ -145,7 +145,8 @@ pub fn scan(
                     x: (mx + t * cos_a) as f32,
                     y: (my + t * sin_a) as f32,
                     z: (mz + slope * t) as f32,
-                    intensity: (-ATTENUATION_PER_M * distance).exp() as f32,
+                    // Computed in f32, the precision it is stored in.
+                    intensity: (-(ATTENUATION_PER_M * distance) as f32).exp(),
                 };
             }
         },

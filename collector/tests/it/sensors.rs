@@ -63,6 +63,14 @@ fn flat_ground_rays_land_on_their_rings_and_nothing_beyond_range() {
             "beyond range: {r}"
         );
         *per_ring.entry((r * 100.0).round() as i64).or_default() += 1;
+        // CARLA's intensity model: exp(-0.004 / m x the distance from the sensor).
+        let distance_m = (r * r + 2.5 * 2.5).sqrt();
+        let expected = (-0.004 * distance_m).exp();
+        assert!(
+            (p.intensity as f64 - expected).abs() < 1e-5,
+            "intensity {} at {distance_m} m, expected {expected}",
+            p.intensity
+        );
     }
     // Every downward channel whose ground ring lies within 85 m gives a full ring at exactly
     // mount height / tan(-elevation).

@@ -127,16 +127,9 @@ pub fn log_episode(path: &Path, sink: &Sink) -> Result<EpisodeRecording, Inspect
 fn poses(bytes: &[u8]) -> Result<Vec<PoseSample>, String> {
     let mut poses = Vec::new();
     let mut handle = |_: &str, t: u64, data: &[u8]| -> Result<(), String> {
-        let s = mv::EgoState::decode(data)
+        let pose = crate::episode::decode_pose(data)
             .map_err(|e| format!("/ego/state at {t} ns does not decode: {e}"))?;
-        let p = s.position_world_m.unwrap_or_default();
-        poses.push(PoseSample {
-            time_s: s.time_s,
-            x_m: p.x,
-            y_m: p.y,
-            yaw_rad: s.yaw_rad,
-            speed_mps: s.speed_mps,
-        });
+        poses.push(pose);
         Ok(())
     };
     for_each_message_of(bytes, &["/ego/state"], &mut handle).map_err(|e| match e {
@@ -542,29 +535,9 @@ impl Logger<'_> {
     }
 
     fn points(&self, cloud: &fg::PointCloud) -> Result<(), InspectError> {
-        let offset = |name: &str| {
-            cloud
-                .fields
-                .iter()
-                .find(|f| f.name == name)
-                .map(|f| f.offset as usize)
-        };
-        let (Some(ox), Some(oy), Some(oz)) = (offset("x"), offset("y"), offset("z")) else {
+        let Ok(positions) = crate::episode::cloud_xyz(cloud) else {
             return Ok(());
         };
-        let stride = cloud.point_stride as usize;
-        if stride < 12 {
-            return Ok(());
-        }
-        let f = |p: &[u8], at: usize| {
-            p.get(at..at + 4)
-                .map_or(0.0, |b| f32::from_le_bytes([b[0], b[1], b[2], b[3]]))
-        };
-        let positions: Vec<[f32; 3]> = cloud
-            .data
-            .chunks_exact(stride)
-            .map(|p| [f(p, ox), f(p, oy), f(p, oz)])
-            .collect();
         let colors: Vec<rerun::Color> = positions.iter().map(|p| height_color(p[2])).collect();
         self.log(
             paths::LIDAR,

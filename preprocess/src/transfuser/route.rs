@@ -17,7 +17,7 @@ use mvdata_schemas::proto::mv;
 
 use super::carla;
 use super::files::{write_gray_png, write_json_gz, write_laz};
-use crate::episode::{MessageError, for_each_message_of, precheck_chunks};
+use crate::episode::{FileSource, MessageError, Source, for_each_message_of};
 
 /// Boxes of actors this close to the ego are exported (TransFuser++: 40 m).
 pub const BOX_RANGE_M: f64 = 40.0;
@@ -72,11 +72,12 @@ struct Light {
 
 /// Writes the route folder `dir` (created) from the episode at `path`.
 pub fn export_route(path: &Path, dir: &Path) -> Result<RouteExport, String> {
-    let bytes = std::fs::read(path).map_err(|e| format!("cannot read: {e}"))?;
-    if bytes.len() < 8 || &bytes[..8] != b"\x89MCAP0\r\n" {
+    // Read chunk by chunk: an episode is never held in memory whole.
+    let source = FileSource::open(path).map_err(|e| format!("cannot read: {e}"))?;
+    let mut magic = [0u8; 8];
+    if source.read_at(0, &mut magic).is_err() || &magic != b"\x89MCAP0\r\n" {
         return Err("not an MCAP file (bad magic)".into());
     }
-    precheck_chunks(&bytes)?;
     for sub in [
         "rgb",
         "semantics",
@@ -88,7 +89,7 @@ pub fn export_route(path: &Path, dir: &Path) -> Result<RouteExport, String> {
         std::fs::create_dir_all(dir.join(sub))
             .map_err(|e| format!("{}: {e}", dir.join(sub).display()))?;
     }
-    let light = read_light(&bytes, dir)?;
+    let light = read_light(&source, dir)?;
     let physics = light
         .physics
         .clone()
@@ -137,7 +138,8 @@ pub fn export_route(path: &Path, dir: &Path) -> Result<RouteExport, String> {
             }
             _ => {
                 let cloud = fg::PointCloud::decode(data).map_err(bad)?;
-                let points = ego_points(&cloud).map_err(|e| format!("{topic} at {t} ns: {e}"))?;
+                let points = crate::episode::cloud_xyz(&cloud)
+                    .map_err(|e| format!("{topic} at {t} ns: {e}"))?;
                 lidar_points += points.len() as u64;
                 let carla_points: Vec<[f64; 3]> = points
                     .iter()
@@ -155,7 +157,7 @@ pub fn export_route(path: &Path, dir: &Path) -> Result<RouteExport, String> {
         }
         Ok(())
     };
-    for_each_message_of(&bytes, &HEAVY_TOPICS, &mut heavy).map_err(|e| match e {
+    for_each_message_of(&source, &HEAVY_TOPICS, &mut heavy).map_err(|e| match e {
         MessageError::Mcap(what) | MessageError::Handler(what) => what,
     })?;
     for (k, done) in written.iter().enumerate() {
@@ -194,7 +196,7 @@ fn check_size(m: &fg::RawImage, pixels: usize, topic: &str) -> Result<(), String
 }
 
 /// Pass 1: state, plan, targets, actors; the camera JPEGs are written as they come.
-fn read_light(bytes: &[u8], dir: &Path) -> Result<Light, String> {
+fn read_light(source: &FileSource, dir: &Path) -> Result<Light, String> {
     let mut light = Light::default();
     let mut handle = |topic: &str, t: u64, data: &[u8]| -> Result<(), String> {
         let bad = |e: prost::DecodeError| format!("{topic} at {t} ns does not decode: {e}");
@@ -248,35 +250,13 @@ fn read_light(bytes: &[u8], dir: &Path) -> Result<Light, String> {
     };
     let mut topics = LIGHT_TOPICS.to_vec();
     topics.push(INFRACTIONS);
-    for_each_message_of(bytes, &topics, &mut handle).map_err(|e| match e {
+    for_each_message_of(source, &topics, &mut handle).map_err(|e| match e {
         MessageError::Mcap(what) | MessageError::Handler(what) => what,
     })?;
     Ok(light)
 }
 
 /// Points (x, y, z) of a cloud in the ego frame.
-fn ego_points(cloud: &fg::PointCloud) -> Result<Vec<[f32; 3]>, String> {
-    let offset = |name: &str| {
-        cloud
-            .fields
-            .iter()
-            .find(|f| f.name == name)
-            .map(|f| f.offset as usize)
-            .ok_or_else(|| format!("no field {name:?}"))
-    };
-    let (ox, oy, oz) = (offset("x")?, offset("y")?, offset("z")?);
-    let stride = cloud.point_stride as usize;
-    if stride < 12 || [ox, oy, oz].iter().any(|o| o + 4 > stride) {
-        return Err(format!("bad point stride {stride}"));
-    }
-    let f = |p: &[u8], at: usize| f32::from_le_bytes([p[at], p[at + 1], p[at + 2], p[at + 3]]);
-    Ok(cloud
-        .data
-        .chunks_exact(stride)
-        .map(|p| [f(p, ox), f(p, oy), f(p, oz)])
-        .collect())
-}
-
 fn step_at(light: &Light, t: u64) -> Result<(&Step, &mv::EgoState), String> {
     let step = light
         .steps

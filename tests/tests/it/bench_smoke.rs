@@ -24,10 +24,12 @@ fn the_benchmark_command_writes_its_table() {
     for row in [
         "collection: recorded 4 Hz frames per second, 1 worker",
         "collection: 2 workers on 2 cores",
+        "collection: frames per second per core, every core busy",
         "collection per recorded frame: MCAP writing (zstd)",
         "MCAP writing per core",
         "mvprep shards, 1 thread: input MB/s",
         "mvprep shards vs the Python pipeline",
+        "mvprep shards, 2 threads: input MB/s",
         "mvprep export --format transfuser, 1 thread",
         "mvprep rerun: an episode to .rrd",
         "peak memory (max RSS): mvprep, 1 thread",

@@ -190,16 +190,36 @@ fn a_short_catalogue_run_reads_back_with_the_python_mcap_readers() {
 }
 
 #[test]
-fn files_are_identical_for_any_jobs_and_shard_split_and_seeds_matter() {
+fn files_are_identical_for_any_jobs_threads_and_shard_split_and_seeds_matter() {
     let dir = tempfile::tempdir().unwrap();
     let vehicles = vehicles_file(dir.path());
     let one = dir.path().join("one");
     let two = dir.path().join("two");
-    assert_eq!(collect(&vehicles, &one, &["--jobs", "1"]).0, Some(0));
+    let threads = dir.path().join("threads");
+    assert_eq!(
+        collect(
+            &vehicles,
+            &one,
+            &["--jobs", "1", "--threads-per-worker", "1"]
+        )
+        .0,
+        Some(0)
+    );
     assert_eq!(collect(&vehicles, &two, &["--jobs", "2"]).0, Some(0));
+    // The camera and the LiDAR spread over several threads.
+    assert_eq!(
+        collect(
+            &vehicles,
+            &threads,
+            &["--jobs", "1", "--threads-per-worker", "3"]
+        )
+        .0,
+        Some(0)
+    );
     let reference = episode_hashes(&one);
     assert_eq!(reference.len(), 3);
     assert_eq!(episode_hashes(&two), reference);
+    assert_eq!(episode_hashes(&threads), reference);
 
     // The same plan split into two shards on two "machines".
     let mut args = vec!["plan", "--vehicle-set", &vehicles];
