@@ -73,35 +73,21 @@ fn unit_hash(name: &str) -> f64 {
     u64::from_le_bytes(d[..8].try_into().expect("8 bytes")) as f64 / 2f64.powi(64)
 }
 
-/// Bytes read from the start of an episode to find its physics message.
-const HEAD_BYTES: u64 = 16 << 20;
-
 /// The physics of an episode: its profile re-laid out for the requested layout.
 fn episode_physics(path: &Path, layout: PhysicsLayout) -> Result<(String, VehiclePhysics), String> {
+    use crate::episode::{FileSource, Source, for_each_message_of};
     use prost::Message;
-    // The physics message comes first: the file's head holds it (episodes use 4 MiB chunks).
-    let mut bytes = Vec::new();
-    std::io::Read::read_to_end(
-        &mut std::io::Read::take(
-            std::fs::File::open(path)
-                .map_err(|e| format!("{}: cannot read: {e}", path.display()))?,
-            HEAD_BYTES,
-        ),
-        &mut bytes,
-    )
-    .map_err(|e| format!("{}: cannot read: {e}", path.display()))?;
-    if bytes.len() < 8 || &bytes[..8] != b"\x89MCAP0\r\n" {
+    let source =
+        FileSource::open(path).map_err(|e| format!("{}: cannot read: {e}", path.display()))?;
+    let mut magic = [0u8; 8];
+    if source.read_at(0, &mut magic).is_err() || &magic != b"\x89MCAP0\r\n" {
         return Err(format!("{}: not an MCAP file (bad magic)", path.display()));
     }
-    crate::episode::precheck_chunks(&bytes).map_err(|e| format!("{}: {e}", path.display()))?;
     let mut found = None;
-    // Stop at the physics message (an episode's first): the handler's error ends the walk.
-    let walk = crate::episode::for_each_message(&bytes, &mut |topic, _, data| {
-        if topic == "/vehicle/physics" {
-            found = Some(mvdata_schemas::proto::mv::VehiclePhysics::decode(data));
-            return Err(());
-        }
-        Ok(())
+    // Only the chunk holding the physics message is read; the handler's error ends the walk.
+    let walk = for_each_message_of(&source, &["/vehicle/physics"], &mut |_, _, data| {
+        found = Some(mvdata_schemas::proto::mv::VehiclePhysics::decode(data));
+        Err(())
     });
     if let Err(crate::episode::MessageError::Mcap(what)) = walk {
         return Err(format!("{}: {what}", path.display()));
