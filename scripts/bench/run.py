@@ -150,25 +150,39 @@ def bench(work, smoke):
     # mvprep against zstd -d and the Python pipeline on the same episodes.
     episodes = sorted((c2["out"] / "episodes").glob("*.mcap"))
     in_bytes = sum(p.stat().st_size for p in episodes)
-    wall, prep_rss, _ = timed([REL / "mvprep", "shards", c2["out"], "-o", work / "ds", "--jobs", 1, "--val-fraction", 0, "--include-infractions"])
-    index = json.loads((work / "ds" / "index.json").read_text())
-    samples = sum(s["samples"] for s in index["splits"].values())
-    prep_mb_s = in_bytes / 2**20 / wall
     raw = work / "payloads.bin"
     run([REL / "examples" / "mcap_payloads", raw] + episodes)
     run(["zstd", "-q", "-1", "-T1", "-f", raw, "-o", work / "payloads.zst"])
     zst_bytes = (work / "payloads.zst").stat().st_size
-    started = time.perf_counter()
-    run(["zstd", "-q", "-d", "-T1", "-f", work / "payloads.zst", "-o", os.devnull])
-    zstd_mb_s = zst_bytes / 2**20 / (time.perf_counter() - started)
-    py = run([PY, ROOT / "scripts" / "bench" / "python_pipeline.py", work / "py.shard"] + episodes).stdout.split()
-    py_mb_s = int(py[0]) / 2**20 / float(py[2])
+    # Runs of a second or two on a shared machine: each figure is the best of 3 rounds, the four
+    # commands interleaved in every round.
+    walls = {"prep1": [], "prep2": [], "zstd": [], "py": []}
+    for _ in range(1 if smoke else 3):
+        for d in ("ds", "ds2"):
+            shutil.rmtree(work / d, ignore_errors=True)
+        w, prep_rss, _ = timed([REL / "mvprep", "shards", c2["out"], "-o", work / "ds", "--jobs", 1, "--val-fraction", 0,
+                                "--include-infractions"])
+        walls["prep1"].append(w)
+        w, _, _ = timed([REL / "mvprep", "shards", c2["out"], "-o", work / "ds2", "--jobs", 2, "--val-fraction", 0,
+                         "--include-infractions"])
+        walls["prep2"].append(w)
+        started = time.perf_counter()
+        run(["zstd", "-q", "-d", "-T1", "-f", work / "payloads.zst", "-o", os.devnull])
+        walls["zstd"].append(time.perf_counter() - started)
+        py = run([PY, ROOT / "scripts" / "bench" / "python_pipeline.py", work / "py.shard"] + episodes).stdout.split()
+        walls["py"].append(float(py[2]))
+    wall, wall2 = min(walls["prep1"]), min(walls["prep2"])
+    index = json.loads((work / "ds" / "index.json").read_text())
+    samples = sum(s["samples"] for s in index["splits"].values())
+    prep_mb_s = in_bytes / 2**20 / wall
+    zstd_mb_s = zst_bytes / 2**20 / min(walls["zstd"])
+    py_mb_s = int(py[0]) / 2**20 / min(walls["py"])
+    py_samples_s = int(py[1]) / min(walls["py"])
     row("mvprep shards, 1 thread: input MB/s", f"{prep_mb_s:.0f} MB/s ({samples / wall:.0f} samples/s)", ">= 0.5x zstd -d",
         f"zstd -d -T1 of the same payloads at level 1: {zstd_mb_s:.0f} MB/s ({prep_mb_s / zstd_mb_s:.2f}x)", prep_mb_s >= 0.5 * zstd_mb_s)
     row("mvprep shards vs the Python pipeline (mcap + protobuf + numpy + msgpack + zstandard), 1 thread each",
-        f"{prep_mb_s / py_mb_s:.1f}x", ">= 10x", f"Python: {py_mb_s:.1f} MB/s ({int(py[1]) / float(py[2]):.0f} samples/s)",
+        f"{prep_mb_s / py_mb_s:.1f}x", ">= 10x", f"Python: {py_mb_s:.1f} MB/s ({py_samples_s:.0f} samples/s)",
         prep_mb_s / py_mb_s >= 10)
-    wall2, _, _ = timed([REL / "mvprep", "shards", c2["out"], "-o", work / "ds2", "--jobs", 2, "--val-fraction", 0, "--include-infractions"])
     row("mvprep shards, 2 threads: input MB/s", f"{in_bytes / 2**20 / wall2:.0f} MB/s ({samples / wall2:.0f} samples/s)", "-",
         f"{wall / wall2:.2f}x of 1 thread; {in_bytes / 2**20 / wall2 / py_mb_s:.1f}x the Python pipeline")
 
