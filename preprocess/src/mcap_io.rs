@@ -195,12 +195,22 @@ impl ChunkReader {
             .ok()
             .filter(|l| (RECORD_PREFIX as u64..=MAX_CHUNK_BYTES).contains(&(*l as u64)))
             .ok_or_else(|| corrupt(format!("the chunk index at byte {at} has a bad length")))?;
-        self.record.resize(length, 0);
-        source.read_at(at, &mut self.record).map_err(|_| {
+        let outside = || {
             MessageError::Mcap(format!(
                 "corrupt MCAP: a chunk index points outside the file (offset {at})"
             ))
-        })?;
+        };
+        // Checked before the buffer grows: a bad index must not cost a large allocation.
+        if at
+            .checked_add(length as u64)
+            .is_none_or(|end| end > source.size())
+        {
+            return Err(outside());
+        }
+        self.record.resize(length, 0);
+        source
+            .read_at(at, &mut self.record)
+            .map_err(|_| outside())?;
         let body_length = u64::from_le_bytes(self.record[1..RECORD_PREFIX].try_into().unwrap());
         if self.record[0] != OP_CHUNK || body_length != (length - RECORD_PREFIX) as u64 {
             return Err(corrupt(format!(
@@ -274,24 +284,40 @@ fn for_each_record<E>(
             .and_then(|l| rest.get(RECORD_PREFIX..RECORD_PREFIX.checked_add(l)?))
             .ok_or_else(|| corrupt("a record runs past its chunk"))?;
         rest = &rest[RECORD_PREFIX + body.len()..];
-        match mcap::parse_record(op, body).map_err(corrupt)? {
-            Record::Channel(c) => {
-                channels.insert(c.id, c.topic);
-            }
-            Record::Message { header, data } => {
-                if only.is_some_and(|ids| !ids.contains(&header.channel_id)) {
-                    continue;
-                }
-                let topic = channels.get(&header.channel_id).ok_or_else(|| {
-                    MessageError::Mcap(format!(
-                        "corrupt MCAP: a message on unknown channel {}",
-                        header.channel_id
-                    ))
-                })?;
-                f(topic, header.log_time, &data).map_err(MessageError::Handler)?;
-            }
-            _ => {}
+        on_record(
+            mcap::parse_record(op, body).map_err(corrupt)?,
+            channels,
+            only,
+            f,
+        )?;
+    }
+    Ok(())
+}
+
+/// Learns a channel, or hands on a message (of the `only` channels when given).
+fn on_record<E>(
+    record: Record<'_>,
+    channels: &mut BTreeMap<u16, String>,
+    only: Option<&BTreeSet<u16>>,
+    f: &mut MessageHandler<'_, E>,
+) -> Result<(), MessageError<E>> {
+    match record {
+        Record::Channel(c) => {
+            channels.insert(c.id, c.topic);
         }
+        Record::Message { header, data } => {
+            if only.is_some_and(|ids| !ids.contains(&header.channel_id)) {
+                return Ok(());
+            }
+            let topic = channels.get(&header.channel_id).ok_or_else(|| {
+                MessageError::Mcap(format!(
+                    "corrupt MCAP: a message on unknown channel {}",
+                    header.channel_id
+                ))
+            })?;
+            f(topic, header.log_time, &data).map_err(MessageError::Handler)?;
+        }
+        _ => {}
     }
     Ok(())
 }
@@ -317,23 +343,12 @@ fn walk<E>(
                 reader.notify_read(k);
                 remaining = &remaining[k..];
             }
-            LinearReadEvent::Record { opcode, data } => {
-                match mcap::parse_record(opcode, data).map_err(corrupt)? {
-                    Record::Channel(c) => {
-                        channels.insert(c.id, c.topic);
-                    }
-                    Record::Message { header, data } => {
-                        let topic = channels.get(&header.channel_id).ok_or_else(|| {
-                            MessageError::Mcap(format!(
-                                "corrupt MCAP: a message on unknown channel {}",
-                                header.channel_id
-                            ))
-                        })?;
-                        f(topic, header.log_time, &data).map_err(MessageError::Handler)?;
-                    }
-                    _ => {}
-                }
-            }
+            LinearReadEvent::Record { opcode, data } => on_record(
+                mcap::parse_record(opcode, data).map_err(corrupt)?,
+                channels,
+                None,
+                f,
+            )?,
         }
     }
     Ok(())
