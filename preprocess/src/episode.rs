@@ -12,8 +12,8 @@ use mvdata_schemas::proto::foxglove_messages as fg;
 use mvdata_schemas::proto::mv;
 
 pub use crate::mcap_io::{
-    FileSource, MessageError, MessageHandler, Source, for_each_message, for_each_message_of,
-    precheck_chunks,
+    FileSource, MessageError, MessageHandler, Source, check_magic, for_each_message,
+    for_each_message_of, precheck_chunks,
 };
 
 /// Why an episode file cannot be used.
@@ -140,10 +140,7 @@ pub fn read_episode_from<S: Source + ?Sized>(
         path: path.to_owned(),
         what,
     };
-    let mut magic = [0u8; 8];
-    if source.read_at(0, &mut magic).is_err() || &magic != b"\x89MCAP0\r\n" {
-        return Err(err("not an MCAP file (bad magic)".into()));
-    }
+    check_magic(source).map_err(err)?;
     let mut physics = None;
     let mut summary = None;
     let mut poses = Vec::new();

@@ -82,6 +82,18 @@ impl Source for FileSource {
     }
 }
 
+/// The MCAP magic at the start of every file.
+const MAGIC: &[u8; 8] = b"\x89MCAP0\r\n";
+
+/// An error unless the source starts with the MCAP magic.
+pub fn check_magic<S: Source + ?Sized>(source: &S) -> Result<(), String> {
+    let mut magic = [0u8; 8];
+    if source.read_at(0, &mut magic).is_err() || &magic != MAGIC {
+        return Err("not an MCAP file (bad magic)".into());
+    }
+    Ok(())
+}
+
 /// Receives (topic, log time in ns, payload) of each message.
 pub type MessageHandler<'a, E> = dyn FnMut(&str, u64, &[u8]) -> Result<(), E> + 'a;
 

@@ -75,14 +75,11 @@ fn unit_hash(name: &str) -> f64 {
 
 /// The physics of an episode: its profile re-laid out for the requested layout.
 fn episode_physics(path: &Path, layout: PhysicsLayout) -> Result<(String, VehiclePhysics), String> {
-    use crate::episode::{FileSource, Source, for_each_message_of};
+    use crate::episode::{FileSource, check_magic, for_each_message_of};
     use prost::Message;
     let source =
         FileSource::open(path).map_err(|e| format!("{}: cannot read: {e}", path.display()))?;
-    let mut magic = [0u8; 8];
-    if source.read_at(0, &mut magic).is_err() || &magic != b"\x89MCAP0\r\n" {
-        return Err(format!("{}: not an MCAP file (bad magic)", path.display()));
-    }
+    check_magic(&source).map_err(|e| format!("{}: {e}", path.display()))?;
     let mut found = None;
     // Only the chunk holding the physics message is read; the handler's error ends the walk.
     let walk = for_each_message_of(&source, &["/vehicle/physics"], &mut |_, _, data| {

@@ -12,7 +12,8 @@ use mvdata_schemas::proto::mv;
 use super::style::{self, PLAN_COLOR, TARGET_COLOR, WAYPOINT_COLOR};
 use super::{InspectError, Sink};
 use crate::episode::{
-    EpisodeError, MessageError, PoseSample, for_each_message, for_each_message_of, precheck_chunks,
+    EpisodeError, MessageError, PoseSample, check_magic, for_each_message, for_each_message_of,
+    precheck_chunks,
 };
 use crate::labels::{self, LabelConfig};
 
@@ -85,9 +86,7 @@ pub fn log_episode(path: &Path, sink: &Sink) -> Result<EpisodeRecording, Inspect
         what,
     };
     let bytes = std::fs::read(path).map_err(|e| err(format!("cannot read: {e}")))?;
-    if bytes.len() < 8 || &bytes[..8] != b"\x89MCAP0\r\n" {
-        return Err(err("not an MCAP file (bad magic)".into()).into());
-    }
+    check_magic(&bytes[..]).map_err(err)?;
     precheck_chunks(&bytes).map_err(err)?;
     let summary = mcap::Summary::read(&bytes)
         .map_err(|e| err(format!("corrupt MCAP summary: {e}")))?

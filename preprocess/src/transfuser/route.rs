@@ -17,7 +17,7 @@ use mvdata_schemas::proto::mv;
 
 use super::carla;
 use super::files::{write_gray_png, write_json_gz, write_laz};
-use crate::episode::{FileSource, MessageError, Source, for_each_message_of};
+use crate::episode::{FileSource, MessageError, check_magic, for_each_message_of};
 
 /// Boxes of actors this close to the ego are exported (TransFuser++: 40 m).
 pub const BOX_RANGE_M: f64 = 40.0;
@@ -74,10 +74,7 @@ struct Light {
 pub fn export_route(path: &Path, dir: &Path) -> Result<RouteExport, String> {
     // Read chunk by chunk: an episode is never held in memory whole.
     let source = FileSource::open(path).map_err(|e| format!("cannot read: {e}"))?;
-    let mut magic = [0u8; 8];
-    if source.read_at(0, &mut magic).is_err() || &magic != b"\x89MCAP0\r\n" {
-        return Err("not an MCAP file (bad magic)".into());
-    }
+    check_magic(&source)?;
     for sub in [
         "rgb",
         "semantics",
@@ -256,7 +253,6 @@ fn read_light(source: &FileSource, dir: &Path) -> Result<Light, String> {
     Ok(light)
 }
 
-/// Points (x, y, z) of a cloud in the ego frame.
 fn step_at(light: &Light, t: u64) -> Result<(&Step, &mv::EgoState), String> {
     let step = light
         .steps
