@@ -7,6 +7,7 @@ pub mod fixture;
 pub mod inspect;
 pub mod labels;
 pub mod mcap_io;
+pub mod ordered;
 pub mod physics;
 pub mod prep;
 pub mod sample;

@@ -13,8 +13,9 @@ use sha2::{Digest, Sha256};
 
 use mvdata_schemas::PhysicsLayout;
 
-use crate::episode::{EpisodeData, Wanted, read_episode};
+use crate::episode::{FileSource, Source, Wanted, stream_episode};
 use crate::labels::{LabelConfig, waypoints};
+use crate::ordered::for_each_in_order;
 use crate::physics::Bounds;
 use crate::sample::{Array, Sample};
 use crate::select::{Filter, Selected, partial_dir, select};
@@ -75,7 +76,7 @@ fn unit_hash(name: &str) -> f64 {
 
 /// The physics of an episode: its profile re-laid out for the requested layout.
 fn episode_physics(path: &Path, layout: PhysicsLayout) -> Result<(String, VehiclePhysics), String> {
-    use crate::episode::{FileSource, check_magic, for_each_message_of};
+    use crate::episode::{check_magic, for_each_message_of};
     use prost::Message;
     let source =
         FileSource::open(path).map_err(|e| format!("{}: cannot read: {e}", path.display()))?;
@@ -115,69 +116,77 @@ fn episode_physics(path: &Path, layout: PhysicsLayout) -> Result<(String, Vehicl
     ))
 }
 
-/// The samples of one episode, encoded and compressed.
+/// The samples of one episode, compressed, with their statistics and the file's size.
+struct EpisodeSamples {
+    frames: Vec<Vec<u8>>,
+    stats: EpisodeStats,
+    input_bytes: u64,
+}
+
+/// Streams one episode into compressed samples (on the calling thread; only the frames of the
+/// label horizon are held, the samples compressed as soon as their labels are known).
 fn episode_samples(
-    data: &EpisodeData,
+    config: &PrepConfig,
+    selected: &Selected,
     physics: &VehiclePhysics,
     bounds: &Bounds,
-    labels: &LabelConfig,
-    episode: &str,
-    vehicle: &str,
-) -> (Vec<Vec<u8>>, EpisodeStats) {
+) -> Result<EpisodeSamples, String> {
+    let labels = &config.labels;
     let (normalized, outside) = bounds.normalize(&physics.raw, &physics.mask);
     let d = physics.raw.len() as u32;
+    let physics_mask: Vec<u8> = physics.mask.iter().map(|m| *m as u8).collect();
+    let source = FileSource::open(&selected.path)
+        .map_err(|e| format!("{}: cannot read: {e}", selected.path.display()))?;
+    let horizon_s = labels.pred_len as f64 * labels.wp_interval_s;
     let mut stats = EpisodeStats::default();
-    let frames: Vec<(usize, &crate::episode::Frame)> = data
-        .frames
-        .iter()
-        .enumerate()
-        .filter(|(_, f)| f.time_s >= labels.skip_first_s - 1e-9)
-        .collect();
-    let out: Vec<Vec<u8>> = frames
-        .par_iter()
-        .filter_map(|(k, frame)| {
-            let wps = waypoints(&data.poses, frame.time_s, labels)?;
+    let mut frames = Vec::new();
+    stream_episode(
+        &source,
+        &selected.path,
+        config.wanted,
+        horizon_s,
+        &mut |frame, poses| {
+            if frame.time_s < labels.skip_first_s - 1e-9 {
+                return Ok(());
+            }
+            let Some(wps) = waypoints(poses, frame.time_s, labels) else {
+                return Ok(());
+            };
             let (w, h) = frame.image_size;
             let sample = Sample {
-                rgb_jpeg: frame.rgb_jpeg.clone(),
-                lidar_bev: Array::u8(&[2, 256, 256], frame.bev.clone()),
+                rgb_jpeg: frame.rgb_jpeg,
+                lidar_bev: Array::u8(&[2, 256, 256], frame.bev),
                 waypoints: Array::f32(&[labels.pred_len as u32, 2], wps.iter().flatten().copied()),
                 target_point: Array::f32(&[2], frame.target_point),
                 command: frame.command,
                 speed: frame.speed_mps,
                 control: Array::f32(&[3], frame.control),
                 physics: Array::f32(&[d], normalized.iter().copied()),
-                physics_mask: Array::u8(&[d], physics.mask.iter().map(|m| *m as u8).collect()),
+                physics_mask: Array::u8(&[d], physics_mask.clone()),
                 physics_raw: Array::f32(&[d], physics.raw.iter().map(|v| *v as f32)),
-                vehicle: vehicle.to_owned(),
-                episode: episode.to_owned(),
-                frame: *k as u32,
+                vehicle: selected.vehicle.clone(),
+                episode: selected.episode.clone(),
+                frame: frame.index as u32,
                 time_s: frame.time_s,
-                depth: frame.depth.as_ref().map(|b| Array {
+                depth: frame.depth.map(|data| Array {
                     dtype: "float32".into(),
                     shape: vec![h, w],
-                    data: b.clone(),
+                    data,
                 }),
-                semantic: frame
-                    .semantic
-                    .as_ref()
-                    .map(|b| Array::u8(&[h, w], b.clone())),
+                semantic: frame.semantic.map(|data| Array::u8(&[h, w], data)),
             };
-            Some((
-                compress(&sample),
-                wps.last().copied().unwrap_or([0.0, 0.0]),
-                frame.speed_mps,
-            ))
-        })
-        .collect::<Vec<_>>()
-        .into_iter()
-        .map(|(bytes, last_wp, speed)| {
-            stats.add(last_wp, speed);
-            bytes
-        })
-        .collect();
-    stats.physics_outside = if out.is_empty() { 0 } else { outside };
-    (out, stats)
+            frames.push(compress(&sample));
+            stats.add(wps.last().copied().unwrap_or([0.0, 0.0]), frame.speed_mps);
+            Ok(())
+        },
+    )
+    .map_err(|e| e.to_string())?;
+    stats.physics_outside = if frames.is_empty() { 0 } else { outside };
+    Ok(EpisodeSamples {
+        frames,
+        stats,
+        input_bytes: source.size(),
+    })
 }
 
 #[derive(Debug, Clone, Default)]
@@ -264,8 +273,8 @@ pub fn run(config: &PrepConfig) -> Result<PrepReport> {
     for (s, p) in selected.into_iter().zip(physics) {
         match p {
             Ok((id, phys)) => {
-                vehicles.entry(id).or_insert(phys);
-                usable.push(s);
+                vehicles.entry(id.clone()).or_insert(phys);
+                usable.push((s, id));
             }
             Err(error) if config.strict => bail!(error),
             Err(error) => skipped.push(Skipped {
@@ -363,13 +372,19 @@ pub(crate) fn pool(jobs: usize) -> Result<rayon::ThreadPool> {
 fn write_dataset(
     config: &PrepConfig,
     root: &Path,
-    episodes: &[Selected],
+    episodes: &[(Selected, String)],
     split_of: &dyn Fn(&Selected) -> &'static str,
     vehicles: &BTreeMap<String, VehiclePhysics>,
     bounds: &Bounds,
     skipped: &mut Vec<Skipped>,
 ) -> Result<Written> {
-    let pool = pool(config.jobs)?;
+    // One thread: everything on this one. More: episodes are read and compressed on the pool,
+    // a few ahead, while this thread writes them in order.
+    let pool = if config.jobs > 1 {
+        Some(pool(config.jobs)?)
+    } else {
+        None
+    };
     let max_bytes = (config.shard_size_mb * 1024.0 * 1024.0) as u64;
     let mut index_splits = serde_json::Map::new();
     let mut stats_splits = serde_json::Map::new();
@@ -377,50 +392,37 @@ fn write_dataset(
     let mut episodes_per_split = BTreeMap::new();
     let mut input_bytes = 0u64;
     for split in ["train", "val", "holdout"] {
-        let of_split: Vec<&Selected> = episodes.iter().filter(|e| split_of(e) == split).collect();
+        let of_split: Vec<&(Selected, String)> = episodes
+            .iter()
+            .filter(|(e, _)| split_of(e) == split)
+            .collect();
         let mut writer = ShardWriter::new(root, split, max_bytes)?;
         let mut per_vehicle: BTreeMap<String, EpisodeStats> = BTreeMap::new();
         let mut frames_left: BTreeMap<&str, usize> = BTreeMap::new();
         let mut used_episodes = 0;
-        for batch in of_split.chunks(config.jobs.max(1) * 2) {
-            let read: Vec<(usize, Result<EpisodeData, String>)> = pool.install(|| {
-                batch
-                    .par_iter()
-                    .map(|e| {
-                        let bytes = std::fs::metadata(&e.path)
-                            .map(|m| m.len() as usize)
-                            .unwrap_or(0);
-                        (
-                            bytes,
-                            read_episode(&e.path, config.wanted).map_err(|err| err.to_string()),
-                        )
-                    })
-                    .collect()
-            });
-            for (selected, (bytes, data)) in batch.iter().zip(read) {
-                input_bytes += bytes as u64;
-                let data = match data {
-                    Ok(d) => d,
+        for_each_in_order(
+            pool.as_ref(),
+            2 * config.jobs,
+            &of_split,
+            |(selected, id)| episode_samples(config, selected, &vehicles[id], bounds),
+            |i, result| -> Result<()> {
+                let selected = &of_split[i].0;
+                let EpisodeSamples {
+                    frames,
+                    stats,
+                    input_bytes: bytes,
+                } = match result {
+                    Ok(r) => r,
                     Err(error) if config.strict => bail!(error),
                     Err(error) => {
                         skipped.push(Skipped {
                             path: selected.path.display().to_string(),
                             error,
                         });
-                        continue;
+                        return Ok(());
                     }
                 };
-                let physics = &vehicles[&data.physics.id];
-                let (frames, stats) = pool.install(|| {
-                    episode_samples(
-                        &data,
-                        physics,
-                        bounds,
-                        &config.labels,
-                        &selected.episode,
-                        &selected.vehicle,
-                    )
-                });
+                input_bytes += bytes;
                 let left = frames_left
                     .entry(&selected.vehicle)
                     .or_insert(config.max_frames.unwrap_or(usize::MAX));
@@ -445,8 +447,9 @@ fn write_dataset(
                     .entry(selected.vehicle.clone())
                     .or_default()
                     .merge(&kept);
-            }
-        }
+                Ok(())
+            },
+        )?;
         let shards: Vec<ShardInfo> = writer.finish()?;
         let total: u64 = shards.iter().map(|s| s.samples).sum();
         let mut all = EpisodeStats::default();

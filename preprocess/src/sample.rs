@@ -80,7 +80,15 @@ pub struct Sample {
 impl Sample {
     /// MessagePack with field names (a map per sample).
     pub fn to_msgpack(&self) -> Vec<u8> {
-        rmp_serde::to_vec_named(self).expect("a sample is plain data and always serialises")
+        let mut out = Vec::new();
+        self.write_msgpack(&mut out);
+        out
+    }
+
+    /// Appends the MessagePack of [`Sample::to_msgpack`] to `out`.
+    pub fn write_msgpack(&self, out: &mut Vec<u8>) {
+        rmp_serde::encode::write_named(out, self)
+            .expect("a sample is plain data and always serialises");
     }
 
     pub fn from_msgpack(bytes: &[u8]) -> Result<Sample, rmp_serde::decode::Error> {

@@ -27,21 +27,35 @@ pub struct ShardInfo {
     pub sha256: String,
 }
 
+/// A thread's zstd context and buffers, reused from sample to sample (a context per sample
+/// cost more than compressing some samples; fresh buffers cost page faults).
+struct Compression {
+    zstd: zstd::bulk::Compressor<'static>,
+    msgpack: Vec<u8>,
+    frame: Vec<u8>,
+}
+
 thread_local! {
-    /// One compression context per thread, reused from sample to sample (creating one per
-    /// sample cost more than compressing some samples).
-    static COMPRESSOR: std::cell::RefCell<zstd::bulk::Compressor<'static>> =
-        std::cell::RefCell::new(
-            zstd::bulk::Compressor::new(ZSTD_LEVEL).expect("zstd accepts its own levels"),
-        );
+    static COMPRESSION: std::cell::RefCell<Compression> = std::cell::RefCell::new(Compression {
+        zstd: zstd::bulk::Compressor::new(ZSTD_LEVEL).expect("zstd accepts its own levels"),
+        msgpack: Vec::new(),
+        frame: Vec::new(),
+    });
 }
 
 /// Compresses one encoded sample into its frame.
 pub fn compress(sample: &Sample) -> Vec<u8> {
-    let msgpack = sample.to_msgpack();
-    COMPRESSOR
-        .with_borrow_mut(|c| c.compress(&msgpack))
-        .expect("compressing into memory cannot fail")
+    COMPRESSION.with_borrow_mut(|c| {
+        c.msgpack.clear();
+        sample.write_msgpack(&mut c.msgpack);
+        c.frame.clear();
+        c.frame
+            .reserve(zstd::zstd_safe::compress_bound(c.msgpack.len()));
+        c.zstd
+            .compress_to_buffer(&c.msgpack, &mut c.frame)
+            .expect("the buffer holds zstd's bound");
+        c.frame.clone()
+    })
 }
 
 struct Open {

@@ -156,7 +156,9 @@ def bench(work, smoke):
     zst_bytes = (work / "payloads.zst").stat().st_size
     # Runs of a second or two on a shared machine: each figure is the best of 3 rounds, the four
     # commands interleaved in every round.
-    walls = {"prep1": [], "prep2": [], "zstd": [], "py": []}
+    walls = {"prep1": [], "prep2": [], "zstd": [], "py": [], "share": []}
+    # NumPy's OpenBLAS would otherwise start a thread per core: the Python pipeline gets one.
+    one_thread = dict(os.environ, OPENBLAS_NUM_THREADS="1", OMP_NUM_THREADS="1")
     for _ in range(1 if smoke else 3):
         for d in ("ds", "ds2"):
             shutil.rmtree(work / d, ignore_errors=True)
@@ -169,8 +171,10 @@ def bench(work, smoke):
         started = time.perf_counter()
         run(["zstd", "-q", "-d", "-T1", "-f", work / "payloads.zst", "-o", os.devnull])
         walls["zstd"].append(time.perf_counter() - started)
-        py = run([PY, ROOT / "scripts" / "bench" / "python_pipeline.py", work / "py.shard"] + episodes).stdout.split()
+        py = run([PY, ROOT / "scripts" / "bench" / "python_pipeline.py", work / "py.shard"] + episodes, env=one_thread).stdout.split()
         walls["py"].append(float(py[2]))
+        share = run([PY, ROOT / "scripts" / "bench" / "zstd_share.py", work / "ds"] + episodes, env=one_thread).stdout
+        walls["share"].append(float(share))
     wall, wall2 = min(walls["prep1"]), min(walls["prep2"])
     index = json.loads((work / "ds" / "index.json").read_text())
     samples = sum(s["samples"] for s in index["splits"].values())
@@ -183,6 +187,10 @@ def bench(work, smoke):
     row("mvprep shards vs the Python pipeline (mcap + protobuf + numpy + msgpack + zstandard), 1 thread each",
         f"{prep_mb_s / py_mb_s:.1f}x", ">= 10x", f"Python: {py_mb_s:.1f} MB/s ({py_samples_s:.0f} samples/s)",
         prep_mb_s / py_mb_s >= 10)
+    share = min(walls["share"])
+    row("the zstd work of both pipelines alone (decompress the chunks read, compress the samples), 1 thread", f"{share:.2f} s",
+        "-", f"Python pipeline {min(walls['py']):.2f} s, mvprep {wall:.2f} s: no pipeline calling zstd for this work beats "
+        f"Python by more than {min(walls['py']) / share:.1f}x on one thread")
     row("mvprep shards, 2 threads: input MB/s", f"{in_bytes / 2**20 / wall2:.0f} MB/s ({samples / wall2:.0f} samples/s)", "-",
         f"{wall / wall2:.2f}x of 1 thread; {in_bytes / 2**20 / wall2 / py_mb_s:.1f}x the Python pipeline")
 

@@ -29,6 +29,7 @@ fn the_benchmark_command_writes_its_table() {
         "MCAP writing per core",
         "mvprep shards, 1 thread: input MB/s",
         "mvprep shards vs the Python pipeline",
+        "the zstd work of both pipelines alone",
         "mvprep shards, 2 threads: input MB/s",
         "mvprep export --format transfuser, 1 thread",
         "mvprep rerun: an episode to .rrd",
