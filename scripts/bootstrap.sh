@@ -13,8 +13,9 @@ stamp="$venv/.installed-requirements.txt"
 
 log() { printf 'bootstrap: %s\n' "$*" >&2; }
 
-# 1. System libraries of the eclipse-sumo wheel (no display needed).
-system_packages=(libgl1 libx11-6 libxext6 libxrender1 zlib1g libexpat1 procps)
+# 1. System libraries of the eclipse-sumo wheel (no display needed), and the tools that build
+#    libjpeg-turbo from the source the turbojpeg-sys crate vendors (cmake, nasm for its SIMD).
+system_packages=(libgl1 libx11-6 libxext6 libxrender1 zlib1g libexpat1 procps cmake nasm)
 missing=()
 for pkg in "${system_packages[@]}"; do
   dpkg-query -W -f='${Status}' "$pkg" 2>/dev/null | grep -q "install ok installed" || missing+=("$pkg")

@@ -47,8 +47,14 @@ pub fn python() -> PathBuf {
 
 /// Runs `mvcollect` with arguments; returns (exit code, stdout, stderr).
 pub fn mvcollect(args: &[&str]) -> (Option<i32>, String, String) {
+    mvcollect_with_env(args, &[])
+}
+
+/// [`mvcollect`] with extra environment variables.
+pub fn mvcollect_with_env(args: &[&str], env: &[(&str, &str)]) -> (Option<i32>, String, String) {
     let out = Command::new(binary("mvdata-collector", "mvcollect"))
         .args(args)
+        .envs(env.iter().copied())
         .output()
         .expect("running mvcollect");
     (

@@ -95,23 +95,6 @@ pub fn transforms(
     }
 }
 
-/// The camera RGB as JPEG (quality 95 and 4:2:0, OpenCV's defaults that TransFuser++ used).
-pub fn jpeg(image: &CameraImage) -> Vec<u8> {
-    let mut out = Vec::with_capacity(image.width * image.height / 4);
-    let mut encoder = jpeg_encoder::Encoder::new(&mut out, 95);
-    // 4:2:0 chroma subsampling, as OpenCV's imwrite (which TransFuser++ used) does by default.
-    encoder.set_sampling_factor(jpeg_encoder::SamplingFactor::R_4_2_0);
-    encoder
-        .encode(
-            &image.rgb,
-            image.width as u16,
-            image.height as u16,
-            jpeg_encoder::ColorType::Rgb,
-        )
-        .expect("encoding RGB into a Vec cannot fail");
-    out
-}
-
 pub fn compressed_image(time_ns: u64, jpeg: Vec<u8>) -> fg::CompressedImage {
     fg::CompressedImage {
         timestamp: Some(timestamp(time_ns)),

@@ -2,6 +2,7 @@
 //! conversions (Foxglove schemas for sensors and scene, `mv.*` protobuf for the rest), TransFuser++
 //! target points, and the recorder that turns every step into messages.
 
+pub mod jpeg;
 pub mod messages;
 pub mod recorder;
 pub mod targets;

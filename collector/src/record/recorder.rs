@@ -21,6 +21,7 @@ use crate::sensors::camera::CameraImage;
 use crate::sensors::rig::{RigConfig, SensorRig};
 use crate::sensors::world::StaticWorld;
 
+use super::jpeg::JpegEncoder;
 use super::messages::{self as m, mv_vec2, to_ego};
 use super::targets::TargetPlanner;
 use super::topics::*;
@@ -55,6 +56,7 @@ pub struct Recorder {
     rig_config: RigConfig,
     rig: Option<SensorRig>,
     image: Option<CameraImage>,
+    jpeg: JpegEncoder,
     targets: Option<TargetPlanner>,
     meta: EpisodeMeta,
     frames: u64,
@@ -122,6 +124,7 @@ impl Recorder {
             rig_config,
             rig: None,
             image: None,
+            jpeg: JpegEncoder::new()?,
             targets: None,
             meta,
             frames: 0,
@@ -309,8 +312,7 @@ impl Recorder {
             .get_or_insert_with(|| CameraImage::new(c.width, c.height));
         crate::sensors::camera::render(c, &rig.world, &prisms, ego, image);
         let camera_done = Instant::now();
-        let jpeg = m::jpeg(image);
-        let rgb = m::compressed_image(t, jpeg);
+        let rgb = m::compressed_image(t, self.jpeg.encode(image)?);
         let depth = m::depth_image(t, image);
         let semantic = m::semantic_image(t, image);
         let calibration = m::calibration(t, c);

@@ -7,8 +7,8 @@ use std::process::Command;
 
 use mvdata_schemas::catalogue;
 use mvdata_tests::{
-    binary, episode_hashes, manifest, mvcollect, partial_files, python, sha256_file, short_world,
-    vehicle_file, workspace_root,
+    binary, episode_hashes, manifest, mvcollect, mvcollect_with_env, partial_files, python,
+    sha256_file, short_world, vehicle_file, workspace_root,
 };
 use serde_json::Value;
 
@@ -221,7 +221,8 @@ fn files_are_identical_for_any_jobs_threads_and_shard_split_and_seeds_matter() {
     assert_eq!(episode_hashes(&two), reference);
     assert_eq!(episode_hashes(&threads), reference);
 
-    // The same plan split into two shards on two "machines".
+    // The same plan split into two shards on two "machines", one without SIMD and one with
+    // SSE2 only: libjpeg-turbo gives the same JPEG bytes on any x86 CPU.
     let mut args = vec!["plan", "--vehicle-set", &vehicles];
     args.extend(short_world("4").into_iter().filter(|a| *a != "--quiet"));
     let (code, plan, stderr) = mvcollect(&args);
@@ -230,18 +231,21 @@ fn files_are_identical_for_any_jobs_threads_and_shard_split_and_seeds_matter() {
     let plan_file = dir.path().join("jobs.jsonl");
     std::fs::write(&plan_file, plan).unwrap();
     let mut merged = std::collections::BTreeMap::new();
-    for shard in ["0/2", "1/2"] {
+    for (shard, simd) in [("0/2", "JSIMD_FORCENONE"), ("1/2", "JSIMD_FORCESSE2")] {
         let out = dir.path().join(format!("shard{}", &shard[..1]));
-        let (code, _, stderr) = mvcollect(&[
-            "run",
-            "--plan",
-            plan_file.to_str().unwrap(),
-            "--shard",
-            shard,
-            "--out",
-            out.to_str().unwrap(),
-            "--quiet",
-        ]);
+        let (code, _, stderr) = mvcollect_with_env(
+            &[
+                "run",
+                "--plan",
+                plan_file.to_str().unwrap(),
+                "--shard",
+                shard,
+                "--out",
+                out.to_str().unwrap(),
+                "--quiet",
+            ],
+            &[(simd, "1")],
+        );
         assert_eq!(code, Some(0), "{stderr}");
         merged.extend(episode_hashes(&out));
     }
