@@ -16,6 +16,8 @@ pub struct Options {
     pub physics: bool,
     pub sensors: bool,
     pub topics_prefix: &'static str,
+    /// A step whose `/ego/state` says a time 1 s early (an episode going back in time).
+    pub rewound_step: Option<u64>,
 }
 
 impl Default for Options {
@@ -25,6 +27,7 @@ impl Default for Options {
             physics: true,
             sensors: true,
             topics_prefix: "",
+            rewound_step: None,
         }
     }
 }
@@ -93,7 +96,11 @@ pub fn episode_bytes(vehicle: &str, options: &Options) -> Vec<u8> {
         let t = step * 50_000_000;
         let time_s = step as f64 * 0.05;
         let state = mv::EgoState {
-            time_s,
+            time_s: if options.rewound_step == Some(step) {
+                time_s - 1.0
+            } else {
+                time_s
+            },
             position_world_m: Some(mv::Vec2 {
                 x: 100.0 + 5.0 * time_s,
                 y: 20.0,

@@ -172,6 +172,20 @@ fn every_broken_episode_is_named_skipped_or_fatal_with_strict() {
             }),
             "no sensor frames",
         ),
+        (
+            "rewound",
+            Box::new(|p| {
+                write_episode(
+                    p,
+                    "vehicle.audi.tt",
+                    &Options {
+                        rewound_step: Some(120),
+                        ..Options::default()
+                    },
+                )
+            }),
+            "/ego/state at 6000000000 ns goes back in time (5 s after 5.95 s)",
+        ),
         ("missing", Box::new(|_| {}), "cannot read"),
     ];
     for (name, make, reason) in cases {
