@@ -136,15 +136,6 @@ struct Step {
 /// Receives each sensor frame with every pose read so far.
 pub type FrameHandler<'a> = dyn FnMut(Frame, &[PoseSample]) -> Result<(), EpisodeError> + 'a;
 
-/// Reads an episode file whole (only the chunks of the topics a sample needs).
-pub fn read_episode(path: &Path, wanted: Wanted) -> Result<EpisodeData, EpisodeError> {
-    let source = FileSource::open(path).map_err(|e| EpisodeError {
-        path: path.to_owned(),
-        what: format!("cannot read: {e}"),
-    })?;
-    read_episode_from(&source, path, wanted)
-}
-
 /// Reads an episode from its bytes (`path` names it in errors).
 pub fn read_episode_bytes(
     bytes: &[u8],

@@ -78,14 +78,7 @@ pub struct Sample {
 }
 
 impl Sample {
-    /// MessagePack with field names (a map per sample).
-    pub fn to_msgpack(&self) -> Vec<u8> {
-        let mut out = Vec::new();
-        self.write_msgpack(&mut out);
-        out
-    }
-
-    /// Appends the MessagePack of [`Sample::to_msgpack`] to `out`.
+    /// Appends the sample's MessagePack (a map with field names) to `out`.
     pub fn write_msgpack(&self, out: &mut Vec<u8>) {
         rmp_serde::encode::write_named(out, self)
             .expect("a sample is plain data and always serialises");

@@ -39,9 +39,9 @@ def chunks_read(path):
 
 
 def samples(shard_dir):
-    """The MessagePack maps of every sample in a dataset directory's train shards."""
+    """The MessagePack maps of every sample in a dataset directory's shards (every split)."""
     out = []
-    for idx in sorted((Path(shard_dir) / "train").glob("*.idx")):
+    for idx in sorted(Path(shard_dir).glob("*/*.idx")):
         offsets = np.fromfile(idx, "<u8").reshape(-1, 2)
         data = (idx.with_suffix(".msgpack.zst")).read_bytes()
         d = zstandard.ZstdDecompressor()
