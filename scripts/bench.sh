@@ -3,6 +3,8 @@
 # as a table and written to docs/performance.md (`--smoke`: tiny sizes, written to the work
 # directory instead; it checks that the command works).
 #   scripts/bench.sh [--smoke] [--work DIR]
+# MVDATA_BENCH_PROFILE=dev builds and runs the tests' profile instead of release (the smoke
+# test does, so the test command builds nothing twice); figures come from release only.
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
 scripts/bootstrap.sh
@@ -14,9 +16,8 @@ if [ ${#missing[@]} -gt 0 ]; then
   if [ "$(id -u)" -eq 0 ]; then SUDO=""; else SUDO="sudo"; fi
   $SUDO apt-get update -qq >&2 && DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq "${missing[@]}" >&2
 fi
-# The same features as scripts/run.sh, so both leave the same binaries in target/release.
-cargo build --release --locked -p mvdata-collector -p mvdata-preprocess -p mvdata-traffic --features mvdata-preprocess/rerun --bins >&2
-cargo build --release --locked -p mvdata-traffic --example bench_step >&2
-cargo build --release --locked -p mvdata-collector --example bench_sensors >&2
-cargo build --release --locked -p mvdata-preprocess --features rerun --example mcap_payloads >&2
+profile="${MVDATA_BENCH_PROFILE:-release}"
+export MVDATA_BENCH_PROFILE="$profile"
+# The workspace with every feature, as scripts/test.sh builds it: the same dependency builds.
+cargo build --profile "$profile" --locked --workspace --all-features --bins --examples >&2
 exec .venv/bin/python scripts/bench/run.py "$@"

@@ -1,17 +1,29 @@
 #!/usr/bin/env bash
-# Idempotent set-up of everything mvdata needs besides Rust: the system libraries SUMO's wheel
-# links against (apt-get), and a project-local venv (.venv) with SUMO (eclipse-sumo from PyPI)
-# and the Python readers the tests use. Seconds when already done.
+# Idempotent set-up of everything mvdata needs besides the Rust toolchain's own download: the
+# pinned toolchain (rust-toolchain.toml) checked, the system libraries SUMO's wheel links
+# against and the tools that build libjpeg-turbo (apt-get), and a project-local venv (.venv)
+# with SUMO (eclipse-sumo from PyPI). `--test` also installs the Python readers the tests and
+# the benchmark use (scripts/requirements.txt). Seconds when already done.
+#
+#   scripts/bootstrap.sh [--test]
 #
 # Prints nothing on stdout; `source`-free: other scripts call it, then export SUMO_HOME with
 # scripts/sumo-home.sh.
 set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 venv="$root/.venv"
-requirements="$root/scripts/requirements.txt"
-stamp="$venv/.installed-requirements.txt"
+requirements="$root/scripts/requirements-run.txt"
+if [ "${1:-}" = "--test" ]; then requirements="$root/scripts/requirements.txt"; fi
 
 log() { printf 'bootstrap: %s\n' "$*" >&2; }
+
+# 0. The pinned Rust toolchain. rustup installs it from rust-toolchain.toml on first use where
+#    it can reach its server; here we check it is there and say so clearly if it is not.
+toolchain=$(sed -n 's/^channel = "\(.*\)"/\1/p' "$root/rust-toolchain.toml")
+if ! (cd "$root" && cargo --version >/dev/null 2>&1 && cargo clippy --version >/dev/null 2>&1); then
+  log "installing the Rust toolchain $toolchain (rust-toolchain.toml)"
+  rustup toolchain install "$toolchain" --profile minimal --component clippy,rustfmt >&2
+fi
 
 # 1. System libraries of the eclipse-sumo wheel (no display needed), and the tools that build
 #    libjpeg-turbo from the source the turbojpeg-sys crate vendors (cmake, nasm for its SIMD).
@@ -27,13 +39,14 @@ if [ ${#missing[@]} -gt 0 ]; then
   DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}" >&2
 fi
 
-# 2. The venv and its pinned packages (reinstalled only when requirements.txt changes).
+# 2. The venv and its pinned packages (installed again only when the requirements change).
 if [ ! -x "$venv/bin/python" ]; then
   log "creating $venv"
   python3 -m venv "$venv"
 fi
-if ! cmp -s "$requirements" "$stamp"; then
-  log "installing Python packages from scripts/requirements.txt"
+stamp="$venv/.installed-$(basename "$requirements")"
+if ! cat "$requirements" "$root/scripts/requirements-run.txt" | cmp -s - "$stamp"; then
+  log "installing Python packages from scripts/$(basename "$requirements")"
   "$venv/bin/python" -m pip install --quiet --disable-pip-version-check -r "$requirements" >&2
-  cp "$requirements" "$stamp"
+  cat "$requirements" "$root/scripts/requirements-run.txt" > "$stamp"
 fi

@@ -1,13 +1,31 @@
 #!/usr/bin/env bash
 # The test command: set-up, formatting, lints, and every test of the workspace with every
-# feature (the Rerun SDK included: its first build takes about 12 minutes).
+# feature (the Rerun SDK included).
+#
+# Clippy runs inside the test build: clippy-driver compiles the workspace's own crates (it is
+# rustc plus the lints) while the dependencies are built once, for the tests, instead of a
+# second time in check mode. The lints are those of `cargo clippy --workspace --all-targets
+# --all-features -- -D warnings`: every feature, warnings are errors, and every target the
+# workspace has (libraries and their unit tests, binaries, integration tests, examples; it has
+# no benches).
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
-scripts/bootstrap.sh
+say() { printf 'test.sh: %s\n' "$*" >&2; }
+started=$SECONDS
+scripts/bootstrap.sh --test
 export SUMO_HOME="${SUMO_HOME:-$(scripts/sumo-home.sh)}"
-echo "== cargo fmt --check" >&2
+
+say "== cargo fmt --check"
 cargo fmt --all -- --check
-echo "== cargo clippy" >&2
-cargo clippy --workspace --all-targets --all-features --locked -- -D warnings
-echo "== cargo test" >&2
+
+# How `cargo clippy` itself runs clippy: clippy-driver as the workspace's compiler, its
+# arguments in CLIPPY_ARGS. Exported, so the builds the tests start (tests/src/lib.rs) match.
+RUSTC_WORKSPACE_WRAPPER="$(rustup which clippy-driver)"
+CLIPPY_ARGS="-D__CLIPPY_HACKERY__warnings__CLIPPY_HACKERY__"
+export RUSTC_WORKSPACE_WRAPPER CLIPPY_ARGS
+say "== cargo clippy -D warnings and the test build (all targets, all features)"
+cargo test --workspace --all-features --locked --no-run
+say "   built after $((SECONDS - started)) s"
+say "== cargo test"
 cargo test --workspace --all-features --locked "$@"
+say "done in $((SECONDS - started)) s"

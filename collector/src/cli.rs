@@ -34,6 +34,9 @@ pub enum Command {
     /// Record one episode (internal: used by the scheduler).
     #[command(hide = true)]
     Worker(WorkerArgs),
+    /// Generate the town of these options into the town cache (or find it there) and print the
+    /// path of its network file: for preparing a shared cache before a cluster run.
+    Town(TownArgs),
     /// Drive a vehicle with the expert for a while and write what its sensors see at that
     /// moment as PNG files: camera RGB, semantics and depth, and the LiDAR BEV grid.
     Render(RenderArgs),
@@ -51,6 +54,13 @@ pub struct RenderArgs {
     /// Directory for rgb.png, semantic.png, depth.png and bev.png.
     #[arg(long, default_value = "render")]
     pub out: PathBuf,
+    #[command(flatten)]
+    pub world: WorldArgs,
+}
+
+/// Options of `mvcollect town`.
+#[derive(Debug, Args)]
+pub struct TownArgs {
     #[command(flatten)]
     pub world: WorldArgs,
 }
@@ -78,7 +88,9 @@ pub struct WorldArgs {
     /// A SUMO network to drive in instead of a generated town.
     #[arg(long, value_name = "FILE")]
     pub net: Option<PathBuf>,
-    /// Where generated towns are cached.
+    /// Where generated towns are cached (default: OUT/towns when collecting, else
+    /// data/towns for `town`, the system's temporary directory for `evaluate` and `render`).
+    /// Safe to share between runs, processes and machines: one generator per town at a time.
     #[arg(long, value_name = "DIR")]
     pub town_cache: Option<PathBuf>,
     /// Ego routes per vehicle.
@@ -177,6 +189,9 @@ pub struct RunArgs {
     /// Run only part I of N (0-based): jobs whose line number modulo N is I.
     #[arg(long, value_name = "I/N")]
     pub shard: Option<crate::collect::plan::Shard>,
+    /// Where the plan's generated towns are cached (default: OUT/towns).
+    #[arg(long, value_name = "DIR")]
+    pub town_cache: Option<PathBuf>,
     #[command(flatten)]
     pub run: RunFlags,
 }
@@ -186,6 +201,9 @@ pub struct RunArgs {
 pub struct WorkerArgs {
     #[arg(long)]
     pub out: PathBuf,
+    /// Where generated towns are cached.
+    #[arg(long)]
+    pub town_cache: PathBuf,
     /// Threads for the camera and the LiDAR.
     #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..))]
     pub threads: u32,

@@ -3,7 +3,7 @@
 
 use std::collections::BTreeMap;
 use std::io::Write;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result};
 
@@ -39,16 +39,27 @@ impl WorldArgs {
         }
     }
 
-    pub fn town_cache_dir(&self) -> PathBuf {
+    /// `--town-cache`, else `default`.
+    pub fn town_cache_or(&self, default: &Path) -> PathBuf {
         self.town_cache
             .clone()
-            .unwrap_or_else(|| std::env::temp_dir().join("mvdata-towns"))
+            .unwrap_or_else(|| default.to_owned())
     }
 
-    /// The network file, generated (and cached) if needed.
+    /// `--town-cache`, else the system's temporary directory (`evaluate`, `render`).
+    pub fn town_cache_dir(&self) -> PathBuf {
+        self.town_cache_or(&std::env::temp_dir().join("mvdata-towns"))
+    }
+
+    /// The network file, generated into (or found in) `--town-cache` or the temporary one.
     pub fn net_file(&self) -> Result<PathBuf> {
+        self.net_file_in(&self.town_cache_dir())
+    }
+
+    /// The network file, generated into (or found in) `cache_dir` if it is a generated town.
+    pub fn net_file_in(&self, cache_dir: &Path) -> Result<PathBuf> {
         let town = self.town();
-        town.net_file(&self.town_cache_dir())
+        town.net_file(cache_dir)
             .with_context(|| format!("preparing town {}", town.name()))
     }
 

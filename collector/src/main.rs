@@ -7,7 +7,8 @@ use anyhow::{Context, Result};
 use clap::Parser;
 
 use mvdata_collector::cli::{
-    Cli, CollectArgs, Command, EvaluateArgs, PlanArgs, RunArgs, RunFlags, VehiclesArgs, WorkerArgs,
+    Cli, CollectArgs, Command, EvaluateArgs, PlanArgs, RunArgs, RunFlags, TownArgs, VehiclesArgs,
+    WorkerArgs,
 };
 use mvdata_collector::collect::{plan, scheduler, worker};
 use mvdata_collector::{evaluate_cmd, render_cmd, vehicles_cmd};
@@ -20,6 +21,7 @@ fn main() -> ExitCode {
         Some(Command::Plan(args)) => write_plan(args),
         Some(Command::Run(args)) => run_plan(args),
         Some(Command::Worker(args)) => run_worker(args),
+        Some(Command::Town(args)) => town(args),
         Some(Command::Render(args)) => render_cmd::render(&args).map(|paths| {
             for p in paths {
                 println!("{}", p.display());
@@ -94,13 +96,12 @@ fn collect(args: CollectArgs) -> Result<ExitCode> {
         .resolve()
         .with_context(|| format!("resolving --vehicle-set {}", args.vehicle_set))?;
     // Generate the town once, before the workers start.
-    let town = args.world.town();
     std::fs::create_dir_all(&args.run.out)
         .with_context(|| format!("creating {}", args.run.out.display()))?;
-    town.net_file(&args.run.out.join("towns"))
-        .with_context(|| format!("preparing town {}", town.name()))?;
+    let town_cache = args.world.town_cache_or(&args.run.out.join("towns"));
+    args.world.net_file_in(&town_cache)?;
     let jobs = plan::build_plan(&profiles, &args.world);
-    run_jobs(&jobs, &args.run)
+    run_jobs(&jobs, &args.run, town_cache)
 }
 
 fn write_plan(args: PlanArgs) -> Result<ExitCode> {
@@ -134,10 +135,27 @@ fn run_plan(args: RunArgs) -> Result<ExitCode> {
         Some(shard) => shard.select(&jobs),
         None => jobs,
     };
-    run_jobs(&jobs, &args.run)
+    let town_cache = args
+        .town_cache
+        .clone()
+        .unwrap_or_else(|| args.run.out.join("towns"));
+    run_jobs(&jobs, &args.run, town_cache)
 }
 
-fn run_jobs(jobs: &[plan::EpisodeJob], flags: &RunFlags) -> Result<ExitCode> {
+/// `mvcollect town`: the town's network file, generated into the cache if needed.
+fn town(args: TownArgs) -> Result<ExitCode> {
+    let net = args
+        .world
+        .net_file_in(&args.world.town_cache_or(std::path::Path::new("data/towns")))?;
+    println!("{}", net.display());
+    Ok(ExitCode::SUCCESS)
+}
+
+fn run_jobs(
+    jobs: &[plan::EpisodeJob],
+    flags: &RunFlags,
+    town_cache: std::path::PathBuf,
+) -> Result<ExitCode> {
     let interrupted = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
     let flag = interrupted.clone();
     ctrlc::set_handler(move || flag.store(true, std::sync::atomic::Ordering::SeqCst))
@@ -146,6 +164,7 @@ fn run_jobs(jobs: &[plan::EpisodeJob], flags: &RunFlags) -> Result<ExitCode> {
     let parallel = flags.jobs.unwrap_or(cores).max(1);
     let options = scheduler::RunOptions {
         out: flags.out.clone(),
+        town_cache,
         parallel,
         // Workers that each spread over every core would only contend: share the cores out.
         worker_threads: flags
@@ -208,7 +227,7 @@ fn run_worker(args: WorkerArgs) -> Result<ExitCode> {
         .num_threads(args.threads as usize)
         .build_global()
         .context("starting the worker's threads")?;
-    let result = worker::run_job(&job, &args.out)
+    let result = worker::run_job(&job, &args.out, &args.town_cache)
         .map_err(|e| anyhow::anyhow!("episode {}: {e}", job.episode))?;
     let mut stdout = std::io::stdout().lock();
     serde_json::to_writer(&mut stdout, &result)?;

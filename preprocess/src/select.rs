@@ -6,19 +6,14 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result};
 
-/// Makes the empty temporary directory a command's output `out` is built in
-/// (`.<name>.partial-<pid>` next to it), to be renamed to `out` once complete.
+/// Makes the empty, uniquely named temporary directory a command's output `out` is built in
+/// (`.<name>.XXXXXX.partial` next to it), to be renamed to `out` once complete.
 pub fn partial_dir(out: &Path) -> Result<PathBuf> {
-    let name = out
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_default();
-    let tmp = out.with_file_name(format!(".{name}.partial-{}", std::process::id()));
-    if tmp.exists() {
-        fs_err::remove_dir_all(&tmp)?;
+    if let Some(parent) = out.parent().filter(|p| !p.as_os_str().is_empty()) {
+        fs_err::create_dir_all(parent)?;
     }
-    fs_err::create_dir_all(&tmp)?;
-    Ok(tmp)
+    mvdata_publish::temporary_dir(out)
+        .with_context(|| format!("creating a temporary directory next to {}", out.display()))
 }
 
 /// The episode filter shared by `mvprep shards` and `mvprep export`.

@@ -15,7 +15,10 @@ import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[2]
-REL = ROOT / "target" / "release"
+# The binaries of the cargo profile scripts/bench.sh built (MVDATA_BENCH_PROFILE: release, or
+# the tests' dev profile for the smoke run, so the tests build nothing twice).
+_PROFILE = os.environ.get("MVDATA_BENCH_PROFILE", "release")
+REL = Path(os.environ.get("CARGO_TARGET_DIR", ROOT / "target")) / ("debug" if _PROFILE == "dev" else _PROFILE)
 PY = ROOT / ".venv" / "bin" / "python"
 
 
@@ -84,6 +87,8 @@ def main():
     ap.add_argument("--smoke", action="store_true")
     ap.add_argument("--work", type=Path, help="keep the work files here (default: a temporary directory, removed)")
     args = ap.parse_args()
+    if not args.smoke and _PROFILE != "release":
+        sys.exit("bench: figures are measured on release builds only (unset MVDATA_BENCH_PROFILE)")
     work = args.work or Path(tempfile.mkdtemp(prefix="mvdata-bench-"))
     if work.exists():
         shutil.rmtree(work)

@@ -11,33 +11,38 @@ pub fn workspace_root() -> &'static Path {
         .expect("tests/ has a parent")
 }
 
-/// Path to a workspace binary of the same profile as this test, built first if needed
-/// (`cargo build` is a no-op when it is up to date).
+/// Path to a workspace binary of the same profile as this test, built first if needed.
+///
+/// The workspace's binaries are built once per test process, as `cargo build --workspace
+/// --bins` with this build's features (`--all-features` when the Rerun tests are on, as
+/// scripts/test.sh builds): the same dependency builds as the test build, so nothing is
+/// compiled again, and never a stale binary.
 pub fn binary(package: &str, name: &str) -> PathBuf {
-    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
+    static BUILT: std::sync::OnceLock<()> = std::sync::OnceLock::new();
     let release = !cfg!(debug_assertions);
-    let mut build = Command::new(cargo);
-    build
-        .current_dir(workspace_root())
-        .args(["build", "--quiet", "-p", package, "--bin", name]);
-    // The same features as this test build, or cargo would rebuild mvprep without Rerun.
-    if package == "mvdata-preprocess" && cfg!(feature = "rerun") {
-        build.args(["--features", "rerun"]);
-    }
-    if release {
-        build.arg("--release");
-    }
-    let status = build.status().expect("running cargo build");
-    assert!(
-        status.success(),
-        "cargo build -p {package} --bin {name} failed"
-    );
+    BUILT.get_or_init(|| {
+        let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
+        let mut build = Command::new(cargo);
+        build
+            .current_dir(workspace_root())
+            .args(["build", "--quiet", "--workspace", "--bins"]);
+        if cfg!(feature = "rerun") {
+            build.arg("--all-features");
+        }
+        if release {
+            build.arg("--release");
+        }
+        let status = build.status().expect("running cargo build");
+        assert!(status.success(), "cargo build --workspace --bins failed");
+    });
     let target = std::env::var_os("CARGO_TARGET_DIR")
         .map(PathBuf::from)
         .unwrap_or_else(|| workspace_root().join("target"));
-    target
+    let path = target
         .join(if release { "release" } else { "debug" })
-        .join(name)
+        .join(name);
+    assert!(path.is_file(), "{package} has no binary {}", path.display());
+    path
 }
 
 /// The project venv's Python (made by scripts/bootstrap.sh), for the independent readers.

@@ -1,12 +1,16 @@
 //! Towns: procedural SUMO networks made with `netgenerate` (grid, spider, random; seeded, with
-//! signalised junctions), cached by their parameters, or any user `.net.xml`.
+//! signalised junctions), cached by their parameters (safe to share between processes and
+//! machines), or any user `.net.xml`.
 
+use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
+use mvdata_publish::FileLock;
 use serde::{Deserialize, Serialize};
 
 use crate::error::{Result, TrafficError};
+use crate::net_check::check_net_file;
 
 /// The parameters of a generated town.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -165,41 +169,45 @@ pub fn sumo_home() -> PathBuf {
         .unwrap_or_else(|| PathBuf::from(env!("MVDATA_SUMO_HOME")))
 }
 
-/// Runs netgenerate unless the cache already holds this town; writes atomically (a temporary
-/// file renamed into place) so concurrent workers and crashes never leave a partial net.
+/// The cached net of a generated town, made by netgenerate if the cache does not hold a
+/// complete one.
+///
+/// Any number of threads, processes or machines may ask for the same town at once: one
+/// generator runs at a time per town (an exclusive `flock` on `.NAME.net.xml.lock` in the
+/// cache; the kernel releases it when its holder dies, so a killed generator blocks no one),
+/// and the net is written to a unique temporary file, synced, then renamed into place, so a
+/// reader never sees a partial net. A cached file that is not a complete network (truncated,
+/// say) is generated again.
 fn generate(spec: &TownSpec, cache_dir: &Path) -> Result<PathBuf> {
     let path = cache_dir.join(format!("{}.net.xml", spec.name()));
-    if path.is_file() {
+    if path.is_file() && check_net_file(&path).is_ok() {
         return Ok(path);
     }
-    let io = |action, path: &Path| {
-        let path = path.to_owned();
-        move |source| TrafficError::Io {
-            action,
-            path,
-            source,
-        }
-    };
     std::fs::create_dir_all(cache_dir).map_err(io("creating the town cache", cache_dir))?;
-    let tmp = cache_dir.join(format!(
-        ".{}.{}.tmp.net.xml",
-        spec.name(),
-        std::process::id()
-    ));
+    let lock_path = cache_dir.join(format!(".{}.net.xml.lock", spec.name()));
+    let _lock = FileLock::acquire(&lock_path).map_err(io("locking", &lock_path))?;
+    // Another generator may have finished while we waited.
+    if path.is_file() && check_net_file(&path).is_ok() {
+        return Ok(path);
+    }
+    // Holding the lock, no other generator of this town is writing: what temporary files of
+    // it there are, killed generators left.
+    remove_temporaries_of(&path);
     let home = sumo_home();
     let tool = home.join("bin").join("netgenerate");
     if !tool.is_file() {
         return Err(TrafficError::ToolMissing(tool));
     }
+    // netgenerate writes to a temporary file of its own; the published net is a second one.
+    let raw = mvdata_publish::temporary_file(&path).map_err(io("creating a file in", cache_dir))?;
     let output = Command::new(&tool)
         .env("SUMO_HOME", &home)
         .args(spec.netgenerate_args())
-        .arg(format!("--output-file={}", tmp.display()))
+        .arg(format!("--output-file={}", raw.path().display()))
         .args(["--no-warnings", "--verbose=false"])
         .output()
         .map_err(io("running", &tool))?;
-    if !output.status.success() || !tmp.is_file() {
-        let _ = std::fs::remove_file(&tmp);
+    if !output.status.success() {
         return Err(TrafficError::Tool {
             tool: format!("netgenerate {}", spec.netgenerate_args().join(" ")),
             status: output.status.to_string(),
@@ -208,10 +216,38 @@ fn generate(spec: &TownSpec, cache_dir: &Path) -> Result<PathBuf> {
     }
     // netgenerate's header comment holds the date and the temporary path: drop it, so a town
     // is the same bytes wherever and whenever it is generated (episodes attach it).
-    let text = std::fs::read_to_string(&tmp).map_err(io("reading", &tmp))?;
-    std::fs::write(&tmp, strip_generation_comment(&text)).map_err(io("writing", &tmp))?;
-    std::fs::rename(&tmp, &path).map_err(io("renaming the generated town to", &path))?;
+    let text = std::fs::read_to_string(raw.path()).map_err(io("reading", raw.path()))?;
+    drop(raw);
+    let mut net =
+        mvdata_publish::temporary_file(&path).map_err(io("creating a file in", cache_dir))?;
+    net.write_all(strip_generation_comment(&text).as_bytes())
+        .map_err(io("writing", net.path()))?;
+    check_net_file(net.path())?;
+    mvdata_publish::publish(net, &path).map_err(io("publishing the generated town to", &path))?;
     Ok(path)
+}
+
+/// Removes the temporary files of `path` in its directory (best effort).
+fn remove_temporaries_of(path: &Path) {
+    let (Some(dir), Some(name)) = (path.parent(), path.file_name()) else {
+        return;
+    };
+    let name = name.to_string_lossy();
+    for entry in std::fs::read_dir(dir).into_iter().flatten().flatten() {
+        if mvdata_publish::is_temporary_of(&entry.file_name().to_string_lossy(), &name) {
+            let _ = std::fs::remove_file(entry.path());
+        }
+    }
+}
+
+/// An [`TrafficError::Io`] maker for `map_err`.
+fn io(action: &'static str, path: &Path) -> impl FnOnce(std::io::Error) -> TrafficError {
+    let path = path.to_owned();
+    move |source| TrafficError::Io {
+        action,
+        path,
+        source,
+    }
 }
 
 /// Removes the `<!-- generated on ... -->` comment that SUMO tools put at the top of a file.

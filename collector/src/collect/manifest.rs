@@ -64,15 +64,10 @@ pub fn append(path: &Path, entry: &ManifestEntry) -> std::io::Result<()> {
 
 /// Rewrites the whole manifest atomically.
 pub fn rewrite(path: &Path, entries: &[ManifestEntry]) -> std::io::Result<()> {
-    let tmp = path.with_extension("jsonl.tmp");
-    {
-        let mut file = std::fs::File::create(&tmp)?;
-        for e in entries {
-            let mut line = serde_json::to_string(e).map_err(std::io::Error::other)?;
-            line.push('\n');
-            file.write_all(line.as_bytes())?;
-        }
-        file.sync_all()?;
+    let mut text = String::new();
+    for e in entries {
+        text.push_str(&serde_json::to_string(e).map_err(std::io::Error::other)?);
+        text.push('\n');
     }
-    std::fs::rename(&tmp, path)
+    mvdata_publish::write_atomic(path, text.as_bytes())
 }

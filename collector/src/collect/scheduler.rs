@@ -13,7 +13,7 @@ use std::time::{Duration, Instant};
 use anyhow::{Context, Result, bail};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
-use crate::record::writer::{hash_file, temporary_path};
+use crate::record::writer::{hash_file, is_temporary_of};
 
 use super::manifest::{self, MANIFEST, ManifestEntry};
 use super::plan::EpisodeJob;
@@ -23,6 +23,8 @@ use super::worker::{StageTimings, WorkerResult};
 #[derive(Debug, Clone)]
 pub struct RunOptions {
     pub out: PathBuf,
+    /// Where the workers find (or generate) the plan's towns (`mvcollect worker --town-cache`).
+    pub town_cache: PathBuf,
     pub parallel: usize,
     /// Threads per worker (`mvcollect worker --threads`).
     pub worker_threads: u32,
@@ -81,6 +83,21 @@ fn entry_for(job: &EpisodeJob, attempts: u32) -> ManifestEntry {
     }
 }
 
+/// Removes the temporary files of the episode file `path` that a crashed worker left.
+fn remove_partials_of(path: &Path) -> Result<()> {
+    let dir = path.parent().unwrap_or(Path::new("."));
+    if let Ok(entries) = std::fs::read_dir(dir) {
+        for e in entries.flatten() {
+            if is_temporary_of(&e.file_name().to_string_lossy(), path) {
+                let partial = e.path();
+                std::fs::remove_file(&partial)
+                    .with_context(|| format!("removing {}", partial.display()))?;
+            }
+        }
+    }
+    Ok(())
+}
+
 /// Removes files that a crashed run left half-written.
 fn remove_partials(dir: &Path) -> Result<usize> {
     let mut removed = 0;
@@ -117,6 +134,8 @@ fn spawn(opts: &RunOptions, job: &EpisodeJob) -> Result<Child> {
         .arg("worker")
         .arg("--out")
         .arg(&opts.out)
+        .arg("--town-cache")
+        .arg(&opts.town_cache)
         .arg("--threads")
         .arg(opts.worker_threads.to_string())
         .stdin(Stdio::piped())
@@ -248,12 +267,8 @@ pub fn run(jobs: &[EpisodeJob], opts: &RunOptions, interrupted: &AtomicBool) -> 
                     }
                 }
                 None => {
-                    // Only this job's partial file: the other workers are still writing theirs.
-                    let partial = temporary_path(&opts.out.join(job.relative_path()));
-                    if partial.exists() {
-                        std::fs::remove_file(&partial)
-                            .with_context(|| format!("removing {}", partial.display()))?;
-                    }
+                    // Only this job's partial files: the other workers are still writing theirs.
+                    remove_partials_of(&opts.out.join(job.relative_path()))?;
                     let error = format!(
                         "{status}: {}",
                         log_tail(&opts.out.join("logs").join(format!("{}.log", job.episode)))

@@ -43,14 +43,15 @@ pub struct StageTimings {
     pub record: RecordTimings,
 }
 
-/// Records one job under `out` (the sensors run on rayon's global pool, which the caller
-/// sizes).
+/// Records one job under `out`, with generated towns from `town_cache` (the sensors run on
+/// rayon's global pool, which the caller sizes).
 pub fn run_job(
     job: &EpisodeJob,
     out: &Path,
+    town_cache: &Path,
 ) -> Result<WorkerResult, Box<dyn std::error::Error + Send + Sync>> {
     let started = std::time::Instant::now();
-    let net_file = job.town.net_file(&out.join("towns"))?;
+    let net_file = job.town.net_file(town_cache)?;
     let relative = job.relative_path();
     let path = out.join(&relative);
     let meta = EpisodeMeta {

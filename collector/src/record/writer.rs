@@ -53,11 +53,11 @@ pub struct WrittenFile {
     pub sha256: String,
 }
 
-/// The temporary name an episode is written under.
-pub fn temporary_path(path: &Path) -> PathBuf {
-    let mut name = path.file_name().unwrap_or_default().to_os_string();
-    name.push(".partial");
-    path.with_file_name(name)
+/// Whether `name` is a temporary file of the episode file `path` (see
+/// [`mvdata_publish::temporary_file`]).
+pub fn is_temporary_of(name: &str, path: &Path) -> bool {
+    let episode = path.file_name().unwrap_or_default().to_string_lossy();
+    mvdata_publish::is_temporary_of(name, &episode)
 }
 
 /// Writes one episode.
@@ -80,17 +80,19 @@ impl std::fmt::Debug for EpisodeWriter {
 }
 
 impl EpisodeWriter {
-    /// Starts `path` (written as `path.partial` until [`EpisodeWriter::finish`]).
+    /// Starts `path`, written under a unique temporary name (`.NAME.XXXXXX.partial`) until
+    /// [`EpisodeWriter::finish`] renames it into place.
     pub fn create(path: &Path) -> Result<EpisodeWriter, WriteError> {
-        let tmp = temporary_path(path);
         let io = |source| WriteError::Io {
-            path: tmp.clone(),
+            path: path.to_owned(),
             source,
         };
         if let Some(dir) = path.parent() {
             std::fs::create_dir_all(dir).map_err(io)?;
         }
-        let file = File::create(&tmp).map_err(io)?;
+        let (file, tmp) = mvdata_publish::temporary_file(path)
+            .and_then(|t| t.keep().map_err(|e| e.error))
+            .map_err(io)?;
         let writer = WriteOptions::new()
             .compression(Some(Compression::Zstd))
             .compression_level(ZSTD_LEVEL)

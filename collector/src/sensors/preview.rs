@@ -1,7 +1,6 @@
 //! Human-viewable images of a sensor frame: the CARLA (CityScapes) palette for semantics,
 //! CARLA's logarithmic 8-bit encoding for depth, and a colour BEV grid; written as PNG.
 
-use std::io::Write;
 use std::path::Path;
 
 use super::bev::{BEV_CELLS, BEV_MAX_COUNT};
@@ -67,9 +66,6 @@ pub fn write_png(
     data: &[u8],
 ) -> std::io::Result<()> {
     let bytes = encode_png(width, height, channels, data).map_err(std::io::Error::other)?;
-    let tmp = path.with_extension("png.tmp");
-    let mut file = fs_err::File::create(&tmp)?;
-    file.write_all(&bytes)?;
-    file.sync_all()?;
-    fs_err::rename(&tmp, path)
+    mvdata_publish::write_atomic(path, &bytes)
+        .map_err(|e| std::io::Error::new(e.kind(), format!("writing {}: {e}", path.display())))
 }

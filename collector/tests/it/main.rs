@@ -4,4 +4,5 @@ mod dynamics;
 mod infractions;
 mod render;
 mod sensors;
+mod town_cache;
 mod vehicles_check;

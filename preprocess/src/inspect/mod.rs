@@ -38,7 +38,7 @@ impl InspectError {
 /// Where a recording goes.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub enum Sink {
-    /// An `.rrd` file, written as `FILE.partial` and renamed once complete.
+    /// An `.rrd` file, written under a unique temporary name and renamed once complete.
     File(PathBuf),
     /// A viewer spawned from `rerun` on the PATH (the bootstrap's venv has it).
     Spawn,
@@ -46,8 +46,8 @@ pub enum Sink {
 
 /// Runs `log` on a recording stream to `sink` with mvdata's application id, the given
 /// recording id and layout, and no wall-clock timeline (only simulation time, steps, frames
-/// or samples). A file is written as `FILE.partial` and renamed once complete; on an error the
-/// partial file is removed.
+/// or samples). A file is written under a unique temporary name (`.FILE.XXXXXX.partial`) and
+/// renamed once complete; on an error the partial file is removed.
 fn record<T>(
     sink: &Sink,
     recording_id: &str,
@@ -60,7 +60,7 @@ fn record<T>(
         .with_default_blueprint(blueprint);
     let (rec, partial) = match sink {
         Sink::File(path) => {
-            let partial = partial_path(path);
+            let partial = partial_path(path)?;
             (
                 builder.save(&partial).map_err(InspectError::rerun)?,
                 Some(partial),
@@ -90,8 +90,14 @@ fn record<T>(
     }
 }
 
-fn partial_path(path: &Path) -> PathBuf {
-    let mut name = path.file_name().unwrap_or_default().to_owned();
-    name.push(".partial");
-    path.with_file_name(name)
+/// A new, unique temporary name next to `path` (`.NAME.XXXXXX.partial`) for the recording
+/// to be written under.
+fn partial_path(path: &Path) -> Result<PathBuf, InspectError> {
+    mvdata_publish::temporary_file(path)
+        .and_then(|t| t.keep().map_err(|e| e.error))
+        .map(|(_, partial)| partial)
+        .map_err(|source| InspectError::Io {
+            path: path.to_owned(),
+            source,
+        })
 }

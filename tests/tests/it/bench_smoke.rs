@@ -9,8 +9,15 @@ use mvdata_tests::workspace_root;
 fn the_benchmark_command_writes_its_table() {
     let dir = tempfile::tempdir().unwrap();
     let work = dir.path().join("work");
+    // This test's own profile: the binaries the other tests use, nothing built again.
+    let profile = if cfg!(debug_assertions) {
+        "dev"
+    } else {
+        "release"
+    };
     let out = Command::new("bash")
         .arg(workspace_root().join("scripts/bench.sh"))
+        .env("MVDATA_BENCH_PROFILE", profile)
         .args(["--smoke", "--work"])
         .arg(&work)
         .output()

@@ -150,7 +150,7 @@ fn a_write_failure_fails_only_the_episode_being_written() {
     assert_eq!(failed["status"], "failed");
     let error = failed["error"].as_str().unwrap();
     assert!(
-        error.contains("File too large") && error.contains(".mcap.partial"),
+        error.contains("File too large") && error.contains(".mcap.") && error.contains(".partial"),
         "{error}"
     );
     // Nothing that looks complete, nothing half-written, and the earlier episodes intact.

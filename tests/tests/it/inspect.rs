@@ -158,5 +158,10 @@ fn a_truncated_episode_is_named_and_leaves_no_rrd() {
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(stderr.contains("cut.mcap"), "{stderr}");
     assert!(!rrd.exists());
-    assert!(!dir.path().join("cut.rrd.partial").exists());
+    let leftovers: Vec<String> = std::fs::read_dir(dir.path())
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|n| n.contains("cut.rrd"))
+        .collect();
+    assert!(leftovers.is_empty(), "{leftovers:?}");
 }

@@ -3,6 +3,7 @@
 
 mod episode;
 mod errors;
+mod town_cache;
 mod towns;
 
 use std::path::{Path, PathBuf};
