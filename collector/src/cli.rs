@@ -120,6 +120,11 @@ pub struct EvaluateArgs {
     /// Print the per-episode results as JSON on stdout instead of the table.
     #[arg(long)]
     pub json: bool,
+    /// Print the physics signature instead: per vehicle, launch acceleration, braking
+    /// deceleration, cornering speed and trip time next to what its profile predicts, and the
+    /// rank correlation of each across vehicles (docs/dynamics.md).
+    #[arg(long)]
+    pub signature: bool,
 }
 
 /// The vehicle set: catalogue, train, holdout, sampled:N, sampled:N@SEED, or a TOML file.

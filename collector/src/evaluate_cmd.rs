@@ -14,6 +14,7 @@ use crate::cli::{TownKind, WorldArgs};
 use crate::episode::{EpisodeConfig, EpisodeSummary, Flow, run_episode};
 use crate::expert::{Expert, ExpertRules};
 use crate::infractions::{EpisodeEnd, EpisodeLimits};
+use crate::signature::{EpisodeSignature, SignatureTrace};
 
 impl WorldArgs {
     /// The town these options name.
@@ -78,6 +79,16 @@ pub fn evaluate_one(
     net_file: &std::path::Path,
     route: usize,
 ) -> Result<EpisodeSummary> {
+    evaluate_traced(profile, world, net_file, route).map(|(summary, _)| summary)
+}
+
+/// [`evaluate_one`], with the episode's physics signature.
+pub fn evaluate_traced(
+    profile: &VehicleProfile,
+    world: &WorldArgs,
+    net_file: &std::path::Path,
+    route: usize,
+) -> Result<(EpisodeSummary, EpisodeSignature)> {
     let config = EpisodeConfig {
         profile: profile.clone(),
         net_file: net_file.to_owned(),
@@ -86,14 +97,19 @@ pub fn evaluate_one(
         route_length_m: world.route_length_m,
         limits: world.limits(),
     };
-    run_episode(
+    let mut trace = SignatureTrace::default();
+    let (summary, _) = run_episode(
         &config,
         &mut |r| Box::new(Expert::new(profile, r, ExpertRules::default())),
         None,
-        &mut |_, _| Ok(Flow::Continue),
+        &mut |view, _| {
+            trace.on_step(view);
+            Ok(Flow::Continue)
+        },
     )
-    .map(|(summary, _)| summary)
-    .with_context(|| format!("episode of {} on route {route}", profile.id))
+    .with_context(|| format!("episode of {} on route {route}", profile.id))?;
+    let signature = trace.finish(&summary);
+    Ok((summary, signature))
 }
 
 /// Writes the per-vehicle table: mean RC, IP, DS over the vehicle's episodes, clean count,

@@ -13,4 +13,5 @@ pub mod record;
 pub mod render_cmd;
 pub mod route_tracker;
 pub mod sensors;
+pub mod signature;
 pub mod vehicles_cmd;

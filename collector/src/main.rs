@@ -11,7 +11,7 @@ use mvdata_collector::cli::{
     WorkerArgs,
 };
 use mvdata_collector::collect::{plan, scheduler, worker};
-use mvdata_collector::{evaluate_cmd, render_cmd, vehicles_cmd};
+use mvdata_collector::{evaluate_cmd, render_cmd, signature, vehicles_cmd};
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
@@ -66,10 +66,12 @@ fn evaluate(args: EvaluateArgs) -> Result<ExitCode> {
     let profiles = args.vehicle_set.resolve()?;
     let net = args.world.net_file()?;
     let mut results = Vec::new();
+    let mut signatures = Vec::new();
     let total = profiles.len() * args.world.routes;
     for profile in &profiles {
         for route in 0..args.world.routes {
-            let summary = evaluate_cmd::evaluate_one(profile, &args.world, &net, route)?;
+            let (summary, signature) =
+                evaluate_cmd::evaluate_traced(profile, &args.world, &net, route)?;
             eprintln!(
                 "[{}/{total}] {} route {route}: {:?}, DS {:.1}",
                 results.len() + 1,
@@ -78,14 +80,25 @@ fn evaluate(args: EvaluateArgs) -> Result<ExitCode> {
                 summary.scores.driving_score
             );
             results.push(summary);
+            signatures.push(signature);
         }
     }
     let mut stdout = std::io::stdout().lock();
-    if args.json {
-        serde_json::to_writer_pretty(&mut stdout, &results)?;
-        writeln!(stdout)?;
-    } else {
-        evaluate_cmd::write_table(&mut stdout, &results)?;
+    match (args.signature, args.json) {
+        (true, json) => {
+            let report = signature::report(&profiles, &signatures);
+            if json {
+                serde_json::to_writer_pretty(&mut stdout, &report)?;
+                writeln!(stdout)?;
+            } else {
+                signature::write_table(&mut stdout, &report)?;
+            }
+        }
+        (false, true) => {
+            serde_json::to_writer_pretty(&mut stdout, &results)?;
+            writeln!(stdout)?;
+        }
+        (false, false) => evaluate_cmd::write_table(&mut stdout, &results)?,
     }
     Ok(ExitCode::SUCCESS)
 }

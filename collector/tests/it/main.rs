@@ -4,5 +4,6 @@ mod dynamics;
 mod infractions;
 mod render;
 mod sensors;
+mod signature;
 mod town_cache;
 mod vehicles_check;
