@@ -85,6 +85,25 @@ pub fn is_temporary_of(name: &str, published: &str) -> bool {
         .is_some_and(|random| !random.is_empty() && !random.contains('.'))
 }
 
+/// Removes the temporary files of `path` (`.NAME.XXXXXX.partial` next to it) that killed
+/// writers left; returns how many. Only for a caller that knows no live writer of `path` exists.
+pub fn remove_temporaries_of(path: &Path) -> std::io::Result<usize> {
+    let name = path.file_name().unwrap_or_default().to_string_lossy();
+    let mut removed = 0;
+    let entries = match std::fs::read_dir(parent_dir(path)) {
+        Ok(entries) => entries,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(0),
+        Err(e) => return Err(e),
+    };
+    for entry in entries.flatten() {
+        if is_temporary_of(&entry.file_name().to_string_lossy(), &name) {
+            std::fs::remove_file(entry.path())?;
+            removed += 1;
+        }
+    }
+    Ok(removed)
+}
+
 /// An exclusive advisory lock on a lock file, held until dropped. It is `flock(2)`, so the
 /// kernel releases it when its holder dies: a killed process never leaves a stale lock.
 #[derive(Debug)]

@@ -192,7 +192,8 @@ fn generate(spec: &TownSpec, cache_dir: &Path) -> Result<PathBuf> {
     }
     // Holding the lock, no other generator of this town is writing: what temporary files of
     // it there are, killed generators left.
-    remove_temporaries_of(&path);
+    // Best effort: a leftover that cannot be removed does not stop the town being made.
+    let _ = mvdata_publish::remove_temporaries_of(&path);
     let home = sumo_home();
     let tool = home.join("bin").join("netgenerate");
     if !tool.is_file() {
@@ -225,19 +226,6 @@ fn generate(spec: &TownSpec, cache_dir: &Path) -> Result<PathBuf> {
     check_net_file(net.path())?;
     mvdata_publish::publish(net, &path).map_err(io("publishing the generated town to", &path))?;
     Ok(path)
-}
-
-/// Removes the temporary files of `path` in its directory (best effort).
-fn remove_temporaries_of(path: &Path) {
-    let (Some(dir), Some(name)) = (path.parent(), path.file_name()) else {
-        return;
-    };
-    let name = name.to_string_lossy();
-    for entry in std::fs::read_dir(dir).into_iter().flatten().flatten() {
-        if mvdata_publish::is_temporary_of(&entry.file_name().to_string_lossy(), &name) {
-            let _ = std::fs::remove_file(entry.path());
-        }
-    }
 }
 
 /// An [`TrafficError::Io`] maker for `map_err`.

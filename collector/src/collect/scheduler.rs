@@ -13,7 +13,7 @@ use std::time::{Duration, Instant};
 use anyhow::{Context, Result, bail};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
-use crate::record::writer::{hash_file, is_temporary_of};
+use crate::record::writer::hash_file;
 
 use super::manifest::{self, MANIFEST, ManifestEntry};
 use super::plan::EpisodeJob;
@@ -81,21 +81,6 @@ fn entry_for(job: &EpisodeJob, attempts: u32) -> ManifestEntry {
         attempts,
         error: None,
     }
-}
-
-/// Removes the temporary files of the episode file `path` that a crashed worker left.
-fn remove_partials_of(path: &Path) -> Result<()> {
-    let dir = path.parent().unwrap_or(Path::new("."));
-    if let Ok(entries) = std::fs::read_dir(dir) {
-        for e in entries.flatten() {
-            if is_temporary_of(&e.file_name().to_string_lossy(), path) {
-                let partial = e.path();
-                std::fs::remove_file(&partial)
-                    .with_context(|| format!("removing {}", partial.display()))?;
-            }
-        }
-    }
-    Ok(())
 }
 
 /// Removes files that a crashed run left half-written.
@@ -268,7 +253,10 @@ pub fn run(jobs: &[EpisodeJob], opts: &RunOptions, interrupted: &AtomicBool) -> 
                 }
                 None => {
                     // Only this job's partial files: the other workers are still writing theirs.
-                    remove_partials_of(&opts.out.join(job.relative_path()))?;
+                    let path = opts.out.join(job.relative_path());
+                    mvdata_publish::remove_temporaries_of(&path).with_context(|| {
+                        format!("removing the partial files of {}", path.display())
+                    })?;
                     let error = format!(
                         "{status}: {}",
                         log_tail(&opts.out.join("logs").join(format!("{}.log", job.episode)))

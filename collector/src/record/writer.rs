@@ -53,13 +53,6 @@ pub struct WrittenFile {
     pub sha256: String,
 }
 
-/// Whether `name` is a temporary file of the episode file `path` (see
-/// [`mvdata_publish::temporary_file`]).
-pub fn is_temporary_of(name: &str, path: &Path) -> bool {
-    let episode = path.file_name().unwrap_or_default().to_string_lossy();
-    mvdata_publish::is_temporary_of(name, &episode)
-}
-
 /// Writes one episode.
 pub struct EpisodeWriter {
     writer: Option<Writer<BufWriter<File>>>,
