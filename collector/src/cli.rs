@@ -223,6 +223,10 @@ pub struct LayoutArgs {
     /// Forward gears in the physics vector.
     #[arg(long, default_value_t = PhysicsLayout::default().gears)]
     pub gears: usize,
+    /// Append the properties beyond the paper's vector that change motion (final ratio, drag,
+    /// brake torques, steer setting, gear switch time, track width, tyre friction).
+    #[arg(long)]
+    pub extended_physics: bool,
 }
 
 impl From<LayoutArgs> for PhysicsLayout {
@@ -230,6 +234,7 @@ impl From<LayoutArgs> for PhysicsLayout {
         PhysicsLayout {
             torque_points: a.torque_points,
             gears: a.gears,
+            extended: a.extended_physics,
         }
     }
 }

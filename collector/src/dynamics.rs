@@ -10,6 +10,9 @@
 //! - Axles sit symmetrically about the box centre; the centre-of-mass x offset splits the load.
 //! - Below the engine's idle speed the clutch slips: torque is taken at idle rpm.
 //! - A gear change cuts drive for the profile's gear switch time.
+//! - Centre-of-mass height = half the body height + CARLA's z offset: braking and driving move
+//!   load between the axles, cornering between the sides, and the tyres' load sensitivity makes
+//!   a loaded side give less grip per newton (so a taller, narrower vehicle corners slower).
 
 use nalgebra::{Rotation2, Vector2};
 use serde::{Deserialize, Serialize};
@@ -37,6 +40,17 @@ const KINEMATIC_BELOW_MPS: f64 = 3.0;
 const DYNAMIC_ABOVE_MPS: f64 = 6.0;
 /// A downshift waits this long after an upshift (no hunting between gears), s.
 const SHIFT_HOLD_S: f64 = 1.0;
+/// Tyre load sensitivity k: an axle whose sides carry (1 +- x) of their static load gives
+/// (1 - k x²) of its static grip.
+pub const LOAD_SENSITIVITY: f64 = 0.25;
+/// The centre of mass is at least this high above the ground, m.
+const MIN_COM_HEIGHT_M: f64 = 0.2;
+
+/// Height of the centre of mass above the ground: CARLA offsets PhysX's default centre of mass
+/// (the middle of the box, half the height up) by the profile's z, m.
+pub fn com_height_m(p: &VehicleProfile) -> f64 {
+    (p.extent.height_m / 2.0 + p.center_of_mass_m[2]).max(MIN_COM_HEIGHT_M)
+}
 
 /// Driver inputs, as CARLA's VehicleControl: throttle [0, 1], steer [-1, 1] (positive left),
 /// brake [0, 1].
@@ -110,6 +124,8 @@ pub struct VehicleParams {
     pub cg_offset_m: [f64; 2],
     /// Four wheels at max brake torque as a force at the road, N.
     pub max_brake_force_n: f64,
+    pub com_height_m: f64,
+    pub track_width_m: f64,
 }
 
 impl VehicleParams {
@@ -130,8 +146,9 @@ impl VehicleParams {
                 .min(MAX_ROAD_WHEEL_ANGLE_RAD),
             wheel_radius_m: p.wheel_radius_m,
             cg_offset_m: [cg_x, p.center_of_mass_m[1]],
-            max_brake_force_n: 2.0 * (p.max_brake_torque_front_nm + p.max_brake_torque_rear_nm)
-                / p.wheel_radius_m,
+            max_brake_force_n: p.max_brake_force_n(),
+            com_height_m: com_height_m(p),
+            track_width_m: p.track_width_m,
         }
     }
 
@@ -282,6 +299,7 @@ impl Vehicle {
         let p = &self.params;
         let (m, a, b, l) = (p.mass_kg, p.cg_to_front_m, p.cg_to_rear_m, p.wheelbase_m);
         let (mu, yaw_inertia) = (p.mu, p.yaw_inertia_kg_m2);
+        let (h, track) = (p.com_height_m, p.track_width_m);
 
         // Steering: toward the commanded angle at the steering rate.
         let target = control.steer * self.max_steer_angle_at(self.vx);
@@ -323,11 +341,18 @@ impl Vehicle {
         // ... and dynamic single track with saturating linear tyres.
         let (mut dyn_vx, mut dyn_vy, mut dyn_r) = (vx_new, kin_vy, kin_r);
         if self.vx > KINEMATIC_BELOW_MPS {
-            let fz_front = m * GRAVITY_MPS2 * b / l;
-            let fz_rear = m * GRAVITY_MPS2 * a / l;
+            // Longitudinal load transfer: braking loads the front axle, driving the rear.
+            let transfer = m * ax_long * h / l;
+            let fz_front = (m * GRAVITY_MPS2 * b / l - transfer).max(0.05 * m * GRAVITY_MPS2);
+            let fz_rear = (m * GRAVITY_MPS2 * a / l + transfer).max(0.05 * m * GRAVITY_MPS2);
+            // Lateral load transfer: the outer side carries (1 + x), the inner (1 - x), and
+            // the load-sensitive tyres give (1 - k x²) of the axle's grip.
+            let lateral_accel = (self.vx * self.yaw_rate).abs();
+            let x = (2.0 * h * lateral_accel / (track.max(0.1) * GRAVITY_MPS2)).min(1.0);
+            let side_factor = 1.0 - LOAD_SENSITIVITY * x * x;
             // The friction circle: longitudinal force leaves less for cornering.
             let long_use = (m * ax_long.abs() / friction_limit).min(0.95);
-            let lateral_share = (1.0 - long_use * long_use).sqrt();
+            let lateral_share = (1.0 - long_use * long_use).sqrt() * side_factor;
             let alpha_f = delta - (self.vy + a * self.yaw_rate).atan2(self.vx);
             let alpha_r = -(self.vy - b * self.yaw_rate).atan2(self.vx);
             let fy_f = (CORNERING_STIFFNESS_PER_N * fz_front * alpha_f).clamp(

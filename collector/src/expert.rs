@@ -1,22 +1,48 @@
-//! The rule-based expert autopilot. It follows the ego route with pure pursuit from the rear
-//! axle (so the wheelbase sets the geometry), plans speeds from the speed limit, the curvature
-//! ahead with a vehicle-specific lateral-acceleration limit, a junction cap and red lights,
-//! keeps its gap to the leader with IDM using the vehicle's own braking, and forecasts nearby
-//! vehicles a few seconds ahead (as the TransFuser++ expert does) to yield instead of colliding.
-//! Accelerations become throttle and brake through the vehicle's own force limits.
+//! The rule-based expert autopilot. It plans within what its vehicle can do and commands
+//! normalised pedals through a fixed speed controller (the same gains for every vehicle), so
+//! the motion that results is the vehicle's own.
+//!
+//! - Lateral: pure pursuit from the rear axle (so the wheelbase sets the geometry: a longer
+//!   vehicle's body swings wider through a turn).
+//! - Speeds: the road's speed limit, the curvature ahead at a share of the vehicle's lateral
+//!   limit (tyres with load transfer, or rollover), a junction cap and red lights; each
+//!   constraint ahead is met by braking at the vehicle's own normal deceleration (a fixed share
+//!   of its brakes, within its tyres), starting no earlier than needed, so weak brakes brake
+//!   earlier.
+//! - Leaders: IDM with the vehicle's acceleration at its speed and its normal deceleration.
+//! - Hazards: nearby vehicles forecast a few seconds ahead (as the TransFuser++ expert) against
+//!   the ego rolled out with its own acceleration, so a slow vehicle waits for longer gaps.
+//! - The target speed goes to `controller::SpeedController` (throttle capped at 0.75).
 
 use serde::{Deserialize, Serialize};
 
 use mvdata_schemas::VehicleProfile;
-use mvdata_schemas::performance::GRAVITY_MPS2;
 use mvdata_traffic::Pose2;
 use mvdata_traffic::geometry::{Vec2, wrap_angle};
-use mvdata_traffic::route::{EgoRoute, RoadOption};
+use mvdata_traffic::route::{EgoRoute, LANE_CHANGE_BLEND_START, RoadOption, RoutePoint};
 use mvdata_traffic::scene::{LightState, NearbyVehicle, RouteSignalState};
 
 use crate::boxes::OrientedBox;
+use crate::capability::Capability;
+use crate::controller::SpeedController;
 use crate::dynamics::{Control, VehicleParams, VehicleState};
 use crate::route_tracker::{RouteProgress, project};
+
+/// Gap acceptance of a lane change: a clear gap of this, plus the vehicle behind's headway,
+/// plus what it closes in `LANE_CHANGE_CLOSING_S` (ahead: what the ego closes).
+const LANE_CHANGE_MIN_GAP_M: f64 = 3.0;
+const LANE_CHANGE_HEADWAY_S: f64 = 1.0;
+const LANE_CHANGE_CLOSING_S: f64 = 2.0;
+/// A lane change is committed once a corner of the ego is within this of the boundary of its
+/// lane (toward the lane it changes into), m.
+const LANE_CHANGE_COMMIT_MARGIN_M: f64 = 0.1;
+/// What the speed plan stops for.
+struct Hazards {
+    /// A red light, or a yellow one it can stop for.
+    light: bool,
+    /// The lane of the route's next lane change has no gap for the ego.
+    lane_change: bool,
+}
 
 /// Points of the plan (the path ahead at the route spacing, with planned speeds).
 pub const PLAN_POINTS: usize = 20;
@@ -29,13 +55,38 @@ const STOP_MARGIN_M: f64 = 1.0;
 /// IDM: minimum gap (PDM-Lite's 4 m) and time headway.
 const IDM_MIN_GAP_M: f64 = 4.0;
 const IDM_HEADWAY_S: f64 = 1.0;
+/// IDM's acceleration becomes the target speed this far ahead in time, s.
+const IDM_TARGET_S: f64 = 0.3;
 /// Forecast horizons (TransFuser++: 4 s in junctions, 1 s elsewhere) and their sampling.
 const FORECAST_JUNCTION_S: f64 = 4.0;
 const FORECAST_ROAD_S: f64 = 1.5;
 const FORECAST_STEP_S: f64 = 0.25;
+/// Vehicles this near are forecast (TransFuser++: 30 m); near junctions, as far as a vehicle at
+/// the junction speed limit covers in the horizon (cross traffic at 14 m/s for 4 s).
 const FORECAST_RADIUS_M: f64 = 30.0;
-/// Gain from speed error to desired acceleration, 1/s.
-const SPEED_GAIN_PER_S: f64 = 1.0;
+const FORECAST_JUNCTION_RADIUS_M: f64 = 60.0;
+/// The forecast's ego box is this much wider than the body.
+const FORECAST_WIDTH_FACTOR: f64 = 1.1;
+/// Margin ahead of the ego's front bumper in the forecast's first (current) box, m.
+const FORECAST_FRONT_MARGIN_M: f64 = 1.0;
+/// Other vehicles are forecast accelerating up to this speed (the towns' 50 km/h), m/s.
+const FORECAST_MAX_SPEED_MPS: f64 = 14.0;
+/// The ego is forecast moving at least this fast, m/s.
+const FORECAST_MIN_SPEED_MPS: f64 = 2.0;
+/// The target speed is the planned speed where the vehicle will be this much later (the
+/// controller's lead), s.
+const CONTROL_PREVIEW_S: f64 = 0.5;
+/// Share of the lateral limit the expert plans turns with.
+const LATERAL_SHARE: f64 = 0.4;
+/// Normal braking: this share of the brakes' force (a fixed pedal), within this share of the
+/// tyre limit; brakes too weak to give `MIN_STOP_DECEL_MPS2` there are pressed harder, up to
+/// `WEAK_BRAKE_SHARE` of their force.
+const NORMAL_BRAKE_SHARE: f64 = 0.4;
+const NORMAL_TYRE_SHARE: f64 = 0.7;
+const MIN_STOP_DECEL_MPS2: f64 = 1.0;
+const WEAK_BRAKE_SHARE: f64 = 0.8;
+/// Yellow lights are stopped for when this share of the strongest deceleration suffices.
+const YELLOW_STOP_SHARE: f64 = 0.8;
 
 /// What the expert may ignore (scripted drivers in tests turn rules off).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -98,48 +149,58 @@ pub trait Driver {
 pub struct Expert {
     profile: VehicleProfile,
     params: VehicleParams,
+    capability: Capability,
     rules: ExpertRules,
     /// Curvature-limited speed per route point.
     curve_speed_mps: Vec<f64>,
     lateral_accel_mps2: f64,
-    plan_decel_mps2: f64,
+    stop_decel_mps2: f64,
     cruise_cap_mps: f64,
     /// Signals (by stop arc length) the expert committed to pass on yellow.
     committed: Vec<f64>,
-    speed_integral: f64,
+    controller: SpeedController,
+}
+
+/// The deceleration a vehicle brakes with for ordinary stops, m/s²: a fixed share of its
+/// brakes within a share of its tyres, pressed harder (up to `WEAK_BRAKE_SHARE`) when that
+/// gives less than `MIN_STOP_DECEL_MPS2`.
+pub fn normal_decel_mps2(capability: &Capability) -> f64 {
+    let normal = (NORMAL_BRAKE_SHARE * capability.brake_mps2)
+        .min(NORMAL_TYRE_SHARE * capability.tyre_limit_mps2);
+    normal.max(MIN_STOP_DECEL_MPS2.min(WEAK_BRAKE_SHARE * capability.max_decel_mps2))
 }
 
 impl Expert {
     pub fn new(profile: &VehicleProfile, route: &EgoRoute, rules: ExpertRules) -> Expert {
         let params = VehicleParams::from_profile(profile);
-        // Static stability: a taller, narrower vehicle tips at lower lateral acceleration.
-        // The CARLA centre-of-mass offsets are PhysX tuning, so the height of the centre of mass
-        // is taken as 40 % of the body height.
-        let cg_height_m = 0.4 * profile.extent.height_m;
-        let static_stability = profile.track_width_m / (2.0 * cg_height_m);
-        let lateral_accel_mps2 =
-            (0.4 * params.mu * GRAVITY_MPS2).min(0.3 * static_stability * GRAVITY_MPS2);
-        let max_decel = params.max_brake_decel_mps2();
-        let plan_decel_mps2 = (0.5 * max_decel).clamp(0.5, 3.0);
+        let capability = Capability::of(profile);
+        let lateral_accel_mps2 = LATERAL_SHARE * capability.lateral_mps2;
+        let stop_decel_mps2 = normal_decel_mps2(&capability);
         // Slow enough that a light turning yellow can always be either stopped for or cleared.
-        let cruise_cap_mps = 2.0 * 0.8 * max_decel * ASSUMED_YELLOW_S;
+        let cruise_cap_mps = 2.0 * YELLOW_STOP_SHARE * capability.max_decel_mps2 * ASSUMED_YELLOW_S;
         let curve_speed_mps = curve_speeds(route, lateral_accel_mps2);
         Expert {
             profile: profile.clone(),
             params,
+            capability,
             rules,
             curve_speed_mps,
             lateral_accel_mps2,
-            plan_decel_mps2,
+            stop_decel_mps2,
             cruise_cap_mps,
             committed: Vec::new(),
-            speed_integral: 0.0,
+            controller: SpeedController::new(),
         }
     }
 
     /// The lateral-acceleration limit the expert plans turns with, m/s².
     pub fn lateral_accel_limit_mps2(&self) -> f64 {
         self.lateral_accel_mps2
+    }
+
+    /// The deceleration the expert plans ordinary stops with, m/s².
+    pub fn stop_decel_mps2(&self) -> f64 {
+        self.stop_decel_mps2
     }
 
     fn cruise_at(&self, route: &EgoRoute, i: usize) -> f64 {
@@ -180,30 +241,32 @@ impl Expert {
         ((delta / max_angle).clamp(-1.0, 1.0), aim)
     }
 
-    /// Speed constraints ahead: the allowed speed per plan point and the acceleration each
-    /// constraint requires now.
-    fn speed_plan(&mut self, obs: &Observation<'_>) -> (Vec<PlanPoint>, f64, bool) {
+    /// The speed allowed at distance `d` before a point that must be passed at `v_end`, when
+    /// braking at the normal deceleration.
+    fn braking_curve(&self, v_end: f64, d_m: f64) -> f64 {
+        (v_end * v_end + 2.0 * self.stop_decel_mps2 * d_m.max(0.0)).sqrt()
+    }
+
+    /// The speed plan: the planned speed at each plan point, the target speed now (the planned
+    /// speed where the vehicle will be after the controller's preview) and the hazards it
+    /// stops for.
+    fn speed_plan(&mut self, obs: &Observation<'_>) -> (Vec<PlanPoint>, f64, Hazards) {
         let route = obs.route;
         let v = obs.state.speed_mps().max(0.0);
         let here = obs.progress.index;
         let s_here = obs.progress.s_m;
-        let mut required = SPEED_GAIN_PER_S * (self.cruise_at(route, here) - v);
-        let horizon_m = v * v / (2.0 * self.plan_decel_mps2) + 30.0;
-        let mut allowed_ahead = Vec::new();
+        let preview_m = v * CONTROL_PREVIEW_S;
+        let max_decel = self.capability.max_decel_mps2;
+        let horizon_m = v * v / (2.0 * self.stop_decel_mps2) + preview_m + 30.0;
+        let mut ahead = Vec::new();
         let mut i = here;
         while i < route.points.len() && route.points[i].s_m <= s_here + horizon_m {
-            let d = (route.points[i].s_m - s_here).max(0.0);
-            let vi = self.cruise_at(route, i);
-            if vi < v && d > 0.5 {
-                required = required.min((vi * vi - v * v) / (2.0 * d));
-            }
-            allowed_ahead.push((i, vi));
+            ahead.push((route.points[i].s_m, self.cruise_at(route, i)));
             i += 1;
         }
         // Red and yellow lights: stop with the front bumper before the line.
         let mut light_hazard = false;
         let half_length = self.profile.extent.length_m / 2.0;
-        let max_decel = self.params.max_brake_decel_mps2();
         let mut stop_s = f64::INFINITY;
         if self.rules.obey_lights {
             for signal in obs.signals {
@@ -218,7 +281,8 @@ impl Expert {
                 let must_stop = match signal.state {
                     LightState::Red | LightState::RedYellow => !committed,
                     LightState::Yellow => {
-                        let can_stop = d > 0.0 && v * v / (2.0 * d) <= 0.8 * max_decel;
+                        let can_stop =
+                            d > 0.0 && v * v / (2.0 * d) <= YELLOW_STOP_SHARE * max_decel;
                         if !can_stop && !committed {
                             self.committed.push(signal.stop_s_m);
                         }
@@ -229,39 +293,145 @@ impl Expert {
                 if must_stop {
                     light_hazard = true;
                     stop_s = stop_s.min(s_here + d.max(0.0));
-                    required = required.min(if d > 0.3 {
-                        -(v * v) / (2.0 * d)
-                    } else {
-                        -max_decel
-                    });
                     break;
                 }
             }
         }
+        // A lane change into a lane without a gap: hold before the path leaves this lane.
+        let hold_s = if self.rules.avoid_vehicles {
+            self.lane_change_hold_s(obs, horizon_m)
+        } else {
+            None
+        };
+        if let Some(hold_s) = hold_s {
+            stop_s = stop_s.min(hold_s.max(s_here));
+        }
+        // The allowed speed at an arc length: every constraint ahead of it, braked for at
+        // the normal deceleration, and the stop line.
+        let allowed_at = |s: f64| -> f64 {
+            let mut speed = ahead
+                .iter()
+                .filter(|(sj, _)| *sj >= s - 0.5)
+                .map(|&(sj, vj)| self.braking_curve(vj, sj - s))
+                .fold(f64::INFINITY, f64::min);
+            if stop_s.is_finite() {
+                speed = if s >= stop_s {
+                    0.0
+                } else {
+                    speed.min(self.braking_curve(0.0, stop_s - s))
+                };
+            }
+            speed
+        };
+        let here_cruise = self.cruise_at(route, here);
+        let target = here_cruise.min(allowed_at(s_here + preview_m));
         let path = (0..PLAN_POINTS)
             .map(|k| {
                 let index = (here + k).min(route.points.len() - 1);
                 let p = &route.points[index];
-                let mut speed = allowed_ahead
-                    .iter()
-                    .filter(|(j, _)| *j >= index)
-                    .map(|(j, vj)| {
-                        let d = (route.points[*j].s_m - p.s_m).max(0.0);
-                        (vj * vj + 2.0 * self.plan_decel_mps2 * d).sqrt()
-                    })
-                    .fold(self.cruise_at(route, index), f64::min);
-                if p.s_m >= stop_s {
-                    speed = 0.0;
-                } else if stop_s.is_finite() {
-                    speed = speed.min((2.0 * self.plan_decel_mps2 * (stop_s - p.s_m)).sqrt());
-                }
                 PlanPoint {
                     position: p.position,
-                    speed_mps: speed,
+                    speed_mps: self.cruise_at(route, index).min(allowed_at(p.s_m)),
                 }
             })
             .collect();
-        (path, required, light_hazard)
+        let hazards = Hazards {
+            light: light_hazard,
+            lane_change: hold_s.is_some(),
+        };
+        (path, target, hazards)
+    }
+
+    /// Where the ego must wait (its centre's arc length) before the route's next lane change,
+    /// when the lane it changes into has no gap for it; `None` when there is no change within
+    /// `within_m`, the gap is there, or the ego's body has already reached into that lane (the
+    /// change is then committed: the forecast guards it). Until then a gap that closes stops
+    /// the ego where it is, still inside its lane.
+    fn lane_change_hold_s(&self, obs: &Observation<'_>, within_m: f64) -> Option<f64> {
+        let points = &obs.route.points;
+        let here = obs.progress.index;
+        let is_change = |p: &RoutePoint| {
+            matches!(
+                p.option,
+                RoadOption::ChangeLaneLeft | RoadOption::ChangeLaneRight
+            )
+        };
+        let first = (here..points.len())
+            .take_while(|&i| points[i].s_m <= obs.progress.s_m + within_m)
+            .find(|&i| is_change(&points[i]))?;
+        // The change's piece starts at the edge's start (or before the ego, if it is on it).
+        let start = (0..=first)
+            .rev()
+            .take_while(|&i| is_change(&points[i]))
+            .last()?;
+        let end = (first..points.len())
+            .take_while(|&i| is_change(&points[i]))
+            .last()?;
+        let target = points[end].lane_id.as_str();
+        // The path blends between the lanes from `LANE_CHANGE_BLEND_START` of the edge on; the
+        // steering looks a lookahead beyond the rear axle.
+        let departure_s =
+            points[start].s_m + LANE_CHANGE_BLEND_START * (points[end].s_m - points[start].s_m);
+        let wheelbase = self.params.wheelbase_m;
+        let hold_s = departure_s - (wheelbase + 1.5).max(4.0) + wheelbase / 2.0 - 1.0;
+        if self.reaches_into_target_lane(obs, start, departure_s, end) {
+            return None;
+        }
+        let v = obs.state.speed_mps().max(0.0);
+        let ego_pos = Vec2::new(obs.state.position_m[0], obs.state.position_m[1]);
+        let heading = Vec2::from_heading(obs.state.yaw_rad);
+        let length = self.profile.extent.length_m;
+        let blocked = obs.nearby.iter().filter(|o| o.lane_id == target).any(|o| {
+            let rel = o.pose.position - ego_pos;
+            let along = rel.x * heading.x + rel.y * heading.y;
+            let clear = along.abs() - (length + o.length_m) / 2.0;
+            if along < 0.0 {
+                // Behind: it must not close on the ego before it has merged.
+                clear
+                    < LANE_CHANGE_MIN_GAP_M
+                        + o.speed_mps * LANE_CHANGE_HEADWAY_S
+                        + (o.speed_mps - v).max(0.0) * LANE_CHANGE_CLOSING_S
+            } else {
+                clear < LANE_CHANGE_MIN_GAP_M + (v - o.speed_mps).max(0.0) * LANE_CHANGE_CLOSING_S
+            }
+        });
+        blocked.then_some(hold_s)
+    }
+
+    /// Whether a corner of the ego's box is past the boundary of the lane it is leaving, toward
+    /// the lane of the change whose route points run `start..=end` (the entry lane's centre is
+    /// taken as the straight line from the change's start to where its path departs).
+    fn reaches_into_target_lane(
+        &self,
+        obs: &Observation<'_>,
+        start: usize,
+        departure_s: f64,
+        end: usize,
+    ) -> bool {
+        let points = &obs.route.points;
+        let a = points[start].position;
+        let departure = points[points.partition_point(|p| p.s_m < departure_s).min(end)].position;
+        let along = if departure.distance(a) > 1.0 {
+            Vec2::from_heading((departure - a).heading())
+        } else {
+            Vec2::from_heading(points[start].yaw_rad)
+        };
+        let offset = |p: Vec2| along.x * (p.y - a.y) - along.y * (p.x - a.x);
+        let side = offset(points[end].position).signum();
+        let ego = OrientedBox::new(
+            Pose2 {
+                position: Vec2::new(obs.state.position_m[0], obs.state.position_m[1]),
+                yaw_rad: obs.state.yaw_rad,
+            },
+            self.profile.extent.length_m,
+            self.profile.extent.width_m,
+        );
+        let reach = ego
+            .corners()
+            .iter()
+            .map(|&c| side * offset(c))
+            .fold(f64::NEG_INFINITY, f64::max);
+        reach > points[start].lane_width_m / 2.0 - LANE_CHANGE_COMMIT_MARGIN_M
     }
 
     /// IDM toward the leader on the path ahead: the acceleration it allows, and the leader.
@@ -286,105 +456,162 @@ impl Expert {
             }
         }
         let (gap, leader) = best?;
-        let a_max = (self.profile.max_drive_force_n(v.max(1.0)) / self.params.mass_kg)
-            .min(self.params.mu * GRAVITY_MPS2)
-            .max(0.5);
-        let b = self.plan_decel_mps2;
+        let a_max = Capability::accel_at(&self.profile, v.max(1.0)).max(0.3);
+        let b = self.stop_decel_mps2;
         let dv = v - leader.speed_mps;
         let desired_gap =
             IDM_MIN_GAP_M + (v * IDM_HEADWAY_S + v * dv / (2.0 * (a_max * b).sqrt())).max(0.0);
         let accel = if gap <= 0.5 {
-            -self.params.max_brake_decel_mps2()
+            -self.capability.max_decel_mps2
         } else {
             a_max * (1.0 - (v / cruise.max(0.1)).powi(4) - (desired_gap / gap).powi(2))
         };
         Some((accel, leader.id.clone()))
     }
 
-    /// Forecasts the ego along its route and other vehicles at constant velocity; true when a
-    /// collision is predicted within the horizon.
-    fn forecast_collision(&self, obs: &Observation<'_>, in_junction: bool) -> bool {
-        let route = obs.route;
+    /// Arc lengths the ego reaches at each forecast step, rolled out from its speed (taken as
+    /// at least 2 m/s, so a waiting ego sees what it would meet on moving off) with its own
+    /// acceleration up to `cruise`.
+    fn ego_rollout(&self, obs: &Observation<'_>, steps: usize, cruise: f64) -> Vec<f64> {
+        let mut v = obs.state.speed_mps().max(FORECAST_MIN_SPEED_MPS);
+        let mut s = obs.progress.s_m;
+        let top = cruise.max(FORECAST_MIN_SPEED_MPS);
+        (0..steps)
+            .map(|_| {
+                let a = Capability::accel_at(&self.profile, v).max(0.0);
+                let next = (v + a * FORECAST_STEP_S).min(top.max(v));
+                s += 0.5 * (v + next) * FORECAST_STEP_S;
+                v = next;
+                s
+            })
+            .collect()
+    }
+
+    /// The vehicles to forecast: within `radius_m`, and not behind the ego (vehicles behind
+    /// follow it; they are theirs to avoid).
+    fn forecast_others<'a>(&self, obs: &Observation<'a>, radius_m: f64) -> Vec<&'a NearbyVehicle> {
         let ego_pos = Vec2::new(obs.state.position_m[0], obs.state.position_m[1]);
         let heading = Vec2::from_heading(obs.state.yaw_rad);
         let length = self.profile.extent.length_m;
-        let width = self.profile.extent.width_m * 1.1;
-        let horizon = if in_junction {
-            FORECAST_JUNCTION_S
-        } else {
-            FORECAST_ROAD_S
-        };
-        let ego_speed = obs.state.speed_mps().max(2.0);
-        let others: Vec<&NearbyVehicle> = obs
-            .nearby
+        obs.nearby
             .iter()
-            .filter(|o| o.pose.position.distance(ego_pos) <= FORECAST_RADIUS_M)
-            // Vehicles behind the ego follow it; they are theirs to avoid.
+            .filter(|o| o.pose.position.distance(ego_pos) <= radius_m)
             .filter(|o| {
                 let rel = o.pose.position - ego_pos;
                 rel.x * heading.x + rel.y * heading.y > -length / 2.0
             })
-            .collect();
+            .collect()
+    }
+
+    /// The ego's box at a route arc length.
+    fn box_on_route(&self, route: &EgoRoute, s_m: f64) -> OrientedBox {
+        let points = &route.points;
+        let i = points
+            .partition_point(|p| p.s_m < s_m)
+            .min(points.len() - 1);
+        OrientedBox::new(
+            Pose2 {
+                position: points[i].position,
+                yaw_rad: points[i].yaw_rad,
+            },
+            self.profile.extent.length_m,
+            self.profile.extent.width_m * FORECAST_WIDTH_FACTOR,
+        )
+    }
+
+    /// Forecasts the ego along its route and other vehicles at their current acceleration; true
+    /// when a collision is predicted within the horizon. Near a junction a predicted collision that the
+    /// ego cannot avoid by stopping (stopped where its brakes leave it, it would be hit, as
+    /// when a turn has already taken it into crossing traffic's lane) is no reason to stop: it
+    /// drives on and clears the junction.
+    fn forecast_collision(&self, obs: &Observation<'_>, in_junction: bool, cruise: f64) -> bool {
+        let (horizon, radius) = if in_junction {
+            (FORECAST_JUNCTION_S, FORECAST_JUNCTION_RADIUS_M)
+        } else {
+            (FORECAST_ROAD_S, FORECAST_RADIUS_M)
+        };
+        let others = self.forecast_others(obs, radius);
         if others.is_empty() {
             return false;
         }
         let steps = (horizon / FORECAST_STEP_S) as usize;
-        for k in 1..=steps {
-            let t = k as f64 * FORECAST_STEP_S;
-            let s = obs.progress.s_m + ego_speed * t;
-            let points = &route.points;
-            let i = points.partition_point(|p| p.s_m < s).min(points.len() - 1);
-            let ego_box = OrientedBox::new(
-                Pose2 {
-                    position: points[i].position,
-                    yaw_rad: points[i].yaw_rad,
-                },
-                length,
-                width,
-            );
-            for other in &others {
-                let moved = other.pose.position
-                    + Vec2::from_heading(other.pose.yaw_rad) * (other.speed_mps * t);
-                let other_box = OrientedBox::new(
-                    Pose2 {
-                        position: moved,
-                        yaw_rad: other.pose.yaw_rad,
-                    },
-                    other.length_m,
-                    other.width_m,
-                );
-                if ego_box.intersects(&other_box) {
-                    return true;
-                }
-            }
+        let rollout = self.ego_rollout(obs, steps, cruise);
+        // Now: the ego where it is, with a margin ahead of its front bumper; then along the
+        // route.
+        let ego_pos = Vec2::new(obs.state.position_m[0], obs.state.position_m[1]);
+        let heading = Vec2::from_heading(obs.state.yaw_rad);
+        let now = OrientedBox::new(
+            Pose2 {
+                position: ego_pos + heading * (FORECAST_FRONT_MARGIN_M / 2.0),
+                yaw_rad: obs.state.yaw_rad,
+            },
+            self.profile.extent.length_m + FORECAST_FRONT_MARGIN_M,
+            self.profile.extent.width_m * FORECAST_WIDTH_FACTOR,
+        );
+        let ahead = rollout.iter().map(|&s| self.box_on_route(obs.route, s));
+        let moving: Vec<OrientedBox> = std::iter::once(now).chain(ahead).collect();
+        if !overlaps_any(&moving, &others) {
+            return false;
         }
-        false
+        if !obs.route.points[obs.progress.index].in_junction {
+            return true;
+        }
+        // Inside a junction: would stopping help? Stopped where its brakes leave it: straight
+        // on from its own pose (not the route's, which a long vehicle in a turn is off).
+        let v = obs.state.speed_mps().max(0.0);
+        let stop_m = v * v / (2.0 * self.capability.max_decel_mps2);
+        let stopped = OrientedBox::new(
+            Pose2 {
+                position: ego_pos + heading * stop_m,
+                yaw_rad: obs.state.yaw_rad,
+            },
+            self.profile.extent.length_m,
+            self.profile.extent.width_m * FORECAST_WIDTH_FACTOR,
+        );
+        !overlaps_any(&vec![stopped; moving.len()], &others)
     }
+}
 
-    /// Throttle and brake for a desired acceleration, from the vehicle's force limits, with an
-    /// integral term for what the model leaves out (gear changes, drivetrain lag).
-    fn pedals(&mut self, accel_mps2: f64, target_speed: f64, v: f64, dt_s: f64) -> (f64, f64) {
-        let m = self.params.mass_kg;
-        let resistance = self.profile.resistance_n(v.max(0.0)) * if v > 0.05 { 1.0 } else { 0.0 };
-        if target_speed < 0.05 && v < 0.3 {
-            self.speed_integral = 0.0;
-            return (0.0, 1.0);
-        }
-        self.speed_integral = (self.speed_integral + (target_speed - v) * dt_s).clamp(-2.0, 2.0);
-        let force = m * (accel_mps2 + 0.3 * self.speed_integral) + resistance;
-        if force >= 0.0 {
-            let available = self
-                .profile
-                .max_drive_force_n(v.max(0.5))
-                .min(self.params.mu * m * GRAVITY_MPS2);
-            ((force / available.max(1.0)).clamp(0.0, 1.0), 0.0)
+/// How far a vehicle travels in `t_s` at its current acceleration (as the TransFuser++ expert
+/// rolls others out with their current controls), never backwards and never faster than
+/// `FORECAST_MAX_SPEED_MPS` (or its current speed, if faster), m.
+fn forecast_distance_m(other: &NearbyVehicle, t_s: f64) -> f64 {
+    let (v, a) = (other.speed_mps.max(0.0), other.accel_mps2);
+    let top = v.max(FORECAST_MAX_SPEED_MPS);
+    if a > 0.0 {
+        let t_top = (top - v) / a;
+        if t_s <= t_top {
+            v * t_s + 0.5 * a * t_s * t_s
         } else {
-            (
-                0.0,
-                (-force / self.params.max_brake_force_n).clamp(0.0, 1.0),
-            )
+            v * t_top + 0.5 * a * t_top * t_top + top * (t_s - t_top)
         }
+    } else if a < 0.0 {
+        let t_stop = v / -a;
+        let t = t_s.min(t_stop);
+        v * t + 0.5 * a * t * t
+    } else {
+        v * t_s
     }
+}
+
+/// Whether the ego, in `ego_boxes[k]` at step k of the forecast, overlaps any of `others`
+/// rolled out along their headings.
+fn overlaps_any(ego_boxes: &[OrientedBox], others: &[&NearbyVehicle]) -> bool {
+    ego_boxes.iter().enumerate().any(|(k, ego_box)| {
+        let t = k as f64 * FORECAST_STEP_S;
+        others.iter().any(|other| {
+            let moved = other.pose.position
+                + Vec2::from_heading(other.pose.yaw_rad) * forecast_distance_m(other, t);
+            ego_box.intersects(&OrientedBox::new(
+                Pose2 {
+                    position: moved,
+                    yaw_rad: other.pose.yaw_rad,
+                },
+                other.length_m,
+                other.width_m,
+            ))
+        })
+    })
 }
 
 /// The speed at which each route point's curvature gives the lateral-acceleration limit.
@@ -415,12 +642,14 @@ impl Driver for Expert {
         let (steer, aim_point) = self.steer(obs);
         let point = &obs.route.points[obs.progress.index];
         let cruise = self.cruise_at(obs.route, obs.progress.index);
-        let (path, mut accel, light_hazard) = self.speed_plan(obs);
+        let (path, mut target_speed, hazards) = self.speed_plan(obs);
+        let light_hazard = hazards.light;
         let mut leader = None;
-        let mut vehicle_hazard = false;
+        // Holding for a gap before a lane change is a vehicle hazard.
+        let mut vehicle_hazard = hazards.lane_change;
         if self.rules.avoid_vehicles {
             if let Some((a, id)) = self.follow_leader(obs, cruise) {
-                accel = accel.min(a);
+                target_speed = target_speed.min((v + a * IDM_TARGET_S).max(0.0));
                 leader = Some(id);
             }
             // Near junctions, look further ahead.
@@ -428,23 +657,16 @@ impl Driver for Expert {
                 .iter()
                 .take(12)
                 .any(|p| p.in_junction);
-            if self.forecast_collision(obs, near_junction) {
+            if self.forecast_collision(obs, near_junction, cruise) {
                 vehicle_hazard = true;
-                accel = accel.min(-self.params.max_brake_decel_mps2());
+                target_speed = 0.0;
             }
         }
-        let max_decel = self.params.max_brake_decel_mps2();
-        accel = accel.clamp(-max_decel, 3.0);
-        let target_speed = if vehicle_hazard || (light_hazard && accel < 0.0 && v < 0.5) {
-            0.0
-        } else {
-            (v + accel).clamp(0.0, cruise)
-        };
-        let (throttle, brake) = self.pedals(accel, target_speed, v, DT_S);
+        let pedals = self.controller.control(target_speed, v, DT_S);
         let control = Control {
-            throttle,
+            throttle: pedals.throttle,
             steer,
-            brake,
+            brake: pedals.brake,
         };
         let plan = Plan {
             path,

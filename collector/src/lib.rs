@@ -2,8 +2,10 @@
 //! `mvcollect` command line. This crate is built up issue by issue; see docs/ARCHITECTURE.md.
 
 pub mod boxes;
+pub mod capability;
 pub mod cli;
 pub mod collect;
+pub mod controller;
 pub mod dynamics;
 pub mod episode;
 pub mod evaluate_cmd;

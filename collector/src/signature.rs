@@ -9,10 +9,13 @@
 //!   1 m/s), which in a grid town is the 90-degree turns at junctions;
 //! - trip time: the simulated time of a completed route.
 //!
-//! Predicted per profile (before any controller): launch capability, peak engine torque through
-//! first gear and the final ratio at the wheel radius over the mass, capped at 1 g; brake capacity, the brakes' wheel force
-//! over the mass; the lateral limit, the smaller of the tyre limit (mu g) and the rollover limit
-//! (g x half track over centre-of-mass height); and the power-to-mass ratio (for trip time).
+//! Predicted per profile (before any controller; `capability.rs`): the launch at the throttle
+//! cap (the dynamics model from rest at the fixed controller's 0.75, measured alike), the
+//! first-gear launch capability (peak engine torque through first gear and the final ratio at
+//! the wheel radius over the mass, capped at 1 g), brake capacity (the brakes' wheel force over
+//! the mass), the lateral limit (tyres with lateral load transfer, or rollover) and the
+//! power-to-mass ratio (for trip time). Braking while a vehicle hazard is forecast is left out:
+//! braking measures planned stops.
 
 use std::collections::{BTreeMap, VecDeque};
 use std::io::Write;
@@ -20,16 +23,12 @@ use std::io::Write;
 use serde::Serialize;
 
 use mvdata_schemas::VehicleProfile;
-use mvdata_schemas::performance::{DRIVETRAIN_EFFICIENCY, GRAVITY_MPS2};
 
-use crate::dynamics::VehicleParams;
+pub use crate::capability::Capability;
 use crate::episode::{EpisodeSummary, StepView};
 use crate::infractions::EpisodeEnd;
 
-/// Steps in the 1 s window of the mean accelerations (20 Hz).
-const WINDOW_STEPS: usize = 20;
-/// Launches are measured below this speed, m/s.
-const LAUNCH_BELOW_MPS: f64 = 8.0;
+use crate::capability::{LAUNCH_BELOW_MPS, WINDOW_STEPS};
 /// A step turns hard above this yaw rate, rad/s.
 const TURN_YAW_RATE_RAD_PER_S: f64 = 0.25;
 
@@ -77,10 +76,12 @@ impl SignatureTrace {
             view.state.yaw_rate_rad_per_s,
             view.control.throttle,
             view.control.brake,
+            view.plan.vehicle_hazard,
         );
     }
 
-    /// Takes one step's speed (m/s), forward acceleration (m/s²), yaw rate (rad/s) and pedals.
+    /// Takes one step's speed (m/s), forward acceleration (m/s²), yaw rate (rad/s), pedals and
+    /// whether the expert saw a vehicle hazard (emergency stops are not ordinary braking).
     pub fn observe(
         &mut self,
         speed_mps: f64,
@@ -88,11 +89,12 @@ impl SignatureTrace {
         yaw_rate_rad_per_s: f64,
         throttle: f64,
         brake: f64,
+        hazard: bool,
     ) {
         let launching = speed_mps < LAUNCH_BELOW_MPS && throttle > 0.0 && brake == 0.0;
         let mean = push_window(&mut self.launch, launching.then_some(accel_mps2));
         self.launch_best_mps2 = max_opt(self.launch_best_mps2, mean);
-        let braking = brake > 0.0 && speed_mps > 0.1;
+        let braking = brake > 0.0 && speed_mps > 0.1 && !hazard;
         let mean = push_window(&mut self.braking, braking.then_some(-accel_mps2));
         self.braking_best_mps2 = max_opt(self.braking_best_mps2, mean);
         if speed_mps > 1.0 && yaw_rate_rad_per_s.abs() > TURN_YAW_RATE_RAD_PER_S {
@@ -128,39 +130,6 @@ pub struct EpisodeSignature {
     pub clean: bool,
 }
 
-/// What a profile predicts, before any controller.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
-pub struct Capability {
-    pub launch_mps2: f64,
-    pub brake_mps2: f64,
-    pub lateral_mps2: f64,
-    pub power_to_mass_w_per_kg: f64,
-}
-
-impl Capability {
-    pub fn of(profile: &VehicleProfile) -> Capability {
-        let params = VehicleParams::from_profile(profile);
-        let mass = profile.mass_kg;
-        let com_height_m = profile.extent.height_m / 2.0 + profile.center_of_mass_m[2];
-        let rollover = GRAVITY_MPS2 * profile.track_width_m / (2.0 * com_height_m.max(0.1));
-        let peak_torque_nm = profile
-            .torque_curve
-            .iter()
-            .map(|t| t.torque_nm)
-            .fold(0.0, f64::max);
-        let first_gear = profile.gears.first().map_or(0.0, |g| g.ratio);
-        let launch_force_n =
-            peak_torque_nm * first_gear * profile.final_ratio * DRIVETRAIN_EFFICIENCY
-                / profile.wheel_radius_m;
-        Capability {
-            launch_mps2: (launch_force_n / mass).min(GRAVITY_MPS2),
-            brake_mps2: params.max_brake_force_n / mass,
-            lateral_mps2: (params.mu * GRAVITY_MPS2).min(rollover),
-            power_to_mass_w_per_kg: profile.power_to_mass_w_per_kg(),
-        }
-    }
-}
-
 /// One vehicle's figures: medians over its episodes.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct VehicleSignature {
@@ -178,8 +147,10 @@ pub struct VehicleSignature {
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct SignatureReport {
     pub vehicles: Vec<VehicleSignature>,
-    /// Launch acceleration against launch capability.
+    /// Launch acceleration against the launch at the throttle cap (`launch_at_cap_mps2`).
     pub rho_launch: Option<f64>,
+    /// Launch acceleration against the first-gear launch capability (`launch_mps2`).
+    pub rho_launch_first_gear: Option<f64>,
     /// Braking deceleration against brake capacity.
     pub rho_braking: Option<f64>,
     /// Cornering speed against the lateral limit.
@@ -270,7 +241,8 @@ pub fn report(profiles: &[VehicleProfile], episodes: &[EpisodeSignature]) -> Sig
         spearman(&pairs)
     };
     SignatureReport {
-        rho_launch: rho(|v| v.launch_accel_mps2, |c| c.launch_mps2),
+        rho_launch: rho(|v| v.launch_accel_mps2, |c| c.launch_at_cap_mps2),
+        rho_launch_first_gear: rho(|v| v.launch_accel_mps2, |c| c.launch_mps2),
         rho_braking: rho(|v| v.braking_decel_mps2, |c| c.brake_mps2),
         rho_cornering: rho(|v| v.corner_speed_mps, |c| c.lateral_mps2),
         rho_trip_time: rho(|v| v.trip_time_s, |c| c.power_to_mass_w_per_kg),
@@ -283,17 +255,18 @@ pub fn write_table(out: &mut impl Write, report: &SignatureReport) -> std::io::R
     let f = |v: Option<f64>, digits: usize| v.map_or("-".to_owned(), |x| format!("{x:.digits$}"));
     writeln!(
         out,
-        "| vehicle | episodes | clean | launch m/s² (capability) | braking m/s² (capacity) | corner speed m/s (lateral limit m/s²) | trip s (W/kg) |\n| --- | --- | --- | --- | --- | --- | --- |"
+        "| vehicle | episodes | clean | launch m/s² (at the throttle cap; first gear) | braking m/s² (capacity) | corner speed m/s (lateral limit m/s²) | trip s (W/kg) |\n| --- | --- | --- | --- | --- | --- | --- |"
     )?;
     for v in &report.vehicles {
         let c = &v.capability;
         writeln!(
             out,
-            "| {} | {} | {} | {} ({:.1}) | {} ({:.1}) | {} ({:.1}) | {} ({:.0}) |",
+            "| {} | {} | {} | {} ({:.1}; {:.1}) | {} ({:.1}) | {} ({:.1}) | {} ({:.0}) |",
             v.vehicle,
             v.episodes,
             v.clean,
             f(v.launch_accel_mps2, 2),
+            c.launch_at_cap_mps2,
             c.launch_mps2,
             f(v.braking_decel_mps2, 2),
             c.brake_mps2,
@@ -306,8 +279,9 @@ pub fn write_table(out: &mut impl Write, report: &SignatureReport) -> std::io::R
     writeln!(
         out,
         "\nrank correlation (Spearman) across vehicles, measured vs predicted:\n\
-         launch {} | braking {} | cornering {} | trip time vs W/kg {}",
+         launch {} (vs first gear {}) | braking {} | cornering {} | trip time vs W/kg {}",
         f(report.rho_launch, 2),
+        f(report.rho_launch_first_gear, 2),
         f(report.rho_braking, 2),
         f(report.rho_cornering, 2),
         f(report.rho_trip_time, 2),
@@ -338,37 +312,26 @@ mod tests {
         let mut t = SignatureTrace::default();
         // 0.5 s of a strong launch (too short to count), a pause, then 2 s at 2 m/s².
         for _ in 0..10 {
-            t.observe(1.0, 5.0, 0.0, 1.0, 0.0);
+            t.observe(1.0, 5.0, 0.0, 1.0, 0.0, false);
         }
-        t.observe(2.0, 0.0, 0.0, 0.0, 0.0);
+        t.observe(2.0, 0.0, 0.0, 0.0, 0.0, false);
         for _ in 0..40 {
-            t.observe(3.0, 2.0, 0.0, 0.6, 0.0);
+            t.observe(3.0, 2.0, 0.0, 0.6, 0.0, false);
         }
-        // Braking: 1 s at 4 m/s², then turning at 5 m/s.
+        // An emergency stop at 8 m/s² (not ordinary braking), then 1 s at 4 m/s², then turning
+        // at 5 m/s.
         for _ in 0..20 {
-            t.observe(6.0, -4.0, 0.0, 0.0, 0.8);
+            t.observe(8.0, -8.0, 0.0, 0.0, 1.0, true);
+        }
+        for _ in 0..20 {
+            t.observe(6.0, -4.0, 0.0, 0.0, 0.8, false);
         }
         for _ in 0..10 {
-            t.observe(5.0, 0.0, 0.4, 0.2, 0.0);
+            t.observe(5.0, 0.0, 0.4, 0.2, 0.0, false);
         }
         assert_eq!(t.launch_best_mps2, Some(2.0));
         assert_eq!(t.braking_best_mps2, Some(4.0));
         assert_eq!(t.turn_steps, 10);
         assert!((t.turn_speed_sum_mps / t.turn_steps as f64 - 5.0).abs() < 1e-12);
-    }
-
-    #[test]
-    fn capability_follows_the_profile() {
-        let catalogue = mvdata_schemas::catalogue();
-        let get = |id: &str| Capability::of(catalogue.iter().find(|p| p.id == id).unwrap());
-        let fire = get("vehicle.carlamotors.firetruck");
-        let mkz = get("vehicle.lincoln.mkz_2017");
-        assert!(
-            fire.brake_mps2 < 2.0 && mkz.brake_mps2 > 8.0,
-            "{fire:?} {mkz:?}"
-        );
-        assert!(fire.launch_mps2 < mkz.launch_mps2);
-        assert!(fire.power_to_mass_w_per_kg < mkz.power_to_mass_w_per_kg);
-        assert!(mkz.launch_mps2 <= GRAVITY_MPS2);
     }
 }

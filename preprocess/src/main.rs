@@ -181,6 +181,10 @@ struct ShardsArgs {
     /// Gears in the physics vector.
     #[arg(long, default_value_t = 9)]
     gears: usize,
+    /// Append the properties beyond the paper's vector that change motion (final ratio, drag,
+    /// brake torques, steer setting, gear switch time, track width, tyre friction).
+    #[arg(long)]
+    extended_physics: bool,
     /// Normalisation bounds from a file (the `physics.bounds` of another dataset's index.json,
     /// as {"dimension_names", "min", "max"}) instead of computing them over the train vehicles.
     #[arg(long)]
@@ -214,6 +218,7 @@ fn shards(a: ShardsArgs) -> Result<ExitCode> {
         layout: PhysicsLayout {
             torque_points: a.torque_points,
             gears: a.gears,
+            extended: a.extended_physics,
         },
         bounds_file: a.bounds,
         shard_size_mb: a.shard_size_mb,

@@ -482,6 +482,7 @@ fn write_dataset(
             "dimension_names": bounds.dimension_names,
             "torque_points": config.layout.torque_points,
             "gears": config.layout.gears,
+            "extended": config.layout.extended,
             "normalization": "min-max over the train vehicles; padded entries 0 with mask 0",
             "bounds": { "min": bounds.min, "max": bounds.max },
         },

@@ -82,6 +82,12 @@ impl VehicleProfile {
         self.peak_power_w() / self.mass_kg
     }
 
+    /// The brakes' total force at the road (two wheels per axle, each with its axle's brake
+    /// torque), N.
+    pub fn max_brake_force_n(&self) -> f64 {
+        2.0 * (self.max_brake_torque_front_nm + self.max_brake_torque_rear_nm) / self.wheel_radius_m
+    }
+
     /// Drag plus rolling resistance at a speed on flat ground, N.
     pub fn resistance_n(&self, speed_mps: f64) -> f64 {
         0.5 * AIR_DENSITY_KG_M3

@@ -4,6 +4,10 @@
 //! Order: extent (3), torque curve (2 x N_torque: rpm, Nm), max rpm, mass, centre of mass (3),
 //! wheelbase, wheel radius, forward gears (3 x N_gears: ratio, up ratio, down ratio). Missing
 //! torque points and gears are zero-padded and masked 0. Normalisation happens in `mvprep`.
+//!
+//! The optional extended layout appends, after the paper's dimensions, the properties outside
+//! the paper's vector that change motion: final ratio, drag coefficient, front and rear brake
+//! torque, steer setting, gear switch time, track width and tyre friction.
 
 use serde::{Deserialize, Serialize};
 
@@ -15,7 +19,22 @@ use crate::profile::VehicleProfile;
 pub struct PhysicsLayout {
     pub torque_points: usize,
     pub gears: usize,
+    /// Append the `EXTENDED_DIMENSIONS` (absent in layouts written before they existed).
+    #[serde(default)]
+    pub extended: bool,
 }
+
+/// The dimensions the extended layout appends, in order.
+pub const EXTENDED_DIMENSIONS: [&str; 8] = [
+    "final_ratio",
+    "drag_coefficient",
+    "max_brake_torque_front_nm",
+    "max_brake_torque_rear_nm",
+    "max_steer_angle_deg",
+    "gear_switch_time_s",
+    "track_width_m",
+    "tire_friction",
+];
 
 impl Default for PhysicsLayout {
     /// The catalogue's maxima: 4 torque points (the firetruck) and 9 gears (the Mercedes coupés).
@@ -23,6 +42,7 @@ impl Default for PhysicsLayout {
         PhysicsLayout {
             torque_points: 4,
             gears: 9,
+            extended: false,
         }
     }
 }
@@ -37,7 +57,20 @@ pub struct PhysicsVector {
 impl PhysicsLayout {
     /// Number of dimensions.
     pub fn len(&self) -> usize {
-        3 + 2 * self.torque_points + 1 + 1 + 3 + 1 + 1 + 3 * self.gears
+        let extended = if self.extended {
+            EXTENDED_DIMENSIONS.len()
+        } else {
+            0
+        };
+        3 + 2 * self.torque_points + 1 + 1 + 3 + 1 + 1 + 3 * self.gears + extended
+    }
+
+    /// The paper's layout with the extended dimensions appended.
+    pub fn extended(self) -> PhysicsLayout {
+        PhysicsLayout {
+            extended: true,
+            ..self
+        }
     }
 
     /// Always false: the vector has fixed entries besides the padded groups.
@@ -70,6 +103,9 @@ impl PhysicsLayout {
             names.push(format!("gear[{i}].ratio"));
             names.push(format!("gear[{i}].up_ratio"));
             names.push(format!("gear[{i}].down_ratio"));
+        }
+        if self.extended {
+            names.extend(EXTENDED_DIMENSIONS.map(String::from));
         }
         names
     }
@@ -122,6 +158,20 @@ impl PhysicsLayout {
             push(g.map_or(0.0, |g| g.ratio), g.is_some());
             push(g.map_or(0.0, |g| g.up_ratio), g.is_some());
             push(g.map_or(0.0, |g| g.down_ratio), g.is_some());
+        }
+        if self.extended {
+            for x in [
+                profile.final_ratio,
+                profile.drag_coefficient,
+                profile.max_brake_torque_front_nm,
+                profile.max_brake_torque_rear_nm,
+                profile.max_steer_angle_deg,
+                profile.gear_switch_time_s,
+                profile.track_width_m,
+                profile.tire_friction,
+            ] {
+                push(x, true);
+            }
         }
         Ok(out)
     }

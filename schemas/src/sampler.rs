@@ -2,7 +2,10 @@
 //! paper's sampler: max rpm x U(0.7, 1.5), mass x U(0.5, 1.2), each torque point's torque and
 //! each gear ratio x U(0.8, 1.2), a random subset of 1..=n torque points and gears kept, wheel
 //! radius U(0.20, 0.50) m, centre-of-mass offsets, and (beyond the paper) the body scaled as a
-//! whole by U(0.8, 1.3). Draws that fail validation or cannot hold 60 km/h are rejected.
+//! whole by U(0.8, 1.3) (at most 2.9 m wide) and the other properties that change motion: final ratio U(3.0, 5.0),
+//! drag coefficient U(0.2, 0.55), brake torque x U(0.4, 1.6) with the rear axle's x U(0.6, 1.0)
+//! of that, steer setting U(60, 80) degrees and gear switch time U(0.05, 0.6) s.
+//! Draws that fail validation, cannot hold 60 km/h or brake at less than 1 m/s² are rejected.
 //! Only `train` cars serve as bases, so holdout vehicles stay unseen.
 
 use rand::Rng;
@@ -14,8 +17,14 @@ use crate::catalogue::catalogue;
 use crate::error::{ProfileError, Result};
 use crate::profile::{Role, VehicleProfile};
 
+/// The widest body the sampler makes, m.
+pub const MAX_SAMPLED_WIDTH_M: f64 = 2.9;
+
 /// Speed every sampled vehicle must be able to hold, m/s (60 km/h).
 pub const MIN_TOP_SPEED_MPS: f64 = 60.0 / 3.6;
+/// Brake capacity (brake force over mass) every sampled vehicle must have, m/s²: the weakest
+/// catalogue vehicle's (the firetruck, 1.05), so no draw brakes worse than a real profile.
+pub const MIN_BRAKE_CAPACITY_MPS2: f64 = 1.0;
 /// Draws allowed per requested vehicle before giving up.
 const ATTEMPTS_PER_VEHICLE: usize = 200;
 
@@ -40,7 +49,10 @@ pub fn sample_vehicles(count: usize, seed: u64) -> Result<Vec<VehicleProfile>> {
         attempts += 1;
         let base = bases[rng.random_range(0..bases.len())];
         let candidate = perturb(base, &mut rng, seed, out.len());
-        if candidate.validate().is_empty() && candidate.can_hold_speed(MIN_TOP_SPEED_MPS) {
+        if candidate.validate().is_empty()
+            && candidate.can_hold_speed(MIN_TOP_SPEED_MPS)
+            && candidate.max_brake_force_n() / candidate.mass_kg >= MIN_BRAKE_CAPACITY_MPS2
+        {
             out.push(candidate);
         }
     }
@@ -76,7 +88,11 @@ fn perturb(base: &VehicleProfile, rng: &mut ChaCha8Rng, seed: u64, index: usize)
     p.gears.sort_by(|a, b| b.ratio.total_cmp(&a.ratio));
     p.wheel_radius_m = rng.random_range(0.20..0.50);
 
-    let scale = rng.random_range(0.8..1.3);
+    // No body wider than the widest catalogue vehicle (the firetruck, 2.89 m; road vehicles'
+    // legal limit is 2.55-2.6 m): a wider one does not fit a 3.5 m lane.
+    let scale = rng
+        .random_range(0.8_f64..1.3)
+        .min(MAX_SAMPLED_WIDTH_M / base.extent.width_m);
     p.extent.length_m *= scale;
     p.extent.width_m *= scale;
     p.extent.height_m *= scale;
@@ -87,5 +103,14 @@ fn perturb(base: &VehicleProfile, rng: &mut ChaCha8Rng, seed: u64, index: usize)
         base.center_of_mass_m[1] * scale,
         base.center_of_mass_m[2] * scale + rng.random_range(-0.2..0.2),
     ];
+
+    p.final_ratio = rng.random_range(3.0..5.0);
+    p.drag_coefficient = rng.random_range(0.2..0.55);
+    let brakes = rng.random_range(0.4..1.6);
+    p.max_brake_torque_front_nm = base.max_brake_torque_front_nm * brakes;
+    p.max_brake_torque_rear_nm =
+        base.max_brake_torque_rear_nm * brakes * rng.random_range(0.6..1.0);
+    p.max_steer_angle_deg = rng.random_range(60.0..80.0);
+    p.gear_switch_time_s = rng.random_range(0.05..0.6);
     p
 }

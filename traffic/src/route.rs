@@ -245,6 +245,12 @@ struct Piece<'a> {
     in_junction: bool,
 }
 
+/// Where along its edge a lane change's path starts to leave the entry lane (a share of the
+/// edge's length).
+pub const LANE_CHANGE_BLEND_START: f64 = 0.3;
+/// The share of the edge's length over which a lane change's path blends into the exit lane.
+pub const LANE_CHANGE_BLEND_SHARE: f64 = 0.4;
+
 /// A lane-change path along one edge: the entry lane's centre-line blending into the exit
 /// lane's over the middle 40 % of the edge (smoothstep), both lanes resampled by arc length.
 fn blend(entry: &Lane, exit: &Lane) -> Vec<Vec2> {
@@ -254,7 +260,7 @@ fn blend(entry: &Lane, exit: &Lane) -> Vec<Vec2> {
     (0..n)
         .map(|k| {
             let t = k as f64 / (n - 1) as f64;
-            let u = ((t - 0.3) / 0.4).clamp(0.0, 1.0);
+            let u = ((t - LANE_CHANGE_BLEND_START) / LANE_CHANGE_BLEND_SHARE).clamp(0.0, 1.0);
             a[k].lerp(b[k], u * u * (3.0 - 2.0 * u))
         })
         .collect()

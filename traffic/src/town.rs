@@ -11,6 +11,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::{Result, TrafficError};
 use crate::net_check::check_net_file;
+use crate::speed_limits;
 
 /// The parameters of a generated town.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -52,8 +53,14 @@ impl Default for TownSpec {
 
 impl TownSpec {
     /// A short, stable name of the parameters, used as the cache file name and as the town's
-    /// name in episode metadata.
+    /// name in episode metadata (and as the seed of its street speed limits).
     pub fn name(&self) -> String {
+        // The suffix names the lane width and the street speed limits (`speed_limits`), so a
+        // cache of towns made before either is not taken for these.
+        format!("{}-w3.5-limits30-80", self.layout_name())
+    }
+
+    fn layout_name(&self) -> String {
         match self {
             TownSpec::Grid {
                 junctions,
@@ -114,9 +121,12 @@ impl TownSpec {
                 format!("--default.lanenumber={lanes}"),
             ],
         };
-        // Urban speed limit (50 km/h) and traffic lights where netgenerate would place them.
+        // 3.5 m lanes (CARLA's towns' and an urban arterial's; netgenerate's 3.2 m leaves a
+        // 2.9 m wide truck 15 cm a side) and traffic lights where netgenerate would place them;
+        // the speed limits are the streets' own, set after generation (`speed_limits`).
         args.extend(
             [
+                "--default.lanewidth=3.5",
                 "--default.speed=13.89",
                 "--tls.guess",
                 "--no-turnarounds.except-deadend",
@@ -196,29 +206,38 @@ fn generate(spec: &TownSpec, cache_dir: &Path) -> Result<PathBuf> {
     let _ = mvdata_publish::remove_temporaries_of(&path);
     let home = sumo_home();
     let tool = home.join("bin").join("netgenerate");
-    if !tool.is_file() {
-        return Err(TrafficError::ToolMissing(tool));
-    }
-    // netgenerate writes to a temporary file of its own; the published net is a second one.
-    let raw = mvdata_publish::temporary_file(&path).map_err(io("creating a file in", cache_dir))?;
-    let output = Command::new(&tool)
-        .env("SUMO_HOME", &home)
+    // netgenerate writes to a temporary file of its own, netconvert gives its streets their
+    // speed limits in a second; the published net is a third.
+    let temporary =
+        || mvdata_publish::temporary_file(&path).map_err(io("creating a file in", cache_dir));
+    let raw = temporary()?;
+    let mut netgenerate = Command::new(&tool);
+    netgenerate
         .args(spec.netgenerate_args())
-        .arg(format!("--output-file={}", raw.path().display()))
-        .args(["--no-warnings", "--verbose=false"])
-        .output()
-        .map_err(io("running", &tool))?;
-    if !output.status.success() {
-        return Err(TrafficError::Tool {
-            tool: format!("netgenerate {}", spec.netgenerate_args().join(" ")),
-            status: output.status.to_string(),
-            stderr: String::from_utf8_lossy(&output.stderr).trim().to_owned(),
-        });
-    }
-    // netgenerate's header comment holds the date and the temporary path: drop it, so a town
-    // is the same bytes wherever and whenever it is generated (episodes attach it).
+        .arg(format!("--output-file={}", raw.path().display()));
+    run_tool(&home, netgenerate)?;
     let text = std::fs::read_to_string(raw.path()).map_err(io("reading", raw.path()))?;
-    drop(raw);
+    let outline = speed_limits::outline(&text).map_err(|e| TrafficError::NetInvalid {
+        path: raw.path().to_owned(),
+        reason: e.to_string(),
+    })?;
+    let limits = speed_limits::street_limits_mps(&outline, speed_limits::seed_of(&spec.name()));
+    let mut patch = temporary()?;
+    patch
+        .write_all(speed_limits::edge_patch_xml(&limits).as_bytes())
+        .map_err(io("writing", patch.path()))?;
+    patch.flush().map_err(io("writing", patch.path()))?;
+    let limited = temporary()?;
+    let mut netconvert = Command::new(home.join("bin").join("netconvert"));
+    netconvert
+        .arg(format!("--sumo-net-file={}", raw.path().display()))
+        .arg(format!("--edge-files={}", patch.path().display()))
+        .arg(format!("--output-file={}", limited.path().display()));
+    run_tool(&home, netconvert)?;
+    // The tools' header comment holds the date and the temporary paths: drop it, so a town
+    // is the same bytes wherever and whenever it is generated (episodes attach it).
+    let text = std::fs::read_to_string(limited.path()).map_err(io("reading", limited.path()))?;
+    drop((raw, patch, limited));
     let mut net =
         mvdata_publish::temporary_file(&path).map_err(io("creating a file in", cache_dir))?;
     net.write_all(strip_generation_comment(&text).as_bytes())
@@ -226,6 +245,31 @@ fn generate(spec: &TownSpec, cache_dir: &Path) -> Result<PathBuf> {
     check_net_file(net.path())?;
     mvdata_publish::publish(net, &path).map_err(io("publishing the generated town to", &path))?;
     Ok(path)
+}
+
+/// Runs one of SUMO's tools quietly; its failure is an error with its command line and stderr.
+fn run_tool(home: &Path, mut command: Command) -> Result<()> {
+    let tool = PathBuf::from(command.get_program());
+    if !tool.is_file() {
+        return Err(TrafficError::ToolMissing(tool));
+    }
+    let output = command
+        .env("SUMO_HOME", home)
+        .args(["--no-warnings", "--verbose=false"])
+        .output()
+        .map_err(io("running", &tool))?;
+    if output.status.success() {
+        return Ok(());
+    }
+    let args: Vec<String> = command
+        .get_args()
+        .map(|a| a.to_string_lossy().into_owned())
+        .collect();
+    Err(TrafficError::Tool {
+        tool: format!("{} {}", tool.display(), args.join(" ")),
+        status: output.status.to_string(),
+        stderr: String::from_utf8_lossy(&output.stderr).trim().to_owned(),
+    })
 }
 
 /// An [`TrafficError::Io`] maker for `map_err`.

@@ -63,6 +63,10 @@ fn the_signature_report_measures_each_vehicle_within_its_physics() {
             launch > 0.0 && launch <= capability["launch_mps2"].as_f64().unwrap(),
             "{v}"
         );
+        // The fixed controller launches at its throttle cap, so each vehicle launches as the
+        // dynamics model does from rest at that throttle.
+        let at_cap = capability["launch_at_cap_mps2"].as_f64().unwrap();
+        assert!((launch - at_cap).abs() < 0.15 * at_cap, "{v}");
         assert!(v["corner_speed_mps"].as_f64().unwrap() > 1.0, "{v}");
     }
     // The firetruck's brakes (about 1.1 m/s²) show in its braking.
@@ -79,15 +83,23 @@ fn the_signature_report_measures_each_vehicle_within_its_physics() {
             .unwrap_or_else(|| panic!("{key}: {report}"));
         assert!((-1.0..=1.0).contains(&rho), "{key} {rho}");
     }
-    // The three share the tyre limit (the catalogue's tire_friction is 3.5 for every car, and
-    // none would roll first): no spread, so no cornering correlation rather than a made-up one.
+    // The three share the tyre friction (3.5 for every catalogue car) but not their centre of
+    // mass height and track: lateral load transfer gives each its own lateral limit, below the
+    // bare tyre limit (0.9 g), so the cornering correlation is computed.
     let lateral: Vec<f64> = vehicles
         .iter()
         .map(|v| v["capability"]["lateral_mps2"].as_f64().unwrap())
         .collect();
     assert!(
-        lateral.iter().all(|l| (l - lateral[0]).abs() < 1e-9),
+        lateral.iter().all(|l| *l < 0.9 * 9.81 && *l > 5.0),
         "{lateral:?}"
     );
-    assert!(report["rho_cornering"].is_null(), "{report}");
+    assert!(
+        lateral.iter().any(|l| (l - lateral[0]).abs() > 0.005),
+        "{lateral:?}"
+    );
+    let rho = report["rho_cornering"]
+        .as_f64()
+        .expect("a cornering correlation");
+    assert!((-1.0..=1.0).contains(&rho), "{rho}");
 }

@@ -86,6 +86,7 @@ fn custom_layout_and_overflow_is_an_error() {
     let small = PhysicsLayout {
         torque_points: 3,
         gears: 6,
+        extended: false,
     };
     assert_eq!(small.len(), 3 + 6 + 7 + 18);
     let v = small.vector(&mkz()).unwrap();
@@ -94,6 +95,7 @@ fn custom_layout_and_overflow_is_an_error() {
     let too_small = PhysicsLayout {
         torque_points: 3,
         gears: 5,
+        extended: false,
     };
     match too_small.vector(&mkz()) {
         Err(ProfileError::LayoutTooSmall {
@@ -109,6 +111,7 @@ fn custom_layout_and_overflow_is_an_error() {
     let err = PhysicsLayout {
         torque_points: 2,
         gears: 9,
+        extended: false,
     }
     .vector(&mkz())
     .unwrap_err()
@@ -132,4 +135,41 @@ fn every_catalogue_vehicle_fits_the_default_layout() {
             p.id
         );
     }
+}
+
+#[test]
+fn the_extended_layout_appends_the_properties_that_change_motion() {
+    let paper = PhysicsLayout::default();
+    let extended = paper.extended();
+    let mkz = mkz();
+    let (a, b) = (paper.vector(&mkz).unwrap(), extended.vector(&mkz).unwrap());
+    assert_eq!(extended.len(), paper.len() + 8);
+    // The paper's dimensions come first, unchanged.
+    assert_eq!(&b.values[..paper.len()], &a.values[..]);
+    assert_eq!(&extended.names()[..paper.len()], &paper.names()[..]);
+    let tail: Vec<(String, f64)> = extended.names()[paper.len()..]
+        .iter()
+        .cloned()
+        .zip(b.values[paper.len()..].iter().copied())
+        .collect();
+    assert_eq!(
+        tail,
+        [
+            ("final_ratio", 4.0),
+            ("drag_coefficient", 0.3),
+            ("max_brake_torque_front_nm", 1500.0),
+            ("max_brake_torque_rear_nm", 1500.0),
+            ("max_steer_angle_deg", 70.0),
+            ("gear_switch_time_s", 0.5),
+            ("track_width_m", 1.5643),
+            ("tire_friction", 3.5),
+        ]
+        .map(|(n, v)| (n.to_string(), v))
+    );
+    // The paper's part is masked as before (the MKZ's padded gears), the appended part is real.
+    assert_eq!(&b.mask[..paper.len()], &a.mask[..]);
+    assert!(b.mask[paper.len()..].iter().all(|m| *m == 1));
+    // A layout written before the field existed reads as the paper's.
+    let old: PhysicsLayout = serde_json::from_str(r#"{"torque_points": 4, "gears": 9}"#).unwrap();
+    assert_eq!(old, paper);
 }

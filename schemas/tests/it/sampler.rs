@@ -1,6 +1,8 @@
 //! Sampled vehicle sets: deterministic, valid, varied, around train cars only.
 
-use mvdata_schemas::sampler::{MIN_TOP_SPEED_MPS, sample_vehicles};
+use mvdata_schemas::sampler::{
+    MAX_SAMPLED_WIDTH_M, MIN_BRAKE_CAPACITY_MPS2, MIN_TOP_SPEED_MPS, sample_vehicles,
+};
 use mvdata_schemas::{PhysicsLayout, Role, VehicleSet};
 
 #[test]
@@ -32,6 +34,17 @@ fn sampled_vehicles_are_valid_and_within_the_sampler_ranges() {
         assert!(p.validate().is_empty(), "{}: {:?}", p.id, p.validate());
         assert!(p.can_hold_speed(MIN_TOP_SPEED_MPS), "{}", p.id);
         assert!((0.20..0.50).contains(&p.wheel_radius_m), "{}", p.id);
+        assert!(
+            p.extent.width_m <= MAX_SAMPLED_WIDTH_M + 1e-9,
+            "{}: {}",
+            p.id,
+            p.extent.width_m
+        );
+        assert!(
+            p.max_brake_force_n() / p.mass_kg >= MIN_BRAKE_CAPACITY_MPS2,
+            "{}",
+            p.id
+        );
         assert_eq!(p.role, Role::Train);
         assert!(p.id.starts_with("sampled.s1."));
         layout.vector(p).unwrap();
@@ -49,6 +62,34 @@ fn sampled_vehicles_are_valid_and_within_the_sampler_ranges() {
     let min = masses.iter().cloned().fold(f64::INFINITY, f64::min);
     let max = masses.iter().cloned().fold(0.0, f64::max);
     assert!(min < 900.0 && max > 2500.0, "{min} .. {max}");
+    // The properties beyond the paper's vector vary too, within their ranges, and each spreads
+    // over most of its range.
+    let spread = |f: fn(&mvdata_schemas::VehicleProfile) -> f64, lo: f64, hi: f64| {
+        let values: Vec<f64> = vehicles.iter().map(f).collect();
+        let min = values.iter().cloned().fold(f64::INFINITY, f64::min);
+        let max = values.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
+        assert!(
+            min >= lo && max <= hi,
+            "{min} .. {max} outside {lo} .. {hi}"
+        );
+        assert!(
+            max - min > 0.8 * (hi - lo),
+            "{min} .. {max} barely spread over {lo} .. {hi}"
+        );
+    };
+    spread(|p| p.final_ratio, 3.0, 5.0);
+    spread(|p| p.drag_coefficient, 0.2, 0.55);
+    spread(|p| p.max_steer_angle_deg, 60.0, 80.0);
+    spread(|p| p.gear_switch_time_s, 0.05, 0.6);
+    let brakes: Vec<f64> = vehicles
+        .iter()
+        .map(|p| p.max_brake_torque_front_nm)
+        .collect();
+    let (lo, hi) = (
+        brakes.iter().cloned().fold(f64::INFINITY, f64::min),
+        brakes.iter().cloned().fold(0.0, f64::max),
+    );
+    assert!(lo < 800.0 && hi > 2000.0, "{lo} .. {hi}");
     // Holdout cars are never bases.
     assert!(
         vehicles

@@ -7,6 +7,54 @@ use mvdata_traffic::{RoadMap, RouteRequest, Sumo, SumoConfig, Town, TownSpec, pl
 
 use crate::{grid_net, sumo_lock, town_cache};
 
+/// Streets have their own limits, 30-80 km/h, as libsumo reports them: one per street (both
+/// directions, every block of a grid line), and different streets different limits.
+#[test]
+fn generated_streets_have_their_own_speed_limits() {
+    let _lock = sumo_lock();
+    let mut sumo = Sumo::start(&SumoConfig::new(grid_net(), 1)).unwrap();
+    let map = RoadMap::snapshot(&mut sumo).unwrap();
+    sumo.close().unwrap();
+    let limit_kmh = |edge: &str| {
+        let lanes: Vec<f64> = map
+            .lanes
+            .iter()
+            .filter(|l| l.edge_id == edge)
+            .map(|l| (l.speed_limit_mps * 3.6 * 10.0).round() / 10.0)
+            .collect();
+        assert_eq!(lanes.len(), 2, "{edge}");
+        assert_eq!(
+            lanes[0], lanes[1],
+            "{edge}: the lanes of an edge share its limit"
+        );
+        lanes[0]
+    };
+    // netgenerate's grid: columns A..D, rows 0..3; a row's blocks A0B0, B0C0, C0D0 and its
+    // opposite direction are one street.
+    for row in 0..4 {
+        let street = [
+            format!("A{row}B{row}"),
+            format!("B{row}C{row}"),
+            format!("C{row}D{row}"),
+            format!("D{row}C{row}"),
+            format!("B{row}A{row}"),
+        ];
+        let first = limit_kmh(&street[0]);
+        for edge in &street {
+            assert_eq!(limit_kmh(edge), first, "{edge} is on row {row}'s street");
+        }
+    }
+    let mut limits: Vec<f64> = map
+        .lanes
+        .iter()
+        .filter(|l| !l.internal)
+        .map(|l| (l.speed_limit_mps * 3.6).round())
+        .collect();
+    limits.sort_by(f64::total_cmp);
+    limits.dedup();
+    assert_eq!(limits, [30.0, 40.0, 50.0, 60.0, 70.0, 80.0]);
+}
+
 #[test]
 fn grid_road_map_is_consistent() {
     let _lock = sumo_lock();
@@ -27,7 +75,7 @@ fn grid_road_map_is_consistent() {
         }
         assert!((2.0..5.0).contains(&lane.width_m), "{}", lane.id);
         assert!(
-            lane.speed_limit_mps > 0.0 && lane.speed_limit_mps <= 13.9,
+            lane.speed_limit_mps > 0.0 && lane.speed_limit_mps <= 80.0 / 3.6 + 0.01,
             "{}",
             lane.id
         );

@@ -1,0 +1,384 @@
+//! The expert drives each vehicle as that vehicle: physics-level facts, on synthetic roads
+//! (no SUMO), with the real expert, fixed controller and dynamics.
+
+use mvdata_collector::dynamics::{Control, Vehicle};
+use mvdata_collector::expert::{Driver, Expert, ExpertRules, Observation};
+use mvdata_collector::route_tracker::RouteTracker;
+use mvdata_schemas::{VehicleProfile, catalogue};
+use mvdata_traffic::geometry::{Vec2, arc_lengths};
+use mvdata_traffic::road_map::SignalRef;
+use mvdata_traffic::route::{EgoRoute, RoadOption, RoutePoint};
+use mvdata_traffic::scene::{LightState, RouteSignalState};
+
+const DT_S: f64 = 0.05;
+
+fn profile(id: &str) -> VehicleProfile {
+    catalogue().iter().find(|p| p.id == id).unwrap().clone()
+}
+
+/// A route through the given points (1 m apart), 50 km/h, no junctions.
+fn route_through(points: &[Vec2]) -> EgoRoute {
+    let s = arc_lengths(points);
+    let n = points.len();
+    let points = (0..n)
+        .map(|i| {
+            let (a, b) = (points[i.saturating_sub(1)], points[(i + 1).min(n - 1)]);
+            RoutePoint {
+                position: points[i],
+                yaw_rad: (b - a).heading(),
+                s_m: s[i],
+                lane_id: "synthetic_0".into(),
+                lane_width_m: 3.5,
+                speed_limit_mps: 50.0 / 3.6,
+                option: RoadOption::LaneFollow,
+                in_junction: false,
+            }
+        })
+        .collect();
+    EgoRoute {
+        edges: vec!["synthetic".into()],
+        points,
+        signals: Vec::new(),
+        left_turns: 0,
+        right_turns: 0,
+    }
+}
+
+fn straight(length_m: usize) -> EgoRoute {
+    let points: Vec<Vec2> = (0..=length_m).map(|i| Vec2::new(i as f64, 0.0)).collect();
+    route_through(&points)
+}
+
+/// 60 m east, a left quarter circle of `radius_m` around (60, radius), 60 m north.
+fn left_turn(radius_m: f64) -> (EgoRoute, Vec2) {
+    let centre = Vec2::new(60.0, radius_m);
+    let mut points: Vec<Vec2> = (0..60).map(|i| Vec2::new(i as f64, 0.0)).collect();
+    let arc_m = radius_m * std::f64::consts::FRAC_PI_2;
+    let steps = arc_m.round() as usize;
+    for k in 0..steps {
+        let angle =
+            -std::f64::consts::FRAC_PI_2 + k as f64 / steps as f64 * std::f64::consts::FRAC_PI_2;
+        points.push(centre + Vec2::new(angle.cos(), angle.sin()) * radius_m);
+    }
+    for i in 0..=60 {
+        points.push(Vec2::new(60.0 + radius_m, radius_m + i as f64));
+    }
+    (route_through(&points), centre)
+}
+
+/// One step of the drive.
+struct Step {
+    s_m: f64,
+    position: Vec2,
+    yaw_rad: f64,
+    speed_mps: f64,
+    control: Control,
+}
+
+/// The expert drives `profile` along `route` from `speed_mps` for `seconds` or to the route's
+/// end, with the signals given (their state fixed).
+fn drive(
+    profile: &VehicleProfile,
+    route: &EgoRoute,
+    speed_mps: f64,
+    signals: &[RouteSignalState],
+    seconds: f64,
+) -> Vec<Step> {
+    let start = &route.points[0];
+    let mut vehicle = Vehicle::new(profile, [start.position.x, start.position.y], start.yaw_rad);
+    vehicle.set_speed(speed_mps);
+    let mut expert = Expert::new(profile, route, ExpertRules::default());
+    let mut tracker = RouteTracker::new();
+    let mut steps = Vec::new();
+    for _ in 0..(seconds / DT_S) as usize {
+        let state = vehicle.state();
+        let position = Vec2::new(state.position_m[0], state.position_m[1]);
+        let progress = tracker.update(route, position);
+        if progress.s_m > route.length_m() - 2.0 {
+            break;
+        }
+        let (control, _plan) = expert.drive(&Observation {
+            state: &state,
+            route,
+            progress,
+            nearby: &[],
+            signals,
+        });
+        steps.push(Step {
+            s_m: progress.s_m,
+            position,
+            yaw_rad: state.yaw_rad,
+            speed_mps: state.speed_mps(),
+            control,
+        });
+        vehicle.step(control, DT_S);
+    }
+    steps
+}
+
+#[test]
+fn the_same_throttle_accelerates_different_profiles_differently() {
+    let speed_after = |id: &str, seconds: f64| {
+        let p = profile(id);
+        let mut v = Vehicle::new(&p, [0.0, 0.0], 0.0);
+        let half = Control {
+            throttle: 0.5,
+            steer: 0.0,
+            brake: 0.0,
+        };
+        for _ in 0..(seconds / DT_S) as usize {
+            v.step(half, DT_S);
+        }
+        v.state().speed_mps()
+    };
+    let mkz = speed_after("vehicle.lincoln.mkz_2017", 3.0);
+    let prius = speed_after("vehicle.toyota.prius", 3.0);
+    let fire = speed_after("vehicle.carlamotors.firetruck", 3.0);
+    let cola = speed_after("vehicle.carlamotors.carlacola", 3.0);
+    println!(
+        "after 3 s at half throttle: MKZ {mkz:.1}, Prius {prius:.1}, firetruck {fire:.1}, Carlacola {cola:.1} m/s"
+    );
+    // Half throttle for 3 s: the MKZ (179 W/kg) far ahead of the trucks and the Prius (2 m/s²
+    // of drive force at its peak torque).
+    assert!(
+        mkz > 1.5 * prius && mkz > 1.5 * fire && mkz > 1.5 * cola,
+        "{mkz} {prius} {fire} {cola}"
+    );
+    assert!(mkz > 8.0 && fire > 1.0, "{mkz} {fire}");
+}
+
+#[test]
+fn weaker_brakes_start_braking_earlier_for_the_same_stop_line() {
+    let route = straight(400);
+    let red = [RouteSignalState {
+        signal: SignalRef {
+            tls_id: "synthetic".into(),
+            link_index: 0,
+        },
+        stop_s_m: 250.0,
+        state: LightState::Red,
+    }];
+    let strong = profile("vehicle.lincoln.mkz_2017");
+    // The same car with a third of its brake torque.
+    let mut weak = strong.clone();
+    weak.max_brake_torque_front_nm /= 3.0;
+    weak.max_brake_torque_rear_nm /= 3.0;
+    let brake_onset = |p: &VehicleProfile| {
+        let steps = drive(p, &route, 10.0, &red, 60.0);
+        let onset = steps
+            .iter()
+            .find(|s| s.control.brake > 0.05 && s.s_m > 20.0)
+            .expect("it brakes for the red light")
+            .s_m;
+        let last = steps.last().unwrap();
+        // It stops, with the front bumper before the stop line.
+        let front_s = last.s_m + p.extent.length_m / 2.0;
+        assert!(last.speed_mps < 0.1, "{}: {}", p.id, last.speed_mps);
+        assert!(
+            front_s < 250.0 && front_s > 240.0,
+            "{}: front at {front_s}",
+            p.id
+        );
+        (onset, steps)
+    };
+    let (strong_onset, strong_steps) = brake_onset(&strong);
+    let (weak_onset, weak_steps) = brake_onset(&weak);
+    println!("brake onset: strong brakes at {strong_onset:.1} m, weak at {weak_onset:.1} m");
+    // From the 50 km/h limit at 40 % of its brakes (3.9 m/s²) the MKZ needs about 25 m; with a
+    // third of the brakes (1.3 m/s²), about 74 m.
+    assert!(
+        weak_onset + 15.0 < strong_onset,
+        "weak brakes from {weak_onset} m, strong from {strong_onset} m"
+    );
+    // And it decelerates more gently all the way.
+    let peak_decel = |steps: &[Step]| {
+        steps
+            .windows(21)
+            .map(|w| (w[0].speed_mps - w[20].speed_mps) / 1.0)
+            .fold(0.0, f64::max)
+    };
+    let (a_strong, a_weak) = (peak_decel(&strong_steps), peak_decel(&weak_steps));
+    println!("peak 1 s deceleration: strong {a_strong:.2} m/s², weak {a_weak:.2} m/s²");
+    assert!(a_weak < 0.6 * a_strong, "{a_weak} vs {a_strong}");
+}
+
+#[test]
+fn a_longer_wheelbase_takes_a_wider_path_through_a_turn() {
+    let (route, centre) = left_turn(12.0);
+    let short = profile("vehicle.lincoln.mkz_2017");
+    // The same car stretched to a 4.5 m wheelbase (and a body 1.6 m longer).
+    let mut long = short.clone();
+    long.wheelbase_m = 4.5;
+    long.extent.length_m += 1.6;
+    // Through the middle of the quarter circle (between 20 and 70 degrees of it): the radius of
+    // the front axle's path (its widest) and of the rear axle's (its tightest), about the turn's
+    // centre.
+    let axle_radii = |p: &VehicleProfile| {
+        let steps = drive(p, &route, 5.0, &[], 40.0);
+        assert!(
+            steps.last().unwrap().s_m > route.length_m() - 5.0,
+            "{} did not get through the turn",
+            p.id
+        );
+        let (mut front, mut rear) = (0.0_f64, f64::INFINITY);
+        for s in &steps {
+            let heading = Vec2::from_heading(s.yaw_rad) * (p.wheelbase_m / 2.0);
+            let (f, r) = (s.position + heading, s.position - heading);
+            let in_middle = |q: Vec2| {
+                let angle = (q.y - centre.y).atan2(q.x - centre.x).to_degrees();
+                (-70.0..=-20.0).contains(&angle)
+            };
+            if in_middle(f) {
+                front = front.max(f.distance(centre));
+            }
+            if in_middle(r) {
+                rear = rear.min(r.distance(centre));
+            }
+        }
+        (front, rear)
+    };
+    let ((front_short, rear_short), (front_long, rear_long)) =
+        (axle_radii(&short), axle_radii(&long));
+    println!(
+        "axle radii: short {rear_short:.2}..{front_short:.2} m, long {rear_long:.2}..{front_long:.2} m"
+    );
+    // The longer vehicle's front swings wider and its rear axle tracks further inside: it
+    // sweeps a wider path.
+    assert!(
+        front_long > front_short + 0.2,
+        "front axle: short {front_short} m, long {front_long} m"
+    );
+    assert!(
+        rear_long < rear_short,
+        "rear axle: short {rear_short} m, long {rear_long} m"
+    );
+    assert!(
+        front_long - rear_long > front_short - rear_short + 0.3,
+        "swept: short {rear_short}..{front_short} m, long {rear_long}..{front_long} m"
+    );
+    // Both stay within the 3.5 m lane around the 12 m lane centre.
+    for r in [front_short, rear_short, front_long, rear_long] {
+        assert!(r > 12.0 - 1.75 && r < 12.0 + 1.75, "{r}");
+    }
+}
+
+/// The expert follows each road's own limit: a 300 m road at 80 km/h, then 30 km/h. It
+/// reaches the higher limit without passing it, and is down to the lower one where it starts
+/// (having braked before it, not after).
+#[test]
+fn each_road_limit_is_followed() {
+    let mut route = straight(500);
+    for p in &mut route.points {
+        p.speed_limit_mps = if p.s_m < 300.0 { 80.0 } else { 30.0 } / 3.6;
+    }
+    let steps = drive(&profile("vehicle.lincoln.mkz_2017"), &route, 0.0, &[], 80.0);
+    let fast = steps.iter().filter(|s| s.s_m < 300.0);
+    let top_fast = fast.map(|s| s.speed_mps).fold(0.0, f64::max);
+    let top_slow = steps
+        .iter()
+        .filter(|s| s.s_m >= 300.0)
+        .map(|s| s.speed_mps)
+        .fold(0.0, f64::max);
+    println!(
+        "top speed {:.1} km/h on the 80 road, {:.1} on the 30",
+        top_fast * 3.6,
+        top_slow * 3.6
+    );
+    assert!(
+        top_fast * 3.6 > 75.0 && top_fast * 3.6 < 81.0,
+        "{}",
+        top_fast * 3.6
+    );
+    assert!(top_slow * 3.6 < 31.0, "{}", top_slow * 3.6);
+}
+
+/// A straight two-lane road (lanes 3.5 m apart) whose route changes from lane `L_0` (y = 0)
+/// into `L_1` (y = 3.5) over 60..100 m of a 0..200 m lane-change edge, then runs on to 300 m.
+fn lane_change_route() -> EgoRoute {
+    let points: Vec<Vec2> = (0..=300)
+        .map(|i| {
+            let s = i as f64;
+            let t = ((s - 60.0) / 40.0).clamp(0.0, 1.0);
+            Vec2::new(s, 3.5 * t * t * (3.0 - 2.0 * t))
+        })
+        .collect();
+    let mut route = route_through(&points);
+    for p in &mut route.points {
+        p.lane_id = if p.s_m < 80.0 { "L_0" } else { "L_1" }.into();
+        if p.s_m < 200.0 {
+            p.option = RoadOption::ChangeLaneLeft;
+        }
+    }
+    route
+}
+
+/// The ego's largest lateral position while a vehicle rides 6 m behind it (centre to centre:
+/// alongside its rear) in the lane it changes into, for `seconds`; then the other is gone and
+/// the drive goes on to the end. Returns (largest y with the other there, final y).
+fn lane_change_with_company(seconds: f64) -> (f64, f64) {
+    let route = lane_change_route();
+    let p = profile("vehicle.lincoln.mkz_2017");
+    let start = &route.points[0];
+    let mut vehicle = Vehicle::new(&p, [start.position.x, start.position.y], start.yaw_rad);
+    vehicle.set_speed(8.0);
+    let mut expert = Expert::new(&p, &route, ExpertRules::default());
+    let mut tracker = RouteTracker::new();
+    let (mut y_with_company, mut y_last) = (0.0_f64, 0.0);
+    for step in 0..(60.0 / DT_S) as usize {
+        let state = vehicle.state();
+        let position = Vec2::new(state.position_m[0], state.position_m[1]);
+        let progress = tracker.update(&route, position);
+        if progress.s_m > route.length_m() - 2.0 {
+            break;
+        }
+        let accompanied = step as f64 * DT_S < seconds;
+        let other = mvdata_traffic::NearbyVehicle {
+            id: "other".into(),
+            type_id: "car".into(),
+            lane_id: "L_1".into(),
+            pose: mvdata_traffic::Pose2 {
+                position: Vec2::new(position.x - 6.0, 3.5),
+                yaw_rad: 0.0,
+            },
+            speed_mps: state.speed_mps(),
+            accel_mps2: 0.0,
+            length_m: 4.5,
+            width_m: 1.8,
+            height_m: 1.5,
+            braking: false,
+            blinker_left: false,
+            blinker_right: false,
+        };
+        let nearby = if accompanied { vec![other] } else { Vec::new() };
+        let (control, _plan) = expert.drive(&Observation {
+            state: &state,
+            route: &route,
+            progress,
+            nearby: &nearby,
+            signals: &[],
+        });
+        if accompanied {
+            y_with_company = y_with_company.max(position.y);
+        }
+        y_last = position.y;
+        vehicle.step(control, DT_S);
+    }
+    (y_with_company, y_last)
+}
+
+/// A lane change waits for a gap in the lane it goes into: with a vehicle alongside there the
+/// ego holds in its lane; once the gap is there it changes.
+#[test]
+fn a_lane_change_waits_for_a_gap() {
+    let (_, alone_end) = lane_change_with_company(0.0);
+    let (accompanied_max, accompanied_end) = lane_change_with_company(30.0);
+    println!(
+        "alone: ends at y {alone_end:.2}; accompanied for 30 s: at most y {accompanied_max:.2}, ends at y {accompanied_end:.2}"
+    );
+    assert!((alone_end - 3.5).abs() < 0.3, "{alone_end}");
+    assert!(
+        accompanied_max < 0.3,
+        "it left its lane beside the other: y {accompanied_max}"
+    );
+    assert!((accompanied_end - 3.5).abs() < 0.3, "{accompanied_end}");
+}
