@@ -60,8 +60,8 @@ pub const LAUNCH_BELOW_MPS: f64 = 8.0;
 pub const WINDOW_STEPS: usize = 20;
 const STEP_S: f64 = 0.05;
 
-/// The best 1 s mean acceleration below `LAUNCH_BELOW_MPS` from rest at the throttle cap (the
-/// first second's, for a vehicle that passes that speed sooner), m/s².
+/// The best 1 s mean acceleration from rest at the throttle cap over windows that begin below
+/// `LAUNCH_BELOW_MPS` (as `signature.rs` measures launches), m/s².
 fn open_loop_launch_mps2(profile: &VehicleProfile) -> f64 {
     let mut vehicle = Vehicle::new(profile, [0.0, 0.0], 0.0);
     let control = Control {
@@ -70,17 +70,20 @@ fn open_loop_launch_mps2(profile: &VehicleProfile) -> f64 {
         brake: 0.0,
     };
     let mut speeds = vec![0.0];
+    let mut above = 0;
+    // On until a full window has passed above the launch speed (or 30 s).
     for _ in 0..(30.0 / STEP_S) as usize {
         vehicle.step(control, STEP_S);
         let v = vehicle.state().speed_mps();
         speeds.push(v);
-        // A vehicle past the launch speed within a second still gets its one full window.
-        if v >= LAUNCH_BELOW_MPS && speeds.len() > WINDOW_STEPS {
+        above = if v >= LAUNCH_BELOW_MPS { above + 1 } else { 0 };
+        if above >= WINDOW_STEPS {
             break;
         }
     }
     speeds
         .windows(WINDOW_STEPS + 1)
+        .filter(|w| w[0] < LAUNCH_BELOW_MPS)
         .map(|w| (w[WINDOW_STEPS] - w[0]) / (WINDOW_STEPS as f64 * STEP_S))
         .fold(0.0, f64::max)
 }

@@ -60,6 +60,8 @@ const IDM_TARGET_S: f64 = 0.3;
 /// Forecast horizons (TransFuser++: 4 s in junctions, 1 s elsewhere) and their sampling.
 const FORECAST_JUNCTION_S: f64 = 4.0;
 const FORECAST_ROAD_S: f64 = 1.5;
+/// The forecast reaches at least this beyond the time the vehicle needs to stop, s.
+const FORECAST_STOP_MARGIN_S: f64 = 0.5;
 const FORECAST_STEP_S: f64 = 0.25;
 /// Vehicles this near are forecast (TransFuser++: 30 m); near junctions, as far as a vehicle at
 /// the junction speed limit covers in the horizon (cross traffic at 14 m/s for 4 s).
@@ -221,24 +223,89 @@ impl Expert {
     /// Pure pursuit from the rear axle: steer in [-1, 1] and the aim point.
     fn steer(&self, obs: &Observation<'_>) -> (f64, Vec2) {
         let s = obs.state;
-        let heading = Vec2::from_heading(s.yaw_rad);
+        let position = Vec2::new(s.position_m[0], s.position_m[1]);
+        let (steer, aim, _) = self.pursuit(
+            obs.route,
+            position,
+            s.yaw_rad,
+            s.speed_mps(),
+            obs.progress.index,
+        );
+        (steer, aim)
+    }
+
+    /// Pure pursuit from the rear axle of a box centre at `position` heading `yaw_rad` at
+    /// `speed_mps`, near route point `around`: the steer in [-1, 1], the aim point and the rear
+    /// axle's route index.
+    fn pursuit(
+        &self,
+        route: &EgoRoute,
+        position: Vec2,
+        yaw_rad: f64,
+        speed_mps: f64,
+        around: usize,
+    ) -> (f64, Vec2, usize) {
+        let heading = Vec2::from_heading(yaw_rad);
         let wheelbase = self.params.wheelbase_m;
-        let rear = Vec2::new(s.position_m[0], s.position_m[1]) - heading * (wheelbase / 2.0);
-        let lookahead = (wheelbase + 1.5).max(4.0) + 0.5 * s.speed_mps();
-        let rear_progress = project(obs.route, rear, obs.progress.index, 10.0, 10.0);
+        let rear = position - heading * (wheelbase / 2.0);
+        let lookahead = (wheelbase + 1.5).max(4.0) + 0.5 * speed_mps;
+        let rear_progress = project(route, rear, around, 10.0, 10.0);
         let aim_s = rear_progress.s_m + lookahead;
-        let points = &obs.route.points;
+        let points = &route.points;
         let aim_index = points
             .partition_point(|p| p.s_m < aim_s)
             .min(points.len() - 1);
         let aim = points[aim_index].position;
         let to_aim = aim - rear;
-        let alpha = wrap_angle(to_aim.heading() - s.yaw_rad);
+        let alpha = wrap_angle(to_aim.heading() - yaw_rad);
         let distance = to_aim.norm().max(1.0);
         let delta = (2.0 * wheelbase * alpha.sin() / distance).atan();
         let max_angle =
-            self.params.max_road_wheel_angle_rad * self.profile.steer_factor_at(s.speed_mps());
-        ((delta / max_angle).clamp(-1.0, 1.0), aim)
+            self.params.max_road_wheel_angle_rad * self.profile.steer_factor_at(speed_mps);
+        (
+            (delta / max_angle).clamp(-1.0, 1.0),
+            aim,
+            rear_progress.index,
+        )
+    }
+
+    /// The ego's box centre poses at the forecast's arc lengths: its own pose rolled out with
+    /// the steering it drives by (pure pursuit on a kinematic single track, every 0.5 m at
+    /// most), so the forecast sweeps where its body will go, corner cutting and a long
+    /// vehicle's wider swing included, not the lane's centre-line.
+    fn pose_rollout(&self, obs: &Observation<'_>, rollout_s: &[f64]) -> Vec<Pose2> {
+        let wheelbase = self.params.wheelbase_m;
+        let mut position = Vec2::new(obs.state.position_m[0], obs.state.position_m[1]);
+        let mut yaw = obs.state.yaw_rad;
+        let mut index = obs.progress.index;
+        let mut s_before = obs.progress.s_m;
+        rollout_s
+            .iter()
+            .map(|&s| {
+                let ds = (s - s_before).max(0.0);
+                s_before = s;
+                let speed = ds / FORECAST_STEP_S;
+                let pieces = (ds / 0.5).ceil().max(1.0);
+                let step = ds / pieces;
+                for _ in 0..pieces as usize {
+                    let (steer, _, rear_index) =
+                        self.pursuit(obs.route, position, yaw, speed, index);
+                    index = rear_index;
+                    let angle = steer
+                        * self.params.max_road_wheel_angle_rad
+                        * self.profile.steer_factor_at(speed);
+                    // The rear axle moves along the heading; the centre is half a wheelbase ahead.
+                    let rear = position - Vec2::from_heading(yaw) * (wheelbase / 2.0)
+                        + Vec2::from_heading(yaw) * step;
+                    yaw += step * angle.tan() / wheelbase;
+                    position = rear + Vec2::from_heading(yaw) * (wheelbase / 2.0);
+                }
+                Pose2 {
+                    position,
+                    yaw_rad: yaw,
+                }
+            })
+            .collect()
     }
 
     /// The speed allowed at distance `d` before a point that must be passed at `v_end`, when
@@ -503,23 +570,7 @@ impl Expert {
             .collect()
     }
 
-    /// The ego's box at a route arc length.
-    fn box_on_route(&self, route: &EgoRoute, s_m: f64) -> OrientedBox {
-        let points = &route.points;
-        let i = points
-            .partition_point(|p| p.s_m < s_m)
-            .min(points.len() - 1);
-        OrientedBox::new(
-            Pose2 {
-                position: points[i].position,
-                yaw_rad: points[i].yaw_rad,
-            },
-            self.profile.extent.length_m,
-            self.profile.extent.width_m * FORECAST_WIDTH_FACTOR,
-        )
-    }
-
-    /// Forecasts the ego along its route and other vehicles at their current acceleration; true
+    /// Forecasts the ego along its own steering and other vehicles at their current acceleration; true
     /// when a collision is predicted within the horizon. Near a junction a predicted collision that the
     /// ego cannot avoid by stopping (stopped where its brakes leave it, it would be hit, as
     /// when a turn has already taken it into crossing traffic's lane) is no reason to stop: it
@@ -530,6 +581,10 @@ impl Expert {
         } else {
             (FORECAST_ROAD_S, FORECAST_RADIUS_M)
         };
+        // At least as far as the vehicle needs to stop: weak brakes look further ahead.
+        let stopping_s = obs.state.speed_mps().max(0.0) / self.capability.max_decel_mps2
+            + FORECAST_STOP_MARGIN_S;
+        let horizon = horizon.max(stopping_s);
         let others = self.forecast_others(obs, radius);
         if others.is_empty() {
             return false;
@@ -548,7 +603,13 @@ impl Expert {
             self.profile.extent.length_m + FORECAST_FRONT_MARGIN_M,
             self.profile.extent.width_m * FORECAST_WIDTH_FACTOR,
         );
-        let ahead = rollout.iter().map(|&s| self.box_on_route(obs.route, s));
+        let ahead = self.pose_rollout(obs, &rollout).into_iter().map(|pose| {
+            OrientedBox::new(
+                pose,
+                self.profile.extent.length_m,
+                self.profile.extent.width_m * FORECAST_WIDTH_FACTOR,
+            )
+        });
         let moving: Vec<OrientedBox> = std::iter::once(now).chain(ahead).collect();
         if !overlaps_any(&moving, &others) {
             return false;

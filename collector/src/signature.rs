@@ -3,7 +3,8 @@
 //! with what their profiles predict (Spearman's rank correlation across vehicles).
 //!
 //! Measured per episode, from the 20 Hz ego state:
-//! - launch acceleration: the highest 1 s mean forward acceleration below 8 m/s;
+//! - launch acceleration: the highest 1 s mean forward acceleration with throttle and no brake
+//!   from a speed below 8 m/s;
 //! - braking deceleration: the highest 1 s mean deceleration with the brake applied;
 //! - cornering speed: the mean speed while turning hard (yaw rate above 0.25 rad/s, above
 //!   1 m/s), which in a grid town is the 90-degree turns at junctions;
@@ -35,7 +36,8 @@ const TURN_YAW_RATE_RAD_PER_S: f64 = 0.25;
 /// Accumulates one episode's figures from its steps.
 #[derive(Debug, Default)]
 pub struct SignatureTrace {
-    launch: VecDeque<f64>,
+    /// (speed, forward acceleration) of the steps of the current launch window.
+    launch: VecDeque<(f64, f64)>,
     braking: VecDeque<f64>,
     launch_best_mps2: Option<f64>,
     braking_best_mps2: Option<f64>,
@@ -91,9 +93,20 @@ impl SignatureTrace {
         brake: f64,
         hazard: bool,
     ) {
-        let launching = speed_mps < LAUNCH_BELOW_MPS && throttle > 0.0 && brake == 0.0;
-        let mean = push_window(&mut self.launch, launching.then_some(accel_mps2));
-        self.launch_best_mps2 = max_opt(self.launch_best_mps2, mean);
+        // A launch window: 1 s of throttle without brake that began below the launch speed (a
+        // vehicle that passes it within the second keeps its window, as in `capability.rs`).
+        if throttle > 0.0 && brake == 0.0 {
+            self.launch.push_back((speed_mps, accel_mps2));
+            if self.launch.len() > WINDOW_STEPS {
+                self.launch.pop_front();
+            }
+            if self.launch.len() == WINDOW_STEPS && self.launch[0].0 < LAUNCH_BELOW_MPS {
+                let mean = self.launch.iter().map(|s| s.1).sum::<f64>() / WINDOW_STEPS as f64;
+                self.launch_best_mps2 = max_opt(self.launch_best_mps2, Some(mean));
+            }
+        } else {
+            self.launch.clear();
+        }
         let braking = brake > 0.0 && speed_mps > 0.1 && !hazard;
         let mean = push_window(&mut self.braking, braking.then_some(-accel_mps2));
         self.braking_best_mps2 = max_opt(self.braking_best_mps2, mean);

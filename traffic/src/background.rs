@@ -6,6 +6,7 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
 use crate::error::Result;
+use crate::geometry::{Vec2, distance_to_polyline};
 use crate::road_map::RoadMap;
 use crate::sumo::{NewVehicle, Sumo, VehicleShape};
 
@@ -14,6 +15,12 @@ pub const BACKGROUND_PREFIX: &str = "bg.";
 /// Destinations tried per new vehicle before giving up on it this step.
 const ROUTE_TRIES: usize = 20;
 
+/// The SUMO vehicle class of every background vehicle (they depart only from edges with a lane
+/// that allows it).
+const BACKGROUND_VCLASS: &str = "passenger";
+/// New vehicles start on edges no nearer the ego than this, m.
+pub const SPAWN_CLEAR_OF_EGO_M: f64 = 50.0;
+
 /// The background fleet.
 #[derive(Debug)]
 pub struct BackgroundTraffic {
@@ -21,7 +28,8 @@ pub struct BackgroundTraffic {
     rng: ChaCha8Rng,
     next_id: u64,
     alive: usize,
-    edges: Vec<String>,
+    /// Origin edges, each with a lane's centre-line (to keep new vehicles away from the ego).
+    edges: Vec<(String, Vec<Vec2>)>,
     vtypes: Vec<String>,
 }
 
@@ -41,19 +49,19 @@ impl BackgroundTraffic {
                     width_m: e.width_m,
                     height_m: e.height_m,
                     min_gap_m: 2.5,
-                    vclass: "passenger",
+                    vclass: BACKGROUND_VCLASS,
                     color: [shade, 255 - shade, (i * 53 % 255) as u8],
                 },
             )?;
             vtypes.push(id);
         }
-        let mut edges: Vec<String> = map
+        let mut edges: Vec<(String, Vec<Vec2>)> = map
             .lanes
             .iter()
-            .filter(|l| !l.internal && l.index == 0 && l.length_m > 15.0)
-            .map(|l| l.edge_id.clone())
+            .filter(|l| !l.internal && l.allows(BACKGROUND_VCLASS) && l.length_m > 15.0)
+            .map(|l| (l.edge_id.clone(), l.shape.clone()))
             .collect();
-        edges.dedup();
+        edges.dedup_by(|a, b| a.0 == b.0);
         Ok(BackgroundTraffic {
             target,
             rng: ChaCha8Rng::seed_from_u64(seed ^ 0x6261_636b_6772_6f75),
@@ -69,9 +77,12 @@ impl BackgroundTraffic {
         self.alive
     }
 
-    /// Counts the fleet (driving or waiting for insertion) and adds vehicles up to the target.
-    /// Vehicles that finished their route are gone from both lists, so they get replaced.
-    pub fn maintain(&mut self, sumo: &mut Sumo) -> Result<()> {
+    /// Counts the fleet (driving or waiting for insertion) and adds vehicles up to the target,
+    /// none on an edge within `SPAWN_CLEAR_OF_EGO_M` of the ego at `ego` (SUMO inserts at full
+    /// speed into what it thinks is a free lane, and it sees the ego as one point in one lane,
+    /// not a body that may reach into the next). Vehicles that finished their route are gone
+    /// from both lists, so they get replaced.
+    pub fn maintain(&mut self, sumo: &mut Sumo, ego: Vec2) -> Result<()> {
         let mut alive = sumo.vehicle_ids()?;
         alive.extend(sumo.pending_ids()?);
         self.alive = alive
@@ -80,7 +91,7 @@ impl BackgroundTraffic {
             .count();
         let mut failures = 0;
         while self.alive < self.target && failures < ROUTE_TRIES && self.edges.len() > 1 {
-            if self.spawn(sumo)? {
+            if self.spawn(sumo, ego)? {
                 self.alive += 1;
             } else {
                 failures += 1;
@@ -94,11 +105,11 @@ impl BackgroundTraffic {
         self.next_id
     }
 
-    fn spawn(&mut self, sumo: &mut Sumo) -> Result<bool> {
-        let from = &self.edges[self.rng.random_range(0..self.edges.len())];
-        let to = &self.edges[self.rng.random_range(0..self.edges.len())];
+    fn spawn(&mut self, sumo: &mut Sumo, ego: Vec2) -> Result<bool> {
+        let (from, shape) = &self.edges[self.rng.random_range(0..self.edges.len())];
+        let (to, _) = &self.edges[self.rng.random_range(0..self.edges.len())];
         let vtype = &self.vtypes[self.rng.random_range(0..self.vtypes.len())];
-        if from == to {
+        if from == to || distance_to_polyline(shape, ego) < SPAWN_CLEAR_OF_EGO_M {
             return Ok(false);
         }
         let edges = sumo.find_route(from, to, vtype)?;

@@ -142,6 +142,23 @@ pub fn offset_polyline(points: &[Vec2], offset_m: f64) -> Vec<Vec2> {
         .collect()
 }
 
+/// The distance from a point to a polyline (its nearest segment), m.
+pub fn distance_to_polyline(shape: &[Vec2], p: Vec2) -> f64 {
+    shape
+        .windows(2)
+        .map(|w| {
+            let d = w[1] - w[0];
+            let len2 = d.x * d.x + d.y * d.y;
+            let t = if len2 > 0.0 {
+                (((p.x - w[0].x) * d.x + (p.y - w[0].y) * d.y) / len2).clamp(0.0, 1.0)
+            } else {
+                0.0
+            };
+            w[0].lerp(w[1], t).distance(p)
+        })
+        .fold(f64::INFINITY, f64::min)
+}
+
 /// Wraps an angle to (-pi, pi].
 pub fn wrap_angle(a: f64) -> f64 {
     let mut x = a % std::f64::consts::TAU;

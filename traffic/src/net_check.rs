@@ -2,21 +2,51 @@
 //! crash the whole process on some malformed input (a truncated attribute segfaults inside
 //! its SAX handler), so a broken file must be refused here with a clear error instead.
 
+use std::fs::File;
+use std::io::{BufRead, BufReader, Read};
 use std::path::Path;
 use std::process::Command;
+
+use flate2::read::MultiGzDecoder;
 
 use quick_xml::Reader;
 use quick_xml::events::Event;
 
 use crate::error::{Result, TrafficError};
 
-/// Fails unless the file is well-formed XML whose root element is `<net>`.
+/// Whether a file is gzip-compressed (SUMO loads `.net.xml.gz` as it is), by its magic bytes.
+fn is_gzip(path: &Path) -> std::io::Result<bool> {
+    let mut magic = [0u8; 2];
+    let mut file = File::open(path)?;
+    Ok(file.read(&mut magic)? == 2 && magic == [0x1f, 0x8b])
+}
+
+/// A network file's XML, decompressed if it is gzip-compressed.
+pub fn read_net_xml(path: &Path) -> std::io::Result<Vec<u8>> {
+    let mut bytes = Vec::new();
+    if is_gzip(path)? {
+        MultiGzDecoder::new(File::open(path)?).read_to_end(&mut bytes)?;
+    } else {
+        File::open(path)?.read_to_end(&mut bytes)?;
+    }
+    Ok(bytes)
+}
+
+/// Fails unless the file (plain or gzip-compressed) is well-formed XML whose root element is
+/// `<net>`.
 pub fn check_net_file(path: &Path) -> Result<()> {
     let invalid = |reason: String| TrafficError::NetInvalid {
         path: path.to_owned(),
         reason,
     };
-    let mut reader = Reader::from_file(path).map_err(|e| invalid(e.to_string()))?;
+    let gzip = is_gzip(path).map_err(|e| invalid(e.to_string()))?;
+    let file = File::open(path).map_err(|e| invalid(e.to_string()))?;
+    let source: Box<dyn BufRead> = if gzip {
+        Box::new(BufReader::new(MultiGzDecoder::new(file)))
+    } else {
+        Box::new(BufReader::new(file))
+    };
+    let mut reader = Reader::from_reader(source);
     reader.config_mut().check_end_names = true;
     let mut buf = Vec::new();
     let mut depth: usize = 0;

@@ -72,6 +72,14 @@ pub struct Lane {
     pub links: Vec<LaneLink>,
 }
 
+impl Lane {
+    /// Whether vehicles of a SUMO vehicle class (`passenger`, `truck`, ...) may use the lane
+    /// (libsumo gives no list when every class may).
+    pub fn allows(&self, vclass: &str) -> bool {
+        self.allowed.is_empty() || self.allowed.iter().any(|c| c == vclass)
+    }
+}
+
 /// Style of a painted line.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 pub enum MarkingKind {
@@ -225,6 +233,13 @@ impl RoadMap {
     }
 
     /// The lanes of a normal edge, rightmost first.
+    /// The lanes of an edge that vehicles of `vclass` may use, rightmost first.
+    pub fn edge_lanes_for(&self, edge_id: &str, vclass: &str) -> Vec<&Lane> {
+        let mut lanes = self.edge_lanes(edge_id);
+        lanes.retain(|l| l.allows(vclass));
+        lanes
+    }
+
     pub fn edge_lanes(&self, edge_id: &str) -> Vec<&Lane> {
         let mut lanes: Vec<&Lane> = self.lanes.iter().filter(|l| l.edge_id == edge_id).collect();
         lanes.sort_by_key(|l| l.index);

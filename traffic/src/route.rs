@@ -73,6 +73,10 @@ pub struct RouteRequest {
     pub seed: u64,
 }
 
+/// The SUMO vehicle class of the ego: its routes use only lanes (and so connections) that
+/// allow it, and SUMO is told the ego is one.
+pub const EGO_VCLASS: &str = "passenger";
+
 /// Attempts of the random walk before giving up on turns in both directions.
 const ATTEMPTS: usize = 64;
 
@@ -135,22 +139,28 @@ impl<'a> Walker<'a> {
         let start_edges = map
             .lanes
             .iter()
-            .filter(|l| !l.internal && l.index == 0 && !Self::dead_end(map, &l.edge_id))
+            .filter(|l| !l.internal && l.allows(EGO_VCLASS))
             .map(|l| l.edge_id.as_str())
+            .filter(|edge| !Self::dead_end(map, edge))
             .collect();
+        let mut start_edges: Vec<&str> = start_edges;
+        start_edges.dedup();
         Walker { map, start_edges }
     }
 
-    /// An edge whose every connection turns around (or that has none).
+    /// An edge whose every connection the ego may take turns around (or that has none).
     fn dead_end(map: &RoadMap, edge: &str) -> bool {
-        map.edge_lanes(edge)
-            .iter()
-            .all(|l| l.links.iter().all(|k| k.turn == Turn::TurnAround))
+        map.edge_lanes_for(edge, EGO_VCLASS).iter().all(|l| {
+            l.links.iter().all(|k| {
+                k.turn == Turn::TurnAround
+                    || !map.lane(&k.to_lane).is_some_and(|to| to.allows(EGO_VCLASS))
+            })
+        })
     }
 
     fn walk(&self, rng: &mut ChaCha8Rng, length_m: f64) -> Option<(Vec<Step<'a>>, &'a Lane)> {
         let edge = self.start_edges[rng.random_range(0..self.start_edges.len())];
-        let lanes = self.map.edge_lanes(edge);
+        let lanes = self.map.edge_lanes_for(edge, EGO_VCLASS);
         let start = lanes[rng.random_range(0..lanes.len())];
         let mut steps: Vec<Step<'a>> = Vec::new();
         let mut current_edge = edge;
@@ -189,12 +199,16 @@ impl<'a> Walker<'a> {
     /// edge we came from, nor lead into a dead end.
     fn candidates(&self, edge: &'a str, came_from: &str) -> Vec<Step<'a>> {
         let mut out = Vec::new();
-        for lane in self.map.edge_lanes(edge) {
+        for lane in self.map.edge_lanes_for(edge, EGO_VCLASS) {
             for link in &lane.links {
                 if link.turn == Turn::TurnAround {
                     continue;
                 }
-                let Some(to) = self.map.lane(&link.to_lane) else {
+                let Some(to) = self
+                    .map
+                    .lane(&link.to_lane)
+                    .filter(|l| l.allows(EGO_VCLASS))
+                else {
                     continue;
                 };
                 if to.internal || to.edge_id == came_from || Self::dead_end(self.map, &to.edge_id) {
@@ -353,8 +367,8 @@ fn build(map: &RoadMap, start: &Lane, steps: &[Step<'_>], length_m: f64) -> Resu
         // The lane of a lane change is the nearer of the two.
         let lane = match piece.change_to {
             Some(to)
-                if nearest_distance(&to.shape, position)
-                    < nearest_distance(&piece.lane.shape, position) =>
+                if crate::geometry::distance_to_polyline(&to.shape, position)
+                    < crate::geometry::distance_to_polyline(&piece.lane.shape, position) =>
             {
                 to
             }
@@ -416,20 +430,4 @@ fn build(map: &RoadMap, start: &Lane, steps: &[Step<'_>], length_m: f64) -> Resu
         left_turns,
         right_turns,
     })
-}
-
-fn nearest_distance(shape: &[Vec2], p: Vec2) -> f64 {
-    shape
-        .windows(2)
-        .map(|w| {
-            let d = w[1] - w[0];
-            let len2 = d.x * d.x + d.y * d.y;
-            let t = if len2 > 0.0 {
-                (((p.x - w[0].x) * d.x + (p.y - w[0].y) * d.y) / len2).clamp(0.0, 1.0)
-            } else {
-                0.0
-            };
-            w[0].lerp(w[1], t).distance(p)
-        })
-        .fold(f64::INFINITY, f64::min)
 }

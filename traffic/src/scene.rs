@@ -128,7 +128,7 @@ impl TrafficScene {
                 width_m: ego.width_m,
                 height_m: ego.height_m,
                 min_gap_m: 2.5,
-                vclass: "passenger",
+                vclass: crate::route::EGO_VCLASS,
                 color: [220, 30, 30],
             },
         )?;
@@ -164,7 +164,7 @@ impl TrafficScene {
         scene.move_ego(start, 0.0)?;
         scene.sumo.step()?;
         scene.check_ego()?;
-        scene.background.maintain(&mut scene.sumo)?;
+        scene.background.maintain(&mut scene.sumo, start.position)?;
         Ok(scene)
     }
 
@@ -227,7 +227,7 @@ impl TrafficScene {
         self.steps += 1;
         self.check_ego()?;
         if self.steps.is_multiple_of(BACKGROUND_UPKEEP_STEPS) {
-            self.background.maintain(&mut self.sumo)?;
+            self.background.maintain(&mut self.sumo, ego.position)?;
         }
         Ok(in_step_s)
     }

@@ -152,7 +152,11 @@ impl Town {
             Town::Generated(spec) => spec.name(),
             Town::File(path) => path
                 .file_name()
-                .map(|n| n.to_string_lossy().trim_end_matches(".net.xml").to_owned())
+                .map(|n| {
+                    let n = n.to_string_lossy();
+                    let n = n.strip_suffix(".gz").unwrap_or(&n);
+                    n.strip_suffix(".net.xml").unwrap_or(n).to_owned()
+                })
                 .unwrap_or_else(|| path.display().to_string()),
         }
     }

@@ -84,7 +84,7 @@ impl Recorder {
         layout: PhysicsLayout,
     ) -> Result<Recorder, Box<dyn std::error::Error + Send + Sync>> {
         let mut writer = EpisodeWriter::create(path)?;
-        let net = std::fs::read(&meta.net_file)
+        let net = mvdata_traffic::net_check::read_net_xml(&meta.net_file)
             .map_err(|e| format!("reading {}: {e}", meta.net_file.display()))?;
         let fields: BTreeMap<String, String> = [
             ("episode", meta.episode.clone()),

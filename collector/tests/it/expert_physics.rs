@@ -382,3 +382,81 @@ fn a_lane_change_waits_for_a_gap() {
     );
     assert!((accompanied_end - 3.5).abs() < 0.3, "{accompanied_end}");
 }
+
+/// A car stopped inside a tight left turn (radius `radius_m`) along the arc, its outer corners
+/// `inside_m` inside the ego's box (1.1 x its width) on the centre-line: the route's own boxes
+/// are clear of it, the body of a vehicle cutting the corner may not be. Whether the ego's body
+/// touched it, and whether the ego finished the route.
+fn clearance_from_car_inside_turn(id: &str, radius_m: f64, inside_m: f64) -> (bool, bool) {
+    use mvdata_collector::boxes::OrientedBox;
+    let (route, centre) = left_turn(radius_m);
+    let p = profile(id);
+    let angle = -std::f64::consts::FRAC_PI_4;
+    // The car lies along the arc; its outer corners are its farthest points from the centre.
+    let corner_radius = radius_m - 1.1 * p.extent.width_m / 2.0 - inside_m;
+    let other_radius = (corner_radius.powi(2) - 2.25_f64.powi(2)).sqrt() - 0.9;
+    let other_pose = mvdata_traffic::Pose2 {
+        position: centre + Vec2::new(angle.cos(), angle.sin()) * other_radius,
+        yaw_rad: angle + std::f64::consts::FRAC_PI_2,
+    };
+    let other = mvdata_traffic::NearbyVehicle {
+        id: "parked".into(),
+        type_id: "car".into(),
+        lane_id: "other_0".into(),
+        pose: other_pose,
+        speed_mps: 0.0,
+        accel_mps2: 0.0,
+        length_m: 4.5,
+        width_m: 1.8,
+        height_m: 1.5,
+        braking: false,
+        blinker_left: false,
+        blinker_right: false,
+    };
+    let other_box = OrientedBox::new(other_pose, 4.5, 1.8);
+    let start = &route.points[0];
+    let mut vehicle = Vehicle::new(&p, [start.position.x, start.position.y], start.yaw_rad);
+    vehicle.set_speed(5.0);
+    let mut expert = Expert::new(&p, &route, ExpertRules::default());
+    let mut tracker = RouteTracker::new();
+    let (mut touched, mut finished) = (false, false);
+    for _ in 0..(60.0 / DT_S) as usize {
+        let state = vehicle.state();
+        let position = Vec2::new(state.position_m[0], state.position_m[1]);
+        let progress = tracker.update(&route, position);
+        if progress.s_m > route.length_m() - 2.0 {
+            finished = true;
+            break;
+        }
+        let body = OrientedBox::new(
+            mvdata_traffic::Pose2 {
+                position,
+                yaw_rad: state.yaw_rad,
+            },
+            p.extent.length_m,
+            p.extent.width_m,
+        );
+        touched |= body.intersects(&other_box);
+        let (control, _plan) = expert.drive(&Observation {
+            state: &state,
+            route: &route,
+            progress,
+            nearby: std::slice::from_ref(&other),
+            signals: &[],
+        });
+        vehicle.step(control, DT_S);
+    }
+    (touched, finished)
+}
+
+/// The forecast sweeps where the body goes, not the lane's centre-line: a car stopped just
+/// inside a tight turn, clear of the centre-line's boxes but in the corner the ego's body cuts,
+/// is not hit.
+#[test]
+fn the_forecast_sees_a_car_inside_a_turn_the_body_would_cut() {
+    for id in ["vehicle.lincoln.mkz_2017", "vehicle.carlamotors.firetruck"] {
+        let (touched, finished) = clearance_from_car_inside_turn(id, 8.0, 0.1);
+        println!("{id}: touched {touched}, finished {finished}");
+        assert!(!touched, "{id} cut into the car inside the turn");
+    }
+}

@@ -3,6 +3,7 @@
 
 mod episode;
 mod errors;
+mod real_nets;
 mod town_cache;
 mod towns;
 

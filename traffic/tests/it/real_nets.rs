@@ -1,0 +1,116 @@
+//! Real-world networks as users bring them: OpenStreetMap imports with sidewalks, bike and bus
+//! lanes, and compressed nets. The nets are the ones SUMO's own package ships (in the project's
+//! venv), so nothing here was made for these tests.
+
+use std::io::Write;
+use std::path::PathBuf;
+
+use mvdata_traffic::net_check::{check_net_file, read_net_xml};
+use mvdata_traffic::route::EGO_VCLASS;
+use mvdata_traffic::{
+    RoadMap, RouteRequest, SceneConfig, Sumo, SumoConfig, Town, TrafficScene, plan_route,
+};
+
+use crate::{MKZ, grid_net, sumo_lock};
+
+/// A net of SUMO's package (its `tools/game` scenarios).
+fn shipped_net(relative: &str) -> PathBuf {
+    let path = mvdata_traffic::town::sumo_home()
+        .join("tools/game")
+        .join(relative);
+    assert!(
+        path.is_file(),
+        "{} is not in SUMO's package",
+        path.display()
+    );
+    path
+}
+
+/// An OpenStreetMap import of a city (SUMO's A10KW scenario): many of its lanes are sidewalks,
+/// bike or bus lanes. Every ego route uses only lanes a passenger car may use, and SUMO takes the
+/// ego onto it.
+#[test]
+fn ego_routes_on_an_osm_city_use_only_lanes_for_its_class() {
+    let _lock = sumo_lock();
+    let net = shipped_net("A10KW/osm.net.xml");
+    let mut sumo = Sumo::start(&SumoConfig::new(&net, 1)).unwrap();
+    let map = RoadMap::snapshot(&mut sumo).unwrap();
+    sumo.close().unwrap();
+    let closed = map
+        .lanes
+        .iter()
+        .filter(|l| !l.internal && !l.allows(EGO_VCLASS))
+        .count();
+    assert!(closed > 100, "the net has lanes cars may not use: {closed}");
+    for seed in 0..6 {
+        let route = plan_route(
+            &map,
+            RouteRequest {
+                length_m: 300.0,
+                seed,
+            },
+        )
+        .unwrap();
+        for p in &route.points {
+            let lane = map.lane(&p.lane_id).unwrap();
+            assert!(
+                lane.allows(EGO_VCLASS),
+                "seed {seed}: {} allows only {:?}",
+                lane.id,
+                lane.allowed
+            );
+        }
+    }
+    for seed in 0..3 {
+        let scene = TrafficScene::start(&SceneConfig {
+            net_file: net.clone(),
+            seed,
+            background_vehicles: 20,
+            route_length_m: 300.0,
+            ego: MKZ,
+        })
+        .unwrap_or_else(|e| panic!("seed {seed}: {e}"));
+        assert!(scene.route.length_m() > 299.0);
+        scene.close().unwrap();
+    }
+}
+
+/// A gzip-compressed net (the form SUMO ships many in) is checked, named and read as the
+/// plain one, and SUMO runs it.
+#[test]
+fn a_compressed_net_loads_as_it_is() {
+    let _lock = sumo_lock();
+    let plain = grid_net();
+    let dir = tempfile::tempdir().unwrap();
+    let compressed = dir.path().join("town.net.xml.gz");
+    let mut gz = flate2::write::GzEncoder::new(
+        std::fs::File::create(&compressed).unwrap(),
+        flate2::Compression::default(),
+    );
+    gz.write_all(&std::fs::read(&plain).unwrap()).unwrap();
+    gz.finish().unwrap();
+    check_net_file(&compressed).unwrap();
+    assert_eq!(
+        read_net_xml(&compressed).unwrap(),
+        std::fs::read(&plain).unwrap()
+    );
+    let town = Town::File(compressed.clone());
+    assert_eq!(town.name(), "town");
+    assert_eq!(town.net_file(dir.path()).unwrap(), compressed);
+    // A truncated compressed net is refused, naming the file.
+    let bytes = std::fs::read(&compressed).unwrap();
+    let truncated = dir.path().join("cut.net.xml.gz");
+    std::fs::write(&truncated, &bytes[..bytes.len() / 2]).unwrap();
+    let error = check_net_file(&truncated).unwrap_err().to_string();
+    assert!(error.contains("cut.net.xml.gz"), "{error}");
+    // SUMO's own compressed city (Ingolstadt) runs with the ego on it.
+    let scene = TrafficScene::start(&SceneConfig {
+        net_file: shipped_net("fkk_in/ingolstadt.net.xml.gz"),
+        seed: 0,
+        background_vehicles: 20,
+        route_length_m: 300.0,
+        ego: MKZ,
+    })
+    .unwrap();
+    scene.close().unwrap();
+}
