@@ -22,9 +22,9 @@ pub struct Capability {
     /// Peak engine torque through first gear and the final ratio at the wheel radius, over the
     /// mass, capped at 1 g, m/s².
     pub launch_mps2: f64,
-    /// The best 1 s mean acceleration below 8 m/s of a launch from rest at the controller's
-    /// throttle cap on flat ground, by the dynamics model (torque curve, gears and their
-    /// switch time, tyres, resistances), m/s².
+    /// The best 1 s mean acceleration of a launch from rest at the controller's throttle cap on
+    /// flat ground, over seconds that begin below `LAUNCH_BELOW_MPS`, by the dynamics model
+    /// (torque curve, gears and their switch time, tyres, resistances), m/s².
     pub launch_at_cap_mps2: f64,
     /// The brakes' wheel force over the mass (before the tyres), m/s².
     pub brake_mps2: f64,
@@ -118,10 +118,9 @@ impl Capability {
 
     /// The forward acceleration the fixed controller's throttle cap gives at a speed, in the
     /// best gear within max rpm and within the tyres, after drag and rolling resistance, m/s².
-    pub fn accel_at(profile: &VehicleProfile, speed_mps: f64) -> f64 {
-        let params = VehicleParams::from_profile(profile);
+    pub fn accel_at(&self, profile: &VehicleProfile, speed_mps: f64) -> f64 {
         let drive = (THROTTLE_CAP * profile.max_drive_force_n(speed_mps.max(0.5)))
-            .min(params.mu * profile.mass_kg * GRAVITY_MPS2);
+            .min(self.tyre_limit_mps2 * profile.mass_kg);
         (drive - profile.resistance_n(speed_mps.max(0.0))) / profile.mass_kg
     }
 }
@@ -169,8 +168,8 @@ mod tests {
         assert!(fire.min_turn_radius_m > 1.6 * mkz.min_turn_radius_m);
         // At 10 m/s the MKZ out-accelerates the firetruck by far.
         let (a_mkz, a_fire) = (
-            Capability::accel_at(get("vehicle.lincoln.mkz_2017"), 10.0),
-            Capability::accel_at(get("vehicle.carlamotors.firetruck"), 10.0),
+            mkz.accel_at(get("vehicle.lincoln.mkz_2017"), 10.0),
+            fire.accel_at(get("vehicle.carlamotors.firetruck"), 10.0),
         );
         assert!(a_mkz > 3.0 * a_fire && a_fire > 0.0, "{a_mkz} {a_fire}");
     }

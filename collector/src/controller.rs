@@ -70,11 +70,6 @@ impl SpeedController {
             Pedals::default()
         }
     }
-
-    /// Forgets the integral (after an emergency stop).
-    pub fn reset(&mut self) {
-        self.integral_m = 0.0;
-    }
 }
 
 #[cfg(test)]

@@ -11,7 +11,9 @@
 //!   earlier.
 //! - Leaders: IDM with the vehicle's acceleration at its speed and its normal deceleration.
 //! - Hazards: nearby vehicles forecast a few seconds ahead (as the TransFuser++ expert) against
-//!   the ego rolled out with its own acceleration, so a slow vehicle waits for longer gaps.
+//!   the ego rolled out with its own acceleration and steering, so a slow vehicle waits for
+//!   longer gaps and the forecast sweeps where its body goes.
+//! - Lane changes: the route's changes wait for a gap in the lane they go into.
 //! - The target speed goes to `controller::SpeedController` (throttle capped at 0.75).
 
 use serde::{Deserialize, Serialize};
@@ -71,7 +73,8 @@ const FORECAST_JUNCTION_RADIUS_M: f64 = 60.0;
 const FORECAST_WIDTH_FACTOR: f64 = 1.1;
 /// Margin ahead of the ego's front bumper in the forecast's first (current) box, m.
 const FORECAST_FRONT_MARGIN_M: f64 = 1.0;
-/// Other vehicles are forecast accelerating up to this speed (the towns' 50 km/h), m/s.
+/// Other vehicles are forecast accelerating up to this speed (a 50 km/h street's; one already
+/// faster keeps its speed), m/s.
 const FORECAST_MAX_SPEED_MPS: f64 = 14.0;
 /// The ego is forecast moving at least this fast, m/s.
 const FORECAST_MIN_SPEED_MPS: f64 = 2.0;
@@ -248,7 +251,7 @@ impl Expert {
         let heading = Vec2::from_heading(yaw_rad);
         let wheelbase = self.params.wheelbase_m;
         let rear = position - heading * (wheelbase / 2.0);
-        let lookahead = (wheelbase + 1.5).max(4.0) + 0.5 * speed_mps;
+        let lookahead = self.lookahead_m(speed_mps);
         let rear_progress = project(route, rear, around, 10.0, 10.0);
         let aim_s = rear_progress.s_m + lookahead;
         let points = &route.points;
@@ -267,6 +270,11 @@ impl Expert {
             aim,
             rear_progress.index,
         )
+    }
+
+    /// How far beyond the rear axle pure pursuit aims at a speed, m.
+    fn lookahead_m(&self, speed_mps: f64) -> f64 {
+        (self.params.wheelbase_m + 1.5).max(4.0) + 0.5 * speed_mps
     }
 
     /// The ego's box centre poses at the forecast's arc lengths: its own pose rolled out with
@@ -440,7 +448,7 @@ impl Expert {
         let departure_s =
             points[start].s_m + LANE_CHANGE_BLEND_START * (points[end].s_m - points[start].s_m);
         let wheelbase = self.params.wheelbase_m;
-        let hold_s = departure_s - (wheelbase + 1.5).max(4.0) + wheelbase / 2.0 - 1.0;
+        let hold_s = departure_s - self.lookahead_m(0.0) + wheelbase / 2.0 - 1.0;
         if self.reaches_into_target_lane(obs, start, departure_s, end) {
             return None;
         }
@@ -523,7 +531,7 @@ impl Expert {
             }
         }
         let (gap, leader) = best?;
-        let a_max = Capability::accel_at(&self.profile, v.max(1.0)).max(0.3);
+        let a_max = self.capability.accel_at(&self.profile, v.max(1.0)).max(0.3);
         let b = self.stop_decel_mps2;
         let dv = v - leader.speed_mps;
         let desired_gap =
@@ -545,7 +553,7 @@ impl Expert {
         let top = cruise.max(FORECAST_MIN_SPEED_MPS);
         (0..steps)
             .map(|_| {
-                let a = Capability::accel_at(&self.profile, v).max(0.0);
+                let a = self.capability.accel_at(&self.profile, v).max(0.0);
                 let next = (v + a * FORECAST_STEP_S).min(top.max(v));
                 s += 0.5 * (v + next) * FORECAST_STEP_S;
                 v = next;
@@ -591,8 +599,8 @@ impl Expert {
         }
         let steps = (horizon / FORECAST_STEP_S) as usize;
         let rollout = self.ego_rollout(obs, steps, cruise);
-        // Now: the ego where it is, with a margin ahead of its front bumper; then along the
-        // route.
+        // Now: the ego where it is, with a margin ahead of its front bumper; then where its own
+        // steering takes it.
         let ego_pos = Vec2::new(obs.state.position_m[0], obs.state.position_m[1]);
         let heading = Vec2::from_heading(obs.state.yaw_rad);
         let now = OrientedBox::new(

@@ -55,13 +55,15 @@ impl BackgroundTraffic {
             )?;
             vtypes.push(id);
         }
-        let mut edges: Vec<(String, Vec<Vec2>)> = map
+        // Each edge once (with its first such lane), in the map's (id) order.
+        let mut seen = std::collections::BTreeSet::new();
+        let edges: Vec<(String, Vec<Vec2>)> = map
             .lanes
             .iter()
             .filter(|l| !l.internal && l.allows(BACKGROUND_VCLASS) && l.length_m > 15.0)
+            .filter(|l| seen.insert(l.edge_id.as_str()))
             .map(|l| (l.edge_id.clone(), l.shape.clone()))
             .collect();
-        edges.dedup_by(|a, b| a.0 == b.0);
         Ok(BackgroundTraffic {
             target,
             rng: ChaCha8Rng::seed_from_u64(seed ^ 0x6261_636b_6772_6f75),

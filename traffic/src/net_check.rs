@@ -21,14 +21,20 @@ fn is_gzip(path: &Path) -> std::io::Result<bool> {
     Ok(file.read(&mut magic)? == 2 && magic == [0x1f, 0x8b])
 }
 
+/// A network file's XML as a stream, decompressed if it is gzip-compressed.
+fn open_net_xml(path: &Path) -> std::io::Result<Box<dyn BufRead>> {
+    let file = File::open(path)?;
+    Ok(if is_gzip(path)? {
+        Box::new(BufReader::new(MultiGzDecoder::new(file)))
+    } else {
+        Box::new(BufReader::new(file))
+    })
+}
+
 /// A network file's XML, decompressed if it is gzip-compressed.
 pub fn read_net_xml(path: &Path) -> std::io::Result<Vec<u8>> {
     let mut bytes = Vec::new();
-    if is_gzip(path)? {
-        MultiGzDecoder::new(File::open(path)?).read_to_end(&mut bytes)?;
-    } else {
-        File::open(path)?.read_to_end(&mut bytes)?;
-    }
+    open_net_xml(path)?.read_to_end(&mut bytes)?;
     Ok(bytes)
 }
 
@@ -39,13 +45,7 @@ pub fn check_net_file(path: &Path) -> Result<()> {
         path: path.to_owned(),
         reason,
     };
-    let gzip = is_gzip(path).map_err(|e| invalid(e.to_string()))?;
-    let file = File::open(path).map_err(|e| invalid(e.to_string()))?;
-    let source: Box<dyn BufRead> = if gzip {
-        Box::new(BufReader::new(MultiGzDecoder::new(file)))
-    } else {
-        Box::new(BufReader::new(file))
-    };
+    let source = open_net_xml(path).map_err(|e| invalid(e.to_string()))?;
     let mut reader = Reader::from_reader(source);
     reader.config_mut().check_end_names = true;
     let mut buf = Vec::new();

@@ -136,15 +136,16 @@ struct Walker<'a> {
 
 impl<'a> Walker<'a> {
     fn new(map: &'a RoadMap) -> Self {
-        let start_edges = map
+        // Each edge once, in the map's (id) order.
+        let mut seen = std::collections::BTreeSet::new();
+        let start_edges: Vec<&str> = map
             .lanes
             .iter()
             .filter(|l| !l.internal && l.allows(EGO_VCLASS))
             .map(|l| l.edge_id.as_str())
+            .filter(|edge| seen.insert(*edge))
             .filter(|edge| !Self::dead_end(map, edge))
             .collect();
-        let mut start_edges: Vec<&str> = start_edges;
-        start_edges.dedup();
         Walker { map, start_edges }
     }
 

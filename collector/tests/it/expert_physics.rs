@@ -292,6 +292,28 @@ fn each_road_limit_is_followed() {
     assert!(top_slow * 3.6 < 31.0, "{}", top_slow * 3.6);
 }
 
+/// Another car, 4.5 m x 1.8 m, in `lane_id` at `pose`, at a steady `speed_mps`.
+fn car(
+    lane_id: &str,
+    pose: mvdata_traffic::Pose2,
+    speed_mps: f64,
+) -> mvdata_traffic::NearbyVehicle {
+    mvdata_traffic::NearbyVehicle {
+        id: "other".into(),
+        type_id: "car".into(),
+        lane_id: lane_id.into(),
+        pose,
+        speed_mps,
+        accel_mps2: 0.0,
+        length_m: 4.5,
+        width_m: 1.8,
+        height_m: 1.5,
+        braking: false,
+        blinker_left: false,
+        blinker_right: false,
+    }
+}
+
 /// A straight two-lane road (lanes 3.5 m apart) whose route changes from lane `L_0` (y = 0)
 /// into `L_1` (y = 3.5) over 60..100 m of a 0..200 m lane-change edge, then runs on to 300 m.
 fn lane_change_route() -> EgoRoute {
@@ -332,23 +354,14 @@ fn lane_change_with_company(seconds: f64) -> (f64, f64) {
             break;
         }
         let accompanied = step as f64 * DT_S < seconds;
-        let other = mvdata_traffic::NearbyVehicle {
-            id: "other".into(),
-            type_id: "car".into(),
-            lane_id: "L_1".into(),
-            pose: mvdata_traffic::Pose2 {
+        let other = car(
+            "L_1",
+            mvdata_traffic::Pose2 {
                 position: Vec2::new(position.x - 6.0, 3.5),
                 yaw_rad: 0.0,
             },
-            speed_mps: state.speed_mps(),
-            accel_mps2: 0.0,
-            length_m: 4.5,
-            width_m: 1.8,
-            height_m: 1.5,
-            braking: false,
-            blinker_left: false,
-            blinker_right: false,
-        };
+            state.speed_mps(),
+        );
         let nearby = if accompanied { vec![other] } else { Vec::new() };
         let (control, _plan) = expert.drive(&Observation {
             state: &state,
@@ -399,21 +412,8 @@ fn clearance_from_car_inside_turn(id: &str, radius_m: f64, inside_m: f64) -> (bo
         position: centre + Vec2::new(angle.cos(), angle.sin()) * other_radius,
         yaw_rad: angle + std::f64::consts::FRAC_PI_2,
     };
-    let other = mvdata_traffic::NearbyVehicle {
-        id: "parked".into(),
-        type_id: "car".into(),
-        lane_id: "other_0".into(),
-        pose: other_pose,
-        speed_mps: 0.0,
-        accel_mps2: 0.0,
-        length_m: 4.5,
-        width_m: 1.8,
-        height_m: 1.5,
-        braking: false,
-        blinker_left: false,
-        blinker_right: false,
-    };
-    let other_box = OrientedBox::new(other_pose, 4.5, 1.8);
+    let other = car("other_0", other_pose, 0.0);
+    let other_box = OrientedBox::new(other_pose, other.length_m, other.width_m);
     let start = &route.points[0];
     let mut vehicle = Vehicle::new(&p, [start.position.x, start.position.y], start.yaw_rad);
     vehicle.set_speed(5.0);
