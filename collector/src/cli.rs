@@ -142,7 +142,19 @@ pub struct CollectArgs {
     #[command(flatten)]
     pub world: WorldArgs,
     #[command(flatten)]
+    pub sensors: SensorArgs,
+    #[command(flatten)]
     pub run: RunFlags,
+}
+
+/// What is recorded besides the TransFuser++ rig's front camera and LiDAR.
+#[derive(Debug, Clone, Copy, Args)]
+pub struct SensorArgs {
+    /// Do not record TransFuser++'s augmented camera (the front camera shifted and turned per
+    /// frame, which its loader trains on half of the time): about 1.4 times faster. Exports
+    /// then use the front camera in its place, unshifted.
+    #[arg(long)]
+    pub no_augmented_camera: bool,
 }
 
 /// How a collection runs and where it writes.
@@ -183,6 +195,8 @@ pub struct PlanArgs {
     pub vehicle_set: VehicleSet,
     #[command(flatten)]
     pub world: WorldArgs,
+    #[command(flatten)]
+    pub sensors: SensorArgs,
 }
 
 /// Options of `mvcollect run`.

@@ -50,6 +50,11 @@ struct Hazards {
 pub const PLAN_POINTS: usize = 20;
 /// Speed through junctions, m/s (TransFuser++'s expert uses 5).
 const JUNCTION_SPEED_MPS: f64 = 6.0;
+/// The speed from which a vehicle braking at `decel_mps2` reaches `v_end` in `d_m`.
+fn braking_curve(v_end: f64, d_m: f64, decel_mps2: f64) -> f64 {
+    (v_end * v_end + 2.0 * decel_mps2 * d_m.max(0.0)).sqrt()
+}
+
 /// Assumed yellow phase when deciding whether a vehicle can stop for yellow lights, s.
 const ASSUMED_YELLOW_S: f64 = 3.0;
 /// Margin between the front bumper and the stop line when stopping, m.
@@ -163,6 +168,11 @@ pub struct Expert {
     cruise_cap_mps: f64,
     /// Signals (by stop arc length) the expert committed to pass on yellow.
     committed: Vec<f64>,
+    /// Signals (by stop arc length) the expert decided to stop for on yellow: it keeps
+    /// stopping while its full brakes can still make the line (braking lags the plan, and a
+    /// vehicle whose normal deceleration is its yellow limit would otherwise change its mind
+    /// near the line and run the red).
+    stopping: Vec<f64>,
     controller: SpeedController,
 }
 
@@ -194,6 +204,7 @@ impl Expert {
             stop_decel_mps2,
             cruise_cap_mps,
             committed: Vec::new(),
+            stopping: Vec::new(),
             controller: SpeedController::new(),
         }
     }
@@ -319,7 +330,7 @@ impl Expert {
     /// The speed allowed at distance `d` before a point that must be passed at `v_end`, when
     /// braking at the normal deceleration.
     fn braking_curve(&self, v_end: f64, d_m: f64) -> f64 {
-        (v_end * v_end + 2.0 * self.stop_decel_mps2 * d_m.max(0.0)).sqrt()
+        braking_curve(v_end, d_m, self.stop_decel_mps2)
     }
 
     /// The speed plan: the planned speed at each plan point, the target speed now (the planned
@@ -341,6 +352,7 @@ impl Expert {
         }
         // Red and yellow lights: stop with the front bumper before the line.
         let mut light_hazard = false;
+        let mut yellow_stop = false;
         let half_length = self.profile.extent.length_m / 2.0;
         let mut stop_s = f64::INFINITY;
         if self.rules.obey_lights {
@@ -356,12 +368,21 @@ impl Expert {
                 let must_stop = match signal.state {
                     LightState::Red | LightState::RedYellow => !committed,
                     LightState::Yellow => {
-                        let can_stop =
-                            d > 0.0 && v * v / (2.0 * d) <= YELLOW_STOP_SHARE * max_decel;
+                        let needed = v * v / (2.0 * d.max(1e-3));
+                        let stopping = self
+                            .stopping
+                            .iter()
+                            .any(|s| (s - signal.stop_s_m).abs() < 0.5);
+                        let limit = if stopping { 1.0 } else { YELLOW_STOP_SHARE };
+                        let can_stop = d > 0.0 && needed <= limit * max_decel;
                         if !can_stop && !committed {
                             self.committed.push(signal.stop_s_m);
                         }
-                        can_stop && !committed
+                        if can_stop && !committed && !stopping {
+                            self.stopping.push(signal.stop_s_m);
+                        }
+                        yellow_stop = can_stop && !committed;
+                        yellow_stop
                     }
                     LightState::Green | LightState::Off => false,
                 };
@@ -381,6 +402,19 @@ impl Expert {
         if let Some(hold_s) = hold_s {
             stop_s = stop_s.min(hold_s.max(s_here));
         }
+        // How hard to brake for the stop line. A light that turned yellow is braked for at
+        // once, at the deceleration that just makes the line (the fixed speed controller lags
+        // the plan, most for weak brakes, whose normal deceleration is near their limit: braking
+        // as late as the normal deceleration allows ran reds). Other stops at the normal
+        // deceleration, or what a nearer one needs within YELLOW_STOP_SHARE of the brakes.
+        let needed = v * v / (2.0 * (stop_s - s_here).max(0.1));
+        let stop_decel = if !stop_s.is_finite() {
+            self.stop_decel_mps2
+        } else if yellow_stop {
+            needed.min(max_decel)
+        } else {
+            needed.clamp(self.stop_decel_mps2, YELLOW_STOP_SHARE * max_decel)
+        };
         // The allowed speed at an arc length: every constraint ahead of it, braked for at
         // the normal deceleration, and the stop line.
         let allowed_at = |s: f64| -> f64 {
@@ -393,7 +427,7 @@ impl Expert {
                 speed = if s >= stop_s {
                     0.0
                 } else {
-                    speed.min(self.braking_curve(0.0, stop_s - s))
+                    speed.min(braking_curve(0.0, stop_s - s, stop_decel))
                 };
             }
             speed

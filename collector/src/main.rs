@@ -113,14 +113,14 @@ fn collect(args: CollectArgs) -> Result<ExitCode> {
         .with_context(|| format!("creating {}", args.run.out.display()))?;
     let town_cache = args.world.town_cache_or(&args.run.out.join("towns"));
     args.world.net_file_in(&town_cache)?;
-    let jobs = plan::build_plan(&profiles, &args.world);
+    let jobs = plan::build_plan(&profiles, &args.world, args.sensors);
     run_jobs(&jobs, &args.run, town_cache)
 }
 
 fn write_plan(args: PlanArgs) -> Result<ExitCode> {
     let profiles = args.vehicle_set.resolve()?;
     let mut stdout = std::io::stdout().lock();
-    for job in plan::build_plan(&profiles, &args.world) {
+    for job in plan::build_plan(&profiles, &args.world, args.sensors) {
         serde_json::to_writer(&mut stdout, &job)?;
         writeln!(stdout)?;
     }

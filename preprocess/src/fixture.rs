@@ -18,6 +18,8 @@ pub struct Options {
     pub topics_prefix: &'static str,
     /// A step whose `/ego/state` says a time 1 s early (an episode going back in time).
     pub rewound_step: Option<u64>,
+    /// From this time on the ego stands (a wait at a light), s.
+    pub stand_from_s: Option<f64>,
 }
 
 impl Default for Options {
@@ -28,6 +30,7 @@ impl Default for Options {
             sensors: true,
             topics_prefix: "",
             rewound_step: None,
+            stand_from_s: None,
         }
     }
 }
@@ -102,10 +105,14 @@ pub fn episode_bytes(vehicle: &str, options: &Options) -> Vec<u8> {
                 time_s
             },
             position_world_m: Some(mv::Vec2 {
-                x: 100.0 + 5.0 * time_s,
+                x: 100.0 + 5.0 * options.stand_from_s.map_or(time_s, |s| time_s.min(s)),
                 y: 20.0,
             }),
-            speed_mps: 5.0,
+            speed_mps: if options.stand_from_s.is_some_and(|s| time_s >= s) {
+                0.0
+            } else {
+                5.0
+            },
             ..Default::default()
         };
         put(

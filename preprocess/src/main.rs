@@ -160,6 +160,10 @@ struct ShardsArgs {
     /// At most this many samples per vehicle (few-shot subsets).
     #[arg(long)]
     max_frames: Option<usize>,
+    /// Drop standing samples (speed below 0.1 m/s), evenly spread over each episode, until
+    /// they are at most this share of the episode's samples (0-1; default: keep all).
+    #[arg(long, value_parser = share_in_0_1)]
+    max_standing_share: Option<f64>,
     /// Share of the train vehicles' episodes held back as the val split.
     #[arg(long, default_value_t = 0.1)]
     val_fraction: f64,
@@ -200,6 +204,15 @@ struct ShardsArgs {
     semantics: bool,
 }
 
+fn share_in_0_1(s: &str) -> Result<f64, String> {
+    let v: f64 = s.parse().map_err(|e| format!("{s:?}: {e}"))?;
+    if (0.0..=1.0).contains(&v) {
+        Ok(v)
+    } else {
+        Err(format!("{v} is not a share between 0 and 1"))
+    }
+}
+
 fn shards(a: ShardsArgs) -> Result<ExitCode> {
     let c = a.common;
     let config = PrepConfig {
@@ -208,6 +221,7 @@ fn shards(a: ShardsArgs) -> Result<ExitCode> {
         inputs: c.inputs,
         out: c.out,
         max_frames: a.max_frames,
+        max_standing_share: a.max_standing_share,
         val_fraction: a.val_fraction,
         holdout: a.holdout,
         labels: LabelConfig {

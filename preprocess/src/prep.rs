@@ -32,6 +32,8 @@ pub struct PrepConfig {
     /// Which episodes of the inputs' manifests.
     pub filter: Filter,
     pub max_frames: Option<usize>,
+    /// Standing samples are thinned to at most this share of each episode's samples.
+    pub max_standing_share: Option<f64>,
     pub val_fraction: f64,
     pub holdout: Option<Vec<String>>,
     pub labels: LabelConfig,
@@ -138,8 +140,9 @@ fn episode_samples(
     let source = FileSource::open(&selected.path)
         .map_err(|e| format!("{}: cannot read: {e}", selected.path.display()))?;
     let horizon_s = labels.pred_len as f64 * labels.wp_interval_s;
-    let mut stats = EpisodeStats::default();
+    // Each sample with its final waypoint and speed, for the statistics of those kept.
     let mut frames = Vec::new();
+    let mut kinds: Vec<([f32; 2], f32)> = Vec::new();
     stream_episode(
         &source,
         &selected.path,
@@ -176,17 +179,65 @@ fn episode_samples(
                 semantic: frame.semantic.map(|data| Array::u8(&[h, w], data)),
             };
             frames.push(compress(&sample));
-            stats.add(wps.last().copied().unwrap_or([0.0, 0.0]), frame.speed_mps);
+            kinds.push((wps.last().copied().unwrap_or([0.0, 0.0]), frame.speed_mps));
             Ok(())
         },
     )
     .map_err(|e| e.to_string())?;
+    let standing: Vec<bool> = kinds.iter().map(|(_, v)| is_standing(*v)).collect();
+    let keep = config
+        .max_standing_share
+        .map_or_else(|| vec![true; frames.len()], |s| thin_standing(&standing, s));
+    let mut stats = EpisodeStats::default();
+    let mut kept_frames = Vec::with_capacity(frames.len());
+    for ((frame, (wp, speed)), keep) in frames.into_iter().zip(kinds).zip(keep) {
+        if keep {
+            stats.add(wp, speed);
+            kept_frames.push(frame);
+        }
+    }
+    let frames = kept_frames;
     stats.physics_outside = if frames.is_empty() { 0 } else { outside };
     Ok(EpisodeSamples {
         frames,
         stats,
         input_bytes: source.size(),
     })
+}
+
+/// A sample is standing below this speed, m/s (TransFuser++'s stuck-vehicle threshold).
+pub const STANDING_BELOW_MPS: f32 = 0.1;
+
+fn is_standing(speed_mps: f32) -> bool {
+    speed_mps < STANDING_BELOW_MPS
+}
+
+/// Which samples to keep so that standing ones are at most `max_share` of those kept: all
+/// moving ones, and the standing ones evenly spread (deterministic: the same samples for any
+/// number of workers).
+pub fn thin_standing(standing: &[bool], max_share: f64) -> Vec<bool> {
+    let total_standing = standing.iter().filter(|s| **s).count();
+    let moving = standing.len() - total_standing;
+    // s / (m + s) <= share  <=>  s <= share / (1 - share) m.
+    let allowed = if max_share >= 1.0 {
+        total_standing
+    } else {
+        ((max_share / (1.0 - max_share)) * moving as f64 + 1e-9).floor() as usize
+    }
+    .min(total_standing);
+    let mut j = 0usize;
+    standing
+        .iter()
+        .map(|&s| {
+            if !s {
+                return true;
+            }
+            // Keep the j-th standing sample when the running quota steps up.
+            let keep = (j + 1) * allowed / total_standing > j * allowed / total_standing;
+            j += 1;
+            keep
+        })
+        .collect()
 }
 
 #[derive(Debug, Clone, Default)]
@@ -197,6 +248,7 @@ struct EpisodeStats {
     last_wp_max: [f64; 2],
     speed_sum: f64,
     speed_max: f64,
+    standing: u64,
     physics_outside: usize,
 }
 
@@ -215,6 +267,7 @@ impl EpisodeStats {
         }
         self.speed_sum += speed as f64;
         self.speed_max = self.speed_max.max(speed as f64);
+        self.standing += u64::from(is_standing(speed));
     }
 
     fn merge(&mut self, o: &EpisodeStats) {
@@ -233,6 +286,7 @@ impl EpisodeStats {
         }
         self.speed_sum += o.speed_sum;
         self.speed_max = self.speed_max.max(o.speed_max);
+        self.standing += o.standing;
         self.physics_outside += o.physics_outside;
     }
 
@@ -245,6 +299,7 @@ impl EpisodeStats {
             "final_waypoint_max_m": if self.samples > 0 { json!(self.last_wp_max) } else { json!(null) },
             "speed_mean_mps": self.speed_sum / n,
             "speed_max_mps": self.speed_max,
+            "standing_share": self.standing as f64 / n,
         })
     }
 }
@@ -442,6 +497,7 @@ fn write_dataset(
                     kept.samples = take as u64;
                     kept.last_wp_sum = [stats.last_wp_sum[0] * share, stats.last_wp_sum[1] * share];
                     kept.speed_sum = stats.speed_sum * share;
+                    kept.standing = (stats.standing as f64 * share).round() as u64;
                 }
                 per_vehicle
                     .entry(selected.vehicle.clone())
@@ -478,6 +534,7 @@ fn write_dataset(
         "software": format!("mvprep {}", env!("CARGO_PKG_VERSION")),
         "splits": index_splits,
         "labels": { "pred_len": config.labels.pred_len, "wp_interval_s": config.labels.wp_interval_s, "skip_first_s": config.labels.skip_first_s },
+        "balance": { "standing_below_mps": STANDING_BELOW_MPS, "max_standing_share": config.max_standing_share },
         "physics": {
             "dimension_names": bounds.dimension_names,
             "torque_points": config.layout.torque_points,
@@ -496,4 +553,45 @@ fn write_dataset(
         episodes_per_split,
         input_bytes,
     ))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn share_of_standing(standing: &[bool], keep: &[bool]) -> f64 {
+        let kept = keep.iter().filter(|k| **k).count();
+        let kept_standing = standing
+            .iter()
+            .zip(keep)
+            .filter(|(s, k)| **s && **k)
+            .count();
+        kept_standing as f64 / kept as f64
+    }
+
+    #[test]
+    fn standing_samples_are_thinned_evenly_to_the_share() {
+        // 30 moving, then 60 standing at a light, then 10 moving: 60 % standing.
+        let standing: Vec<bool> = (0..100).map(|i| (30..90).contains(&i)).collect();
+        let keep = thin_standing(&standing, 0.25);
+        // Every moving sample stays; 40 moving allow 40 / 3 = 13 standing ones.
+        assert!(standing.iter().zip(&keep).all(|(s, k)| *s || *k));
+        assert_eq!(keep.iter().filter(|k| **k).count(), 40 + 13);
+        assert!(share_of_standing(&standing, &keep) <= 0.25);
+        // Spread over the wait, not its first 13 samples.
+        let kept_at: Vec<usize> = (0..100).filter(|&i| standing[i] && keep[i]).collect();
+        assert!(
+            kept_at[0] < 36 && *kept_at.last().unwrap() > 84,
+            "{kept_at:?}"
+        );
+        // A share the episode already meets keeps everything; 0 drops every standing sample.
+        assert!(thin_standing(&standing, 0.6).iter().all(|k| *k));
+        assert!(thin_standing(&standing, 1.0).iter().all(|k| *k));
+        assert_eq!(
+            thin_standing(&standing, 0.0).iter().filter(|k| **k).count(),
+            40
+        );
+        // An episode that never moves keeps nothing below a share of 1.
+        assert!(thin_standing(&[true; 5], 0.5).iter().all(|k| !*k));
+    }
 }

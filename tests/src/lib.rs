@@ -147,6 +147,11 @@ pub fn short_world(seed: &'static str) -> [&'static str; 9] {
 /// Records a short collection (`short_world(seed)`) of these catalogue vehicles into
 /// `dir/data`; returns that output directory.
 pub fn collect_short(dir: &Path, ids: &[&str], seed: &'static str) -> PathBuf {
+    collect_short_with(dir, ids, seed, &[])
+}
+
+/// `collect_short` with more options of mvcollect.
+pub fn collect_short_with(dir: &Path, ids: &[&str], seed: &'static str, extra: &[&str]) -> PathBuf {
     let vehicles = vehicle_file(dir, "vehicles.toml", ids);
     let out = dir.join("data");
     let out_arg = out.to_string_lossy().into_owned();
@@ -157,6 +162,7 @@ pub fn collect_short(dir: &Path, ids: &[&str], seed: &'static str) -> PathBuf {
         out_arg.as_str(),
     ];
     args.extend(short_world(seed));
+    args.extend(extra);
     let (code, _, stderr) = mvcollect(&args);
     assert_eq!(code, Some(0), "{stderr}");
     out

@@ -12,6 +12,7 @@ pub mod error;
 pub use error::{Result, TrafficError};
 pub mod sumo;
 pub use sumo::{Sumo, SumoConfig};
+pub mod signal_timing;
 pub mod speed_limits;
 pub mod town;
 pub use town::{Town, TownSpec};

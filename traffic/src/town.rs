@@ -11,7 +11,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::{Result, TrafficError};
 use crate::net_check::check_net_file;
-use crate::speed_limits;
+use crate::{signal_timing, speed_limits};
 
 /// The parameters of a generated town.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -57,7 +57,7 @@ impl TownSpec {
     pub fn name(&self) -> String {
         // The suffix names the lane width and the street speed limits (`speed_limits`), so a
         // cache of towns made before either is not taken for these.
-        format!("{}-w3.5-limits30-80", self.layout_name())
+        format!("{}-w3.5-limits30-80-tls40", self.layout_name())
     }
 
     fn layout_name(&self) -> String {
@@ -133,6 +133,7 @@ impl TownSpec {
             ]
             .map(String::from),
         );
+        args.extend(signal_timing::netgenerate_args());
         args
     }
 }
@@ -241,6 +242,7 @@ fn generate(spec: &TownSpec, cache_dir: &Path) -> Result<PathBuf> {
     // The tools' header comment holds the date and the temporary paths: drop it, so a town
     // is the same bytes wherever and whenever it is generated (episodes attach it).
     let text = std::fs::read_to_string(limited.path()).map_err(io("reading", limited.path()))?;
+    let text = signal_timing::stagger_offsets(&text, speed_limits::seed_of(&spec.name()));
     drop((raw, patch, limited));
     let mut net =
         mvdata_publish::temporary_file(&path).map_err(io("creating a file in", cache_dir))?;

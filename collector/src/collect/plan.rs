@@ -8,7 +8,7 @@ use serde::{Deserialize, Serialize};
 use mvdata_schemas::VehicleProfile;
 use mvdata_traffic::Town;
 
-use crate::cli::WorldArgs;
+use crate::cli::{SensorArgs, WorldArgs};
 
 /// One episode to record.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -23,6 +23,13 @@ pub struct EpisodeJob {
     pub route_length_m: f64,
     pub traffic: usize,
     pub blocked_after_s: f64,
+    /// Record TransFuser++'s augmented camera (absent in plans written before it: yes).
+    #[serde(default = "yes")]
+    pub augmented_camera: bool,
+}
+
+fn yes() -> bool {
+    true
 }
 
 impl EpisodeJob {
@@ -34,7 +41,11 @@ impl EpisodeJob {
 
 /// The jobs of a set of vehicles: every vehicle drives routes 0..routes, route r with seed
 /// `seed + r` (so every vehicle meets the same routes and traffic).
-pub fn build_plan(profiles: &[VehicleProfile], world: &WorldArgs) -> Vec<EpisodeJob> {
+pub fn build_plan(
+    profiles: &[VehicleProfile],
+    world: &WorldArgs,
+    sensors: SensorArgs,
+) -> Vec<EpisodeJob> {
     let town = world.town();
     let town_name = town.name();
     let mut jobs = Vec::with_capacity(profiles.len() * world.routes);
@@ -53,6 +64,7 @@ pub fn build_plan(profiles: &[VehicleProfile], world: &WorldArgs) -> Vec<Episode
                 route_length_m: world.route_length_m,
                 traffic: world.traffic,
                 blocked_after_s: world.blocked_after_s,
+                augmented_camera: !sensors.no_augmented_camera,
             });
         }
     }

@@ -77,7 +77,10 @@ pub fn run_job(
         &path,
         &job.profile,
         meta,
-        RigConfig::transfuser(&job.profile),
+        RigConfig {
+            augmented_camera: job.augmented_camera,
+            ..RigConfig::transfuser(&job.profile)
+        },
         PhysicsLayout::default(),
     )?;
     let profile = job.profile.clone();

@@ -11,11 +11,11 @@ use mvdata_traffic::geometry::Vec2;
 use mvdata_traffic::scene::{LightState, NearbyVehicle};
 
 use crate::sensors::bev::{BEV_CELLS, BEV_CELLS_PER_M, BEV_HALF_EXTENT_M};
-use crate::sensors::camera::{CameraConfig, CameraImage};
+use crate::sensors::camera::{CameraConfig, CameraImage, CameraShift};
 use crate::sensors::lidar::LidarPoint;
 use crate::sensors::world::vehicle_color;
 
-use super::topics::{FRAME_CAMERA, FRAME_EGO, FRAME_LIDAR, FRAME_WORLD};
+use super::topics::{FRAME_CAMERA, FRAME_CAMERA_AUG, FRAME_EGO, FRAME_LIDAR, FRAME_WORLD};
 
 /// Simulation time as a Foxglove timestamp.
 pub fn timestamp(time_ns: u64) -> fg::Timestamp {
@@ -92,6 +92,35 @@ pub fn transforms(
                 rotation: Some(EGO_FROM_OPTICAL),
             },
         ],
+    }
+}
+
+/// ego -> the augmented camera (its optical frame), for a frame's shift.
+pub fn augmented_camera_transform(
+    time_ns: u64,
+    camera_mount: [f64; 3],
+    shift: CameraShift,
+) -> fg::FrameTransform {
+    fg::FrameTransform {
+        timestamp: Some(timestamp(time_ns)),
+        parent_frame_id: FRAME_EGO.into(),
+        child_frame_id: FRAME_CAMERA_AUG.into(),
+        translation: Some(v3(
+            camera_mount[0],
+            camera_mount[1] + shift.left_m,
+            camera_mount[2],
+        )),
+        rotation: Some(quat_mul(yaw_quaternion(shift.yaw_rad), EGO_FROM_OPTICAL)),
+    }
+}
+
+/// The Hamilton product a b.
+fn quat_mul(a: fg::Quaternion, b: fg::Quaternion) -> fg::Quaternion {
+    fg::Quaternion {
+        w: a.w * b.w - a.x * b.x - a.y * b.y - a.z * b.z,
+        x: a.w * b.x + a.x * b.w + a.y * b.z - a.z * b.y,
+        y: a.w * b.y - a.x * b.z + a.y * b.w + a.z * b.x,
+        z: a.w * b.z + a.x * b.y - a.y * b.x + a.z * b.w,
     }
 }
 
@@ -193,6 +222,50 @@ pub fn point_cloud(time_ns: u64, points: &[LidarPoint]) -> fg::PointCloud {
 /// The BEV histogram as a Grid in the ego frame: cells interleave (below, above) u8 counts,
 /// rows and columns as in `sensors::bev` (row 0 front, column 0 left). The grid's corner is at
 /// ego (32, 32) and its axes point along ego -y (columns) and ego -x (rows).
+/// A BEV semantic label as a grid of one `class` byte per cell, placed like the LiDAR BEV grid
+/// in the frame shifted by `shift` (the augmented one; zero for the ego's own).
+pub fn bev_semantic_grid(time_ns: u64, classes: &[u8], shift: CameraShift) -> fg::Grid {
+    use fg::packed_element_field::NumericType;
+    let cell = 1.0 / BEV_CELLS_PER_M;
+    // The grid's corner in the shifted frame, then in the ego frame; the orientation is the
+    // LiDAR grid's (see bev_grid) turned by the shift's yaw.
+    let (sin, cos) = shift.yaw_rad.sin_cos();
+    let (cx, cy) = (BEV_HALF_EXTENT_M, BEV_HALF_EXTENT_M);
+    let (hs, hc) = (shift.yaw_rad / 2.0).sin_cos();
+    fg::Grid {
+        timestamp: Some(timestamp(time_ns)),
+        frame_id: FRAME_EGO.into(),
+        pose: Some(fg::Pose {
+            position: Some(v3(
+                cos * cx - sin * cy,
+                sin * cx + cos * cy + shift.left_m,
+                0.0,
+            )),
+            orientation: Some(fg::Quaternion {
+                x: (hc + hs) * std::f64::consts::FRAC_1_SQRT_2,
+                y: (hs - hc) * std::f64::consts::FRAC_1_SQRT_2,
+                z: 0.0,
+                w: 0.0,
+            }),
+        }),
+        column_count: BEV_CELLS as u32,
+        cell_size: Some(fg::Vector2 { x: cell, y: cell }),
+        row_stride: BEV_CELLS as u32,
+        cell_stride: 1,
+        fields: vec![field("class", 0, NumericType::Uint8)],
+        data: Bytes::copy_from_slice(classes),
+    }
+}
+
+/// The augmented camera's shift of a frame.
+pub fn camera_shift(time_s: f64, shift: CameraShift) -> mv::CameraShift {
+    mv::CameraShift {
+        time_s,
+        left_m: shift.left_m,
+        yaw_rad: shift.yaw_rad,
+    }
+}
+
 pub fn bev_grid(time_ns: u64, bev: &[u8]) -> fg::Grid {
     use fg::packed_element_field::NumericType;
     let n = BEV_CELLS * BEV_CELLS;
@@ -239,10 +312,31 @@ fn color(rgb: [u8; 3]) -> fg::Color {
 
 /// Boxes of nearby vehicles and the lamps of traffic lights, in the world frame; each entity
 /// lives until the next sensor frame.
+/// A signalised lane's stop line as a scene entity (`stop:<index>`, flat on the road).
+#[derive(Debug, Clone, PartialEq)]
+pub struct StopLineEntity {
+    /// Its index in the episode's list of stop lines (stable for the town).
+    pub index: usize,
+    pub tls_id: String,
+    pub link_index: usize,
+    pub lane_id: String,
+    pub centre: Vec2,
+    /// The direction of travel over the line.
+    pub heading_rad: f64,
+    pub lane_width_m: f64,
+    pub state: LightState,
+    /// The signal the ego must obey next governs this line's approach.
+    pub affects_ego: bool,
+}
+
+/// Stop-line entities are this deep along the lane, m (TransFuser++'s stop lines: 1.5 m).
+pub const STOP_LINE_ENTITY_DEPTH_M: f64 = 1.5;
+
 pub fn scene_update(
     time_ns: u64,
     vehicles: &[NearbyVehicle],
     lamps: &[(String, Vec2, LightState)],
+    stop_lines: &[StopLineEntity],
 ) -> fg::SceneUpdate {
     let ts = Some(timestamp(time_ns));
     let lifetime = Some(fg::Duration::new(0, 250_000_000));
@@ -254,7 +348,7 @@ pub fn scene_update(
         size: Some(size),
         color: Some(color(rgb)),
     };
-    let mut entities = Vec::with_capacity(vehicles.len() + lamps.len());
+    let mut entities = Vec::with_capacity(vehicles.len() + lamps.len() + stop_lines.len());
     for v in vehicles {
         entities.push(fg::SceneEntity {
             timestamp: ts,
@@ -271,6 +365,10 @@ pub fn scene_update(
                     key: "speed_mps".into(),
                     value: format!("{:.3}", v.speed_mps),
                 },
+                fg::KeyValuePair {
+                    key: "braking".into(),
+                    value: if v.braking { "1" } else { "0" }.into(),
+                },
             ],
             cubes: vec![cube(
                 v.pose,
@@ -282,12 +380,7 @@ pub fn scene_update(
         });
     }
     for (id, position, state) in lamps {
-        let rgb = match state {
-            LightState::Red => [230, 20, 20],
-            LightState::Yellow | LightState::RedYellow => [240, 200, 20],
-            LightState::Green => [20, 210, 60],
-            LightState::Off => [40, 40, 40],
-        };
+        let rgb = light_rgb(*state);
         entities.push(fg::SceneEntity {
             timestamp: ts,
             frame_id: FRAME_WORLD.into(),
@@ -309,9 +402,48 @@ pub fn scene_update(
             ..Default::default()
         });
     }
+    for line in stop_lines {
+        let kv = |key: &str, value: String| fg::KeyValuePair {
+            key: key.into(),
+            value,
+        };
+        entities.push(fg::SceneEntity {
+            timestamp: ts,
+            frame_id: FRAME_WORLD.into(),
+            id: format!("stop:{}", line.index),
+            lifetime,
+            metadata: vec![
+                kv("kind", "stop_line".into()),
+                kv("state", light_name(line.state).into()),
+                kv("tls", line.tls_id.clone()),
+                kv("link", line.link_index.to_string()),
+                kv("lane", line.lane_id.clone()),
+                kv("affects_ego", line.affects_ego.to_string()),
+            ],
+            cubes: vec![cube(
+                Pose2 {
+                    position: line.centre,
+                    yaw_rad: line.heading_rad,
+                },
+                0.01,
+                v3(STOP_LINE_ENTITY_DEPTH_M, line.lane_width_m, 0.02),
+                light_rgb(line.state),
+            )],
+            ..Default::default()
+        });
+    }
     fg::SceneUpdate {
         deletions: Vec::new(),
         entities,
+    }
+}
+
+fn light_rgb(state: LightState) -> [u8; 3] {
+    match state {
+        LightState::Red => [230, 20, 20],
+        LightState::Yellow | LightState::RedYellow => [240, 200, 20],
+        LightState::Green => [20, 210, 60],
+        LightState::Off => [40, 40, 40],
     }
 }
 

@@ -17,12 +17,14 @@ use mvdata_traffic::scene::LightState;
 
 use crate::episode::{EpisodeSummary, StepView};
 use crate::infractions::InfractionKind;
-use crate::sensors::camera::CameraImage;
+use crate::sensors::bev_semantic;
+use crate::sensors::camera::{CameraImage, CameraShift};
 use crate::sensors::rig::{RigConfig, SensorRig};
 use crate::sensors::world::StaticWorld;
 
 use super::jpeg::JpegEncoder;
 use super::messages::{self as m, mv_vec2, to_ego};
+use super::stop_lines::stop_lines_near;
 use super::targets::TargetPlanner;
 use super::topics::*;
 use super::writer::{EpisodeWriter, WriteError, WrittenFile};
@@ -56,6 +58,7 @@ pub struct Recorder {
     rig_config: RigConfig,
     rig: Option<SensorRig>,
     image: Option<CameraImage>,
+    augmented: Option<CameraImage>,
     jpeg: JpegEncoder,
     targets: Option<TargetPlanner>,
     meta: EpisodeMeta,
@@ -124,6 +127,7 @@ impl Recorder {
             rig_config,
             rig: None,
             image: None,
+            augmented: None,
             jpeg: JpegEncoder::new()?,
             targets: None,
             meta,
@@ -219,17 +223,17 @@ impl Recorder {
         let targets = self
             .targets
             .get_or_insert_with(|| TargetPlanner::new(route));
-        let (target, next) = targets.update(ego.position);
+        let targets = targets.update(ego.position);
         self.writer.write_mv(
             ROUTE_TARGET,
             "mv.RouteTarget",
             t,
             &mv::RouteTarget {
                 time_s: view.time_s,
-                target_point_ego_m: Some(mv_vec2(to_ego(ego, target.position))),
-                target_point_next_ego_m: Some(mv_vec2(to_ego(ego, next.position))),
-                command: target.option as u32,
-                next_command: next.option as u32,
+                target_point_ego_m: Some(mv_vec2(to_ego(ego, targets.target))),
+                target_point_next_ego_m: Some(mv_vec2(to_ego(ego, targets.next))),
+                command: targets.command as u32,
+                next_command: targets.next_command as u32,
                 route_ego_m: route.points[view.progress.index..]
                     .iter()
                     .take(20)
@@ -261,8 +265,15 @@ impl Recorder {
             self.rig_config.camera.mount_m,
             self.rig_config.lidar.mount_m,
         );
-        self.writer
-            .write_foxglove(TF, t, &m::transforms(t, ego, mounts.0, mounts.1))?;
+        let sensor_step = view.step.is_multiple_of(SENSOR_EVERY_STEPS);
+        let shift = (sensor_step && self.rig_config.augmented_camera)
+            .then(|| CameraShift::draw(self.meta.seed, view.step));
+        let mut tf = m::transforms(t, ego, mounts.0, mounts.1);
+        if let Some(shift) = shift {
+            tf.transforms
+                .push(m::augmented_camera_transform(t, mounts.0, shift));
+        }
+        self.writer.write_foxglove(TF, t, &tf)?;
         for event in view.events {
             self.writer.write_mv(
                 INFRACTIONS,
@@ -279,8 +290,8 @@ impl Recorder {
         }
         self.timings.mcap_s += started.elapsed().as_secs_f64();
 
-        if view.step.is_multiple_of(SENSOR_EVERY_STEPS) {
-            self.record_sensors(t, ego, view, scene)?;
+        if sensor_step {
+            self.record_sensors(t, ego, shift, view, scene)?;
         }
         Ok(())
     }
@@ -289,6 +300,7 @@ impl Recorder {
         &mut self,
         t: u64,
         ego: Pose2,
+        shift: Option<CameraShift>,
         view: &StepView<'_>,
         scene: &mut TrafficScene,
     ) -> Result<(), Box<dyn std::error::Error + Send + Sync>> {
@@ -311,11 +323,43 @@ impl Recorder {
             .image
             .get_or_insert_with(|| CameraImage::new(c.width, c.height));
         crate::sensors::camera::render(c, &rig.world, &prisms, ego, image);
+        // The BEV label, and TransFuser++'s augmented camera with the BEV label around it.
+        let front_s = view.progress.s_m + self.profile.extent.length_m / 2.0;
+        let stop_lines = stop_lines_near(&rig.world, ego, view.signals, front_s, &light);
+        let governing = super::stop_lines::governing(&stop_lines);
+        let bev_label = bev_semantic::render(&rig.world, ego, &governing, view.nearby);
+        let augmented = shift.map(|shift| {
+            let image = self
+                .augmented
+                .get_or_insert_with(|| CameraImage::new(c.width, c.height));
+            crate::sensors::camera::render_shifted(c, &rig.world, &prisms, ego, shift, image);
+            let shifted_ego = Pose2 {
+                position: ego.position
+                    + Vec2::from_heading(ego.yaw_rad + std::f64::consts::FRAC_PI_2) * shift.left_m,
+                yaw_rad: ego.yaw_rad + shift.yaw_rad,
+            };
+            let label = bev_semantic::render(&rig.world, shifted_ego, &governing, view.nearby);
+            (shift, label)
+        });
         let camera_done = Instant::now();
         let rgb = m::compressed_image(t, self.jpeg.encode(image)?);
         let depth = m::depth_image(t, image);
         let semantic = m::semantic_image(t, image);
         let calibration = m::calibration(t, c);
+        let bev_semantic = m::bev_semantic_grid(t, &bev_label, CameraShift::default());
+        let augmented = match (augmented, &self.augmented) {
+            (Some((shift, label)), Some(image)) => {
+                let mut rgb = m::compressed_image(t, self.jpeg.encode(image)?);
+                let mut depth = m::depth_image(t, image);
+                let mut semantic = m::semantic_image(t, image);
+                rgb.frame_id = FRAME_CAMERA_AUG.into();
+                depth.frame_id = FRAME_CAMERA_AUG.into();
+                semantic.frame_id = FRAME_CAMERA_AUG.into();
+                let bev = m::bev_semantic_grid(t, &label, shift);
+                Some((shift, rgb, depth, semantic, bev))
+            }
+            _ => None,
+        };
         let cloud = m::point_cloud(t, &points);
         let grid = m::bev_grid(t, &bev);
         let lamps: Vec<(String, Vec2, LightState)> = rig
@@ -331,7 +375,7 @@ impl Recorder {
                 )
             })
             .collect();
-        let actors = m::scene_update(t, view.nearby, &lamps);
+        let actors = m::scene_update(t, view.nearby, &lamps, &stop_lines);
         let encoded = Instant::now();
         // The light topics go with the state of the surrounding steps; depth, semantics and the
         // point cloud (most of the bytes) get a chunk of their own, which readers that need only
@@ -341,10 +385,26 @@ impl Recorder {
             .write_foxglove(CAMERA_CALIBRATION, t, &calibration)?;
         self.writer.write_foxglove(LIDAR_BEV, t, &grid)?;
         self.writer.write_foxglove(SCENE_ACTORS, t, &actors)?;
+        self.writer.write_foxglove(BEV_SEMANTIC, t, &bev_semantic)?;
+        if let Some((shift, rgb, _, _, bev)) = &augmented {
+            self.writer.write_mv(
+                CAMERA_AUG_SHIFT,
+                "mv.CameraShift",
+                t,
+                &m::camera_shift(view.time_s, *shift),
+            )?;
+            self.writer.write_foxglove(CAMERA_AUG_RGB, t, rgb)?;
+            self.writer.write_foxglove(BEV_SEMANTIC_AUG, t, bev)?;
+        }
         self.writer.end_chunk()?;
         self.writer.write_foxglove(CAMERA_DEPTH, t, &depth)?;
         self.writer.write_foxglove(CAMERA_SEMANTIC, t, &semantic)?;
         self.writer.write_foxglove(LIDAR_POINTS, t, &cloud)?;
+        if let Some((_, _, depth, semantic, _)) = &augmented {
+            self.writer.write_foxglove(CAMERA_AUG_DEPTH, t, depth)?;
+            self.writer
+                .write_foxglove(CAMERA_AUG_SEMANTIC, t, semantic)?;
+        }
         self.writer.end_chunk()?;
         let written = Instant::now();
         self.timings.lidar_s += (lidar_done - started).as_secs_f64();

@@ -63,6 +63,39 @@ impl CameraConfig {
     }
 }
 
+/// TransFuser++'s augmented camera: the front camera shifted sideways and turned about its
+/// vertical axis, drawn afresh for every frame (its data agent: uniform within +-1 m and +-5
+/// degrees). The loader moves the labels into that camera's frame.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+pub struct CameraShift {
+    /// Sideways, m, left positive (TransFuser++'s `augmentation_translation` is `-left_m`:
+    /// CARLA's y points right).
+    pub left_m: f64,
+    /// About z, rad, counter-clockwise positive (TransFuser++'s `augmentation_rotation` is
+    /// `-yaw_rad` in degrees).
+    pub yaw_rad: f64,
+}
+
+/// The largest sideways shift and turn of the augmented camera.
+pub const AUGMENT_MAX_SHIFT_M: f64 = 1.0;
+pub const AUGMENT_MAX_TURN_DEG: f64 = 5.0;
+
+impl CameraShift {
+    /// The shift of a frame: uniform in the ranges above, from the episode's seed and the
+    /// frame's step (the same on every machine and for any number of workers).
+    pub fn draw(seed: u64, step: u64) -> CameraShift {
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed ^ 0x6175_676d_656e_7400);
+        rng.set_stream(step);
+        CameraShift {
+            left_m: rng.random_range(-AUGMENT_MAX_SHIFT_M..=AUGMENT_MAX_SHIFT_M),
+            yaw_rad: rng
+                .random_range(-AUGMENT_MAX_TURN_DEG..=AUGMENT_MAX_TURN_DEG)
+                .to_radians(),
+        }
+    }
+}
+
 /// One rendered frame, row-major from the top-left pixel.
 #[derive(Debug, Clone, PartialEq)]
 pub struct CameraImage {
@@ -89,8 +122,8 @@ impl CameraImage {
 fn surface_color(s: Surface) -> [u8; 3] {
     match s {
         Surface::Road => [72, 72, 78],
-        Surface::LineWhite => [235, 235, 235],
-        Surface::LineYellow => [235, 200, 40],
+        Surface::LineWhite | Surface::LineWhiteDashed => [235, 235, 235],
+        Surface::LineYellow | Surface::LineYellowDashed => [235, 200, 40],
         Surface::Sidewalk => [160, 158, 150],
         Surface::Ground => [96, 116, 70],
     }
@@ -113,6 +146,19 @@ pub fn render(
     ego: Pose2,
     out: &mut CameraImage,
 ) {
+    render_shifted(config, world, prisms, ego, CameraShift::default(), out);
+}
+
+/// Renders the frame of the camera moved by `shift` (sideways from its mount, then turned
+/// about its own vertical axis).
+pub fn render_shifted(
+    config: &CameraConfig,
+    world: &StaticWorld,
+    prisms: &[Prism],
+    ego: Pose2,
+    shift: CameraShift,
+    out: &mut CameraImage,
+) {
     assert_eq!(
         (out.width, out.height),
         (config.width, config.height),
@@ -121,10 +167,12 @@ pub fn render(
     let (w, h) = (config.width, config.height);
     let f = config.focal_px();
     let (cx, cy) = (w as f64 / 2.0, h as f64 / 2.0);
-    let forward = Vec2::from_heading(ego.yaw_rad);
-    let left = Vec2::new(-forward.y, forward.x);
+    let ego_forward = Vec2::from_heading(ego.yaw_rad);
+    let ego_left = Vec2::new(-ego_forward.y, ego_forward.x);
     let [mx, my, mz] = config.mount_m;
-    let origin = ego.position + forward * mx + left * my;
+    let origin = ego.position + ego_forward * mx + ego_left * (my + shift.left_m);
+    let forward = Vec2::from_heading(ego.yaw_rad + shift.yaw_rad);
+    let left = Vec2::new(-forward.y, forward.x);
     let bins = AzimuthBins::new(origin, prisms, DRAW_DISTANCE_M, 2048);
 
     // Per column: the horizontal direction, its stretch (horizontal distance per unit of

@@ -1,5 +1,6 @@
 //! Sensors: the scene they see (`world`), the shared 2.5D column ray caster (`cast`), the
-//! spinning LiDAR (`lidar`), the TransFuser++ BEV histogram (`bev`) and the camera (`camera`).
+//! spinning LiDAR (`lidar`), the TransFuser++ BEV histogram (`bev`), its BEV semantic label
+//! (`bev_semantic`) and the camera (`camera`).
 //!
 //! The world is 2.5D: a flat ground (road, markings, sidewalks, ground) and vertical prisms
 //! (vehicles, buildings, poles, lamps). Both the LiDAR and the level pinhole camera cast rays in
@@ -8,6 +9,7 @@
 //! compares heights.
 
 pub mod bev;
+pub mod bev_semantic;
 pub mod camera;
 pub mod cast;
 pub mod lidar;

@@ -19,6 +19,8 @@ use super::world::StaticWorld;
 pub struct RigConfig {
     pub lidar: LidarConfig,
     pub camera: CameraConfig,
+    /// Also TransFuser++'s augmented camera (the front camera shifted and turned per frame).
+    pub augmented_camera: bool,
 }
 
 impl RigConfig {
@@ -28,6 +30,7 @@ impl RigConfig {
         RigConfig {
             lidar: LidarConfig::transfuser(mounts.lidar_m),
             camera: CameraConfig::transfuser(mounts.camera_m),
+            augmented_camera: true,
         }
     }
 }

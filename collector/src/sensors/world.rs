@@ -8,7 +8,7 @@ use rand_chacha::ChaCha8Rng;
 
 use mvdata_traffic::Pose2;
 use mvdata_traffic::geometry::{Vec2, arc_lengths, offset_polyline};
-use mvdata_traffic::road_map::{MarkingColor, MarkingKind, RoadMap};
+use mvdata_traffic::road_map::{MarkingColor, MarkingKind, RoadMap, SignalRef};
 use mvdata_traffic::scene::{LightState, NearbyVehicle};
 
 use super::class;
@@ -35,6 +35,8 @@ pub enum Surface {
     Sidewalk = 2,
     LineWhite = 3,
     LineYellow = 4,
+    LineWhiteDashed = 5,
+    LineYellowDashed = 6,
 }
 
 impl Surface {
@@ -44,6 +46,8 @@ impl Surface {
             2 => Surface::Sidewalk,
             3 => Surface::LineWhite,
             4 => Surface::LineYellow,
+            5 => Surface::LineWhiteDashed,
+            6 => Surface::LineYellowDashed,
             _ => Surface::Ground,
         }
     }
@@ -54,8 +58,21 @@ impl Surface {
             Surface::Ground => class::GROUND,
             Surface::Road => class::ROAD,
             Surface::Sidewalk => class::SIDEWALK,
-            Surface::LineWhite | Surface::LineYellow => class::ROAD_LINE,
+            Surface::LineWhite
+            | Surface::LineYellow
+            | Surface::LineWhiteDashed
+            | Surface::LineYellowDashed => class::ROAD_LINE,
         }
+    }
+
+    /// A painted line that may be crossed (dashed).
+    pub fn is_dashed_line(self) -> bool {
+        matches!(self, Surface::LineWhiteDashed | Surface::LineYellowDashed)
+    }
+
+    /// Any painted line.
+    pub fn is_line(self) -> bool {
+        self.class() == class::ROAD_LINE
     }
 }
 
@@ -219,12 +236,38 @@ pub struct SignalPost {
     pub position: Vec2,
 }
 
+/// A signalised lane's stop line: its ends across the lane (left and right seen in the
+/// direction of travel) and the signal links that leave it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SignalStopLine {
+    pub lane_id: String,
+    pub edge_id: String,
+    pub lane_width_m: f64,
+    pub left: Vec2,
+    pub right: Vec2,
+    pub signals: Vec<SignalRef>,
+}
+
+impl SignalStopLine {
+    pub fn centre(&self) -> Vec2 {
+        self.left.lerp(self.right, 0.5)
+    }
+
+    /// The direction of travel over the line.
+    pub fn heading_rad(&self) -> f64 {
+        let across = self.right - self.left;
+        // Left to right turned 90 degrees counter-clockwise is forward.
+        Vec2::new(-across.y, across.x).heading()
+    }
+}
+
 /// The static part of the scene, built once per episode.
 #[derive(Debug, Clone)]
 pub struct StaticWorld {
     pub ground: GroundMap,
     pub buildings: Vec<Prism>,
     pub posts: Vec<SignalPost>,
+    pub stop_lines: Vec<SignalStopLine>,
 }
 
 const POLE_HEIGHT_M: f64 = 3.5;
@@ -237,6 +280,7 @@ impl StaticWorld {
             ground: GroundMap::new(Vec2::new(0.0, 0.0), Vec2::new(1.0, 1.0)),
             buildings: Vec::new(),
             posts: Vec::new(),
+            stop_lines: Vec::new(),
         }
     }
 
@@ -272,9 +316,11 @@ impl StaticWorld {
         }
         // Markings, painted over road.
         for marking in &map.markings {
-            let surface = match marking.color {
-                MarkingColor::White => Surface::LineWhite,
-                MarkingColor::Yellow => Surface::LineYellow,
+            let surface = match (marking.color, marking.kind) {
+                (MarkingColor::White, MarkingKind::Solid) => Surface::LineWhite,
+                (MarkingColor::Yellow, MarkingKind::Solid) => Surface::LineYellow,
+                (MarkingColor::White, MarkingKind::Dashed) => Surface::LineWhiteDashed,
+                (MarkingColor::Yellow, MarkingKind::Dashed) => Surface::LineYellowDashed,
             };
             match marking.kind {
                 MarkingKind::Solid => ground.fill_band(
@@ -299,10 +345,27 @@ impl StaticWorld {
         }
         let buildings = place_buildings(&ground, min, max, seed);
         let posts = signal_posts(map);
+        let stop_lines = map
+            .stop_lines
+            .iter()
+            .filter(|stop| !stop.signals.is_empty())
+            .filter_map(|stop| {
+                let lane = map.lane(&stop.lane_id)?;
+                Some(SignalStopLine {
+                    lane_id: stop.lane_id.clone(),
+                    edge_id: lane.edge_id.clone(),
+                    lane_width_m: lane.width_m,
+                    left: stop.left,
+                    right: stop.right,
+                    signals: stop.signals.clone(),
+                })
+            })
+            .collect();
         StaticWorld {
             ground,
             buildings,
             posts,
+            stop_lines,
         }
     }
 

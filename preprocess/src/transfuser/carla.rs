@@ -35,16 +35,37 @@ pub fn normalize_angle(a: f64) -> f64 {
     }
 }
 
-/// CARLA's `TrafficLightState` value of a recorded state name: Red 0, Yellow 1, Green 2,
-/// Off 3, Unknown 4 (red-yellow counts as yellow).
-pub fn light_state(state: &str) -> u8 {
+/// CARLA's `TrafficLightState` as TransFuser++ writes it (`str(state)`) for a recorded state
+/// name. Red-yellow (SUMO's "about to turn green") still means stop: Red.
+pub fn light_state(state: &str) -> &'static str {
     match state {
-        "red" => 0,
-        "yellow" | "red_yellow" => 1,
-        "green" => 2,
-        "off" => 3,
-        _ => 4,
+        "red" | "red_yellow" => "Red",
+        "yellow" => "Yellow",
+        "green" => "Green",
+        "off" => "Off",
+        _ => "Unknown",
     }
+}
+
+/// TransFuser++'s expert speed set points, m/s (`config.py`: walker, junction, elsewhere).
+pub const TARGET_SPEEDS_MPS: [f64; 3] = [2.0, 5.0, 8.0];
+/// Below this target speed the expert is taken to brake (TransFuser++'s boolean `brake`), m/s.
+pub const BRAKE_BELOW_MPS: f64 = 1.0;
+
+/// TransFuser++'s `target_speed` and `brake` for our expert's continuous target speed: brake
+/// when it wants to stand (below 1 m/s), else the highest set point not above the target (the
+/// lowest for a target between 1 and 2 m/s), so the loader's speed classes are 0-3.
+pub fn target_speed_and_brake(target_speed_mps: f64) -> (f64, bool) {
+    if target_speed_mps < BRAKE_BELOW_MPS {
+        return (0.0, true);
+    }
+    let set_point = TARGET_SPEEDS_MPS
+        .iter()
+        .copied()
+        .rev()
+        .find(|&v| v <= target_speed_mps)
+        .unwrap_or(TARGET_SPEEDS_MPS[0]);
+    (set_point, false)
 }
 
 #[cfg(test)]
@@ -81,7 +102,27 @@ mod tests {
         assert!((normalize_angle(-0.5) + 0.5).abs() < 1e-12);
         assert_eq!(
             ["red", "yellow", "red_yellow", "green", "off", "?"].map(light_state),
-            [0, 1, 1, 2, 3, 4]
+            ["Red", "Yellow", "Red", "Green", "Off", "Unknown"]
         );
+    }
+
+    #[test]
+    fn target_speeds_fall_in_their_classes() {
+        // carla_garage data.py: class 0 if brake, else digitize(speed, [2.1, 5.1, 8.1]) + 1.
+        let class = |v: f64| {
+            let (speed, brake) = target_speed_and_brake(v);
+            if brake {
+                0
+            } else {
+                1 + [2.1, 5.1, 8.1].iter().filter(|&&b| speed >= b).count()
+            }
+        };
+        let classes: Vec<usize> = [0.0, 0.9, 1.0, 2.5, 4.99, 5.0, 7.9, 8.0, 13.2, 30.0]
+            .into_iter()
+            .map(class)
+            .collect();
+        assert_eq!(classes, [0, 0, 1, 1, 1, 2, 2, 3, 3, 3]);
+        assert_eq!(target_speed_and_brake(13.2), (8.0, false));
+        assert_eq!(target_speed_and_brake(0.3), (0.0, true));
     }
 }

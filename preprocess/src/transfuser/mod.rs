@@ -1,11 +1,12 @@
 //! `mvprep export --format transfuser`: episodes in the on-disk layout of TransFuser++
-//! (carla_garage), one folder per vehicle for MVAdapt (docs/transfuser-export.md):
+//! (carla_garage), one folder per vehicle for MVAdapt (docs/transfuser-export.md). The root
+//! holds only folders, as carla_garage's `config.initialize(root_dir=OUT)` walks it:
 //!
 //! ```text
-//! OUT/vehicles.json
-//! OUT/<vehicle id>/Routes_<town>_Repetition<seed>/<town>_route<r>_seed<seed>/
-//!     rgb/0000.jpg  semantics/0000.png  depth/0000.png  lidar/0000.laz
-//!     measurements/0000.json.gz  boxes/0000.json.gz  ...  results.json.gz
+//! OUT/<vehicle id>/Routes_<town>_Repetition0/<town>_route<r>_seed<seed>/
+//!     rgb/  rgb_augmented/  semantics/  semantics_augmented/  depth/  depth_augmented/
+//!     bev_semantics/  bev_semantics_augmented/  lidar/  measurements/  boxes/   (0000.* ...)
+//!     results.json.gz  vehicle.json
 //! ```
 //!
 //! Written into a temporary directory renamed at the end; an unusable episode is skipped and
@@ -15,7 +16,7 @@ mod carla;
 mod files;
 mod route;
 
-use std::collections::BTreeMap;
+use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
 
 use anyhow::{Result, bail};
@@ -47,6 +48,8 @@ pub struct ExportedRoute {
     pub path: String,
     pub frames: usize,
     pub lidar_points: u64,
+    /// Recorded with the augmented camera (else the front camera stands in, unshifted).
+    pub augmented_camera: bool,
 }
 
 /// What a run produced.
@@ -57,15 +60,20 @@ pub struct ExportReport {
     pub skipped: Vec<Skipped>,
 }
 
-/// The route folder of an episode, relative to the output directory.
+/// The route folder of an episode, relative to the output directory. carla_garage trains on
+/// repetitions 0 to `num_repetitions - 1` (3) only, so every sub root is repetition 0 and the
+/// seed is in the route folder's name.
 pub fn route_folder(s: &Selected) -> PathBuf {
     Path::new(&s.vehicle)
-        .join(format!("Routes_{}_Repetition{}", s.town, s.seed))
+        .join(format!("Routes_{}_Repetition0", s.town))
         .join(format!(
             "{}_route{:03}_seed{}",
             s.town, s.route_index, s.seed
         ))
 }
+
+/// The vehicle's physics beside each route folder's data.
+pub const VEHICLE_FILE: &str = "vehicle.json";
 
 /// Runs the export.
 pub fn run(config: &ExportConfig) -> Result<ExportReport> {
@@ -102,8 +110,16 @@ fn export_all(config: &ExportConfig, selected: &[Selected], root: &Path) -> Resu
             .par_iter()
             .map(|s| {
                 let dir = root.join(route_folder(s));
-                let r =
-                    export_route(&s.path, &dir).map_err(|e| format!("{}: {e}", s.path.display()));
+                let r = export_route(&s.path, &dir)
+                    .and_then(|done| {
+                        let physics = done.physics.as_ref().ok_or("no physics")?;
+                        let entry = serde_json::to_vec_pretty(&vehicle_entry(physics))
+                            .map_err(|e| e.to_string())?;
+                        let p = dir.join(VEHICLE_FILE);
+                        std::fs::write(&p, entry).map_err(|e| format!("{}: {e}", p.display()))?;
+                        Ok(done)
+                    })
+                    .map_err(|e| format!("{}: {e}", s.path.display()));
                 if r.is_err() {
                     let _ = std::fs::remove_dir_all(&dir);
                 }
@@ -113,21 +129,18 @@ fn export_all(config: &ExportConfig, selected: &[Selected], root: &Path) -> Resu
     });
     let mut routes = Vec::new();
     let mut skipped = Vec::new();
-    let mut vehicles: BTreeMap<String, serde_json::Value> = BTreeMap::new();
+    let mut vehicles = BTreeSet::new();
     for (s, r) in selected.iter().zip(results) {
         match r {
             Ok(done) => {
-                if let Some(physics) = &done.physics {
-                    vehicles
-                        .entry(s.vehicle.clone())
-                        .or_insert_with(|| vehicle_entry(physics));
-                }
+                vehicles.insert(s.vehicle.clone());
                 routes.push(ExportedRoute {
                     episode: s.episode.clone(),
                     vehicle: s.vehicle.clone(),
                     path: route_folder(s).to_string_lossy().into_owned(),
                     frames: done.frames,
                     lidar_points: done.lidar_points,
+                    augmented_camera: done.augmented_camera,
                 });
             }
             Err(error) if config.strict => bail!(error),
@@ -140,29 +153,22 @@ fn export_all(config: &ExportConfig, selected: &[Selected], root: &Path) -> Resu
     // Vehicle folders whose every episode was skipped are left empty: remove them.
     for s in selected {
         let dir = root.join(&s.vehicle);
-        if !vehicles.contains_key(&s.vehicle) && dir.exists() {
+        if !vehicles.contains(&s.vehicle) && dir.exists() {
             fs_err::remove_dir_all(&dir)?;
         }
     }
-    let index = json!({
-        "format": "mvdata-transfuser-export",
-        "format_version": 1,
-        "software": format!("mvprep {}", env!("CARGO_PKG_VERSION")),
-        "vehicles": vehicles,
-    });
-    fs_err::write(
-        root.join("vehicles.json"),
-        serde_json::to_vec_pretty(&index)?,
-    )?;
     Ok((routes, skipped))
 }
 
-/// A vehicle folder's entry in vehicles.json: the full profile and its physics vector.
+/// A route folder's `vehicle.json`: the full profile and its physics vector.
 fn vehicle_entry(p: &mvdata_schemas::proto::mv::VehiclePhysics) -> serde_json::Value {
     let profile = mvdata_schemas::parse_profiles(&p.profile_toml, "/vehicle/physics")
         .ok()
         .and_then(|v| v.into_iter().next());
     json!({
+        "format": "mvdata-transfuser-export",
+        "format_version": 2,
+        "software": format!("mvprep {}", env!("CARGO_PKG_VERSION")),
         "id": p.id,
         "name": p.name,
         "role": p.role,

@@ -28,6 +28,8 @@ pub struct RouteExport {
     pub frames: usize,
     pub lidar_points: u64,
     pub physics: Option<mv::VehiclePhysics>,
+    /// The episode had an augmented camera (else the front camera stands in for it).
+    pub augmented_camera: bool,
 }
 
 const LIGHT_TOPICS: [&str; 9] = [
@@ -41,12 +43,47 @@ const LIGHT_TOPICS: [&str; 9] = [
     "/scene/actors",
     "/camera/front/rgb",
 ];
-const HEAVY_TOPICS: [&str; 3] = [
+/// Per-frame topics, read once every frame's time is known (pass 2).
+const FRAME_TOPICS: [&str; 9] = [
     "/camera/front/depth",
     "/camera/front/semantic",
     "/lidar/points",
+    "/camera/augmented/rgb",
+    "/camera/augmented/depth",
+    "/camera/augmented/semantic",
+    "/camera/augmented/shift",
+    "/bev/semantic",
+    "/bev/semantic_augmented",
 ];
+/// What each frame must have from pass 2, by the index of its topic in `FRAME_TOPICS`.
+const REQUIRED: [(usize, &str); 4] = [
+    (0, "depth image"),
+    (1, "semantic image"),
+    (2, "point cloud"),
+    (
+        7,
+        "BEV semantic label (/bev/semantic: episodes recorded before it cannot be exported)",
+    ),
+];
+/// The augmented camera's topics (all or none per episode: without them the front camera's
+/// files and the ego's BEV label stand in, unshifted).
+const AUGMENTED: [usize; 5] = [3, 4, 5, 6, 8];
 const INFRACTIONS: &str = "/infractions";
+
+/// The sub-folders of a route folder.
+const FOLDERS: [&str; 11] = [
+    "rgb",
+    "rgb_augmented",
+    "semantics",
+    "semantics_augmented",
+    "depth",
+    "depth_augmented",
+    "bev_semantics",
+    "bev_semantics_augmented",
+    "lidar",
+    "measurements",
+    "boxes",
+];
 
 /// The 20 Hz messages of one step.
 #[derive(Default)]
@@ -67,6 +104,8 @@ struct Light {
     actors: BTreeMap<u64, fg::SceneUpdate>,
     /// Sensor frame log times, in order: frame k is `frames[k]`.
     frames: Vec<u64>,
+    /// The augmented camera's shift per frame (none: no augmented camera recorded).
+    shifts: Vec<Option<mv::CameraShift>>,
     infractions: Vec<mv::Infraction>,
 }
 
@@ -75,18 +114,11 @@ pub fn export_route(path: &Path, dir: &Path) -> Result<RouteExport, String> {
     // Read chunk by chunk: an episode is never held in memory whole.
     let source = FileSource::open(path).map_err(|e| format!("cannot read: {e}"))?;
     check_magic(&source)?;
-    for sub in [
-        "rgb",
-        "semantics",
-        "depth",
-        "lidar",
-        "measurements",
-        "boxes",
-    ] {
+    for sub in FOLDERS {
         std::fs::create_dir_all(dir.join(sub))
             .map_err(|e| format!("{}: {e}", dir.join(sub).display()))?;
     }
-    let light = read_light(&source, dir)?;
+    let mut light = read_light(&source, dir)?;
     let physics = light
         .physics
         .clone()
@@ -104,34 +136,73 @@ pub fn export_route(path: &Path, dir: &Path) -> Result<RouteExport, String> {
         .enumerate()
         .map(|(k, t)| (*t, k))
         .collect();
-    let mut written = vec![[false; 3]; light.frames.len()];
+    let mut written = vec![[false; FRAME_TOPICS.len()]; light.frames.len()];
+    let mut shifts = vec![None; light.frames.len()];
     let mut lidar_points = 0u64;
-    let mut heavy = |topic: &str, t: u64, data: &[u8]| -> Result<(), String> {
+    let mut per_frame = |topic: &str, t: u64, data: &[u8]| -> Result<(), String> {
         let k = *frame_of
             .get(&t)
             .ok_or_else(|| format!("{topic} at {t} ns has no camera frame"))?;
         let bad = |e: prost::DecodeError| format!("{topic} at {t} ns does not decode: {e}");
         let file = |sub: &str, ext: &str| dir.join(sub).join(format!("{k:04}.{ext}"));
         let io = |p: &Path, e: std::io::Error| format!("{}: {e}", p.display());
+        let slot = FRAME_TOPICS
+            .iter()
+            .position(|x| *x == topic)
+            .ok_or_else(|| format!("unexpected topic {topic}"))?;
         match topic {
-            "/camera/front/depth" => {
+            "/camera/front/depth" | "/camera/augmented/depth" => {
                 let m = fg::RawImage::decode(data).map_err(bad)?;
                 let depth: Vec<u8> = m
                     .data
                     .chunks_exact(4)
                     .map(|b| depth_linear_u8(f32::from_le_bytes([b[0], b[1], b[2], b[3]])))
                     .collect();
-                let p = file("depth", "png");
+                let sub = if slot == 0 {
+                    "depth"
+                } else {
+                    "depth_augmented"
+                };
+                let p = file(sub, "png");
                 check_size(&m, depth.len(), topic)?;
                 write_gray_png(&p, m.width, m.height, &depth).map_err(|e| io(&p, e))?;
-                written[k][0] = true;
             }
-            "/camera/front/semantic" => {
+            "/camera/front/semantic" | "/camera/augmented/semantic" => {
                 let m = fg::RawImage::decode(data).map_err(bad)?;
                 check_size(&m, m.data.len(), topic)?;
-                let p = file("semantics", "png");
+                let sub = if slot == 1 {
+                    "semantics"
+                } else {
+                    "semantics_augmented"
+                };
+                let p = file(sub, "png");
                 write_gray_png(&p, m.width, m.height, &m.data).map_err(|e| io(&p, e))?;
-                written[k][1] = true;
+            }
+            "/camera/augmented/rgb" => {
+                let image = fg::CompressedImage::decode(data).map_err(bad)?;
+                let p = file("rgb_augmented", "jpg");
+                std::fs::write(&p, &image.data).map_err(|e| io(&p, e))?;
+            }
+            "/camera/augmented/shift" => {
+                shifts[k] = Some(mv::CameraShift::decode(data).map_err(bad)?);
+            }
+            "/bev/semantic" | "/bev/semantic_augmented" => {
+                let grid = fg::Grid::decode(data).map_err(bad)?;
+                let cells = grid.column_count as usize;
+                if grid.cell_stride != 1 || grid.data.len() != cells * cells {
+                    return Err(format!(
+                        "{topic} at {t} ns: {} bytes for a {cells} x {cells} grid of one byte",
+                        grid.data.len()
+                    ));
+                }
+                let sub = if slot == 7 {
+                    "bev_semantics"
+                } else {
+                    "bev_semantics_augmented"
+                };
+                let p = file(sub, "png");
+                write_gray_png(&p, cells as u32, cells as u32, &grid.data)
+                    .map_err(|e| io(&p, e))?;
             }
             _ => {
                 let cloud = fg::PointCloud::decode(data).map_err(bad)?;
@@ -149,26 +220,50 @@ pub fn export_route(path: &Path, dir: &Path) -> Result<RouteExport, String> {
                 let boxes = frame_boxes(&light, &physics, t, &points)?;
                 let p = file("boxes", "json.gz");
                 write_json_gz(&p, &boxes).map_err(|e| io(&p, e))?;
-                written[k][2] = true;
             }
         }
+        written[k][slot] = true;
         Ok(())
     };
-    for_each_message_of(&source, &HEAVY_TOPICS, &mut heavy).map_err(|e| match e {
+    for_each_message_of(&source, &FRAME_TOPICS, &mut per_frame).map_err(|e| match e {
         MessageError::Mcap(what) | MessageError::Handler(what) => what,
     })?;
     for (k, done) in written.iter().enumerate() {
-        for (i, what) in ["depth image", "semantic image", "point cloud"]
-            .iter()
-            .enumerate()
-        {
-            if !done[i] {
+        for (slot, what) in REQUIRED {
+            if !done[slot] {
                 return Err(format!("sensor frame {k} has no {what}"));
             }
         }
     }
+    let augmented_frames = written
+        .iter()
+        .filter(|done| AUGMENTED.iter().all(|&slot| done[slot]))
+        .count();
+    if augmented_frames == 0 {
+        // No augmented camera was recorded: the front camera stands in, unshifted.
+        for k in 0..light.frames.len() {
+            for (from, to, ext) in [
+                ("rgb", "rgb_augmented", "jpg"),
+                ("semantics", "semantics_augmented", "png"),
+                ("depth", "depth_augmented", "png"),
+                ("bev_semantics", "bev_semantics_augmented", "png"),
+            ] {
+                let (a, b) = (
+                    dir.join(from).join(format!("{k:04}.{ext}")),
+                    dir.join(to).join(format!("{k:04}.{ext}")),
+                );
+                std::fs::copy(&a, &b).map_err(|e| format!("{}: {e}", b.display()))?;
+            }
+        }
+    } else if augmented_frames != light.frames.len() {
+        return Err(format!(
+            "the augmented camera is in {augmented_frames} of {} sensor frames",
+            light.frames.len()
+        ));
+    }
+    light.shifts = shifts;
     for (k, t) in light.frames.iter().enumerate() {
-        let m = measurement(&light, *t)?;
+        let m = measurement(&light, *t, light.shifts[k].as_ref())?;
         let p = dir.join("measurements").join(format!("{k:04}.json.gz"));
         write_json_gz(&p, &m).map_err(|e| format!("{}: {e}", p.display()))?;
     }
@@ -179,6 +274,7 @@ pub fn export_route(path: &Path, dir: &Path) -> Result<RouteExport, String> {
         frames: light.frames.len(),
         lidar_points,
         physics: Some(physics),
+        augmented_camera: augmented_frames > 0,
     })
 }
 
@@ -271,7 +367,7 @@ fn vec2(v: Option<&mv::Vec2>) -> [f64; 2] {
 }
 
 /// One frame's `measurements/NNNN.json.gz` (docs/transfuser-export.md lists every field).
-fn measurement(light: &Light, t: u64) -> Result<Value, String> {
+fn measurement(light: &Light, t: u64, shift: Option<&mv::CameraShift>) -> Result<Value, String> {
     let (step, s) = step_at(light, t)?;
     let plan = step
         .plan
@@ -287,11 +383,15 @@ fn measurement(light: &Light, t: u64) -> Result<Value, String> {
         .ok_or_else(|| format!("no /ego/control at {t} ns"))?;
     let p = s.position_world_m.unwrap_or_default();
     let aim = vec2(plan.aim_point_ego_m.as_ref());
+    let (target_speed, brake) = carla::target_speed_and_brake(plan.target_speed_mps);
+    // CARLA's y points right and its yaw turns clockwise: both change sign.
+    let (translation, rotation_deg) =
+        shift.map_or((0.0, 0.0), |a| (-a.left_m, -a.yaw_rad.to_degrees()));
     Ok(json!({
         "pos_global": carla::point(p.x, p.y),
         "theta": carla::yaw(s.yaw_rad),
         "speed": s.speed_mps,
-        "target_speed": plan.target_speed_mps,
+        "target_speed": target_speed,
         "target_point": vec2(target.target_point_ego_m.as_ref()),
         "target_point_next": vec2(target.target_point_next_ego_m.as_ref()),
         "command": target.command,
@@ -300,7 +400,7 @@ fn measurement(light: &Light, t: u64) -> Result<Value, String> {
         "route": target.route_ego_m.iter().map(|q| carla::point(q.x, q.y)).collect::<Vec<_>>(),
         "steer": -control.steer,
         "throttle": control.throttle,
-        "brake": control.brake,
+        "brake": brake,
         "junction": plan.in_junction || s.in_junction,
         "vehicle_hazard": plan.vehicle_hazard,
         "light_hazard": plan.light_hazard,
@@ -310,8 +410,10 @@ fn measurement(light: &Light, t: u64) -> Result<Value, String> {
         "walker_close": false,
         "angle": aim[1].atan2(aim[0]).to_degrees() / 90.0,
         "ego_matrix": carla::matrix(p.x, p.y, 0.0, s.yaw_rad),
-        "augmentation_translation": 0.0,
-        "augmentation_rotation": 0.0,
+        "augmentation_translation": translation,
+        "augmentation_rotation": rotation_deg,
+        "target_speed_mps": plan.target_speed_mps,
+        "brake_pedal": control.brake,
         "time_s": s.time_s,
         "speed_limit": s.speed_limit_mps,
         "gear": s.gear,
@@ -350,7 +452,6 @@ fn frame_boxes(
     let Some(update) = light.actors.get(&t) else {
         return Ok(boxes);
     };
-    let affecting = lamps_ahead(update, step, physics.length_m / 2.0, &to_ego);
     for entity in &update.entities {
         let Some(cube) = entity.cubes.first() else {
             continue;
@@ -373,77 +474,53 @@ fn frame_boxes(
                 .map(|kv| kv.value.as_str())
         };
         let [px, py] = carla::point(ex, ey);
-        let extent = [size.x / 2.0, size.y / 2.0, size.z / 2.0];
         let rel_yaw = carla::normalize_angle(carla::yaw(yaw_world - s.yaw_rad));
-        if let Some(state) = meta("state") {
-            let affects_ego = affecting.contains(&entity.id.as_str());
-            boxes.push(json!({
-                "class": "traffic_light",
-                "extent": extent,
-                "position": [px, py, c.z],
-                "yaw": rel_yaw,
-                "distance": distance,
-                "state": carla::light_state(state),
-                "id": entity.id,
-                "affects_ego": affects_ego,
-                "matrix": carla::matrix(c.x, c.y, c.z, 0.0),
-            }));
-        } else {
-            let inside = count_inside(points, (ex, ey), yaw_world - s.yaw_rad, extent, c.z);
-            boxes.push(json!({
-                "class": "car",
-                "extent": extent,
-                "position": [px, py, c.z],
-                "yaw": rel_yaw,
-                "num_points": inside,
-                "distance": distance,
-                "speed": meta("speed_mps").and_then(|v| v.parse::<f64>().ok()).unwrap_or(0.0),
-                "brake": 0.0,
-                "id": entity.id,
-                "type_id": meta("type").unwrap_or_default(),
-                "matrix": carla::matrix(c.x, c.y, c.z - size.z / 2.0, yaw_world),
-            }));
+        match (meta("kind"), meta("state")) {
+            // A signalised lane's stop line: TransFuser++'s traffic-light box, on the lane.
+            (Some("stop_line"), Some(state)) => {
+                let index = entity
+                    .id
+                    .strip_prefix("stop:")
+                    .and_then(|i| i.parse::<u64>().ok())
+                    .ok_or_else(|| format!("stop line entity {:?} at {t} ns", entity.id))?;
+                boxes.push(json!({
+                    "class": "traffic_light",
+                    // Half depth along the lane, half of 0.9 of the lane's width across it
+                    // (TransFuser++: 0.9 of the lane), 1 m up.
+                    "extent": [size.x / 2.0, 0.9 * size.y / 2.0, 1.0],
+                    "position": [px, py, 0.0],
+                    "yaw": rel_yaw,
+                    "distance": distance,
+                    "state": carla::light_state(state),
+                    "id": index,
+                    "affects_ego": meta("affects_ego") == Some("true"),
+                    "matrix": carla::matrix(c.x, c.y, 0.0, yaw_world),
+                    "tls": meta("tls").unwrap_or_default(),
+                    "lane": meta("lane").unwrap_or_default(),
+                }));
+            }
+            // A lamp (drawn in the camera and LiDAR; TransFuser++ labels the stop line).
+            (_, Some(_)) => {}
+            _ => {
+                let extent = [size.x / 2.0, size.y / 2.0, size.z / 2.0];
+                let inside = count_inside(points, (ex, ey), yaw_world - s.yaw_rad, extent, c.z);
+                boxes.push(json!({
+                    "class": "car",
+                    "extent": extent,
+                    "position": [px, py, c.z],
+                    "yaw": rel_yaw,
+                    "num_points": inside,
+                    "distance": distance,
+                    "speed": meta("speed_mps").and_then(|v| v.parse::<f64>().ok()).unwrap_or(0.0),
+                    "brake": if meta("braking") == Some("1") { 1.0 } else { 0.0 },
+                    "id": entity.id,
+                    "type_id": meta("type").unwrap_or_default(),
+                    "matrix": carla::matrix(c.x, c.y, c.z - size.z / 2.0, yaw_world),
+                }));
+            }
         }
     }
     Ok(boxes)
-}
-
-/// The lamps of the signals on the ego's route: lamps stand on the right of their approach's
-/// stop line (one per approach, ids `tls:<tls id>#<link>`), so for each signal ahead it is
-/// its traffic light's lamp nearest to that stop line (`distance_m` ahead of the front
-/// bumper), if within 15 m of it.
-fn lamps_ahead<'a>(
-    update: &'a fg::SceneUpdate,
-    step: &Step,
-    half_length_m: f64,
-    to_ego: &dyn Fn(f64, f64) -> (f64, f64),
-) -> Vec<&'a str> {
-    let Some(lights) = &step.lights else {
-        return Vec::new();
-    };
-    lights
-        .signals
-        .iter()
-        .filter_map(|sig| {
-            let stop_x = sig.distance_m + half_length_m;
-            update
-                .entities
-                .iter()
-                .filter(|e| {
-                    e.id.strip_prefix("tls:")
-                        .and_then(|rest| rest.rsplit_once('#'))
-                        .is_some_and(|(tls, _)| tls == sig.tls_id)
-                })
-                .filter_map(|e| {
-                    let c = e.cubes.first()?.pose?.position?;
-                    let (x, y) = to_ego(c.x, c.y);
-                    Some(((x - stop_x).hypot(y), e.id.as_str()))
-                })
-                .filter(|(d, _)| *d <= 15.0)
-                .min_by(|a, b| a.0.total_cmp(&b.0))
-                .map(|(_, id)| id)
-        })
-        .collect()
 }
 
 /// LiDAR points (our ego frame) inside a box centred at `centre` (ego frame, z `centre_z`)
@@ -565,6 +642,116 @@ mod tests {
             [0.0, 0.0, 0.5],  // far away
         ];
         assert_eq!(count_inside(&points, (10.0, 0.0), yaw, extent, 0.75), 2);
+    }
+
+    /// A step at `t` with the ego at the origin heading +x, and a scene of the given entities.
+    fn light_with(t: u64, entities: Vec<fg::SceneEntity>) -> Light {
+        let mut light = Light::default();
+        light.steps.entry(t).or_default().state = Some(mv::EgoState {
+            position_world_m: Some(mv::Vec2 { x: 0.0, y: 0.0 }),
+            ..Default::default()
+        });
+        light.actors.insert(
+            t,
+            fg::SceneUpdate {
+                deletions: Vec::new(),
+                entities,
+            },
+        );
+        light
+    }
+
+    fn entity(id: &str, x: f64, y: f64, meta: &[(&str, &str)], size: [f64; 3]) -> fg::SceneEntity {
+        fg::SceneEntity {
+            id: id.into(),
+            metadata: meta
+                .iter()
+                .map(|(k, v)| fg::KeyValuePair {
+                    key: (*k).into(),
+                    value: (*v).into(),
+                })
+                .collect(),
+            cubes: vec![fg::CubePrimitive {
+                pose: Some(fg::Pose {
+                    position: Some(fg::Vector3 { x, y, z: 0.01 }),
+                    orientation: Some(fg::Quaternion {
+                        x: 0.0,
+                        y: 0.0,
+                        z: 0.0,
+                        w: 1.0,
+                    }),
+                }),
+                size: Some(fg::Vector3 {
+                    x: size[0],
+                    y: size[1],
+                    z: size[2],
+                }),
+                color: None,
+            }],
+            ..Default::default()
+        }
+    }
+
+    #[test]
+    fn stop_lines_become_their_traffic_light_boxes_and_lamps_do_not() {
+        let stop = |id: &str, y: f64, state: &str, affects: &str| {
+            entity(
+                id,
+                20.0,
+                y,
+                &[
+                    ("kind", "stop_line"),
+                    ("state", state),
+                    ("tls", "J"),
+                    ("lane", "south_0"),
+                    ("affects_ego", affects),
+                ],
+                [1.5, 3.5, 0.02],
+            )
+        };
+        let light = light_with(
+            7,
+            vec![
+                stop("stop:12", -1.75, "red_yellow", "true"),
+                stop("stop:13", 8.0, "green", "false"),
+                // A lamp 4 m up: drawn, not labelled.
+                entity("tls:J#0", 21.0, -4.0, &[("state", "red")], [0.4, 0.4, 1.0]),
+                entity(
+                    "veh1",
+                    10.0,
+                    0.0,
+                    &[("type", "car"), ("speed_mps", "3.5"), ("braking", "1")],
+                    [4.0, 2.0, 1.5],
+                ),
+            ],
+        );
+        let physics = mv::VehiclePhysics {
+            id: "ego".into(),
+            length_m: 4.0,
+            width_m: 2.0,
+            height_m: 1.5,
+            ..Default::default()
+        };
+        let boxes = frame_boxes(&light, &physics, 7, &[]).unwrap();
+        let lights: Vec<&Value> = boxes
+            .iter()
+            .filter(|b| b["class"] == "traffic_light")
+            .collect();
+        assert_eq!(lights.len(), 2, "{boxes:?}");
+        let red = lights[0];
+        // On the lane at the stop line, CARLA's frame (y mirrored), on the ground.
+        assert_eq!(red["position"], serde_json::json!([20.0, 1.75, 0.0]));
+        assert_eq!(red["state"], "Red");
+        assert_eq!(red["id"], 12);
+        assert_eq!(red["affects_ego"], true);
+        assert_eq!(lights[1]["state"], "Green");
+        assert_eq!(lights[1]["affects_ego"], false);
+        let car = boxes.iter().find(|b| b["class"] == "car").unwrap();
+        assert_eq!(car["brake"], 1.0);
+        assert_eq!(car["speed"], 3.5);
+        // carla_garage keeps boxes with -4 < z < 4 m: the stop line is there, the lamp was not.
+        let z = red["position"][2].as_f64().unwrap();
+        assert!(z > -4.0 && z < 4.0);
     }
 
     #[test]

@@ -73,6 +73,69 @@ fn a_good_fixture_makes_samples_with_exact_labels() {
     assert_eq!(one, samples[k]);
 }
 
+#[test]
+fn standing_samples_are_counted_and_thinned_to_a_share() {
+    let dir = tempfile::tempdir().unwrap();
+    let root = dir.path().join("in");
+    output_dir(&root, &[("waits", "vehicle.lincoln.mkz_2017")]);
+    // 20 s: driving until 5 s, then standing (a long red light).
+    let options = Options {
+        steps: 400,
+        stand_from_s: Some(5.0),
+        ..Options::default()
+    };
+    write_episode(
+        &root.join("episodes/waits.mcap"),
+        "vehicle.lincoln.mkz_2017",
+        &options,
+    );
+    let run = |name: &str, extra: &[&str]| {
+        let out = dir.path().join(name);
+        let mut args = vec![
+            "shards",
+            root.to_str().unwrap(),
+            "-o",
+            out.to_str().unwrap(),
+        ];
+        args.extend(["--val-fraction", "0"]);
+        args.extend(extra);
+        let (code, stderr) = mvprep(&args);
+        assert_eq!(code, Some(0), "{stderr}");
+        let read = |f: &str| -> serde_json::Value {
+            serde_json::from_str(&std::fs::read_to_string(out.join(f)).unwrap()).unwrap()
+        };
+        let stats = read("stats.json");
+        let all = stats["splits"]["train"]["all"].clone();
+        let shard = read("index.json")["splits"]["train"]["shards"][0]["path"]
+            .as_str()
+            .unwrap()
+            .to_owned();
+        let samples = mvdata_preprocess::shard::read_all(&out.join(shard)).unwrap();
+        (all, samples)
+    };
+    // Samples 2.5 .. 17.75 s (62): those from 5 s on stand once their 0.1 m/s is reached;
+    // the speed is exactly 0 from 5 s, so 10 move (2.5 .. 4.75) and 52 stand.
+    let (all, samples) = run("all", &[]);
+    assert_eq!(all["samples"], 62);
+    assert!(
+        (all["standing_share"].as_f64().unwrap() - 52.0 / 62.0).abs() < 1e-9,
+        "{all}"
+    );
+    assert_eq!(samples.iter().filter(|s| s.speed < 0.1).count(), 52);
+    // At most a third standing: all 10 moving samples and 5 standing ones, spread over the wait.
+    let (all, samples) = run("third", &["--max-standing-share", "0.3333334"]);
+    assert_eq!(all["samples"], 15, "{all}");
+    assert!((all["standing_share"].as_f64().unwrap() - 5.0 / 15.0).abs() < 1e-9);
+    let standing: Vec<f64> = samples
+        .iter()
+        .filter(|s| s.speed < 0.1)
+        .map(|s| s.time_s)
+        .collect();
+    assert_eq!(standing.len(), 5);
+    assert!(standing[0] < 8.0 && standing[4] > 15.0, "{standing:?}");
+    assert_eq!(samples.iter().filter(|s| s.speed >= 0.1).count(), 10);
+}
+
 /// Builds an input with one good and one broken episode; returns the broken file's path.
 fn with_broken(
     dir: &std::path::Path,

@@ -127,6 +127,10 @@ fn a_short_catalogue_run_reads_back_with_the_python_mcap_readers() {
         assert_eq!(schemas["/tf"], "foxglove.FrameTransforms");
         assert_eq!(schemas["/scene/actors"], "foxglove.SceneUpdate");
         assert_eq!(schemas["/ego/state"], "mv.EgoState");
+        assert_eq!(schemas["/bev/semantic"], "foxglove.Grid");
+        assert_eq!(schemas["/bev/semantic_augmented"], "foxglove.Grid");
+        assert_eq!(schemas["/camera/augmented/rgb"], "foxglove.CompressedImage");
+        assert_eq!(schemas["/camera/augmented/shift"], "mv.CameraShift");
         assert_eq!(episode["image_size"], serde_json::json!([1024, 256]));
         assert!(episode["points_first_frame"].as_u64().unwrap() > 20_000);
         // Road, sky and ground are in every view.
@@ -141,11 +145,16 @@ fn a_short_catalogue_run_reads_back_with_the_python_mcap_readers() {
         }
         assert_eq!(
             episode["tf_frames"],
-            serde_json::json!([["world", "ego"], ["ego", "lidar"], ["ego", "camera_front"]])
+            serde_json::json!([
+                ["world", "ego"],
+                ["ego", "lidar"],
+                ["ego", "camera_front"],
+                ["ego", "camera_augmented"]
+            ])
         );
         assert_eq!(
             episode["attachments"],
-            serde_json::json!(["grid4x4-b100-l2-w3.5-limits30-80.net.xml"])
+            serde_json::json!(["grid4x4-b100-l2-w3.5-limits30-80-tls40.net.xml"])
         );
         let meta = &episode["metadata"]["mvdata.episode"];
         assert_eq!(meta["vehicle"], entry["vehicle"]);

@@ -238,6 +238,28 @@ fn shards_from_a_collection_read_the_same_in_python_and_rust() {
         serde_json::from_str(&std::fs::read_to_string(few.join("index.json")).unwrap()).unwrap();
     assert_eq!(index["splits"]["train"]["samples"], 15);
     assert_eq!(index["splits"]["holdout"]["samples"], 5);
+
+    // The share of standing samples is in stats.json (thinning is tested on the fixture, whose
+    // wait is known); its bound is checked at the command line.
+    for split in ["train", "val", "holdout"] {
+        let share = stats["splits"][split]["all"]["standing_share"]
+            .as_f64()
+            .unwrap();
+        assert!((0.0..=1.0).contains(&share), "{split}: {share}");
+    }
+    let (code, stderr) = mvprep(&[
+        "shards",
+        data.to_str().unwrap(),
+        "-o",
+        dir.path().join("bad").to_str().unwrap(),
+        "--max-standing-share",
+        "1.5",
+    ]);
+    assert_eq!(code, Some(2));
+    assert!(
+        stderr.contains("1.5 is not a share between 0 and 1"),
+        "{stderr}"
+    );
 }
 
 trait FlattenJson<'a> {

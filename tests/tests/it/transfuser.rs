@@ -7,7 +7,7 @@ use std::collections::BTreeMap;
 use std::path::Path;
 use std::process::{Command, Output};
 
-use mvdata_tests::{binary, collect_short, manifest, python, sha256_file, workspace_root};
+use mvdata_tests::{binary, collect_short_with, manifest, python, sha256_file, workspace_root};
 use serde_json::Value;
 
 fn mvprep(args: &[&str]) -> Output {
@@ -17,11 +17,12 @@ fn mvprep(args: &[&str]) -> Output {
         .unwrap()
 }
 
-fn collect(dir: &Path) -> std::path::PathBuf {
-    collect_short(
+fn collect(dir: &Path, extra: &[&str]) -> std::path::PathBuf {
+    collect_short_with(
         dir,
         &["vehicle.mini.cooper_s", "vehicle.carlamotors.firetruck"],
         "6",
+        extra,
     )
 }
 
@@ -50,7 +51,7 @@ fn tree(root: &Path) -> BTreeMap<String, String> {
 #[test]
 fn the_export_reads_with_their_readers_and_matches_the_shard_labels() {
     let dir = tempfile::tempdir().unwrap();
-    let data = collect(dir.path());
+    let data = collect(dir.path(), &[]);
     let (d, x) = (data.to_str().unwrap(), dir.path());
     let tf = x.join("tf");
     let out = mvprep(&[
@@ -100,6 +101,8 @@ fn the_export_reads_with_their_readers_and_matches_the_shard_labels() {
     for entry in manifest(&data) {
         let r = &checked["routes"][entry["episode"].as_str().unwrap()];
         assert_eq!(r["frames"], entry["frames"], "{r}");
+        // The augmented camera moved in every frame.
+        assert_eq!(r["shifted_frames"], entry["frames"], "{r}");
         // Every shard sample: frames from 2.5 s (10 frames) on whose 8-waypoint horizon fits.
         assert_eq!(
             r["waypoints_compared"].as_u64().unwrap(),
@@ -118,6 +121,23 @@ fn the_export_reads_with_their_readers_and_matches_the_shard_labels() {
         checked["vehicles"],
         serde_json::json!(["vehicle.carlamotors.firetruck", "vehicle.mini.cooper_s"])
     );
+    // carla_garage's default walk: one sub root per vehicle and town, every frame from the
+    // 11th whose 8 future measurements exist, speed classes 0-3 (the script asserts each).
+    let loader = &checked["loader"];
+    eprintln!("their loader's view: {loader}");
+    assert_eq!(loader["sub_roots"], 2);
+    let frames: u64 = manifest(&data)
+        .iter()
+        .map(|e| e["frames"].as_u64().unwrap() - 19)
+        .sum();
+    assert_eq!(loader["samples"].as_u64().unwrap(), frames);
+    let classes: Vec<u64> = loader["speed_classes"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|c| c.as_u64().unwrap())
+        .collect();
+    assert_eq!(classes.iter().sum::<u64>(), frames, "{classes:?}");
 
     // One thread gives the same bytes, file for file.
     let tf1 = x.join("tf1");
@@ -135,7 +155,8 @@ fn the_export_reads_with_their_readers_and_matches_the_shard_labels() {
 #[test]
 fn a_corrupt_episode_is_skipped_and_named_or_fatal_with_strict() {
     let dir = tempfile::tempdir().unwrap();
-    let data = collect(dir.path());
+    // Without the augmented camera (its stand-ins are checked below).
+    let data = collect(dir.path(), &["--no-augmented-camera"]);
     let entries = manifest(&data);
     let bad = data.join(entries[0]["path"].as_str().unwrap());
     let bytes = std::fs::read(&bad).unwrap();
@@ -160,10 +181,31 @@ fn a_corrupt_episode_is_skipped_and_named_or_fatal_with_strict() {
     // The corrupt episode's vehicle has no folder; the other vehicle's route is whole.
     let bad_vehicle = entries[0]["vehicle"].as_str().unwrap();
     assert!(!tf.join(bad_vehicle).exists());
-    let vehicles: Value =
-        serde_json::from_str(&std::fs::read_to_string(tf.join("vehicles.json")).unwrap()).unwrap();
-    assert!(vehicles["vehicles"].get(bad_vehicle).is_none());
-    assert_eq!(vehicles["vehicles"].as_object().unwrap().len(), 1);
+    // The root holds only vehicle folders (carla_garage walks every entry as one).
+    let roots: Vec<_> = std::fs::read_dir(&tf).unwrap().flatten().collect();
+    assert_eq!(roots.len(), 1, "{roots:?}");
+    assert!(roots[0].path().is_dir());
+    let good = &report["routes"][0];
+    let vehicle: Value = serde_json::from_str(
+        &std::fs::read_to_string(tf.join(good["path"].as_str().unwrap()).join("vehicle.json"))
+            .unwrap(),
+    )
+    .unwrap();
+    assert_eq!(vehicle["id"], good["vehicle"]);
+    assert_ne!(vehicle["id"], bad_vehicle);
+    // Recorded without the augmented camera: the front camera's image stands in, unshifted.
+    let route = tf.join(good["path"].as_str().unwrap());
+    for (sub, ext) in [("rgb", "jpg"), ("bev_semantics", "png")] {
+        assert_eq!(
+            std::fs::read(route.join(sub).join(format!("0003.{ext}"))).unwrap(),
+            std::fs::read(
+                route
+                    .join(format!("{sub}_augmented"))
+                    .join(format!("0003.{ext}"))
+            )
+            .unwrap()
+        );
+    }
 
     let strict = x.join("strict");
     let out = mvprep(&["export", d, "-o", strict.to_str().unwrap(), "--strict"]);

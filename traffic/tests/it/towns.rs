@@ -55,6 +55,61 @@ fn generated_streets_have_their_own_speed_limits() {
     assert_eq!(limits, [30.0, 40.0, 50.0, 60.0, 70.0, 80.0]);
 }
 
+/// Signals run 40 s cycles, and the junctions of a grid are not in step (each has its own
+/// offset), as libsumo runs them.
+#[test]
+fn generated_signals_cycle_in_40_s_out_of_step() {
+    let _lock = sumo_lock();
+    let mut sumo = Sumo::start(&SumoConfig::new(grid_net(), 1)).unwrap();
+    let ids = sumo.traffic_light_ids().unwrap();
+    assert_eq!(ids.len(), 16);
+    // Each second for 81 s: every light's state.
+    let mut seconds: Vec<Vec<String>> = Vec::new();
+    let steps_per_s = (1.0 / mvdata_traffic::sumo::STEP_LENGTH_S).round() as usize;
+    for step in 0..=81 * steps_per_s {
+        if step % steps_per_s == 0 {
+            let states = ids
+                .iter()
+                .map(|id| sumo.traffic_light_state(id).unwrap())
+                .collect();
+            seconds.push(states);
+        }
+        sumo.step().unwrap();
+    }
+    sumo.close().unwrap();
+    for t in 0..=41 {
+        assert_eq!(
+            seconds[t],
+            seconds[t + 40],
+            "the states repeat after 40 s (t = {t})"
+        );
+    }
+    // A light is green in one direction for 17 s of its 40.
+    let green_ns = |s: &str| s.starts_with("GG");
+    let green_s = (0..40).filter(|&t| green_ns(&seconds[t][0])).count();
+    assert_eq!(
+        green_s,
+        17,
+        "{:?}",
+        (0..40).map(|t| &seconds[t][0]).collect::<Vec<_>>()
+    );
+    // Out of step: at no second are all 16 lights in the same state, and the first light's
+    // switches to green happen at different seconds for different junctions.
+    assert!(
+        seconds
+            .iter()
+            .all(|states| states.iter().any(|s| s != &states[0]))
+    );
+    let first_green: std::collections::BTreeSet<usize> = (0..ids.len())
+        .map(|j| {
+            (1..=40)
+                .find(|&t| green_ns(&seconds[t][j]) && !green_ns(&seconds[t - 1][j]))
+                .unwrap()
+        })
+        .collect();
+    assert!(first_green.len() >= 8, "{first_green:?}");
+}
+
 #[test]
 fn grid_road_map_is_consistent() {
     let _lock = sumo_lock();
