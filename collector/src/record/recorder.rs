@@ -8,6 +8,7 @@ use std::time::Instant;
 
 use serde::{Deserialize, Serialize};
 
+use mvdata_schemas::proto::foxglove_messages as fg;
 use mvdata_schemas::proto::mv;
 use mvdata_schemas::{PhysicsLayout, VehicleProfile};
 use mvdata_traffic::Pose2;
@@ -48,6 +49,25 @@ pub struct RecordTimings {
     pub camera_s: f64,
     pub encoding_s: f64,
     pub mcap_s: f64,
+}
+
+/// The augmented camera's messages of one sensor frame.
+struct AugmentedMessages {
+    shift: mv::CameraShift,
+    rgb: fg::CompressedImage,
+    depth: fg::RawImage,
+    semantic: fg::RawImage,
+    bev_semantic: fg::Grid,
+}
+
+impl AugmentedMessages {
+    /// The images in the augmented camera's frame (the BEV label is placed in the ego's).
+    fn in_frame(mut self, frame_id: &str) -> Self {
+        self.rgb.frame_id = frame_id.into();
+        self.depth.frame_id = frame_id.into();
+        self.semantic.frame_id = frame_id.into();
+        self
+    }
 }
 
 /// Records one episode.
@@ -333,12 +353,7 @@ impl Recorder {
                 .augmented
                 .get_or_insert_with(|| CameraImage::new(c.width, c.height));
             crate::sensors::camera::render_shifted(c, &rig.world, &prisms, ego, shift, image);
-            let shifted_ego = Pose2 {
-                position: ego.position
-                    + Vec2::from_heading(ego.yaw_rad + std::f64::consts::FRAC_PI_2) * shift.left_m,
-                yaw_rad: ego.yaw_rad + shift.yaw_rad,
-            };
-            let label = bev_semantic::render(&rig.world, shifted_ego, &governing, view.nearby);
+            let label = bev_semantic::render(&rig.world, shift.apply(ego), &governing, view.nearby);
             (shift, label)
         });
         let camera_done = Instant::now();
@@ -348,16 +363,16 @@ impl Recorder {
         let calibration = m::calibration(t, c);
         let bev_semantic = m::bev_semantic_grid(t, &bev_label, CameraShift::default());
         let augmented = match (augmented, &self.augmented) {
-            (Some((shift, label)), Some(image)) => {
-                let mut rgb = m::compressed_image(t, self.jpeg.encode(image)?);
-                let mut depth = m::depth_image(t, image);
-                let mut semantic = m::semantic_image(t, image);
-                rgb.frame_id = FRAME_CAMERA_AUG.into();
-                depth.frame_id = FRAME_CAMERA_AUG.into();
-                semantic.frame_id = FRAME_CAMERA_AUG.into();
-                let bev = m::bev_semantic_grid(t, &label, shift);
-                Some((shift, rgb, depth, semantic, bev))
-            }
+            (Some((shift, label)), Some(image)) => Some(
+                AugmentedMessages {
+                    shift: m::camera_shift(view.time_s, shift),
+                    rgb: m::compressed_image(t, self.jpeg.encode(image)?),
+                    depth: m::depth_image(t, image),
+                    semantic: m::semantic_image(t, image),
+                    bev_semantic: m::bev_semantic_grid(t, &label, shift),
+                }
+                .in_frame(FRAME_CAMERA_AUG),
+            ),
             _ => None,
         };
         let cloud = m::point_cloud(t, &points);
@@ -386,24 +401,21 @@ impl Recorder {
         self.writer.write_foxglove(LIDAR_BEV, t, &grid)?;
         self.writer.write_foxglove(SCENE_ACTORS, t, &actors)?;
         self.writer.write_foxglove(BEV_SEMANTIC, t, &bev_semantic)?;
-        if let Some((shift, rgb, _, _, bev)) = &augmented {
-            self.writer.write_mv(
-                CAMERA_AUG_SHIFT,
-                "mv.CameraShift",
-                t,
-                &m::camera_shift(view.time_s, *shift),
-            )?;
-            self.writer.write_foxglove(CAMERA_AUG_RGB, t, rgb)?;
-            self.writer.write_foxglove(BEV_SEMANTIC_AUG, t, bev)?;
+        if let Some(a) = &augmented {
+            self.writer
+                .write_mv(CAMERA_AUG_SHIFT, "mv.CameraShift", t, &a.shift)?;
+            self.writer.write_foxglove(CAMERA_AUG_RGB, t, &a.rgb)?;
+            self.writer
+                .write_foxglove(BEV_SEMANTIC_AUG, t, &a.bev_semantic)?;
         }
         self.writer.end_chunk()?;
         self.writer.write_foxglove(CAMERA_DEPTH, t, &depth)?;
         self.writer.write_foxglove(CAMERA_SEMANTIC, t, &semantic)?;
         self.writer.write_foxglove(LIDAR_POINTS, t, &cloud)?;
-        if let Some((_, _, depth, semantic, _)) = &augmented {
-            self.writer.write_foxglove(CAMERA_AUG_DEPTH, t, depth)?;
+        if let Some(a) = &augmented {
+            self.writer.write_foxglove(CAMERA_AUG_DEPTH, t, &a.depth)?;
             self.writer
-                .write_foxglove(CAMERA_AUG_SEMANTIC, t, semantic)?;
+                .write_foxglove(CAMERA_AUG_SEMANTIC, t, &a.semantic)?;
         }
         self.writer.end_chunk()?;
         let written = Instant::now();

@@ -81,6 +81,16 @@ pub const AUGMENT_MAX_SHIFT_M: f64 = 1.0;
 pub const AUGMENT_MAX_TURN_DEG: f64 = 5.0;
 
 impl CameraShift {
+    /// A vehicle pose moved as the camera is: sideways, then turned (TransFuser++'s data agent
+    /// draws the augmented BEV label around the ego moved so).
+    pub fn apply(self, pose: Pose2) -> Pose2 {
+        let left = Vec2::from_heading(pose.yaw_rad + std::f64::consts::FRAC_PI_2);
+        Pose2 {
+            position: pose.position + left * self.left_m,
+            yaw_rad: pose.yaw_rad + self.yaw_rad,
+        }
+    }
+
     /// The shift of a frame: uniform in the ranges above, from the episode's seed and the
     /// frame's step (the same on every machine and for any number of workers).
     pub fn draw(seed: u64, step: u64) -> CameraShift {
@@ -233,4 +243,44 @@ pub fn render_shifted(
                 semantic[u] = c;
             }
         });
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn shifts_are_seeded_within_transfusers_ranges_and_move_the_pose_sideways() {
+        let shifts: Vec<CameraShift> = (0..400)
+            .step_by(5)
+            .map(|s| CameraShift::draw(3, s))
+            .collect();
+        assert_eq!(
+            shifts,
+            (0..400)
+                .step_by(5)
+                .map(|s| CameraShift::draw(3, s))
+                .collect::<Vec<_>>()
+        );
+        assert_ne!(CameraShift::draw(3, 5), CameraShift::draw(4, 5));
+        assert!(shifts.iter().all(|s| s.left_m.abs() <= AUGMENT_MAX_SHIFT_M
+            && s.yaw_rad.abs() <= AUGMENT_MAX_TURN_DEG.to_radians()));
+        // Spread over the ranges, both signs.
+        assert!(shifts.iter().any(|s| s.left_m > 0.5) && shifts.iter().any(|s| s.left_m < -0.5));
+        assert!(
+            shifts.iter().any(|s| s.yaw_rad > 0.05) && shifts.iter().any(|s| s.yaw_rad < -0.05)
+        );
+        // Heading north, a shift to the left is towards -x.
+        let pose = Pose2 {
+            position: Vec2::new(10.0, 20.0),
+            yaw_rad: std::f64::consts::FRAC_PI_2,
+        };
+        let moved = CameraShift {
+            left_m: 1.0,
+            yaw_rad: 0.1,
+        }
+        .apply(pose);
+        assert!((moved.position.x - 9.0).abs() < 1e-12 && (moved.position.y - 20.0).abs() < 1e-12);
+        assert!((moved.yaw_rad - pose.yaw_rad - 0.1).abs() < 1e-12);
+    }
 }
