@@ -3,6 +3,7 @@
 //! physics message and the summary. Any corrupt, truncated or foreign file is an error that
 //! names the file and what is wrong; nothing panics.
 
+use mvdata_schemas::topics;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
@@ -215,13 +216,13 @@ pub fn stream_episode<S: Source + ?Sized>(
             err(format!("message on {topic} at {t} ns does not decode: {e}"))
         };
         match topic {
-            "/vehicle/physics" => {
+            topics::VEHICLE_PHYSICS => {
                 physics = Some(mv::VehiclePhysics::decode(data).map_err(decode_err)?)
             }
-            "/episode/summary" => {
+            topics::EPISODE_SUMMARY => {
                 summary = Some(mv::EpisodeSummary::decode(data).map_err(decode_err)?)
             }
-            "/ego/state" => {
+            topics::EGO_STATE => {
                 let pose = decode_pose(data).map_err(decode_err)?;
                 if poses.last().is_some_and(|last| pose.time_s < last.time_s) {
                     return Err(err(format!(
@@ -236,21 +237,21 @@ pub fn stream_episode<S: Source + ?Sized>(
                 // once a pose past its horizon is read; the margin covers rounding.
                 flush(&mut pending, &mut steps, &poses, Some(pose.time_s - 1e-6))?;
             }
-            "/ego/control" => {
+            topics::EGO_CONTROL => {
                 let c = mv::EgoControl::decode(data).map_err(decode_err)?;
                 steps.entry(t).or_default().control =
                     Some([c.throttle as f32, c.steer as f32, c.brake as f32]);
             }
-            "/route/target" => {
+            topics::ROUTE_TARGET => {
                 let r = mv::RouteTarget::decode(data).map_err(decode_err)?;
                 let tp = r.target_point_ego_m.unwrap_or_default();
                 steps.entry(t).or_default().target = Some(([tp.x as f32, tp.y as f32], r.command));
             }
-            "/camera/front/rgb" => {
+            topics::CAMERA_RGB => {
                 let m = fg::CompressedImage::decode(data).map_err(decode_err)?;
                 pending.entry(t).or_default().rgb = Some(m.data.to_vec());
             }
-            "/lidar/bev" => {
+            topics::LIDAR_BEV => {
                 let m = fg::Grid::decode(data).map_err(decode_err)?;
                 if m.data.len() != 2 * 256 * 256 || m.cell_stride != 2 {
                     return Err(err(format!(
@@ -259,13 +260,13 @@ pub fn stream_episode<S: Source + ?Sized>(
                 }
                 pending.entry(t).or_default().bev = Some(channel_major(&m.data));
             }
-            "/camera/front/depth" if wanted.depth => {
+            topics::CAMERA_DEPTH if wanted.depth => {
                 let m = fg::RawImage::decode(data).map_err(decode_err)?;
                 let entry = pending.entry(t).or_default();
                 entry.image_size = (m.width, m.height);
                 entry.depth = Some(m.data.to_vec());
             }
-            "/camera/front/semantic" if wanted.semantic => {
+            topics::CAMERA_SEMANTIC if wanted.semantic => {
                 let m = fg::RawImage::decode(data).map_err(decode_err)?;
                 let entry = pending.entry(t).or_default();
                 entry.image_size = (m.width, m.height);
@@ -275,22 +276,22 @@ pub fn stream_episode<S: Source + ?Sized>(
         }
         Ok(())
     };
-    let mut topics = vec![
-        "/vehicle/physics",
-        "/episode/summary",
-        "/ego/state",
-        "/ego/control",
-        "/route/target",
-        "/camera/front/rgb",
-        "/lidar/bev",
+    let mut wanted_topics = vec![
+        topics::VEHICLE_PHYSICS,
+        topics::EPISODE_SUMMARY,
+        topics::EGO_STATE,
+        topics::EGO_CONTROL,
+        topics::ROUTE_TARGET,
+        topics::CAMERA_RGB,
+        topics::LIDAR_BEV,
     ];
     if wanted.depth {
-        topics.push("/camera/front/depth");
+        wanted_topics.push(topics::CAMERA_DEPTH);
     }
     if wanted.semantic {
-        topics.push("/camera/front/semantic");
+        wanted_topics.push(topics::CAMERA_SEMANTIC);
     }
-    for_each_message_of(source, &topics, &mut handle).map_err(|e| match e {
+    for_each_message_of(source, &wanted_topics, &mut handle).map_err(|e| match e {
         MessageError::Mcap(what) => err(what),
         MessageError::Handler(e) => e,
     })?;

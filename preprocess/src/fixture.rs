@@ -2,6 +2,7 @@
 //! `mvdata_schemas`: a car driving straight along +x at 5 m/s for `steps` 20 Hz steps. Used by
 //! the tests and the fuzz targets (it is not part of the pipeline).
 
+use mvdata_schemas::topics;
 use std::collections::BTreeMap;
 use std::path::Path;
 
@@ -87,7 +88,7 @@ pub fn episode_bytes(vehicle: &str, options: &Options) -> Vec<u8> {
         };
         put(
             &mut w,
-            "/vehicle/physics",
+            topics::VEHICLE_PHYSICS,
             mvs("mv.VehiclePhysics"),
             0,
             msg.encode_to_vec(),
@@ -117,14 +118,14 @@ pub fn episode_bytes(vehicle: &str, options: &Options) -> Vec<u8> {
         };
         put(
             &mut w,
-            "/ego/state",
+            topics::EGO_STATE,
             mvs("mv.EgoState"),
             t,
             state.encode_to_vec(),
         );
         put(
             &mut w,
-            "/ego/control",
+            topics::EGO_CONTROL,
             mvs("mv.EgoControl"),
             t,
             mv::EgoControl {
@@ -142,7 +143,7 @@ pub fn episode_bytes(vehicle: &str, options: &Options) -> Vec<u8> {
         };
         put(
             &mut w,
-            "/route/target",
+            topics::ROUTE_TARGET,
             mvs("mv.RouteTarget"),
             t,
             target.encode_to_vec(),
@@ -155,7 +156,7 @@ pub fn episode_bytes(vehicle: &str, options: &Options) -> Vec<u8> {
             };
             put(
                 &mut w,
-                "/camera/front/rgb",
+                topics::CAMERA_RGB,
                 (&image_schema.name, &image_schema.data),
                 t,
                 rgb.encode_to_vec(),
@@ -171,7 +172,7 @@ pub fn episode_bytes(vehicle: &str, options: &Options) -> Vec<u8> {
             };
             put(
                 &mut w,
-                "/lidar/bev",
+                topics::LIDAR_BEV,
                 (&grid_schema.name, &grid_schema.data),
                 t,
                 grid.encode_to_vec(),
@@ -185,7 +186,7 @@ pub fn episode_bytes(vehicle: &str, options: &Options) -> Vec<u8> {
     };
     put(
         &mut w,
-        "/episode/summary",
+        topics::EPISODE_SUMMARY,
         mvs("mv.EpisodeSummary"),
         options.steps * 50_000_000,
         summary.encode_to_vec(),

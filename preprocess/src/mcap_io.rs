@@ -398,6 +398,7 @@ pub fn precheck_chunks(bytes: &[u8]) -> Result<(), String> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use mvdata_schemas::topics;
 
     fn episode() -> Vec<u8> {
         crate::fixture::episode_bytes(
@@ -425,14 +426,14 @@ mod tests {
             Ok(())
         })
         .unwrap();
-        let topics = ["/ego/state", "/lidar/bev"];
+        let wanted = [topics::EGO_STATE, topics::LIDAR_BEV];
         let expected: Vec<_> = all
             .iter()
-            .filter(|(topic, _, _)| topics.contains(&topic.as_str()))
+            .filter(|(topic, _, _)| wanted.contains(&topic.as_str()))
             .cloned()
             .collect();
         assert!(expected.len() > 10, "{}", expected.len());
-        assert_eq!(messages(&bytes[..], &topics), expected);
+        assert_eq!(messages(&bytes[..], &wanted), expected);
 
         // The same from a file read piece by piece.
         let dir = tempfile::tempdir().unwrap();
@@ -440,7 +441,7 @@ mod tests {
         std::fs::write(&path, &bytes).unwrap();
         let file = FileSource::open(&path).unwrap();
         assert_eq!(file.size(), bytes.len() as u64);
-        assert_eq!(messages(&file, &topics), expected);
+        assert_eq!(messages(&file, &wanted), expected);
     }
 
     #[test]
@@ -452,7 +453,7 @@ mod tests {
         let at = (chunk.chunk_start_offset + chunk.chunk_length - 3) as usize;
         edited[at] ^= 0x40;
         let result =
-            for_each_message_of::<(), _>(&edited[..], &["/ego/state"], &mut |_, _, _| Ok(()));
+            for_each_message_of::<(), _>(&edited[..], &[topics::EGO_STATE], &mut |_, _, _| Ok(()));
         let Err(MessageError::Mcap(what)) = result else {
             panic!("a corrupt chunk was read")
         };

@@ -2,6 +2,7 @@
 //! (train, val, holdout), builds samples with waypoint labels and normalised physics, and writes
 //! shards, `index.json` and `stats.json` into a temporary directory renamed at the end.
 
+use mvdata_schemas::topics;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
@@ -85,7 +86,7 @@ fn episode_physics(path: &Path, layout: PhysicsLayout) -> Result<(String, Vehicl
     check_magic(&source).map_err(|e| format!("{}: {e}", path.display()))?;
     let mut found = None;
     // Only the chunk holding the physics message is read; the handler's error ends the walk.
-    let walk = for_each_message_of(&source, &["/vehicle/physics"], &mut |_, _, data| {
+    let walk = for_each_message_of(&source, &[topics::VEHICLE_PHYSICS], &mut |_, _, data| {
         found = Some(mvdata_schemas::proto::mv::VehiclePhysics::decode(data));
         Err(())
     });

@@ -47,6 +47,40 @@ pub fn class_rgb(id: u8) -> [u8; 3] {
         .map_or([0, 0, 0], |c| c.rgb)
 }
 
+/// carla_garage's BEV semantic classes (`config.bev_converter`; its ChauffeurNet-style renderer).
+pub mod bev_class {
+    pub const UNLABELED: u8 = 0;
+    pub const ROAD: u8 = 1;
+    pub const SIDEWALK: u8 = 2;
+    pub const LANE_MARKING: u8 = 3;
+    pub const LANE_MARKING_BROKEN: u8 = 4;
+    pub const STOP_SIGN: u8 = 5;
+    pub const LIGHT_GREEN: u8 = 6;
+    pub const LIGHT_YELLOW: u8 = 7;
+    pub const LIGHT_RED: u8 = 8;
+    pub const VEHICLE: u8 = 9;
+    pub const WALKER: u8 = 10;
+}
+
+/// The BEV classes in id order, with display colours (ours, for viewers).
+pub const BEV_CLASSES: [SemanticClass; 11] = [
+    class(bev_class::UNLABELED, "unlabeled", [0, 0, 0]),
+    class(bev_class::ROAD, "road", [200, 200, 200]),
+    class(bev_class::SIDEWALK, "sidewalk", [255, 255, 255]),
+    class(bev_class::LANE_MARKING, "lane marking", [255, 255, 0]),
+    class(
+        bev_class::LANE_MARKING_BROKEN,
+        "broken lane marking",
+        [50, 234, 157],
+    ),
+    class(bev_class::STOP_SIGN, "stop sign", [160, 160, 0]),
+    class(bev_class::LIGHT_GREEN, "green light", [0, 255, 0]),
+    class(bev_class::LIGHT_YELLOW, "yellow light", [255, 200, 0]),
+    class(bev_class::LIGHT_RED, "red light", [255, 0, 0]),
+    class(bev_class::VEHICLE, "vehicle", [250, 170, 30]),
+    class(bev_class::WALKER, "walker", [220, 20, 60]),
+];
+
 /// Far plane of CARLA's depth camera, m: its encoding saturates there (our sky is at it).
 pub const DEPTH_FAR_M: f32 = 1000.0;
 
@@ -70,6 +104,9 @@ mod tests {
     #[test]
     fn classes_are_indexed_by_id() {
         for (i, c) in SEMANTIC_CLASSES.iter().enumerate() {
+            assert_eq!(usize::from(c.id), i);
+        }
+        for (i, c) in BEV_CLASSES.iter().enumerate() {
             assert_eq!(usize::from(c.id), i);
         }
         assert_eq!(class_rgb(7), [128, 64, 128]);

@@ -12,6 +12,7 @@ pub mod physics_vector;
 pub mod profile;
 pub mod proto;
 pub mod sampler;
+pub mod topics;
 pub mod vehicle_set;
 
 pub use catalogue::{catalogue, parse_profiles, read_profiles};

@@ -94,17 +94,20 @@ def as_bytes(list_scalar):
 
 
 def read_mcap(path):
-    frames = {"rgb": [], "bev": [], "points": []}
+    frames = {"rgb": [], "bev": [], "points": [], "bev_semantic": []}
     poses = []
     with open(path, "rb") as f:
         reader = make_reader(f, decoder_factories=[DecoderFactory()])
-        topics = ["/camera/front/rgb", "/lidar/bev", "/lidar/points", "/ego/state", "/vehicle/physics"]
+        topics = ["/camera/front/rgb", "/lidar/bev", "/lidar/points", "/ego/state", "/vehicle/physics",
+                  "/bev/semantic"]
         for _, channel, message, m in reader.iter_decoded_messages(topics=topics, log_time_order=True):
             if channel.topic == "/camera/front/rgb":
                 frames["rgb"].append(bytes(m.data))
             elif channel.topic == "/lidar/bev":
                 grid = np.frombuffer(m.data, np.uint8).reshape(256, 256, 2)
                 frames["bev"].append(np.transpose(grid, (2, 0, 1)).copy())
+            elif channel.topic == "/bev/semantic":
+                frames["bev_semantic"].append(np.frombuffer(m.data, np.uint8).reshape(256, 256).copy())
             elif channel.topic == "/lidar/points":
                 frames["points"].append(len(m.data) // m.point_stride)
             elif channel.topic == "/ego/state":
@@ -120,7 +123,7 @@ def check_episode(rrd, mcap_path):
     check(len(rec.recordings) == 1, f"one recording, not {rec.recordings}")
     check(rec.recordings[0].recording_id == Path(mcap_path).stem, "recording id = episode name")
     n_frames, n_steps = len(frames["rgb"]), len(poses)
-    per_frame = ["camera/rgb", "camera/depth", "camera/semantic", "bev/grid", "bev/image",
+    per_frame = ["camera/rgb", "camera/depth", "camera/semantic", "bev/grid", "bev/image", "bev/semantic",
                  "world/ego/lidar", "world/ego/waypoints", "world/actors/vehicles",
                  "world/actors/traffic_lights"]
     per_step = ["world/ego", "plots/speed/speed_mps", "plots/speed/target_speed_mps",
@@ -143,6 +146,9 @@ def check_episode(rrd, mcap_path):
         check(t["shape"] == [2, 256, 256], f"BEV tensor shape {t['shape']}")
         grid = np.asarray(t["buffer"], np.uint8).reshape(2, 256, 256)
         check(np.array_equal(grid, frames["bev"][k]), f"frame {k}: BEV grid equals the MCAP grid")
+        labels = np.asarray(rec.row("/bev/semantic", k, "SegmentationImage:buffer").as_py(), np.uint8)
+        check(np.array_equal(labels.reshape(256, 256), frames["bev_semantic"][k]),
+              f"frame {k}: the BEV label equals the MCAP one")
         points = len(rec.row("/world/ego/lidar", k, "Points3D:positions"))
         check(points == frames["points"][k], f"frame {k}: {points} LiDAR points, not {frames['points'][k]}")
     depth_format = rec.value("/camera/depth", 0, "DepthImage:format").as_py()
@@ -161,6 +167,10 @@ def check_episode(rrd, mcap_path):
     classes = rec.static_value("/camera/semantic", "AnnotationContext:context")[0].as_py()
     labels = {c["class_id"]: c["class_description"]["info"]["label"] for c in classes}
     check(labels[7] == "Road" and labels[10] == "Vehicles" and len(labels) == 23, "CARLA classes")
+    bev_classes = rec.static_value("/bev/semantic", "AnnotationContext:context")[0].as_py()
+    bev_labels = {c["class_id"]: c["class_description"]["info"]["label"] for c in bev_classes}
+    check(bev_labels[1] == "road" and bev_labels[8] == "red light" and len(bev_labels) == 11,
+          "TransFuser++'s BEV classes")
     lanes = rec.static_value("/world/map/lanes", "LineStrips3D:strips")
     check(len(lanes) > 10, "the road map has lanes")
     doc = str(rec.static_value("/vehicle/physics", "TextDocument:text")[0])

@@ -12,22 +12,7 @@ use mvdata_traffic::scene::{LightState, NearbyVehicle};
 use super::bev::{BEV_CELLS, BEV_CELLS_PER_M, BEV_HALF_EXTENT_M};
 use super::world::{StaticWorld, Surface};
 
-/// carla_garage's BEV classes (`config.bev_converter`, `chauffeurnet.py`).
-pub mod bev_class {
-    pub const UNLABELED: u8 = 0;
-    pub const ROAD: u8 = 1;
-    pub const SIDEWALK: u8 = 2;
-    pub const LANE_MARKING: u8 = 3;
-    pub const LANE_MARKING_BROKEN: u8 = 4;
-    pub const STOP_SIGN: u8 = 5;
-    pub const LIGHT_GREEN: u8 = 6;
-    pub const LIGHT_YELLOW: u8 = 7;
-    pub const LIGHT_RED: u8 = 8;
-    pub const VEHICLE: u8 = 9;
-    pub const WALKER: u8 = 10;
-    /// The number of classes.
-    pub const COUNT: usize = 11;
-}
+pub use mvdata_schemas::carla::bev_class;
 
 /// TransFuser++ draws a stop line 6 pixels (1.5 m) thick over 0.8 of its lane's width.
 pub const STOP_LINE_DEPTH_M: f64 = 1.5;

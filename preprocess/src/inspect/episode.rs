@@ -2,6 +2,7 @@
 //! the ego, nearby actors, LiDAR points, the expert's plan and the waypoint labels, plots of the
 //! ego's state and control, the vehicle physics and the infractions.
 
+use mvdata_schemas::topics;
 use std::path::Path;
 
 use prost::Message;
@@ -47,6 +48,7 @@ mod paths {
     pub const SEMANTIC: &str = "camera/semantic";
     pub const BEV_GRID: &str = "bev/grid";
     pub const BEV_IMAGE: &str = "bev/image";
+    pub const BEV_SEMANTIC: &str = "bev/semantic";
     pub const BEV_WAYPOINTS: &str = "bev/image/waypoints";
     pub const BEV_TARGET: &str = "bev/image/target_point";
     pub const SPEED: &str = "plots/speed/speed_mps";
@@ -131,7 +133,7 @@ fn poses(bytes: &[u8]) -> Result<Vec<PoseSample>, String> {
         poses.push(pose);
         Ok(())
     };
-    for_each_message_of(bytes, &["/ego/state"], &mut handle).map_err(|e| match e {
+    for_each_message_of(bytes, &[topics::EGO_STATE], &mut handle).map_err(|e| match e {
         MessageError::Mcap(what) | MessageError::Handler(what) => what,
     })?;
     Ok(poses)
@@ -206,8 +208,11 @@ fn blueprint() -> rerun::blueprint::Blueprint {
             Spatial2DView::new("BEV LiDAR")
                 .with_origin("bev/image")
                 .into(),
+            Spatial2DView::new("BEV labels")
+                .with_origin(paths::BEV_SEMANTIC)
+                .into(),
         ])
-        .with_column_shares([2.0, 1.0])
+        .with_column_shares([2.0, 1.0, 1.0])
         .into(),
     ])
     .with_row_shares([1.0, 1.0, 2.0]);
@@ -246,6 +251,8 @@ fn log_statics(rec: &rerun::RecordingStream) -> Result<(), InspectError> {
     rec.log_static(paths::WORLD, &rerun::ViewCoordinates::RIGHT_HAND_Z_UP())
         .map_err(r)?;
     rec.log_static(paths::SEMANTIC, &style::semantic_classes())
+        .map_err(r)?;
+    rec.log_static(paths::BEV_SEMANTIC, &style::bev_semantic_classes())
         .map_err(r)?;
     let series = [
         (paths::SPEED, "speed (m/s)"),
@@ -306,19 +313,24 @@ impl Logger<'_> {
         };
         self.clock.set(self.rec, t);
         match topic {
-            "/ego/state" => self.ego_state(&mv::EgoState::decode(data).map_err(bad)?),
-            "/ego/control" => self.control(&mv::EgoControl::decode(data).map_err(bad)?),
-            "/expert/plan" => self.plan(&mv::ExpertPlan::decode(data).map_err(bad)?),
-            "/route/target" => self.target(&mv::RouteTarget::decode(data).map_err(bad)?),
-            "/vehicle/physics" => self.physics(&mv::VehiclePhysics::decode(data).map_err(bad)?),
-            "/infractions" => self.infraction(&mv::Infraction::decode(data).map_err(bad)?),
-            "/episode/summary" => self.summary(&mv::EpisodeSummary::decode(data).map_err(bad)?),
-            "/camera/front/rgb" => self.rgb(&fg::CompressedImage::decode(data).map_err(bad)?, t),
-            "/camera/front/depth" => self.depth(&fg::RawImage::decode(data).map_err(bad)?),
-            "/camera/front/semantic" => self.semantic(&fg::RawImage::decode(data).map_err(bad)?),
-            "/lidar/points" => self.points(&fg::PointCloud::decode(data).map_err(bad)?),
-            "/lidar/bev" => self.bev(&fg::Grid::decode(data).map_err(bad)?),
-            "/scene/actors" => self.actors(&fg::SceneUpdate::decode(data).map_err(bad)?),
+            topics::EGO_STATE => self.ego_state(&mv::EgoState::decode(data).map_err(bad)?),
+            topics::EGO_CONTROL => self.control(&mv::EgoControl::decode(data).map_err(bad)?),
+            topics::EXPERT_PLAN => self.plan(&mv::ExpertPlan::decode(data).map_err(bad)?),
+            topics::ROUTE_TARGET => self.target(&mv::RouteTarget::decode(data).map_err(bad)?),
+            topics::VEHICLE_PHYSICS => {
+                self.physics(&mv::VehiclePhysics::decode(data).map_err(bad)?)
+            }
+            topics::INFRACTIONS => self.infraction(&mv::Infraction::decode(data).map_err(bad)?),
+            topics::EPISODE_SUMMARY => {
+                self.summary(&mv::EpisodeSummary::decode(data).map_err(bad)?)
+            }
+            topics::CAMERA_RGB => self.rgb(&fg::CompressedImage::decode(data).map_err(bad)?, t),
+            topics::CAMERA_DEPTH => self.depth(&fg::RawImage::decode(data).map_err(bad)?),
+            topics::CAMERA_SEMANTIC => self.semantic(&fg::RawImage::decode(data).map_err(bad)?),
+            topics::LIDAR_POINTS => self.points(&fg::PointCloud::decode(data).map_err(bad)?),
+            topics::LIDAR_BEV => self.bev(&fg::Grid::decode(data).map_err(bad)?),
+            topics::BEV_SEMANTIC => self.bev_semantic(&fg::Grid::decode(data).map_err(bad)?),
+            topics::SCENE_ACTORS => self.actors(&fg::SceneUpdate::decode(data).map_err(bad)?),
             _ => Ok(()),
         }
     }
@@ -558,6 +570,21 @@ impl Logger<'_> {
         }
         self.log(paths::BEV_GRID, &style::bev_tensor(&bev))?;
         self.log(paths::BEV_IMAGE, &style::bev_image(&bev))
+    }
+
+    /// The BEV label as a segmentation image (row 0 ahead, column 0 left, as the LiDAR BEV).
+    fn bev_semantic(&self, grid: &fg::Grid) -> Result<(), InspectError> {
+        let cells = grid.column_count;
+        if grid.cell_stride != 1 || grid.data.len() != (cells * cells) as usize {
+            return Ok(());
+        }
+        self.log(
+            paths::BEV_SEMANTIC,
+            &rerun::SegmentationImage::new(
+                grid.data.to_vec(),
+                rerun::ImageFormat::segmentation([cells, cells], rerun::ChannelDatatype::U8),
+            ),
+        )
     }
 
     fn actors(&self, update: &fg::SceneUpdate) -> Result<(), InspectError> {

@@ -1,7 +1,7 @@
 //! What episodes and samples share on screen: the BEV grid as a tensor and as a colour image
 //! (with ego-frame points drawn on it), the semantic classes, and colours.
 
-use mvdata_schemas::carla::SEMANTIC_CLASSES;
+use mvdata_schemas::carla::{BEV_CLASSES, SEMANTIC_CLASSES, SemanticClass};
 
 /// BEV cells per side, cell size and half extent (TransFuser++: 256 x 256 of 0.25 m).
 pub const BEV_CELLS: usize = 256;
@@ -42,7 +42,16 @@ pub fn bev_pixel(p: [f32; 2]) -> [f32; 2] {
 
 /// The CARLA classes with their names and palette for segmentation images.
 pub fn semantic_classes() -> rerun::AnnotationContext {
-    rerun::AnnotationContext::new(SEMANTIC_CLASSES.iter().map(|c| {
+    annotations(&SEMANTIC_CLASSES)
+}
+
+/// TransFuser++'s BEV classes with their names and colours.
+pub fn bev_semantic_classes() -> rerun::AnnotationContext {
+    annotations(&BEV_CLASSES)
+}
+
+fn annotations(classes: &[SemanticClass]) -> rerun::AnnotationContext {
+    rerun::AnnotationContext::new(classes.iter().map(|c| {
         (
             u16::from(c.id),
             c.name,

@@ -5,6 +5,7 @@
 //! (the light chunks), then the depth, semantic and point-cloud chunks one frame at a time, so
 //! memory stays at one frame whatever the episode's length.
 
+use mvdata_schemas::topics;
 use std::collections::BTreeMap;
 use std::path::Path;
 
@@ -33,27 +34,27 @@ pub struct RouteExport {
 }
 
 const LIGHT_TOPICS: [&str; 9] = [
-    "/vehicle/physics",
-    "/episode/summary",
-    "/ego/state",
-    "/ego/control",
-    "/expert/plan",
-    "/route/target",
-    "/traffic_lights",
-    "/scene/actors",
-    "/camera/front/rgb",
+    topics::VEHICLE_PHYSICS,
+    topics::EPISODE_SUMMARY,
+    topics::EGO_STATE,
+    topics::EGO_CONTROL,
+    topics::EXPERT_PLAN,
+    topics::ROUTE_TARGET,
+    topics::TRAFFIC_LIGHTS,
+    topics::SCENE_ACTORS,
+    topics::CAMERA_RGB,
 ];
 /// Per-frame topics, read once every frame's time is known (pass 2).
 const FRAME_TOPICS: [&str; 9] = [
-    "/camera/front/depth",
-    "/camera/front/semantic",
-    "/lidar/points",
-    "/camera/augmented/rgb",
-    "/camera/augmented/depth",
-    "/camera/augmented/semantic",
-    "/camera/augmented/shift",
-    "/bev/semantic",
-    "/bev/semantic_augmented",
+    topics::CAMERA_DEPTH,
+    topics::CAMERA_SEMANTIC,
+    topics::LIDAR_POINTS,
+    topics::CAMERA_AUG_RGB,
+    topics::CAMERA_AUG_DEPTH,
+    topics::CAMERA_AUG_SEMANTIC,
+    topics::CAMERA_AUG_SHIFT,
+    topics::BEV_SEMANTIC,
+    topics::BEV_SEMANTIC_AUG,
 ];
 /// What each frame must have from pass 2, by the index of its topic in `FRAME_TOPICS`.
 const REQUIRED: [(usize, &str); 4] = [
@@ -68,7 +69,6 @@ const REQUIRED: [(usize, &str); 4] = [
 /// The augmented camera's topics (all or none per episode: without them the front camera's
 /// files and the ego's BEV label stand in, unshifted).
 const AUGMENTED: [usize; 5] = [3, 4, 5, 6, 8];
-const INFRACTIONS: &str = "/infractions";
 
 /// The sub-folders of a route folder.
 const FOLDERS: [&str; 11] = [
@@ -151,7 +151,7 @@ pub fn export_route(path: &Path, dir: &Path) -> Result<RouteExport, String> {
             .position(|x| *x == topic)
             .ok_or_else(|| format!("unexpected topic {topic}"))?;
         match topic {
-            "/camera/front/depth" | "/camera/augmented/depth" => {
+            topics::CAMERA_DEPTH | topics::CAMERA_AUG_DEPTH => {
                 let m = fg::RawImage::decode(data).map_err(bad)?;
                 let depth: Vec<u8> = m
                     .data
@@ -167,7 +167,7 @@ pub fn export_route(path: &Path, dir: &Path) -> Result<RouteExport, String> {
                 check_size(&m, depth.len(), topic)?;
                 write_gray_png(&p, m.width, m.height, &depth).map_err(|e| io(&p, e))?;
             }
-            "/camera/front/semantic" | "/camera/augmented/semantic" => {
+            topics::CAMERA_SEMANTIC | topics::CAMERA_AUG_SEMANTIC => {
                 let m = fg::RawImage::decode(data).map_err(bad)?;
                 check_size(&m, m.data.len(), topic)?;
                 let sub = if slot == 1 {
@@ -178,15 +178,15 @@ pub fn export_route(path: &Path, dir: &Path) -> Result<RouteExport, String> {
                 let p = file(sub, "png");
                 write_gray_png(&p, m.width, m.height, &m.data).map_err(|e| io(&p, e))?;
             }
-            "/camera/augmented/rgb" => {
+            topics::CAMERA_AUG_RGB => {
                 let image = fg::CompressedImage::decode(data).map_err(bad)?;
                 let p = file("rgb_augmented", "jpg");
                 std::fs::write(&p, &image.data).map_err(|e| io(&p, e))?;
             }
-            "/camera/augmented/shift" => {
+            topics::CAMERA_AUG_SHIFT => {
                 shifts[k] = Some(mv::CameraShift::decode(data).map_err(bad)?);
             }
-            "/bev/semantic" | "/bev/semantic_augmented" => {
+            topics::BEV_SEMANTIC | topics::BEV_SEMANTIC_AUG => {
                 let grid = fg::Grid::decode(data).map_err(bad)?;
                 let cells = grid.column_count as usize;
                 if grid.cell_stride != 1 || grid.data.len() != cells * cells {
@@ -294,38 +294,38 @@ fn read_light(source: &FileSource, dir: &Path) -> Result<Light, String> {
     let mut handle = |topic: &str, t: u64, data: &[u8]| -> Result<(), String> {
         let bad = |e: prost::DecodeError| format!("{topic} at {t} ns does not decode: {e}");
         match topic {
-            "/vehicle/physics" => {
+            topics::VEHICLE_PHYSICS => {
                 light.physics = Some(mv::VehiclePhysics::decode(data).map_err(bad)?)
             }
-            "/episode/summary" => {
+            topics::EPISODE_SUMMARY => {
                 light.summary = Some(mv::EpisodeSummary::decode(data).map_err(bad)?)
             }
-            "/ego/state" => {
+            topics::EGO_STATE => {
                 light.steps.entry(t).or_default().state =
                     Some(mv::EgoState::decode(data).map_err(bad)?)
             }
-            "/ego/control" => {
+            topics::EGO_CONTROL => {
                 light.steps.entry(t).or_default().control =
                     Some(mv::EgoControl::decode(data).map_err(bad)?)
             }
-            "/expert/plan" => {
+            topics::EXPERT_PLAN => {
                 light.steps.entry(t).or_default().plan =
                     Some(mv::ExpertPlan::decode(data).map_err(bad)?)
             }
-            "/route/target" => {
+            topics::ROUTE_TARGET => {
                 light.steps.entry(t).or_default().target =
                     Some(mv::RouteTarget::decode(data).map_err(bad)?)
             }
-            "/traffic_lights" => {
+            topics::TRAFFIC_LIGHTS => {
                 light.steps.entry(t).or_default().lights =
                     Some(mv::TrafficLights::decode(data).map_err(bad)?)
             }
-            "/scene/actors" => {
+            topics::SCENE_ACTORS => {
                 light
                     .actors
                     .insert(t, fg::SceneUpdate::decode(data).map_err(bad)?);
             }
-            INFRACTIONS => light
+            topics::INFRACTIONS => light
                 .infractions
                 .push(mv::Infraction::decode(data).map_err(bad)?),
             _ => {
@@ -341,9 +341,9 @@ fn read_light(source: &FileSource, dir: &Path) -> Result<Light, String> {
         }
         Ok(())
     };
-    let mut topics = LIGHT_TOPICS.to_vec();
-    topics.push(INFRACTIONS);
-    for_each_message_of(source, &topics, &mut handle).map_err(|e| match e {
+    let mut wanted = LIGHT_TOPICS.to_vec();
+    wanted.push(topics::INFRACTIONS);
+    for_each_message_of(source, &wanted, &mut handle).map_err(|e| match e {
         MessageError::Mcap(what) | MessageError::Handler(what) => what,
     })?;
     Ok(light)

@@ -61,8 +61,9 @@ fn episodes_and_samples_read_back_with_the_rerun_sdk() {
     assert_eq!(report["frames"], entry["frames"]);
     assert!(report["steps"].as_u64().unwrap() >= 5 * (entry["frames"].as_u64().unwrap() - 1));
     assert!(report["lanes"].as_u64().unwrap() > 10);
-    // The layout: 12 views (camera, depth, semantics, world, BEV, 4 plots, 3 documents).
-    assert_eq!(report["views"], 12);
+    // The layout: 13 views (camera, depth, semantics, world, BEV LiDAR, BEV labels, 4 plots,
+    // 3 documents).
+    assert_eq!(report["views"], 13);
     for path in [
         "/camera/rgb",
         "/bev/grid",
