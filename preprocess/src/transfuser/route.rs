@@ -56,19 +56,30 @@ const FRAME_TOPICS: [&str; 9] = [
     topics::BEV_SEMANTIC,
     topics::BEV_SEMANTIC_AUG,
 ];
-/// What each frame must have from pass 2, by the index of its topic in `FRAME_TOPICS`.
-const REQUIRED: [(usize, &str); 4] = [
-    (0, "depth image"),
-    (1, "semantic image"),
-    (2, "point cloud"),
+/// What each frame must have from pass 2.
+const REQUIRED: [(&str, &str); 4] = [
+    (topics::CAMERA_DEPTH, "depth image"),
+    (topics::CAMERA_SEMANTIC, "semantic image"),
+    (topics::LIDAR_POINTS, "point cloud"),
     (
-        7,
+        topics::BEV_SEMANTIC,
         "BEV semantic label (/bev/semantic: episodes recorded before it cannot be exported)",
     ),
 ];
 /// The augmented camera's topics (all or none per episode: without them the front camera's
 /// files and the ego's BEV label stand in, unshifted).
-const AUGMENTED: [usize; 5] = [3, 4, 5, 6, 8];
+const AUGMENTED: [&str; 5] = [
+    topics::CAMERA_AUG_RGB,
+    topics::CAMERA_AUG_DEPTH,
+    topics::CAMERA_AUG_SEMANTIC,
+    topics::CAMERA_AUG_SHIFT,
+    topics::BEV_SEMANTIC_AUG,
+];
+
+/// A per-frame topic's index in `FRAME_TOPICS` (for the per-frame bookkeeping).
+fn slot_of(topic: &str) -> Option<usize> {
+    FRAME_TOPICS.iter().position(|x| *x == topic)
+}
 
 /// The sub-folders of a route folder.
 const FOLDERS: [&str; 11] = [
@@ -146,10 +157,7 @@ pub fn export_route(path: &Path, dir: &Path) -> Result<RouteExport, String> {
         let bad = |e: prost::DecodeError| format!("{topic} at {t} ns does not decode: {e}");
         let file = |sub: &str, ext: &str| dir.join(sub).join(format!("{k:04}.{ext}"));
         let io = |p: &Path, e: std::io::Error| format!("{}: {e}", p.display());
-        let slot = FRAME_TOPICS
-            .iter()
-            .position(|x| *x == topic)
-            .ok_or_else(|| format!("unexpected topic {topic}"))?;
+        let slot = slot_of(topic).ok_or_else(|| format!("unexpected topic {topic}"))?;
         match topic {
             topics::CAMERA_DEPTH | topics::CAMERA_AUG_DEPTH => {
                 let m = fg::RawImage::decode(data).map_err(bad)?;
@@ -158,7 +166,7 @@ pub fn export_route(path: &Path, dir: &Path) -> Result<RouteExport, String> {
                     .chunks_exact(4)
                     .map(|b| depth_linear_u8(f32::from_le_bytes([b[0], b[1], b[2], b[3]])))
                     .collect();
-                let sub = if slot == 0 {
+                let sub = if topic == topics::CAMERA_DEPTH {
                     "depth"
                 } else {
                     "depth_augmented"
@@ -170,7 +178,7 @@ pub fn export_route(path: &Path, dir: &Path) -> Result<RouteExport, String> {
             topics::CAMERA_SEMANTIC | topics::CAMERA_AUG_SEMANTIC => {
                 let m = fg::RawImage::decode(data).map_err(bad)?;
                 check_size(&m, m.data.len(), topic)?;
-                let sub = if slot == 1 {
+                let sub = if topic == topics::CAMERA_SEMANTIC {
                     "semantics"
                 } else {
                     "semantics_augmented"
@@ -195,7 +203,7 @@ pub fn export_route(path: &Path, dir: &Path) -> Result<RouteExport, String> {
                         grid.data.len()
                     ));
                 }
-                let sub = if slot == 7 {
+                let sub = if topic == topics::BEV_SEMANTIC {
                     "bev_semantics"
                 } else {
                     "bev_semantics_augmented"
@@ -229,15 +237,19 @@ pub fn export_route(path: &Path, dir: &Path) -> Result<RouteExport, String> {
         MessageError::Mcap(what) | MessageError::Handler(what) => what,
     })?;
     for (k, done) in written.iter().enumerate() {
-        for (slot, what) in REQUIRED {
-            if !done[slot] {
+        for (topic, what) in REQUIRED {
+            if slot_of(topic).is_none_or(|slot| !done[slot]) {
                 return Err(format!("sensor frame {k} has no {what}"));
             }
         }
     }
     let augmented_frames = written
         .iter()
-        .filter(|done| AUGMENTED.iter().all(|&slot| done[slot]))
+        .filter(|done| {
+            AUGMENTED
+                .iter()
+                .all(|topic| slot_of(topic).is_some_and(|slot| done[slot]))
+        })
         .count();
     if augmented_frames == 0 {
         // No augmented camera was recorded: the front camera stands in, unshifted.
