@@ -9,13 +9,7 @@ set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
 scripts/bootstrap.sh
 export SUMO_HOME="${SUMO_HOME:-$(scripts/sumo-home.sh)}"
-missing=()
-command -v zstd >/dev/null || missing+=(zstd)
-[ -x /usr/bin/time ] || missing+=(time)
-if [ ${#missing[@]} -gt 0 ]; then
-  if [ "$(id -u)" -eq 0 ]; then SUDO=""; else SUDO="sudo"; fi
-  $SUDO apt-get update -qq >&2 && DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq "${missing[@]}" >&2
-fi
+scripts/apt-install.sh zstd time
 profile="${MVDATA_BENCH_PROFILE:-release}"
 export MVDATA_BENCH_PROFILE="$profile"
 # The workspace with every feature, as scripts/test.sh builds it: the same dependency builds.

@@ -27,17 +27,7 @@ fi
 
 # 1. System libraries of the eclipse-sumo wheel (no display needed), and the tools that build
 #    libjpeg-turbo from the source the turbojpeg-sys crate vendors (cmake, nasm for its SIMD).
-system_packages=(libgl1 libx11-6 libxext6 libxrender1 zlib1g libexpat1 procps cmake nasm)
-missing=()
-for pkg in "${system_packages[@]}"; do
-  dpkg-query -W -f='${Status}' "$pkg" 2>/dev/null | grep -q "install ok installed" || missing+=("$pkg")
-done
-if [ ${#missing[@]} -gt 0 ]; then
-  if [ "$(id -u)" -eq 0 ]; then SUDO=""; else SUDO="sudo"; fi
-  log "installing system packages: ${missing[*]}"
-  $SUDO apt-get update -qq >&2
-  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}" >&2
-fi
+"$root/scripts/apt-install.sh" libgl1 libx11-6 libxext6 libxrender1 zlib1g libexpat1 procps cmake nasm
 
 # 2. The venv and its pinned packages (installed again only when the requirements change).
 if [ ! -x "$venv/bin/python" ]; then

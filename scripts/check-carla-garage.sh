@@ -18,18 +18,9 @@ shift 2
 say() { printf 'check-carla-garage: %s\n' "$*" >&2; }
 [ -f "$garage/team_code/data.py" ] || { say "$garage/team_code/data.py: not a carla_garage checkout"; exit 1; }
 
-packages=(python3-venv python3-torch python3-opencv python3-sklearn python3-ujson python3-tqdm
-  python3-scipy python3-skimage python3-imageio python3-shapely python3-six)
-missing=()
-for pkg in "${packages[@]}"; do
-  dpkg-query -W -f='${Status}' "$pkg" 2>/dev/null | grep -q "install ok installed" || missing+=("$pkg")
-done
-if [ ${#missing[@]} -gt 0 ]; then
-  if [ "$(id -u)" -eq 0 ]; then SUDO=""; else SUDO="sudo"; fi
-  say "installing ${missing[*]} (about 2 minutes the first time)"
-  $SUDO apt-get update -qq >&2
-  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}" >&2
-fi
+# About 2 minutes the first time.
+"$root/scripts/apt-install.sh" python3-venv python3-torch python3-opencv python3-sklearn \
+  python3-ujson python3-tqdm python3-scipy python3-skimage python3-imageio python3-shapely python3-six
 venv="$root/.venv-tfpp"
 if [ ! -x "$venv/bin/python" ]; then
   say "creating $venv (the system Python, with its packages)"
