@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Idempotent set-up of everything mvdata needs besides the Rust toolchain's own download: the
 # pinned toolchain (rust-toolchain.toml) checked, the system libraries SUMO's wheel links
-# against and the tools that build libjpeg-turbo (apt-get), and a project-local venv (.venv)
+# against, the tools that build libjpeg-turbo and the zstd library (apt-get), and a project-local venv (.venv)
 # with SUMO (eclipse-sumo from PyPI). `--test` also installs the Python readers the tests and
 # the benchmark use (scripts/requirements.txt). Seconds when already done.
 #
@@ -25,9 +25,11 @@ if ! (cd "$root" && cargo --version >/dev/null 2>&1 && cargo clippy --version >/
   rustup toolchain install "$toolchain" --profile minimal --component clippy,rustfmt >&2
 fi
 
-# 1. System libraries of the eclipse-sumo wheel (no display needed), and the tools that build
-#    libjpeg-turbo from the source the turbojpeg-sys crate vendors (cmake, nasm for its SIMD).
-"$root/scripts/apt-install.sh" libgl1 libx11-6 libxext6 libxrender1 zlib1g libexpat1 procps cmake nasm
+# 1. System libraries of the eclipse-sumo wheel (no display needed), the tools that build
+#    libjpeg-turbo from the source the turbojpeg-sys crate vendors (cmake, nasm for its SIMD),
+#    and Debian's zstd library, which the zstd crates link (pkg-config finds it).
+"$root/scripts/apt-install.sh" libgl1 libx11-6 libxext6 libxrender1 zlib1g libexpat1 procps cmake nasm \
+  libzstd-dev pkg-config
 
 # 2. The venv and its pinned packages (installed again only when the requirements change).
 if [ ! -x "$venv/bin/python" ]; then

@@ -14,13 +14,13 @@
 //!   load between the axles, cornering between the sides, and the tyres' load sensitivity makes
 //!   a loaded side give less grip per newton (so a taller, narrower vehicle corners slower).
 
-use nalgebra::{Rotation2, Vector2};
 use serde::{Deserialize, Serialize};
 
 use mvdata_schemas::VehicleProfile;
 use mvdata_schemas::performance::{
     AIR_DENSITY_KG_M3, DRIVETRAIN_EFFICIENCY, GRAVITY_MPS2, ROLLING_RESISTANCE,
 };
+use mvdata_traffic::geometry::Vec2;
 
 /// Integration sub-step, s (10 per 0.05 s simulation step).
 pub const SUBSTEP_S: f64 = 0.005;
@@ -164,7 +164,7 @@ pub struct Vehicle {
     profile: VehicleProfile,
     pub params: VehicleParams,
     /// Centre-of-mass position, world frame.
-    cg: Vector2<f64>,
+    cg: Vec2,
     yaw: f64,
     vx: f64,
     vy: f64,
@@ -182,7 +182,7 @@ impl Vehicle {
     pub fn new(profile: &VehicleProfile, position_m: [f64; 2], yaw_rad: f64) -> Vehicle {
         let params = VehicleParams::from_profile(profile);
         let cg =
-            Vector2::from(position_m) + Rotation2::new(yaw_rad) * Vector2::from(params.cg_offset_m);
+            Vec2::new(position_m[0], position_m[1]) + offset(params.cg_offset_m).rotated(yaw_rad);
         Vehicle {
             profile: profile.clone(),
             params,
@@ -220,7 +220,7 @@ impl Vehicle {
 
     /// Current state (box-centre pose).
     pub fn state(&self) -> VehicleState {
-        let centre = self.cg - Rotation2::new(self.yaw) * Vector2::from(self.params.cg_offset_m);
+        let centre = self.cg - offset(self.params.cg_offset_m).rotated(self.yaw);
         VehicleState {
             position_m: [centre.x, centre.y],
             yaw_rad: self.yaw,
@@ -374,8 +374,13 @@ impl Vehicle {
         self.yaw_rate = w * dyn_r + (1.0 - w) * kin_r;
 
         // Pose.
-        let velocity_world = Rotation2::new(self.yaw) * Vector2::new(self.vx, self.vy);
-        self.cg += velocity_world * dt;
+        let velocity_world = Vec2::new(self.vx, self.vy).rotated(self.yaw);
+        self.cg = self.cg + velocity_world * dt;
         self.yaw = mvdata_traffic::geometry::wrap_angle(self.yaw + self.yaw_rate * dt);
     }
+}
+
+/// A body-frame offset `[forward, left]`, m, as a vector.
+fn offset(body_m: [f64; 2]) -> Vec2 {
+    Vec2::new(body_m[0], body_m[1])
 }

@@ -31,6 +31,11 @@ impl Vec2 {
     pub fn heading(self) -> f64 {
         self.y.atan2(self.x)
     }
+    /// This vector turned counter-clockwise by an angle, radians.
+    pub fn rotated(self, angle_rad: f64) -> Vec2 {
+        let (sin, cos) = angle_rad.sin_cos();
+        Vec2::new(cos * self.x - sin * self.y, sin * self.x + cos * self.y)
+    }
 }
 
 impl std::ops::Add for Vec2 {
