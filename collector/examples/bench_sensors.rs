@@ -24,6 +24,7 @@ fn main() {
             length_m: 4.9,
             width_m: 2.1,
             height_m: 1.5,
+            vclass: mvdata_traffic::VehicleClass::Passenger,
         },
     })
     .unwrap();

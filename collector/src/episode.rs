@@ -11,7 +11,7 @@ use mvdata_traffic::geometry::Vec2;
 use mvdata_traffic::route::EgoRoute;
 use mvdata_traffic::scene::{EgoShape, NearbyVehicle, RouteSignalState};
 use mvdata_traffic::sumo::STEP_LENGTH_S;
-use mvdata_traffic::{Pose2, SceneConfig, TrafficScene};
+use mvdata_traffic::{Pose2, SceneConfig, TrafficScene, VehicleClass};
 
 use crate::dynamics::{Control, Vehicle, VehicleState};
 use crate::expert::{Driver, Observation, Plan};
@@ -120,6 +120,7 @@ pub fn run_episode(
             length_m: e.length_m,
             width_m: e.width_m,
             height_m: e.height_m,
+            vclass: ego_class(profile),
         },
     })?;
     if let Some(setup) = setup {
@@ -205,4 +206,10 @@ pub fn run_episode(
         infractions: monitor.events().to_vec(),
     };
     Ok((summary, timings))
+}
+
+/// The SUMO vehicle class a vehicle drives as (its routes keep to that class's lanes): a truck
+/// over 3.5 t, a van by its height, else a car ([`VehicleClass::of_vehicle`]).
+pub fn ego_class(profile: &VehicleProfile) -> VehicleClass {
+    VehicleClass::of_vehicle(profile.mass_kg, profile.extent.height_m)
 }

@@ -28,8 +28,16 @@ pub const ROUTE_DEVIATION_M: f64 = 30.0;
 pub const OUTSIDE_LANE_MARGIN_M: f64 = 1.3;
 /// Slower than this counts as standing still (blocked), m/s.
 pub const BLOCKED_SPEED_MPS: f64 = 0.1;
-/// Repeated collisions with the same vehicle count once within this time, s.
+/// Repeated collisions with the same vehicle count once within this time, s (the leaderboard's
+/// `MAX_ID_TIME`).
 const COLLISION_COOLDOWN_S: f64 = 5.0;
+/// A collision within this distance of an earlier one counts no more, m (the leaderboard's
+/// `MIN_AREA_OF_COLLISION`): a stopped ego hit again and again, by one vehicle or by many, is
+/// one collision.
+const COLLISION_AREA_M: f64 = 3.0;
+/// An earlier collision's place is forgotten once the ego is farther from it than this, m
+/// (the leaderboard's `MAX_AREA_OF_COLLISION`).
+const COLLISION_AREA_FORGOTTEN_M: f64 = 5.0;
 
 /// What happened.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Serialize, Deserialize)]
@@ -139,6 +147,8 @@ pub struct InfractionMonitor {
     ego_width_m: f64,
     events: Vec<Infraction>,
     last_collision_s: BTreeMap<String, f64>,
+    /// Where the ego was at each counted collision it has not driven away from.
+    collision_places: Vec<Vec2>,
     standing_since_s: Option<f64>,
     previous_front_s: Option<f64>,
     previous_position: Option<Vec2>,
@@ -163,6 +173,7 @@ impl InfractionMonitor {
             ego_width_m,
             events: Vec::new(),
             last_collision_s: BTreeMap::new(),
+            collision_places: Vec::new(),
             standing_since_s: None,
             previous_front_s: None,
             previous_position: None,
@@ -208,7 +219,10 @@ impl InfractionMonitor {
             })
         };
 
-        // Collisions: the ego's box against every nearby box.
+        // Collisions: the ego's box against every nearby box, counted as the leaderboard counts
+        // them (once per vehicle within the cooldown, once per place).
+        self.collision_places
+            .retain(|p| p.distance(position) <= COLLISION_AREA_FORGOTTEN_M);
         let ego_box = OrientedBox::new(
             Pose2 {
                 position,
@@ -230,7 +244,12 @@ impl InfractionMonitor {
                 .get(&other.id)
                 .is_some_and(|t| time_s - t < COLLISION_COOLDOWN_S);
             self.last_collision_s.insert(other.id.clone(), time_s);
-            if !recent {
+            let same_place = self
+                .collision_places
+                .iter()
+                .any(|p| p.distance(position) <= COLLISION_AREA_M);
+            if !recent && !same_place {
+                self.collision_places.push(position);
                 let kind = if other.id.starts_with("parked.") {
                     InfractionKind::CollisionStatic
                 } else {
@@ -326,5 +345,138 @@ impl InfractionMonitor {
             driving_score: rc * penalty,
             outside_lane_pct: outside_pct,
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use mvdata_traffic::route::{RoadOption, RoutePoint};
+
+    fn straight_route() -> EgoRoute {
+        let points = (0..=200)
+            .map(|i| RoutePoint {
+                position: Vec2::new(i as f64, 0.0),
+                yaw_rad: 0.0,
+                s_m: i as f64,
+                lane_id: "a_0".into(),
+                lane_width_m: 3.5,
+                speed_limit_mps: 13.9,
+                option: RoadOption::LaneFollow,
+                in_junction: false,
+            })
+            .collect();
+        EgoRoute {
+            edges: vec!["a".into()],
+            points,
+            signals: Vec::new(),
+            left_turns: 0,
+            right_turns: 0,
+        }
+    }
+
+    fn ego_at(x_m: f64) -> (VehicleState, RouteProgress) {
+        let state = VehicleState {
+            position_m: [x_m, 0.0],
+            yaw_rad: 0.0,
+            velocity_body_mps: [0.0, 0.0],
+            yaw_rate_rad_per_s: 0.0,
+            accel_body_mps2: [0.0, 0.0],
+            steer_angle_rad: 0.0,
+            gear: 1,
+            engine_rpm: 800.0,
+        };
+        let progress = RouteProgress {
+            index: x_m.round() as usize,
+            s_m: x_m,
+            lateral_m: 0.0,
+        };
+        (state, progress)
+    }
+
+    /// A car whose box overlaps the rear of an ego standing at `x_m`.
+    fn car_behind(id: &str, x_m: f64) -> NearbyVehicle {
+        NearbyVehicle {
+            id: id.into(),
+            type_id: "car".into(),
+            lane_id: "a_0".into(),
+            pose: Pose2 {
+                position: Vec2::new(x_m - 4.5, 0.0),
+                yaw_rad: 0.0,
+            },
+            speed_mps: 3.0,
+            accel_mps2: 0.0,
+            length_m: 4.5,
+            width_m: 1.8,
+            height_m: 1.5,
+            braking: false,
+            blinker_left: false,
+            blinker_right: false,
+        }
+    }
+
+    fn collisions(monitor: &InfractionMonitor) -> usize {
+        monitor
+            .events()
+            .iter()
+            .filter(|e| e.kind == InfractionKind::CollisionVehicle)
+            .count()
+    }
+
+    /// The leaderboard's rules: a standing ego that one car after another drives into, for a
+    /// whole minute, has one collision; once it has driven away, a new one counts; one car in
+    /// contact for seconds is one collision.
+    #[test]
+    fn collisions_count_once_per_vehicle_and_place_as_the_leaderboard_counts_them() {
+        let route = straight_route();
+        let mut monitor = InfractionMonitor::new(&route, 4.9, 2.1, EpisodeLimits::default());
+        let (state, progress) = ego_at(50.0);
+        let mut time_s = 0.0;
+        for hit in 0..20 {
+            // Each car stays in contact for 2 s, then the next one, 1 s later.
+            let car = car_behind(&format!("bg.{hit}"), 50.0);
+            for _ in 0..40 {
+                monitor.update(
+                    time_s,
+                    &state,
+                    progress,
+                    &route,
+                    std::slice::from_ref(&car),
+                    &[],
+                );
+                time_s += 0.05;
+            }
+            for _ in 0..20 {
+                monitor.update(time_s, &state, progress, &route, &[], &[]);
+                time_s += 0.05;
+            }
+        }
+        assert_eq!(collisions(&monitor), 1);
+        // 2 m on, within 3 m of that place: nothing new.
+        let (state, progress) = ego_at(52.0);
+        monitor.update(
+            time_s,
+            &state,
+            progress,
+            &route,
+            &[car_behind("bg.x", 52.0)],
+            &[],
+        );
+        assert_eq!(collisions(&monitor), 1);
+        // 10 m on, the earlier place is forgotten: a new collision.
+        time_s += 0.05;
+        let (state, progress) = ego_at(60.0);
+        monitor.update(
+            time_s,
+            &state,
+            progress,
+            &route,
+            &[car_behind("bg.y", 60.0)],
+            &[],
+        );
+        assert_eq!(collisions(&monitor), 2);
+        let last = monitor.events().last().unwrap();
+        assert_eq!(last.other.as_deref(), Some("bg.y"));
+        assert_eq!(last.position, Vec2::new(60.0, 0.0));
     }
 }

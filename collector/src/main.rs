@@ -14,6 +14,7 @@ use mvdata_collector::collect::{plan, scheduler, worker};
 use mvdata_collector::{evaluate_cmd, render_cmd, signature, vehicles_cmd};
 
 fn main() -> ExitCode {
+    point_proj_at_its_database();
     let cli = Cli::parse();
     let result = match cli.command {
         Some(Command::Vehicles(args)) => vehicles(args),
@@ -112,15 +113,21 @@ fn collect(args: CollectArgs) -> Result<ExitCode> {
     std::fs::create_dir_all(&args.run.out)
         .with_context(|| format!("creating {}", args.run.out.display()))?;
     let town_cache = args.world.town_cache_or(&args.run.out.join("towns"));
-    args.world.net_file_in(&town_cache)?;
+    let net = args.world.net_file_in(&town_cache)?;
     let jobs = plan::build_plan(&profiles, &args.world, args.sensors);
+    plan::check_routes(&jobs, &net)?;
     run_jobs(&jobs, &args.run, town_cache)
 }
 
 fn write_plan(args: PlanArgs) -> Result<ExitCode> {
     let profiles = args.vehicle_set.resolve()?;
+    // The town is made (or found) in --town-cache (else a temporary one), so its routes can be
+    // checked before the plan is written.
+    let net = args.world.net_file_in(&args.world.town_cache_dir())?;
+    let jobs = plan::build_plan(&profiles, &args.world, args.sensors);
+    plan::check_routes(&jobs, &net)?;
     let mut stdout = std::io::stdout().lock();
-    for job in plan::build_plan(&profiles, &args.world, args.sensors) {
+    for job in jobs {
         serde_json::to_writer(&mut stdout, &job)?;
         writeln!(stdout)?;
     }
@@ -249,6 +256,26 @@ fn run_worker(args: WorkerArgs) -> Result<ExitCode> {
 }
 
 /// A closed stdout (`mvcollect vehicles | head`) is not an error worth reporting.
+/// PROJ, inside libsumo, needs its database for geo-referenced networks (OpenStreetMap
+/// imports) and prints `pj_obj_create: Cannot find proj.db` without it: point `PROJ_DATA` at
+/// the SUMO wheel's copy unless the user set it. Workers inherit it.
+fn point_proj_at_its_database() {
+    if std::env::var_os("PROJ_DATA").is_some() {
+        return;
+    }
+    if let Some(dir) = mvdata_traffic::import::proj_data_dir() {
+        #[expect(
+            unsafe_code,
+            reason = "setting the environment (unsafe since Rust 2024)"
+        )]
+        // SAFETY: called first thing in `main`, before this process starts any thread, so no
+        // other thread can read the environment at the same time.
+        unsafe {
+            std::env::set_var("PROJ_DATA", dir)
+        };
+    }
+}
+
 fn is_broken_pipe(e: &anyhow::Error) -> bool {
     e.chain().any(|cause| {
         let kind = cause

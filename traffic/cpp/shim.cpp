@@ -128,6 +128,7 @@ double lane_length(rust::Str id) { return libsumo::Lane::getLength(s(id)); }
 double lane_max_speed(rust::Str id) { return libsumo::Lane::getMaxSpeed(s(id)); }
 rust::String lane_edge(rust::Str id) { return rust::String(libsumo::Lane::getEdgeID(s(id))); }
 rust::Vec<rust::String> lane_allowed(rust::Str id) { return strings(libsumo::Lane::getAllowed(s(id))); }
+rust::Vec<rust::String> lane_disallowed(rust::Str id) { return strings(libsumo::Lane::getDisallowed(s(id))); }
 rust::Vec<LinkInfo> lane_links(rust::Str id) {
     rust::Vec<LinkInfo> out;
     for (const auto& c : libsumo::Lane::getLinks(s(id))) {

@@ -46,6 +46,7 @@ double lane_length(rust::Str id);
 double lane_max_speed(rust::Str id);
 rust::String lane_edge(rust::Str id);
 rust::Vec<rust::String> lane_allowed(rust::Str id);
+rust::Vec<rust::String> lane_disallowed(rust::Str id);
 rust::Vec<LinkInfo> lane_links(rust::Str id);
 
 rust::Vec<rust::String> edge_ids();

@@ -113,6 +113,7 @@ pub(crate) mod bridge {
         fn lane_max_speed(id: &str) -> Result<f64>;
         fn lane_edge(id: &str) -> Result<String>;
         fn lane_allowed(id: &str) -> Result<Vec<String>>;
+        fn lane_disallowed(id: &str) -> Result<Vec<String>>;
         fn lane_links(id: &str) -> Result<Vec<LinkInfo>>;
 
         fn edge_ids() -> Result<Vec<String>>;

@@ -106,7 +106,11 @@ pub fn probe_net_file(path: &Path) -> Result<()> {
     if !sumo.is_file() {
         return Err(TrafficError::ToolMissing(sumo));
     }
-    let output = Command::new(&sumo)
+    let mut command = Command::new(&sumo);
+    if let Some(proj) = crate::import::proj_data_dir() {
+        command.env("PROJ_DATA", proj);
+    }
+    let output = command
         .env("SUMO_HOME", &home)
         .arg("--net-file")
         .arg(path)

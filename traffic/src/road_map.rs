@@ -68,15 +68,19 @@ pub struct Lane {
     pub width_m: f64,
     pub length_m: f64,
     pub speed_limit_mps: f64,
+    /// The classes SUMO lets on the lane: none listed when every class may, and none listed
+    /// either when no class may (a lane with `disallow="all"`), so [`Lane::allows`] reads
+    /// `disallowed` too.
     pub allowed: Vec<String>,
+    /// The classes SUMO keeps off the lane (none listed when every class may use it).
+    pub disallowed: Vec<String>,
     pub links: Vec<LaneLink>,
 }
 
 impl Lane {
-    /// Whether vehicles of a SUMO vehicle class (`passenger`, `truck`, ...) may use the lane
-    /// (libsumo gives no list when every class may).
+    /// Whether vehicles of a SUMO vehicle class (`passenger`, `truck`, ...) may use the lane.
     pub fn allows(&self, vclass: &str) -> bool {
-        self.allowed.is_empty() || self.allowed.iter().any(|c| c == vclass)
+        !self.disallowed.iter().any(|c| c == vclass)
     }
 }
 
@@ -190,6 +194,7 @@ impl RoadMap {
                 length_m: data.length_m,
                 speed_limit_mps: data.max_speed_mps,
                 allowed: data.allowed,
+                disallowed: data.disallowed,
                 links,
                 id,
             });

@@ -71,11 +71,53 @@ impl EgoRoute {
 pub struct RouteRequest {
     pub length_m: f64,
     pub seed: u64,
+    /// The routes use only lanes (and so connections) that allow this class.
+    pub vclass: VehicleClass,
 }
 
-/// The SUMO vehicle class of the ego: its routes use only lanes (and so connections) that
-/// allow it, and SUMO is told the ego is one.
-pub const EGO_VCLASS: &str = "passenger";
+/// The SUMO vehicle class of the ego (SUMO's `vClass`): its routes use only lanes that allow
+/// it, and SUMO is told the ego is one, so the lane permissions of a real network (bus lanes,
+/// no lorries in a residential street, vans allowed into a pedestrian zone) hold for it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum VehicleClass {
+    /// Cars, SUVs, pick-ups.
+    #[default]
+    Passenger,
+    /// Vans and light commercial vehicles (SUMO's `delivery`).
+    Delivery,
+    /// Lorries and heavy vehicles over 3.5 t (SUMO's `truck`).
+    Truck,
+}
+
+/// Above this mass a vehicle is a truck (the 3.5 t line of the EU's and most licences'
+/// car and lorry classes), kg.
+pub const TRUCK_MASS_KG: f64 = 3500.0;
+/// Below the truck mass, a body at least this tall is a van, m (CARLA's Sprinter 2.56 m and
+/// ambulance 2.43 m; its tallest cars, SUVs and pick-ups, are at most 2.10 m).
+pub const VAN_HEIGHT_M: f64 = 2.3;
+
+impl VehicleClass {
+    /// The class of a vehicle by its mass and body height.
+    pub fn of_vehicle(mass_kg: f64, height_m: f64) -> VehicleClass {
+        if mass_kg > TRUCK_MASS_KG {
+            VehicleClass::Truck
+        } else if height_m >= VAN_HEIGHT_M {
+            VehicleClass::Delivery
+        } else {
+            VehicleClass::Passenger
+        }
+    }
+
+    /// SUMO's name of the class.
+    pub fn sumo_name(self) -> &'static str {
+        match self {
+            VehicleClass::Passenger => "passenger",
+            VehicleClass::Delivery => "delivery",
+            VehicleClass::Truck => "truck",
+        }
+    }
+}
 
 /// Attempts of the random walk before giving up on turns in both directions.
 const ATTEMPTS: usize = 64;
@@ -96,11 +138,12 @@ fn is_turn(t: Turn) -> bool {
 
 /// Plans a route of `length_m`; with enough length it contains left and right turns.
 pub fn plan_route(map: &RoadMap, request: RouteRequest) -> Result<EgoRoute> {
-    let walker = Walker::new(map);
+    let walker = Walker::new(map, request.vclass.sumo_name());
     if walker.start_edges.is_empty() {
-        return Err(TrafficError::NoRoute(
-            "the network has no drivable through-edges".into(),
-        ));
+        return Err(TrafficError::NoRoute(format!(
+            "the network has no through-edges that vehicle class {} may drive",
+            request.vclass.sumo_name()
+        )));
     }
     let mut rng = ChaCha8Rng::seed_from_u64(request.seed);
     let mut best: Option<(Vec<Step<'_>>, &Lane)> = None;
@@ -122,8 +165,10 @@ pub fn plan_route(map: &RoadMap, request: RouteRequest) -> Result<EgoRoute> {
     }
     let (steps, start) = best.ok_or_else(|| {
         TrafficError::NoRoute(format!(
-            "no walk of {} m found in {ATTEMPTS} attempts",
-            request.length_m
+            "no walk of {} m over lanes for vehicle class {} found in {ATTEMPTS} attempts \
+             (every one ran into a dead end first)",
+            request.length_m,
+            request.vclass.sumo_name()
         ))
     })?;
     build(map, start, &steps, request.length_m)
@@ -131,37 +176,42 @@ pub fn plan_route(map: &RoadMap, request: RouteRequest) -> Result<EgoRoute> {
 
 struct Walker<'a> {
     map: &'a RoadMap,
+    vclass: &'static str,
     start_edges: Vec<&'a str>,
 }
 
 impl<'a> Walker<'a> {
-    fn new(map: &'a RoadMap) -> Self {
+    fn new(map: &'a RoadMap, vclass: &'static str) -> Self {
         // Each edge once, in the map's (id) order.
         let mut seen = std::collections::BTreeSet::new();
         let start_edges: Vec<&str> = map
             .lanes
             .iter()
-            .filter(|l| !l.internal && l.allows(EGO_VCLASS))
+            .filter(|l| !l.internal && l.allows(vclass))
             .map(|l| l.edge_id.as_str())
             .filter(|edge| seen.insert(*edge))
-            .filter(|edge| !Self::dead_end(map, edge))
+            .filter(|edge| !Self::dead_end(map, edge, vclass))
             .collect();
-        Walker { map, start_edges }
+        Walker {
+            map,
+            vclass,
+            start_edges,
+        }
     }
 
     /// An edge whose every connection the ego may take turns around (or that has none).
-    fn dead_end(map: &RoadMap, edge: &str) -> bool {
-        map.edge_lanes_for(edge, EGO_VCLASS).iter().all(|l| {
+    fn dead_end(map: &RoadMap, edge: &str, vclass: &str) -> bool {
+        map.edge_lanes_for(edge, vclass).iter().all(|l| {
             l.links.iter().all(|k| {
                 k.turn == Turn::TurnAround
-                    || !map.lane(&k.to_lane).is_some_and(|to| to.allows(EGO_VCLASS))
+                    || !map.lane(&k.to_lane).is_some_and(|to| to.allows(vclass))
             })
         })
     }
 
     fn walk(&self, rng: &mut ChaCha8Rng, length_m: f64) -> Option<(Vec<Step<'a>>, &'a Lane)> {
         let edge = self.start_edges[rng.random_range(0..self.start_edges.len())];
-        let lanes = self.map.edge_lanes_for(edge, EGO_VCLASS);
+        let lanes = self.map.edge_lanes_for(edge, self.vclass);
         let start = lanes[rng.random_range(0..lanes.len())];
         let mut steps: Vec<Step<'a>> = Vec::new();
         let mut current_edge = edge;
@@ -200,7 +250,7 @@ impl<'a> Walker<'a> {
     /// edge we came from, nor lead into a dead end.
     fn candidates(&self, edge: &'a str, came_from: &str) -> Vec<Step<'a>> {
         let mut out = Vec::new();
-        for lane in self.map.edge_lanes_for(edge, EGO_VCLASS) {
+        for lane in self.map.edge_lanes_for(edge, self.vclass) {
             for link in &lane.links {
                 if link.turn == Turn::TurnAround {
                     continue;
@@ -208,11 +258,14 @@ impl<'a> Walker<'a> {
                 let Some(to) = self
                     .map
                     .lane(&link.to_lane)
-                    .filter(|l| l.allows(EGO_VCLASS))
+                    .filter(|l| l.allows(self.vclass))
                 else {
                     continue;
                 };
-                if to.internal || to.edge_id == came_from || Self::dead_end(self.map, &to.edge_id) {
+                if to.internal
+                    || to.edge_id == came_from
+                    || Self::dead_end(self.map, &to.edge_id, self.vclass)
+                {
                     continue;
                 }
                 out.push(Step {

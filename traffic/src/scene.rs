@@ -12,7 +12,7 @@ use crate::ego::{Pose2, center_pose_from_sumo, sumo_front_pose};
 use crate::error::{Result, TrafficError};
 use crate::geometry::Vec2;
 use crate::road_map::{RoadMap, SignalRef};
-use crate::route::{EgoRoute, RouteRequest, plan_route};
+use crate::route::{EgoRoute, RouteRequest, VehicleClass, plan_route};
 use crate::sumo::{NewVehicle, Sumo, SumoConfig, VehicleShape};
 
 /// The ego's SUMO id.
@@ -24,12 +24,14 @@ const BACKGROUND_UPKEEP_STEPS: u64 = 10;
 /// How far from the ego SUMO looks for the lane it is on (it is placed exactly regardless).
 const EGO_LANE_MATCH_RADIUS_M: f64 = 10.0;
 
-/// The ego's box.
+/// The ego as SUMO sees it: its box and its vehicle class.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct EgoShape {
     pub length_m: f64,
     pub width_m: f64,
     pub height_m: f64,
+    #[serde(default)]
+    pub vclass: VehicleClass,
 }
 
 /// What one episode's traffic is made of.
@@ -118,6 +120,7 @@ impl TrafficScene {
             RouteRequest {
                 length_m: config.route_length_m,
                 seed: config.seed,
+                vclass: config.ego.vclass,
             },
         )?;
         let ego = config.ego;
@@ -128,7 +131,7 @@ impl TrafficScene {
                 width_m: ego.width_m,
                 height_m: ego.height_m,
                 min_gap_m: 2.5,
-                vclass: crate::route::EGO_VCLASS,
+                vclass: ego.vclass.sumo_name(),
                 color: [220, 30, 30],
             },
         )?;

@@ -271,6 +271,7 @@ impl Sumo {
                 length_m: ffi::lane_length(id)?,
                 max_speed_mps: ffi::lane_max_speed(id)?,
                 allowed: ffi::lane_allowed(id)?,
+                disallowed: ffi::lane_disallowed(id)?,
                 links: ffi::lane_links(id)?,
             })
         };
@@ -361,5 +362,6 @@ pub struct LaneData {
     pub length_m: f64,
     pub max_speed_mps: f64,
     pub allowed: Vec<String>,
+    pub disallowed: Vec<String>,
     pub links: Vec<LinkInfo>,
 }

@@ -1,6 +1,7 @@
 //! Towns: procedural SUMO networks made with `netgenerate` (grid, spider, random; seeded, with
 //! signalised junctions), cached by their parameters (safe to share between processes and
-//! machines), or any user `.net.xml`.
+//! machines), or a user's network: a SUMO `.net.xml`, or an OpenStreetMap or OpenDRIVE file
+//! converted into the same cache (`import`).
 
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -10,6 +11,7 @@ use mvdata_publish::FileLock;
 use serde::{Deserialize, Serialize};
 
 use crate::error::{Result, TrafficError};
+use crate::import::{NetFormat, imported_net};
 use crate::net_check::check_net_file;
 use crate::{signal_timing, speed_limits};
 
@@ -143,7 +145,8 @@ impl TownSpec {
 #[serde(rename_all = "snake_case")]
 pub enum Town {
     Generated(TownSpec),
-    /// A user's SUMO network (e.g. an OpenStreetMap import or a CARLA town via netconvert).
+    /// A user's road network: a SUMO net, or an OpenStreetMap or OpenDRIVE file (converted
+    /// with netconvert, `import`).
     File(PathBuf),
 }
 
@@ -151,25 +154,22 @@ impl Town {
     pub fn name(&self) -> String {
         match self {
             Town::Generated(spec) => spec.name(),
-            Town::File(path) => path
-                .file_name()
-                .map(|n| {
-                    let n = n.to_string_lossy();
-                    let n = n.strip_suffix(".gz").unwrap_or(&n);
-                    n.strip_suffix(".net.xml").unwrap_or(n).to_owned()
-                })
-                .unwrap_or_else(|| path.display().to_string()),
+            Town::File(path) => NetFormat::stem(path),
         }
     }
 
-    /// The network file: the user's (checked by loading it once in a child process), or the
-    /// generated one (built into `cache_dir` once).
+    /// The network file: the user's SUMO net (checked by loading it once in a child process),
+    /// the conversion of the user's OpenStreetMap or OpenDRIVE file, or the generated town
+    /// (both made into `cache_dir` once).
     pub fn net_file(&self, cache_dir: &Path) -> Result<PathBuf> {
         match self {
-            Town::File(path) if path.is_file() => {
-                crate::net_check::probe_net_file(path)?;
-                Ok(path.clone())
-            }
+            Town::File(path) if path.is_file() => match NetFormat::of(path) {
+                NetFormat::Sumo => {
+                    crate::net_check::probe_net_file(path)?;
+                    Ok(path.clone())
+                }
+                format => imported_net(path, format, cache_dir),
+            },
             Town::File(path) => Err(TrafficError::NetMissing(path.clone())),
             Town::Generated(spec) => generate(spec, cache_dir),
         }
@@ -184,83 +184,106 @@ pub fn sumo_home() -> PathBuf {
         .unwrap_or_else(|| PathBuf::from(env!("MVDATA_SUMO_HOME")))
 }
 
-/// The cached net of a generated town, made by netgenerate if the cache does not hold a
-/// complete one.
-///
-/// Any number of threads, processes or machines may ask for the same town at once: one
-/// generator runs at a time per town (an exclusive `flock` on `.NAME.net.xml.lock` in the
-/// cache; the kernel releases it when its holder dies, so a killed generator blocks no one),
-/// and the net is written to a unique temporary file, synced, then renamed into place, so a
-/// reader never sees a partial net. A cached file that is not a complete network (truncated,
-/// say) is generated again.
+/// The cached net of a generated town, made by netgenerate (and netconvert, for its streets'
+/// speed limits) if the cache does not hold a complete one.
 fn generate(spec: &TownSpec, cache_dir: &Path) -> Result<PathBuf> {
     let path = cache_dir.join(format!("{}.net.xml", spec.name()));
-    if path.is_file() && check_net_file(&path).is_ok() {
-        return Ok(path);
+    cached_net(&path, check_net_file, |temporary| {
+        let home = sumo_home();
+        // netgenerate writes to a temporary file of its own, netconvert gives its streets their
+        // speed limits in a second.
+        let raw = temporary()?;
+        let mut netgenerate = Command::new(home.join("bin").join("netgenerate"));
+        netgenerate
+            .args(spec.netgenerate_args())
+            .arg(format!("--output-file={}", raw.path().display()));
+        run_tool(&home, netgenerate)?;
+        let text = std::fs::read_to_string(raw.path()).map_err(io("reading", raw.path()))?;
+        let outline = speed_limits::outline(&text).map_err(|e| TrafficError::NetInvalid {
+            path: raw.path().to_owned(),
+            reason: e.to_string(),
+        })?;
+        let limits = speed_limits::street_limits_mps(&outline, speed_limits::seed_of(&spec.name()));
+        let mut patch = temporary()?;
+        patch
+            .write_all(speed_limits::edge_patch_xml(&limits).as_bytes())
+            .map_err(io("writing", patch.path()))?;
+        patch.flush().map_err(io("writing", patch.path()))?;
+        let limited = temporary()?;
+        let mut netconvert = Command::new(home.join("bin").join("netconvert"));
+        netconvert
+            .arg(format!("--sumo-net-file={}", raw.path().display()))
+            .arg(format!("--edge-files={}", patch.path().display()))
+            .arg(format!("--output-file={}", limited.path().display()));
+        run_tool(&home, netconvert)?;
+        let text =
+            std::fs::read_to_string(limited.path()).map_err(io("reading", limited.path()))?;
+        Ok(signal_timing::stagger_offsets(
+            &text,
+            speed_limits::seed_of(&spec.name()),
+        ))
+    })
+}
+
+/// A temporary file next to a cached net (removed when dropped).
+pub(crate) type Temporary<'a> = &'a dyn Fn() -> Result<tempfile::NamedTempFile>;
+
+/// The net at `path` in the town cache, made by `make` if the cache does not hold a complete
+/// one (`verify` passes on it).
+///
+/// Any number of threads, processes or machines may ask for the same net at once: one maker
+/// runs at a time per net (an exclusive `flock` on `.NAME.lock` in the cache; the kernel
+/// releases it when its holder dies, so a killed maker blocks no one), and the net is written
+/// to a unique temporary file, verified, synced, then renamed into place, so a reader never
+/// sees a partial net. A cached file that does not verify (truncated, say) is made again.
+/// `make` returns the net's XML; the tools' header comment (the date and temporary paths) is
+/// dropped, so a net is the same bytes wherever and whenever it is made (episodes attach it).
+pub(crate) fn cached_net(
+    path: &Path,
+    verify: fn(&Path) -> Result<()>,
+    make: impl FnOnce(Temporary<'_>) -> Result<String>,
+) -> Result<PathBuf> {
+    if path.is_file() && verify(path).is_ok() {
+        return Ok(path.to_owned());
     }
+    let cache_dir = path.parent().unwrap_or(Path::new("."));
     std::fs::create_dir_all(cache_dir).map_err(io("creating the town cache", cache_dir))?;
-    let lock_path = cache_dir.join(format!(".{}.net.xml.lock", spec.name()));
+    let name = path
+        .file_name()
+        .map_or_else(String::new, |n| n.to_string_lossy().into_owned());
+    let lock_path = cache_dir.join(format!(".{name}.lock"));
     let _lock = FileLock::acquire(&lock_path).map_err(io("locking", &lock_path))?;
-    // Another generator may have finished while we waited.
-    if path.is_file() && check_net_file(&path).is_ok() {
-        return Ok(path);
+    // Another maker may have finished while we waited.
+    if path.is_file() && verify(path).is_ok() {
+        return Ok(path.to_owned());
     }
-    // Holding the lock, no other generator of this town is writing: what temporary files of
-    // it there are, killed generators left.
-    // Best effort: a leftover that cannot be removed does not stop the town being made.
-    let _ = mvdata_publish::remove_temporaries_of(&path);
-    let home = sumo_home();
-    let tool = home.join("bin").join("netgenerate");
-    // netgenerate writes to a temporary file of its own, netconvert gives its streets their
-    // speed limits in a second; the published net is a third.
+    // Holding the lock, no other maker of this net is writing: what temporary files of it
+    // there are, killed makers left. Best effort: a leftover that cannot be removed does not
+    // stop the net being made.
+    let _ = mvdata_publish::remove_temporaries_of(path);
     let temporary =
-        || mvdata_publish::temporary_file(&path).map_err(io("creating a file in", cache_dir));
-    let raw = temporary()?;
-    let mut netgenerate = Command::new(&tool);
-    netgenerate
-        .args(spec.netgenerate_args())
-        .arg(format!("--output-file={}", raw.path().display()));
-    run_tool(&home, netgenerate)?;
-    let text = std::fs::read_to_string(raw.path()).map_err(io("reading", raw.path()))?;
-    let outline = speed_limits::outline(&text).map_err(|e| TrafficError::NetInvalid {
-        path: raw.path().to_owned(),
-        reason: e.to_string(),
-    })?;
-    let limits = speed_limits::street_limits_mps(&outline, speed_limits::seed_of(&spec.name()));
-    let mut patch = temporary()?;
-    patch
-        .write_all(speed_limits::edge_patch_xml(&limits).as_bytes())
-        .map_err(io("writing", patch.path()))?;
-    patch.flush().map_err(io("writing", patch.path()))?;
-    let limited = temporary()?;
-    let mut netconvert = Command::new(home.join("bin").join("netconvert"));
-    netconvert
-        .arg(format!("--sumo-net-file={}", raw.path().display()))
-        .arg(format!("--edge-files={}", patch.path().display()))
-        .arg(format!("--output-file={}", limited.path().display()));
-    run_tool(&home, netconvert)?;
-    // The tools' header comment holds the date and the temporary paths: drop it, so a town
-    // is the same bytes wherever and whenever it is generated (episodes attach it).
-    let text = std::fs::read_to_string(limited.path()).map_err(io("reading", limited.path()))?;
-    let text = signal_timing::stagger_offsets(&text, speed_limits::seed_of(&spec.name()));
-    drop((raw, patch, limited));
-    let mut net =
-        mvdata_publish::temporary_file(&path).map_err(io("creating a file in", cache_dir))?;
+        || mvdata_publish::temporary_file(path).map_err(io("creating a file in", cache_dir));
+    let text = make(&temporary)?;
+    let mut net = temporary()?;
     net.write_all(strip_generation_comment(&text).as_bytes())
         .map_err(io("writing", net.path()))?;
-    check_net_file(net.path())?;
-    mvdata_publish::publish(net, &path).map_err(io("publishing the generated town to", &path))?;
-    Ok(path)
+    net.flush().map_err(io("writing", net.path()))?;
+    verify(net.path())?;
+    mvdata_publish::publish(net, path).map_err(io("publishing the net to", path))?;
+    Ok(path.to_owned())
 }
 
 /// Runs one of SUMO's tools quietly; its failure is an error with its command line and stderr.
-fn run_tool(home: &Path, mut command: Command) -> Result<()> {
+pub(crate) fn run_tool(home: &Path, mut command: Command) -> Result<()> {
     let tool = PathBuf::from(command.get_program());
     if !tool.is_file() {
         return Err(TrafficError::ToolMissing(tool));
     }
+    command.env("SUMO_HOME", home);
+    if let Some(proj) = crate::import::proj_data_dir() {
+        command.env("PROJ_DATA", proj);
+    }
     let output = command
-        .env("SUMO_HOME", home)
         .args(["--no-warnings", "--verbose=false"])
         .output()
         .map_err(io("running", &tool))?;
@@ -279,7 +302,7 @@ fn run_tool(home: &Path, mut command: Command) -> Result<()> {
 }
 
 /// An [`TrafficError::Io`] maker for `map_err`.
-fn io(action: &'static str, path: &Path) -> impl FnOnce(std::io::Error) -> TrafficError {
+pub(crate) fn io(action: &'static str, path: &Path) -> impl FnOnce(std::io::Error) -> TrafficError {
     let path = path.to_owned();
     move |source| TrafficError::Io {
         action,

@@ -6,9 +6,10 @@ use std::path::{Path, PathBuf};
 use serde::{Deserialize, Serialize};
 
 use mvdata_schemas::VehicleProfile;
-use mvdata_traffic::Town;
+use mvdata_traffic::{RoadMap, RouteRequest, Sumo, SumoConfig, Town, TrafficError, plan_route};
 
 use crate::cli::{SensorArgs, WorldArgs};
+use crate::episode::ego_class;
 
 /// One episode to record.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -37,6 +38,72 @@ impl EpisodeJob {
     pub fn relative_path(&self) -> PathBuf {
         Path::new("episodes").join(format!("{}.mcap", self.episode))
     }
+
+    /// The ego route this episode drives (its worker plans the same).
+    pub fn route_request(&self) -> RouteRequest {
+        RouteRequest {
+            length_m: self.route_length_m,
+            seed: self.seed,
+            vclass: ego_class(&self.profile),
+        }
+    }
+}
+
+/// Why a plan is refused.
+#[derive(Debug, thiserror::Error)]
+pub enum PlanError {
+    #[error("town {town} ({}) could not be loaded to plan its routes", net.display())]
+    Load {
+        town: String,
+        net: PathBuf,
+        #[source]
+        source: Box<TrafficError>,
+    },
+    #[error(
+        "town {town} ({}) cannot host the route of episode {episode} ({length_m} m, vehicle class {vclass}; try a shorter --route-length-m or a larger net)",
+        net.display()
+    )]
+    NoRoute {
+        town: String,
+        net: PathBuf,
+        episode: String,
+        length_m: f64,
+        vclass: &'static str,
+        #[source]
+        source: Box<TrafficError>,
+    },
+}
+
+/// Refuses a plan that its town cannot host: every job's route is planned here, on the road
+/// map SUMO reads from `net_file` (loaded once in this process), as its worker will plan it.
+/// A net too small, too cut up or closed to a vehicle's class is an error naming the town and
+/// the reason before any episode runs, never a failed episode.
+pub fn check_routes(jobs: &[EpisodeJob], net_file: &Path) -> Result<(), PlanError> {
+    let Some(first) = jobs.first() else {
+        return Ok(());
+    };
+    let town = first.town.name();
+    let load = |source| PlanError::Load {
+        town: town.clone(),
+        net: net_file.to_owned(),
+        source: Box::new(source),
+    };
+    let mut sumo = Sumo::start(&SumoConfig::new(net_file, first.seed)).map_err(load)?;
+    let map = RoadMap::snapshot(&mut sumo);
+    sumo.close().map_err(load)?;
+    let map = map.map_err(load)?;
+    for job in jobs {
+        let request = job.route_request();
+        plan_route(&map, request).map_err(|source| PlanError::NoRoute {
+            town: town.clone(),
+            net: net_file.to_owned(),
+            episode: job.episode.clone(),
+            length_m: request.length_m,
+            vclass: request.vclass.sumo_name(),
+            source: Box::new(source),
+        })?;
+    }
+    Ok(())
 }
 
 /// The jobs of a set of vehicles: every vehicle drives routes 0..routes, route r with seed

@@ -204,6 +204,7 @@ fn road_lines_and_sidewalks_come_from_the_road_map() {
         length_m: 200.0,
         speed_limit_mps: 13.89,
         allowed: vec![],
+        disallowed: vec![],
         links: vec![],
     };
     let lanes = vec![lane(0, 0.0), lane(1, 3.2)];

@@ -395,3 +395,104 @@ fn a_failing_episode_is_recorded_as_failed_and_the_others_finish() {
     }
     assert!(!out.join(manifest[1]["path"].as_str().unwrap()).exists());
 }
+
+/// Plans are checked against their town before anything runs: every job's route is planned
+/// when the plan is made. An OpenStreetMap file plans for every train vehicle (and nothing but
+/// the plan is on stdout); a single road of 360 m, where every walk ends at a dead end, is
+/// refused by `mvcollect plan` and by the main job, naming the town and why, and nothing is
+/// recorded.
+#[test]
+fn a_town_that_cannot_host_the_routes_is_refused_at_plan_time() {
+    let dir = tempfile::tempdir().unwrap();
+    let cache = dir.path().join("towns");
+    let cache = cache.to_str().unwrap();
+    let osm = workspace_root().join("traffic/tests/data/grid-town.osm");
+    let (code, plan, stderr) = mvcollect(&[
+        "plan",
+        "--vehicle-set",
+        "train",
+        "--net",
+        osm.to_str().unwrap(),
+        "--routes",
+        "1",
+        "--route-length-m",
+        "300",
+        "--town-cache",
+        cache,
+    ]);
+    assert_eq!(code, Some(0), "{stderr}");
+    let jobs: Vec<Value> = plan
+        .lines()
+        .map(|l| serde_json::from_str(l).expect("only JSON jobs on stdout"))
+        .collect();
+    let train = catalogue()
+        .iter()
+        .filter(|p| p.role == mvdata_schemas::Role::Train)
+        .count();
+    assert_eq!(jobs.len(), train);
+    assert!(
+        jobs[0]["episode"]
+            .as_str()
+            .unwrap()
+            .contains("__grid-town__")
+    );
+
+    let road = dir.path().join("lane.osm");
+    std::fs::write(
+        &road,
+        r#"<?xml version="1.0" encoding="UTF-8"?>
+<osm version="0.6" generator="mvdata-tests">
+  <node id="1" version="1" lat="52.5200" lon="13.4000"/>
+  <node id="2" version="1" lat="52.5200" lon="13.4027"/>
+  <node id="3" version="1" lat="52.5200" lon="13.4054"/>
+  <way id="10" version="1">
+    <nd ref="1"/><nd ref="2"/><nd ref="3"/>
+    <tag k="highway" v="residential"/>
+  </way>
+</osm>
+"#,
+    )
+    .unwrap();
+    let road = road.to_str().unwrap();
+    let (code, plan, stderr) = mvcollect(&[
+        "plan",
+        "--net",
+        road,
+        "--routes",
+        "1",
+        "--route-length-m",
+        "1000",
+        "--town-cache",
+        cache,
+    ]);
+    assert_eq!(code, Some(1), "{stderr}");
+    assert_eq!(plan, "");
+    assert!(stderr.contains("town lane ("), "{stderr}");
+    assert!(
+        stderr.contains("cannot host the route of episode"),
+        "{stderr}"
+    );
+    assert!(
+        stderr.contains("1000 m, vehicle class passenger"),
+        "{stderr}"
+    );
+    assert!(stderr.contains("dead end"), "{stderr}");
+
+    let out = dir.path().join("data");
+    let (code, _, stderr) = mvcollect(&[
+        "--net",
+        road,
+        "--routes",
+        "1",
+        "--route-length-m",
+        "1000",
+        "--town-cache",
+        cache,
+        "--out",
+        out.to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert_eq!(code, Some(1), "{stderr}");
+    assert!(stderr.contains("cannot host the route"), "{stderr}");
+    assert!(!out.join("episodes").exists());
+}

@@ -3,6 +3,7 @@
 
 mod episode;
 mod errors;
+mod imports;
 mod real_nets;
 mod town_cache;
 mod towns;
@@ -11,7 +12,7 @@ use std::path::{Path, PathBuf};
 use std::sync::{Mutex, MutexGuard};
 
 use mvdata_traffic::scene::EgoShape;
-use mvdata_traffic::{SceneConfig, Town, TownSpec};
+use mvdata_traffic::{SceneConfig, Town, TownSpec, VehicleClass};
 
 static SUMO: Mutex<()> = Mutex::new(());
 
@@ -36,6 +37,7 @@ pub const MKZ: EgoShape = EgoShape {
     length_m: 4.9017,
     width_m: 2.1283,
     height_m: 1.5107,
+    vclass: VehicleClass::Passenger,
 };
 
 pub fn scene_config(seed: u64, background: usize, route_length_m: f64) -> SceneConfig {

@@ -6,9 +6,9 @@ use std::io::Write;
 use std::path::PathBuf;
 
 use mvdata_traffic::net_check::{check_net_file, read_net_xml};
-use mvdata_traffic::route::EGO_VCLASS;
 use mvdata_traffic::{
-    RoadMap, RouteRequest, SceneConfig, Sumo, SumoConfig, Town, TrafficScene, plan_route,
+    RoadMap, RouteRequest, SceneConfig, Sumo, SumoConfig, Town, TrafficScene, VehicleClass,
+    plan_route,
 };
 
 use crate::{MKZ, grid_net, sumo_lock};
@@ -39,7 +39,7 @@ fn ego_routes_on_an_osm_city_use_only_lanes_for_its_class() {
     let closed = map
         .lanes
         .iter()
-        .filter(|l| !l.internal && !l.allows(EGO_VCLASS))
+        .filter(|l| !l.internal && !l.allows("passenger"))
         .count();
     assert!(closed > 100, "the net has lanes cars may not use: {closed}");
     for seed in 0..6 {
@@ -48,13 +48,14 @@ fn ego_routes_on_an_osm_city_use_only_lanes_for_its_class() {
             RouteRequest {
                 length_m: 300.0,
                 seed,
+                vclass: VehicleClass::Passenger,
             },
         )
         .unwrap();
         for p in &route.points {
             let lane = map.lane(&p.lane_id).unwrap();
             assert!(
-                lane.allows(EGO_VCLASS),
+                lane.allows("passenger"),
                 "seed {seed}: {} allows only {:?}",
                 lane.id,
                 lane.allowed

@@ -3,7 +3,9 @@
 use mvdata_traffic::geometry::Vec2;
 use mvdata_traffic::road_map::{MarkingColor, MarkingKind};
 use mvdata_traffic::route::{ROUTE_SPACING_M, RoadOption};
-use mvdata_traffic::{RoadMap, RouteRequest, Sumo, SumoConfig, Town, TownSpec, plan_route};
+use mvdata_traffic::{
+    RoadMap, RouteRequest, Sumo, SumoConfig, Town, TownSpec, VehicleClass, plan_route,
+};
 
 use crate::{grid_net, sumo_lock, town_cache};
 
@@ -185,6 +187,7 @@ fn routes_turn_both_ways_and_are_dense_and_deterministic() {
         let request = RouteRequest {
             length_m: 700.0,
             seed,
+            vclass: VehicleClass::Passenger,
         };
         let route = plan_route(&map, request).unwrap();
         assert_eq!(route, plan_route(&map, request).unwrap());
@@ -241,7 +244,8 @@ fn routes_turn_both_ways_and_are_dense_and_deterministic() {
             &map,
             RouteRequest {
                 length_m: 700.0,
-                seed: 0
+                seed: 0,
+                vclass: VehicleClass::Passenger,
             }
         )
         .unwrap(),
@@ -249,7 +253,8 @@ fn routes_turn_both_ways_and_are_dense_and_deterministic() {
             &map,
             RouteRequest {
                 length_m: 700.0,
-                seed: 1
+                seed: 1,
+                vclass: VehicleClass::Passenger,
             }
         )
         .unwrap()
@@ -291,6 +296,7 @@ fn spider_random_and_user_towns_run() {
             RouteRequest {
                 length_m: 300.0,
                 seed: 2,
+                vclass: VehicleClass::Passenger,
             },
         )
         .unwrap();
