@@ -476,7 +476,10 @@ fn a_town_that_cannot_host_the_routes_is_refused_at_plan_time() {
         stderr.contains("1000 m, vehicle class passenger"),
         "{stderr}"
     );
-    assert!(stderr.contains("dead end"), "{stderr}");
+    assert!(
+        stderr.contains("no through-edges that vehicle class passenger may drive"),
+        "{stderr}"
+    );
 
     let out = dir.path().join("data");
     let (code, _, stderr) = mvcollect(&[
