@@ -453,18 +453,17 @@ fn a_town_that_cannot_host_the_routes_is_refused_at_plan_time() {
 "#,
     )
     .unwrap();
-    let road = road.to_str().unwrap();
-    let (code, plan, stderr) = mvcollect(&[
-        "plan",
+    let world = [
         "--net",
-        road,
+        road.to_str().unwrap(),
         "--routes",
         "1",
         "--route-length-m",
         "1000",
         "--town-cache",
         cache,
-    ]);
+    ];
+    let (code, plan, stderr) = mvcollect(&[&["plan"], &world[..]].concat());
     assert_eq!(code, Some(1), "{stderr}");
     assert_eq!(plan, "");
     assert!(stderr.contains("town lane ("), "{stderr}");
@@ -482,19 +481,8 @@ fn a_town_that_cannot_host_the_routes_is_refused_at_plan_time() {
     );
 
     let out = dir.path().join("data");
-    let (code, _, stderr) = mvcollect(&[
-        "--net",
-        road,
-        "--routes",
-        "1",
-        "--route-length-m",
-        "1000",
-        "--town-cache",
-        cache,
-        "--out",
-        out.to_str().unwrap(),
-        "--quiet",
-    ]);
+    let (code, _, stderr) =
+        mvcollect(&[&world[..], &["--out", out.to_str().unwrap(), "--quiet"]].concat());
     assert_eq!(code, Some(1), "{stderr}");
     assert!(stderr.contains("cannot host the route"), "{stderr}");
     assert!(!out.join("episodes").exists());
