@@ -26,6 +26,16 @@ pub fn binary(package: &str, name: &str) -> PathBuf {
         build
             .current_dir(workspace_root())
             .args(["build", "--quiet", "--workspace", "--bins"]);
+        // Not the variables cargo set for this test process (`CARGO_MANIFEST_DIR`,
+        // `CARGO_PKG_*`, ...): build scripts that read one (ring's reads CARGO_MANIFEST_DIR)
+        // would see it changed, and this build and the next `cargo test` would each rebuild
+        // them and everything above them (36 s of every warm test run).
+        for (key, _) in std::env::vars_os() {
+            let key = key.to_string_lossy();
+            if key.starts_with("CARGO_") && !matches!(&*key, "CARGO_HOME" | "CARGO_TARGET_DIR") {
+                build.env_remove(&*key);
+            }
+        }
         if cfg!(feature = "rerun") {
             build.arg("--all-features");
         }
