@@ -11,6 +11,20 @@ pub fn workspace_root() -> &'static Path {
         .expect("tests/ has a parent")
 }
 
+/// Clears, for a command that runs cargo, the variables cargo set for this test process
+/// (`CARGO_MANIFEST_DIR`, `CARGO_PKG_*`, ...). A build script that reads one (ring's reads
+/// `CARGO_MANIFEST_DIR`) would see it changed, and that build and the next `cargo test` would
+/// each rebuild it and everything above it (the Rerun crates: 36 s of every warm test run).
+pub fn without_test_process_env(command: &mut Command) -> &mut Command {
+    for (key, _) in std::env::vars_os() {
+        let key = key.to_string_lossy();
+        if key.starts_with("CARGO_") && !matches!(&*key, "CARGO_HOME" | "CARGO_TARGET_DIR") {
+            command.env_remove(&*key);
+        }
+    }
+    command
+}
+
 /// Path to a workspace binary of the same profile as this test, built first if needed.
 ///
 /// The workspace's binaries are built once per test process, as `cargo build --workspace
@@ -26,16 +40,7 @@ pub fn binary(package: &str, name: &str) -> PathBuf {
         build
             .current_dir(workspace_root())
             .args(["build", "--quiet", "--workspace", "--bins"]);
-        // Not the variables cargo set for this test process (`CARGO_MANIFEST_DIR`,
-        // `CARGO_PKG_*`, ...): build scripts that read one (ring's reads CARGO_MANIFEST_DIR)
-        // would see it changed, and this build and the next `cargo test` would each rebuild
-        // them and everything above them (36 s of every warm test run).
-        for (key, _) in std::env::vars_os() {
-            let key = key.to_string_lossy();
-            if key.starts_with("CARGO_") && !matches!(&*key, "CARGO_HOME" | "CARGO_TARGET_DIR") {
-                build.env_remove(&*key);
-            }
-        }
+        without_test_process_env(&mut build);
         if cfg!(feature = "rerun") {
             build.arg("--all-features");
         }

@@ -3,7 +3,7 @@
 
 use std::process::Command;
 
-use mvdata_tests::workspace_root;
+use mvdata_tests::{without_test_process_env, workspace_root};
 
 #[test]
 fn the_benchmark_command_writes_its_table() {
@@ -15,7 +15,7 @@ fn the_benchmark_command_writes_its_table() {
     } else {
         "release"
     };
-    let out = Command::new("bash")
+    let out = without_test_process_env(&mut Command::new("bash"))
         .arg(workspace_root().join("scripts/bench.sh"))
         .env("MVDATA_BENCH_PROFILE", profile)
         .args(["--smoke", "--work"])
