@@ -255,7 +255,6 @@ fn run_worker(args: WorkerArgs) -> Result<ExitCode> {
     Ok(ExitCode::SUCCESS)
 }
 
-/// A closed stdout (`mvcollect vehicles | head`) is not an error worth reporting.
 /// PROJ, inside libsumo, needs its database for geo-referenced networks (OpenStreetMap
 /// imports) and prints `pj_obj_create: Cannot find proj.db` without it: point `PROJ_DATA` at
 /// the SUMO wheel's copy unless the user set it. Workers inherit it.
@@ -276,6 +275,7 @@ fn point_proj_at_its_database() {
     }
 }
 
+/// A closed stdout (`mvcollect vehicles | head`) is not an error worth reporting.
 fn is_broken_pipe(e: &anyhow::Error) -> bool {
     e.chain().any(|cause| {
         let kind = cause

@@ -4,13 +4,12 @@
 //! Each may be gzip-compressed (`.gz`); netconvert reads it as it is.
 
 use std::path::{Path, PathBuf};
-use std::process::Command;
 
 use sha2::{Digest, Sha256};
 
 use crate::error::Result;
 use crate::net_check::probe_net_file;
-use crate::town::{cached_net, io, run_tool, sumo_home};
+use crate::town::{cached_net, io, run_tool, sumo_home, sumo_tool};
 
 /// The format of a road network file, by its name.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -134,12 +133,12 @@ pub fn imported_net(path: &Path, format: NetFormat, cache_dir: &Path) -> Result<
     cached_net(&cache_dir.join(name), probe_net_file, |temporary| {
         let home = sumo_home();
         let converted = temporary()?;
-        let mut netconvert = Command::new(home.join("bin").join("netconvert"));
+        let mut netconvert = sumo_tool(&home, "netconvert");
         netconvert
             .arg(format!("{}={}", format.input_option(), path.display()))
             .args(format.netconvert_args())
             .arg(format!("--output-file={}", converted.path().display()));
-        run_tool(&home, netconvert)?;
+        run_tool(netconvert)?;
         std::fs::read_to_string(converted.path()).map_err(io("reading", converted.path()))
     })
 }

@@ -4,8 +4,7 @@
 
 use std::fs::File;
 use std::io::{BufRead, BufReader, Read};
-use std::path::Path;
-use std::process::Command;
+use std::path::{Path, PathBuf};
 
 use flate2::read::MultiGzDecoder;
 
@@ -101,17 +100,12 @@ pub fn check_net_file(path: &Path) -> Result<()> {
 /// not generated here is tried out of process before a worker loads it in-process.
 pub fn probe_net_file(path: &Path) -> Result<()> {
     check_net_file(path)?;
-    let home = crate::town::sumo_home();
-    let sumo = home.join("bin").join("sumo");
+    let mut command = crate::town::sumo_tool(&crate::town::sumo_home(), "sumo");
+    let sumo = PathBuf::from(command.get_program());
     if !sumo.is_file() {
         return Err(TrafficError::ToolMissing(sumo));
     }
-    let mut command = Command::new(&sumo);
-    if let Some(proj) = crate::import::proj_data_dir() {
-        command.env("PROJ_DATA", proj);
-    }
     let output = command
-        .env("SUMO_HOME", &home)
         .arg("--net-file")
         .arg(path)
         .args([

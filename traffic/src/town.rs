@@ -188,54 +188,62 @@ pub fn sumo_home() -> PathBuf {
 /// speed limits) if the cache does not hold a complete one.
 fn generate(spec: &TownSpec, cache_dir: &Path) -> Result<PathBuf> {
     let path = cache_dir.join(format!("{}.net.xml", spec.name()));
-    cached_net(&path, check_net_file, |temporary| {
-        let home = sumo_home();
-        // netgenerate writes to a temporary file of its own, netconvert gives its streets their
-        // speed limits in a second.
-        let raw = temporary()?;
-        let mut netgenerate = Command::new(home.join("bin").join("netgenerate"));
-        netgenerate
-            .args(spec.netgenerate_args())
-            .arg(format!("--output-file={}", raw.path().display()));
-        run_tool(&home, netgenerate)?;
-        let text = std::fs::read_to_string(raw.path()).map_err(io("reading", raw.path()))?;
-        let outline = speed_limits::outline(&text).map_err(|e| TrafficError::NetInvalid {
-            path: raw.path().to_owned(),
-            reason: e.to_string(),
-        })?;
-        let limits = speed_limits::street_limits_mps(&outline, speed_limits::seed_of(&spec.name()));
-        let mut patch = temporary()?;
-        patch
-            .write_all(speed_limits::edge_patch_xml(&limits).as_bytes())
-            .map_err(io("writing", patch.path()))?;
-        patch.flush().map_err(io("writing", patch.path()))?;
-        let limited = temporary()?;
-        let mut netconvert = Command::new(home.join("bin").join("netconvert"));
-        netconvert
-            .arg(format!("--sumo-net-file={}", raw.path().display()))
-            .arg(format!("--edge-files={}", patch.path().display()))
-            .arg(format!("--output-file={}", limited.path().display()));
-        run_tool(&home, netconvert)?;
-        let text =
-            std::fs::read_to_string(limited.path()).map_err(io("reading", limited.path()))?;
-        Ok(signal_timing::stagger_offsets(
-            &text,
-            speed_limits::seed_of(&spec.name()),
-        ))
-    })
+    cached_net(
+        &path,
+        |_| Ok(()),
+        |temporary| {
+            let home = sumo_home();
+            // netgenerate writes to a temporary file of its own, netconvert gives its streets their
+            // speed limits in a second.
+            let raw = temporary()?;
+            let mut netgenerate = sumo_tool(&home, "netgenerate");
+            netgenerate
+                .args(spec.netgenerate_args())
+                .arg(format!("--output-file={}", raw.path().display()));
+            run_tool(netgenerate)?;
+            let text = std::fs::read_to_string(raw.path()).map_err(io("reading", raw.path()))?;
+            let outline = speed_limits::outline(&text).map_err(|e| TrafficError::NetInvalid {
+                path: raw.path().to_owned(),
+                reason: e.to_string(),
+            })?;
+            let limits =
+                speed_limits::street_limits_mps(&outline, speed_limits::seed_of(&spec.name()));
+            let mut patch = temporary()?;
+            patch
+                .write_all(speed_limits::edge_patch_xml(&limits).as_bytes())
+                .map_err(io("writing", patch.path()))?;
+            patch.flush().map_err(io("writing", patch.path()))?;
+            let limited = temporary()?;
+            let mut netconvert = sumo_tool(&home, "netconvert");
+            netconvert
+                .arg(format!("--sumo-net-file={}", raw.path().display()))
+                .arg(format!("--edge-files={}", patch.path().display()))
+                .arg(format!("--output-file={}", limited.path().display()));
+            run_tool(netconvert)?;
+            let text =
+                std::fs::read_to_string(limited.path()).map_err(io("reading", limited.path()))?;
+            Ok(signal_timing::stagger_offsets(
+                &text,
+                speed_limits::seed_of(&spec.name()),
+            ))
+        },
+    )
 }
 
 /// A temporary file next to a cached net (removed when dropped).
 pub(crate) type Temporary<'a> = &'a dyn Fn() -> Result<tempfile::NamedTempFile>;
 
 /// The net at `path` in the town cache, made by `make` if the cache does not hold a complete
-/// one (`verify` passes on it).
+/// one (well-formed, `check_net_file`). A net just made must also pass `verify` (loading it in
+/// a child `sumo`, for imports) before it is published; a cached one passed it then, so asking
+/// again costs a read of the file, not a load.
 ///
 /// Any number of threads, processes or machines may ask for the same net at once: one maker
 /// runs at a time per net (an exclusive `flock` on `.NAME.lock` in the cache; the kernel
 /// releases it when its holder dies, so a killed maker blocks no one), and the net is written
-/// to a unique temporary file, verified, synced, then renamed into place, so a reader never
-/// sees a partial net. A cached file that does not verify (truncated, say) is made again.
+/// to a unique temporary file, checked, verified, synced, then renamed into place, so a reader
+/// never sees a partial net. A cached file that is not complete (truncated, say) is made
+/// again.
 /// `make` returns the net's XML; the tools' header comment (the date and temporary paths) is
 /// dropped, so a net is the same bytes wherever and whenever it is made (episodes attach it).
 pub(crate) fn cached_net(
@@ -243,7 +251,7 @@ pub(crate) fn cached_net(
     verify: fn(&Path) -> Result<()>,
     make: impl FnOnce(Temporary<'_>) -> Result<String>,
 ) -> Result<PathBuf> {
-    if path.is_file() && verify(path).is_ok() {
+    if path.is_file() && check_net_file(path).is_ok() {
         return Ok(path.to_owned());
     }
     let cache_dir = path.parent().unwrap_or(Path::new("."));
@@ -254,7 +262,7 @@ pub(crate) fn cached_net(
     let lock_path = cache_dir.join(format!(".{name}.lock"));
     let _lock = FileLock::acquire(&lock_path).map_err(io("locking", &lock_path))?;
     // Another maker may have finished while we waited.
-    if path.is_file() && verify(path).is_ok() {
+    if path.is_file() && check_net_file(path).is_ok() {
         return Ok(path.to_owned());
     }
     // Holding the lock, no other maker of this net is writing: what temporary files of it
@@ -268,20 +276,28 @@ pub(crate) fn cached_net(
     net.write_all(strip_generation_comment(&text).as_bytes())
         .map_err(io("writing", net.path()))?;
     net.flush().map_err(io("writing", net.path()))?;
+    check_net_file(net.path())?;
     verify(net.path())?;
     mvdata_publish::publish(net, path).map_err(io("publishing the net to", path))?;
     Ok(path.to_owned())
 }
 
-/// Runs one of SUMO's tools quietly; its failure is an error with its command line and stderr.
-pub(crate) fn run_tool(home: &Path, mut command: Command) -> Result<()> {
-    let tool = PathBuf::from(command.get_program());
-    if !tool.is_file() {
-        return Err(TrafficError::ToolMissing(tool));
-    }
+/// A command for one of SUMO's programs (`bin/NAME` of `home`), with `SUMO_HOME` and PROJ's
+/// database (`import::proj_data_dir`, which geo-referenced nets need) set.
+pub(crate) fn sumo_tool(home: &Path, name: &str) -> Command {
+    let mut command = Command::new(home.join("bin").join(name));
     command.env("SUMO_HOME", home);
     if let Some(proj) = crate::import::proj_data_dir() {
         command.env("PROJ_DATA", proj);
+    }
+    command
+}
+
+/// Runs one of SUMO's tools quietly; its failure is an error with its command line and stderr.
+pub(crate) fn run_tool(mut command: Command) -> Result<()> {
+    let tool = PathBuf::from(command.get_program());
+    if !tool.is_file() {
+        return Err(TrafficError::ToolMissing(tool));
     }
     let output = command
         .args(["--no-warnings", "--verbose=false"])
