@@ -23,14 +23,21 @@ class MVDataset(torch.utils.data.Dataset):
 
     def __getitem__(self, k):
         s = self.shards[k]
-        rgb = np.asarray(Image.open(io.BytesIO(s["rgb_jpeg"])).convert("RGB"))
-        return {
-            "rgb": torch.from_numpy(rgb.copy()).permute(2, 0, 1),            # uint8 [3, H, W]
-            "lidar_bev": torch.from_numpy(s["lidar_bev"].astype(np.float32) / 5.0),  # TF++ scaling
-            "waypoints": torch.from_numpy(s["waypoints"].copy()),
-            "target_point": torch.from_numpy(s["target_point"].copy()),
-            "command": torch.tensor(s["command"] - 1),                         # RoadOption -> 0..5
-            "speed": torch.tensor(s["speed"], dtype=torch.float32),
-            "physics": torch.from_numpy(s["physics"].copy()),
-            "physics_mask": torch.from_numpy(s["physics_mask"].astype(np.float32)),
-        }
+        out = sample_tensors(s)
+        out["waypoints"] = torch.from_numpy(s["waypoints"].copy())
+        return out
+
+
+def sample_tensors(s):
+    """A sample's (or a policy observation's) model inputs as tensors: the same transform at
+    training time and in closed-loop evaluation (python/examples/torch_policy.py)."""
+    rgb = np.asarray(Image.open(io.BytesIO(s["rgb_jpeg"])).convert("RGB"))
+    return {
+        "rgb": torch.from_numpy(rgb.copy()).permute(2, 0, 1),            # uint8 [3, H, W]
+        "lidar_bev": torch.from_numpy(s["lidar_bev"].astype(np.float32) / 5.0),  # TF++ scaling
+        "target_point": torch.from_numpy(s["target_point"].copy()),
+        "command": torch.tensor(s["command"] - 1),                         # RoadOption -> 0..5
+        "speed": torch.tensor(s["speed"], dtype=torch.float32),
+        "physics": torch.from_numpy(s["physics"].copy()),
+        "physics_mask": torch.from_numpy(s["physics_mask"].astype(np.float32)),
+    }

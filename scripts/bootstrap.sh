@@ -1,9 +1,10 @@
 #!/usr/bin/env bash
 # Idempotent set-up of everything mvdata needs besides the Rust toolchain's own download: the
 # pinned toolchain (rust-toolchain.toml) checked, the system libraries SUMO's wheel links
-# against, the tools that build libjpeg-turbo and the zstd library (apt-get), and a project-local venv (.venv)
-# with SUMO (eclipse-sumo from PyPI). `--test` also installs the Python readers the tests and
-# the benchmark use (scripts/requirements.txt). Seconds when already done.
+# against, the tools that build libjpeg-turbo and the zstd library (apt-get), and a
+# project-local venv (.venv) with SUMO (eclipse-sumo from PyPI) and the policy helper's msgpack
+# and numpy. `--test` also installs the Python readers the tests and the benchmark use
+# (scripts/requirements.txt). Seconds when already done.
 #
 #   scripts/bootstrap.sh [--test]
 #

@@ -23,9 +23,10 @@ pub struct Cli {
 pub enum Command {
     /// List the vehicle profiles of a set, or check a vehicle file.
     Vehicles(VehiclesArgs),
-    /// Drive every vehicle of a set with the expert (no sensors, nothing recorded) and print
+    /// Drive every vehicle of a set with the expert (no sensors, nothing recorded), or with a
+    /// learned policy (`--policy`) through TransFuser++'s fixed waypoint controller, and print
     /// a per-vehicle table of route completion, infraction penalty, driving score and
-    /// infractions.
+    /// infractions (docs/evaluation.md).
     Evaluate(EvaluateArgs),
     /// Write the deterministic list of episodes (one JSON job per line) for `mvcollect run`.
     Plan(PlanArgs),
@@ -34,6 +35,10 @@ pub enum Command {
     /// Record one episode (internal: used by the scheduler).
     #[command(hide = true)]
     Worker(WorkerArgs),
+    /// Run policy episodes given on stdin with one policy process (internal: used by
+    /// `evaluate --policy`).
+    #[command(hide = true)]
+    PolicyWorker(PolicyWorkerArgs),
     /// Generate the town of these options into the town cache (or find it there) and print the
     /// path of its network file: for preparing a shared cache before a cluster run.
     Town(TownArgs),
@@ -123,8 +128,66 @@ pub struct EvaluateArgs {
     /// Print the physics signature instead: per vehicle, launch acceleration, braking
     /// deceleration, cornering speed and trip time next to what its profile predicts, and the
     /// rank correlation of each across vehicles (docs/dynamics.md).
-    #[arg(long)]
+    #[arg(long, conflicts_with = "policy")]
     pub signature: bool,
+    #[command(flatten)]
+    pub policy: PolicyArgs,
+}
+
+/// Options of a learned policy's evaluation (`evaluate --policy`).
+#[derive(Debug, Clone, Args)]
+pub struct PolicyArgs {
+    /// The policy: a command run with `sh -c` that speaks the policy protocol on its stdin and
+    /// stdout (docs/evaluation.md), e.g. 'python3 python/examples/route_policy.py'.
+    #[arg(long, value_name = "COMMAND")]
+    pub policy: Option<String>,
+    /// A shard dataset (`mvprep shards` output): the physics layout and normalisation bounds
+    /// come from its index.json, so the policy sees what it was trained on. Default: the
+    /// default layout, bounds over the catalogue's train vehicles.
+    #[arg(long, value_name = "DIR", requires = "policy")]
+    pub shards: Option<PathBuf>,
+    /// How often the policy is asked, Hz (a divisor of the 20 Hz simulation; the CARLA
+    /// leaderboard's agents run at 20).
+    #[arg(long, default_value_t = 20, value_parser = parse_policy_hz)]
+    pub policy_hz: u32,
+    /// Longest wait for one answer of the policy before its episode fails, s.
+    #[arg(long, default_value_t = 10.0)]
+    pub policy_timeout_s: f64,
+    /// Longest wait for the policy's hello after it is started (a model loads first), s.
+    #[arg(long, default_value_t = 120.0)]
+    pub policy_startup_timeout_s: f64,
+    /// Record every episode under DIR as collection does (episodes/*.mcap and manifest.jsonl),
+    /// with the policy's answers on /policy/action.
+    #[arg(long, value_name = "DIR", requires = "policy")]
+    pub record: Option<PathBuf>,
+    /// Do not record TransFuser++'s augmented camera with --record.
+    #[arg(long, requires = "record")]
+    pub no_augmented_camera: bool,
+    /// Evaluation workers, each with its own policy process (default: 1).
+    #[arg(long, requires = "policy")]
+    pub jobs: Option<usize>,
+}
+
+/// `--policy-hz`: a divisor of 20.
+fn parse_policy_hz(s: &str) -> Result<u32, String> {
+    let hz: u32 = s.parse().map_err(|e| format!("{s}: {e}"))?;
+    if hz == 0 || 20 % hz != 0 {
+        return Err(format!(
+            "{hz} Hz does not divide the 20 Hz simulation (1, 2, 4, 5, 10 or 20)"
+        ));
+    }
+    Ok(hz)
+}
+
+/// Options of the internal `mvcollect policy-worker`.
+#[derive(Debug, Args)]
+pub struct PolicyWorkerArgs {
+    /// Threads for the camera and the LiDAR.
+    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..))]
+    pub threads: u32,
+    /// Prefix of the policy's stderr lines.
+    #[arg(long, default_value = "policy")]
+    pub label: String,
 }
 
 /// The vehicle set: catalogue, train, holdout, sampled:N, sampled:N@SEED, or a TOML file.

@@ -8,6 +8,7 @@ use serde::{Deserialize, Serialize};
 
 use mvdata_schemas::VehicleProfile;
 use mvdata_traffic::geometry::Vec2;
+use mvdata_traffic::road_map::RoadMap;
 use mvdata_traffic::route::EgoRoute;
 use mvdata_traffic::scene::{EgoShape, NearbyVehicle, RouteSignalState};
 use mvdata_traffic::sumo::STEP_LENGTH_S;
@@ -89,6 +90,12 @@ pub enum EpisodeError {
     /// The observer (e.g. the recorder) failed.
     #[error("{0}")]
     Observer(Box<dyn std::error::Error + Send + Sync>),
+    /// The driver (a learned policy) failed at a step.
+    #[error("the driver failed at {time_s:.2} s: {source}")]
+    Driver {
+        time_s: f64,
+        source: crate::expert::DriveError,
+    },
 }
 
 /// An observer of every step; it may read the scene (e.g. the traffic lights for sensors).
@@ -101,11 +108,14 @@ pub type Observer<'a> = &'a mut dyn FnMut(
 /// A scene set-up hook (for scripted scenarios in tests: parked cars, forced lights).
 pub type SceneHook<'a> = &'a mut dyn FnMut(&mut TrafficScene) -> mvdata_traffic::Result<()>;
 
-/// Runs an episode to its end. `make_driver` gets the planned route; `setup` may change the
-/// scene before the first step; `observer` sees every step.
+/// Makes the episode's driver from its planned route and the road map.
+pub type MakeDriver<'a, 'd> = &'a mut dyn FnMut(&EgoRoute, &RoadMap) -> Box<dyn Driver + 'd>;
+
+/// Runs an episode to its end. `make_driver` gets the planned route and the road map; `setup`
+/// may change the scene before the first step; `observer` sees every step.
 pub fn run_episode(
     config: &EpisodeConfig,
-    make_driver: &mut dyn FnMut(&EgoRoute) -> Box<dyn Driver>,
+    make_driver: MakeDriver<'_, '_>,
     setup: Option<SceneHook<'_>>,
     observer: Observer<'_>,
 ) -> Result<(EpisodeSummary, LoopTimings), EpisodeError> {
@@ -129,7 +139,7 @@ pub fn run_episode(
     let route = scene.route.clone();
     let start = scene.start_pose();
     let mut vehicle = Vehicle::new(profile, [start.position.x, start.position.y], start.yaw_rad);
-    let mut driver = make_driver(&route);
+    let mut driver = make_driver(&route, &scene.road_map);
     let mut tracker = RouteTracker::new();
     let mut monitor = InfractionMonitor::new(&route, e.length_m, e.width_m, config.limits);
     let mut step: u64 = 0;
@@ -141,19 +151,29 @@ pub fn run_episode(
         let position = Vec2::new(state.position_m[0], state.position_m[1]);
         let nearby = scene.nearby_vehicles(position, PERCEPTION_RADIUS_M)?;
         let signals = scene.route_signal_states()?;
+        let lights = if driver.wants_lights(step) {
+            Some(scene.traffic_light_states()?)
+        } else {
+            None
+        };
         timings.sumo_s += readout_started.elapsed().as_secs_f64();
         let drive_started = std::time::Instant::now();
         let progress = tracker.update(&route, position);
         let events = monitor
             .update(time_s, &state, progress, &route, &nearby, &signals)
             .to_vec();
-        let (control, plan) = driver.drive(&Observation {
-            state: &state,
-            route: &route,
-            progress,
-            nearby: &nearby,
-            signals: &signals,
-        });
+        let (control, plan) = driver
+            .drive(&Observation {
+                step,
+                time_s,
+                state: &state,
+                route: &route,
+                progress,
+                nearby: &nearby,
+                signals: &signals,
+                lights: lights.as_ref(),
+            })
+            .map_err(|source| EpisodeError::Driver { time_s, source })?;
         timings.drive_s += drive_started.elapsed().as_secs_f64();
         let flow = observer(
             &StepView {

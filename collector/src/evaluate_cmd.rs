@@ -7,7 +7,8 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result};
 
-use mvdata_schemas::VehicleProfile;
+use mvdata_schemas::physics_bounds::Bounds;
+use mvdata_schemas::{PhysicsLayout, VehicleProfile};
 use mvdata_traffic::{Town, TownSpec};
 
 use crate::cli::{TownKind, WorldArgs};
@@ -72,6 +73,28 @@ impl WorldArgs {
     }
 }
 
+/// The default physics layout and min-max bounds over the catalogue's train vehicles: what
+/// `mvprep shards` computes for a dataset of all of them (`evaluate --policy` without
+/// `--shards`).
+pub fn catalogue_bounds() -> Result<(PhysicsLayout, Bounds)> {
+    let layout = PhysicsLayout::default();
+    let vectors = mvdata_schemas::VehicleSet::Train
+        .resolve()?
+        .iter()
+        .map(|p| layout.vector(p))
+        .collect::<Result<Vec<_>, _>>()?;
+    let masks: Vec<Vec<u32>> = vectors
+        .iter()
+        .map(|v| v.mask.iter().map(|m| u32::from(*m)).collect())
+        .collect();
+    let pairs: Vec<(&[f64], &[u32])> = vectors
+        .iter()
+        .zip(&masks)
+        .map(|(v, m)| (v.values.as_slice(), m.as_slice()))
+        .collect();
+    Ok((layout, Bounds::from_vectors(layout.names(), &pairs)))
+}
+
 /// Drives one vehicle over one route with the expert.
 pub fn evaluate_one(
     profile: &VehicleProfile,
@@ -100,7 +123,7 @@ pub fn evaluate_traced(
     let mut trace = SignatureTrace::default();
     let (summary, _) = run_episode(
         &config,
-        &mut |r| Box::new(Expert::new(profile, r, ExpertRules::default())),
+        &mut |r, _| Box::new(Expert::new(profile, r, ExpertRules::default())),
         None,
         &mut |view, _| {
             trace.on_step(view);

@@ -16,6 +16,8 @@
 //! - Lane changes: the route's changes wait for a gap in the lane they go into.
 //! - The target speed goes to `controller::SpeedController` (throttle capped at 0.75).
 
+use std::collections::BTreeMap;
+
 use serde::{Deserialize, Serialize};
 
 use mvdata_schemas::VehicleProfile;
@@ -117,14 +119,20 @@ impl Default for ExpertRules {
     }
 }
 
-/// What the expert sees each step.
+/// What a driver sees each step.
 #[derive(Debug, Clone, Copy)]
 pub struct Observation<'a> {
+    /// The 20 Hz step and its time, s.
+    pub step: u64,
+    pub time_s: f64,
     pub state: &'a VehicleState,
     pub route: &'a EgoRoute,
     pub progress: RouteProgress,
     pub nearby: &'a [NearbyVehicle],
     pub signals: &'a [RouteSignalState],
+    /// Every traffic light's SUMO state string by id, when the driver asked for them
+    /// ([`Driver::wants_lights`]; sensors draw the lamps).
+    pub lights: Option<&'a BTreeMap<String, String>>,
 }
 
 /// One point of the plan.
@@ -147,11 +155,36 @@ pub struct Plan {
     pub light_hazard: bool,
     /// Id of the leader the gap is kept to, if any.
     pub leader: Option<String>,
+    /// What a learned policy answered, when one drives (`/policy/action`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub policy: Option<PolicyStep>,
 }
 
-/// Anything that drives the ego: the expert, or a scripted driver in a test.
+/// A learned policy's answer as the step used it (ego frame of this step).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PolicyStep {
+    /// The policy was asked at this step (else its last answer is held).
+    pub fresh: bool,
+    pub waypoints_ego_m: Vec<Vec2>,
+    pub target_speed_mps: Option<f64>,
+    /// Controls the policy gave itself, instead of the waypoint controller's.
+    pub control: Option<Control>,
+    pub desired_speed_mps: f64,
+    pub aim_ego_m: Vec2,
+}
+
+/// Why a driver could not choose a control (a learned policy that failed).
+pub type DriveError = Box<dyn std::error::Error + Send + Sync>;
+
+/// Anything that drives the ego: the expert, a learned policy, or a scripted driver in a test.
 pub trait Driver {
-    fn drive(&mut self, obs: &Observation<'_>) -> (Control, Plan);
+    /// Whether `drive` at `step` needs every traffic light's state ([`Observation::lights`]):
+    /// a driver with sensors does; the expert reads only its route's signals.
+    fn wants_lights(&self, _step: u64) -> bool {
+        false
+    }
+
+    fn drive(&mut self, obs: &Observation<'_>) -> Result<(Control, Plan), DriveError>;
 }
 
 /// The expert for one vehicle.
@@ -739,7 +772,7 @@ fn curve_speeds(route: &EgoRoute, lateral_accel_mps2: f64) -> Vec<f64> {
 }
 
 impl Driver for Expert {
-    fn drive(&mut self, obs: &Observation<'_>) -> (Control, Plan) {
+    fn drive(&mut self, obs: &Observation<'_>) -> Result<(Control, Plan), DriveError> {
         const DT_S: f64 = mvdata_traffic::sumo::STEP_LENGTH_S;
         let v = obs.state.speed_mps();
         let (steer, aim_point) = self.steer(obs);
@@ -780,7 +813,8 @@ impl Driver for Expert {
             vehicle_hazard,
             light_hazard,
             leader,
+            policy: None,
         };
-        (control, plan)
+        Ok((control, plan))
     }
 }

@@ -3,15 +3,15 @@
 use std::io::Write;
 use std::process::ExitCode;
 
-use anyhow::{Context, Result};
+use anyhow::{Context, Result, bail};
 use clap::Parser;
 
 use mvdata_collector::cli::{
-    Cli, CollectArgs, Command, EvaluateArgs, PlanArgs, RunArgs, RunFlags, TownArgs, VehiclesArgs,
-    WorkerArgs,
+    Cli, CollectArgs, Command, EvaluateArgs, PlanArgs, PolicyWorkerArgs, RunArgs, RunFlags,
+    SensorArgs, TownArgs, VehiclesArgs, WorkerArgs,
 };
-use mvdata_collector::collect::{plan, scheduler, worker};
-use mvdata_collector::{evaluate_cmd, render_cmd, signature, vehicles_cmd};
+use mvdata_collector::collect::{manifest, plan, scheduler, worker};
+use mvdata_collector::{evaluate_cmd, policy, render_cmd, signature, vehicles_cmd};
 
 fn main() -> ExitCode {
     point_proj_at_its_database();
@@ -22,6 +22,7 @@ fn main() -> ExitCode {
         Some(Command::Plan(args)) => write_plan(args),
         Some(Command::Run(args)) => run_plan(args),
         Some(Command::Worker(args)) => run_worker(args),
+        Some(Command::PolicyWorker(args)) => run_policy_worker(args),
         Some(Command::Town(args)) => town(args),
         Some(Command::Render(args)) => render_cmd::render(&args).map(|paths| {
             for p in paths {
@@ -64,6 +65,9 @@ fn vehicles(args: VehiclesArgs) -> Result<ExitCode> {
 }
 
 fn evaluate(args: EvaluateArgs) -> Result<ExitCode> {
+    if args.policy.policy.is_some() {
+        return evaluate_policy(args);
+    }
     let profiles = args.vehicle_set.resolve()?;
     let net = args.world.net_file()?;
     let mut results = Vec::new();
@@ -101,6 +105,150 @@ fn evaluate(args: EvaluateArgs) -> Result<ExitCode> {
         }
         (false, false) => evaluate_cmd::write_table(&mut stdout, &results)?,
     }
+    Ok(ExitCode::SUCCESS)
+}
+
+/// `evaluate --policy`: the policy drives every vehicle of the set in evaluation workers.
+fn evaluate_policy(args: EvaluateArgs) -> Result<ExitCode> {
+    let p = &args.policy;
+    let command = p.policy.clone().expect("checked by the caller");
+    let profiles = args
+        .vehicle_set
+        .resolve()
+        .with_context(|| format!("resolving --vehicle-set {}", args.vehicle_set))?;
+    let town_cache = args.world.town_cache_dir();
+    let net = args.world.net_file_in(&town_cache)?;
+    let sensors = SensorArgs {
+        no_augmented_camera: p.no_augmented_camera,
+    };
+    let jobs = plan::build_plan(&profiles, &args.world, sensors);
+    plan::check_routes(&jobs, &net)?;
+    let (layout, bounds) = match &p.shards {
+        Some(dir) => mvdata_schemas::physics_bounds::Bounds::of_dataset(dir)?,
+        None => evaluate_cmd::catalogue_bounds()?,
+    };
+    if let Some(dir) = &p.record {
+        let manifest = dir.join(manifest::MANIFEST);
+        if manifest.exists() {
+            bail!(
+                "{} already holds episodes ({}); choose another --record directory",
+                dir.display(),
+                manifest::MANIFEST
+            );
+        }
+        fs_err::create_dir_all(dir.join("episodes"))?;
+    }
+    let settings = policy::worker::PolicySettings {
+        command,
+        policy_hz: p.policy_hz,
+        timeout_s: p.policy_timeout_s,
+        startup_timeout_s: p.policy_startup_timeout_s,
+        layout,
+        bounds,
+        record: p.record.clone(),
+        town_cache,
+    };
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let parallel = p.jobs.unwrap_or(1).max(1);
+    let options = policy::pool::PoolOptions {
+        parallel,
+        worker_threads: (cores / parallel).max(1) as u32,
+        worker_exe: std::env::current_exe().context("locating mvcollect")?,
+    };
+    let policy_jobs: Vec<_> = jobs
+        .into_iter()
+        .enumerate()
+        .map(|(index, job)| policy::worker::PolicyJob { index, job })
+        .collect();
+    let total = policy_jobs.len();
+    let done = std::sync::atomic::AtomicUsize::new(0);
+    let manifest_error = std::sync::Mutex::new(None);
+    let results = policy::pool::run(&policy_jobs, &settings, &options, &|r| {
+        let k = done.fetch_add(1, std::sync::atomic::Ordering::SeqCst) + 1;
+        match (&r.summary, &r.error) {
+            (Some(s), _) => eprintln!(
+                "[{k}/{total}] {} route {}: {:?}, DS {:.1}",
+                r.vehicle, r.route_index, s.end, s.scores.driving_score
+            ),
+            (None, e) => eprintln!(
+                "[{k}/{total}] {} route {}: failed: {}",
+                r.vehicle,
+                r.route_index,
+                e.as_deref().unwrap_or("")
+            ),
+        }
+        if let Some(dir) = &settings.record {
+            let job = &policy_jobs[r.index].job;
+            if let Err(e) = manifest::append(&dir.join(manifest::MANIFEST), &manifest_entry(job, r))
+            {
+                manifest_error.lock().expect("lock").get_or_insert(e);
+            }
+        }
+    });
+    if let Some(dir) = &settings.record {
+        if let Some(e) = manifest_error.into_inner().expect("lock") {
+            return Err(e).context("appending to the manifest");
+        }
+        let entries: Vec<_> = results
+            .iter()
+            .map(|r| manifest_entry(&policy_jobs[r.index].job, r))
+            .collect();
+        manifest::rewrite(&dir.join(manifest::MANIFEST), &entries)
+            .context("writing the manifest")?;
+    }
+    let mut stdout = std::io::stdout().lock();
+    if args.json {
+        serde_json::to_writer_pretty(&mut stdout, &results)?;
+        writeln!(stdout)?;
+    } else {
+        policy::report::write_table(&mut stdout, &results)?;
+    }
+    let failed = results.iter().filter(|r| r.summary.is_none()).count();
+    Ok(if failed > 0 {
+        ExitCode::from(3)
+    } else {
+        ExitCode::SUCCESS
+    })
+}
+
+/// The manifest line of a policy episode recorded with `--record`.
+fn manifest_entry(
+    job: &plan::EpisodeJob,
+    r: &policy::worker::PolicyResult,
+) -> manifest::ManifestEntry {
+    let scores = r.summary.as_ref().map(|s| s.scores);
+    manifest::ManifestEntry {
+        episode: job.episode.clone(),
+        path: job.relative_path().to_string_lossy().into_owned(),
+        vehicle: job.profile.id.clone(),
+        town: job.town.name(),
+        route_index: job.route_index,
+        seed: job.seed,
+        status: scores.map_or("failed", |s| s.status()).into(),
+        frames: r.recorded.as_ref().map_or(0, |x| x.frames),
+        route_completion: scores.map_or(0.0, |s| s.route_completion),
+        infraction_penalty: scores.map_or(0.0, |s| s.infraction_penalty),
+        driving_score: scores.map_or(0.0, |s| s.driving_score),
+        sha256: r
+            .recorded
+            .as_ref()
+            .map_or_else(String::new, |x| x.sha256.clone()),
+        bytes: r.recorded.as_ref().map_or(0, |x| x.bytes),
+        attempts: 1,
+        error: r.error.clone(),
+    }
+}
+
+fn run_policy_worker(args: PolicyWorkerArgs) -> Result<ExitCode> {
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(args.threads as usize)
+        .build_global()
+        .context("starting the worker's threads")?;
+    policy::worker::serve(
+        std::io::stdin().lock(),
+        std::io::stdout().lock(),
+        &args.label,
+    )?;
     Ok(ExitCode::SUCCESS)
 }
 

@@ -35,7 +35,7 @@ pub fn render(args: &RenderArgs) -> Result<Vec<std::path::PathBuf>> {
     let capture_step = (args.after_s / mvdata_traffic::sumo::STEP_LENGTH_S).round() as u64;
     run_episode(
         &config,
-        &mut |route| Box::new(Expert::new(&profile, route, ExpertRules::default())),
+        &mut |route, _| Box::new(Expert::new(&profile, route, ExpertRules::default())),
         None,
         &mut |view, scene| {
             let rig = rig.get_or_insert_with(|| SensorRig {

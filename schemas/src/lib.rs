@@ -4,10 +4,12 @@
 //! Every other crate takes these types from here; nothing else defines what crosses a file
 //! boundary.
 
+pub mod array;
 pub mod carla;
 pub mod catalogue;
 pub mod error;
 pub mod performance;
+pub mod physics_bounds;
 pub mod physics_vector;
 pub mod profile;
 pub mod proto;
@@ -15,6 +17,7 @@ pub mod sampler;
 pub mod topics;
 pub mod vehicle_set;
 
+pub use array::Array;
 pub use catalogue::{catalogue, parse_profiles, read_profiles};
 pub use error::{ProfileError, Result};
 pub use physics_vector::{PhysicsLayout, PhysicsVector};

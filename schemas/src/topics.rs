@@ -18,6 +18,8 @@ pub const SCENE_ACTORS: &str = "/scene/actors";
 pub const EGO_STATE: &str = "/ego/state";
 pub const EGO_CONTROL: &str = "/ego/control";
 pub const EXPERT_PLAN: &str = "/expert/plan";
+/// What a learned policy answered (`mvcollect evaluate --policy --record`).
+pub const POLICY_ACTION: &str = "/policy/action";
 pub const ROUTE_TARGET: &str = "/route/target";
 pub const VEHICLE_PHYSICS: &str = "/vehicle/physics";
 pub const TRAFFIC_LIGHTS: &str = "/traffic_lights";

@@ -126,6 +126,13 @@ def bench(work, smoke):
         row("camera RGB + depth + semantics 1024 x 256, per core", f"{cam.group(1)} ms/frame", "<= 4 ms", "-", float(cam.group(1)) <= 4)
         row(f"BEV histogram from {bev.group(1)} points", f"{bev.group(2)} ms", "<= 0.5 ms", "-", float(bev.group(2)) <= 0.5)
 
+    # The policy protocol (mvcollect evaluate --policy): a round trip with a policy that answers
+    # at once, through python/mvdata_policy.py.
+    out = run([REL / "examples" / "bench_policy", PY, 200 if smoke else 3000]).stdout
+    m = re.search(r"\| policy protocol round trip, observation of (\d+) KiB, (\d+) steps \| ([\d.]+) ms/step", out)
+    row(f"policy protocol overhead per step (observation of {m.group(1)} KiB, policy time excluded)", f"{m.group(3)} ms",
+        "<= 1 ms", "-", float(m.group(3)) <= 1.0)
+
     # Collection: 1 worker on 2 vehicles, 2 workers on 4 vehicles (same routes), 4x the episodes for memory.
     ids = ["vehicle.lincoln.mkz_2017", "vehicle.toyota.prius", "vehicle.carlamotors.firetruck", "vehicle.audi.tt"]
     two = vehicles_file(work / "two.toml", ids[:2])

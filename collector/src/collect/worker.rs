@@ -86,7 +86,7 @@ pub fn run_job(
     let profile = job.profile.clone();
     let (summary, loop_timings) = run_episode(
         &config,
-        &mut |route| Box::new(Expert::new(&profile, route, ExpertRules::default())),
+        &mut |route, _| Box::new(Expert::new(&profile, route, ExpertRules::default())),
         None,
         &mut |view, scene| {
             recorder.on_step(view, scene)?;

@@ -240,6 +240,29 @@ impl Recorder {
                 leader_id: plan.leader.clone().unwrap_or_default(),
             },
         )?;
+        if let Some(policy) = &plan.policy {
+            self.writer.write_mv(
+                POLICY_ACTION,
+                "mv.PolicyAction",
+                t,
+                &mv::PolicyAction {
+                    time_s: view.time_s,
+                    fresh: policy.fresh,
+                    waypoints_ego_m: policy.waypoints_ego_m.iter().map(|w| mv_vec2(*w)).collect(),
+                    has_target_speed: policy.target_speed_mps.is_some(),
+                    target_speed_mps: policy.target_speed_mps.unwrap_or_default(),
+                    has_control: policy.control.is_some(),
+                    control: policy.control.map(|c| mv::EgoControl {
+                        time_s: view.time_s,
+                        throttle: c.throttle,
+                        steer: c.steer,
+                        brake: c.brake,
+                    }),
+                    desired_speed_mps: policy.desired_speed_mps,
+                    aim_ego_m: Some(mv_vec2(policy.aim_ego_m)),
+                },
+            )?;
+        }
         let targets = self
             .targets
             .get_or_insert_with(|| TargetPlanner::new(route));

@@ -97,13 +97,18 @@ fn drive(
         if progress.s_m > route.length_m() - 2.0 {
             break;
         }
-        let (control, _plan) = expert.drive(&Observation {
-            state: &state,
-            route,
-            progress,
-            nearby: &[],
-            signals,
-        });
+        let (control, _plan) = expert
+            .drive(&Observation {
+                step: 0,
+                time_s: 0.0,
+                lights: None,
+                state: &state,
+                route,
+                progress,
+                nearby: &[],
+                signals,
+            })
+            .unwrap();
         steps.push(Step {
             s_m: progress.s_m,
             position,
@@ -363,13 +368,18 @@ fn lane_change_with_company(seconds: f64) -> (f64, f64) {
             state.speed_mps(),
         );
         let nearby = if accompanied { vec![other] } else { Vec::new() };
-        let (control, _plan) = expert.drive(&Observation {
-            state: &state,
-            route: &route,
-            progress,
-            nearby: &nearby,
-            signals: &[],
-        });
+        let (control, _plan) = expert
+            .drive(&Observation {
+                step: 0,
+                time_s: 0.0,
+                lights: None,
+                state: &state,
+                route: &route,
+                progress,
+                nearby: &nearby,
+                signals: &[],
+            })
+            .unwrap();
         if accompanied {
             y_with_company = y_with_company.max(position.y);
         }
@@ -437,13 +447,18 @@ fn clearance_from_car_inside_turn(id: &str, radius_m: f64, inside_m: f64) -> (bo
             p.extent.width_m,
         );
         touched |= body.intersects(&other_box);
-        let (control, _plan) = expert.drive(&Observation {
-            state: &state,
-            route: &route,
-            progress,
-            nearby: std::slice::from_ref(&other),
-            signals: &[],
-        });
+        let (control, _plan) = expert
+            .drive(&Observation {
+                step: 0,
+                time_s: 0.0,
+                lights: None,
+                state: &state,
+                route: &route,
+                progress,
+                nearby: std::slice::from_ref(&other),
+                signals: &[],
+            })
+            .unwrap();
         vehicle.step(control, DT_S);
     }
     (touched, finished)

@@ -5,14 +5,14 @@ use std::sync::{Mutex, MutexGuard};
 
 use mvdata_collector::dynamics::Control;
 use mvdata_collector::episode::{EpisodeConfig, EpisodeSummary, Flow, run_episode};
-use mvdata_collector::expert::{Driver, Expert, ExpertRules, Observation, Plan};
+use mvdata_collector::expert::{DriveError, Driver, Expert, ExpertRules, Observation, Plan};
 use mvdata_collector::infractions::{
     EpisodeEnd, EpisodeLimits, InfractionKind, PENALTY_COLLISION_STATIC, PENALTY_RED_LIGHT,
 };
 use mvdata_schemas::VehicleProfile;
 use mvdata_traffic::geometry::{Vec2, arc_lengths};
 use mvdata_traffic::route::EgoRoute;
-use mvdata_traffic::{Town, TownSpec, TrafficScene};
+use mvdata_traffic::{RoadMap, Town, TownSpec, TrafficScene};
 
 static SUMO: Mutex<()> = Mutex::new(());
 
@@ -41,14 +41,14 @@ fn config(seed: u64, limits: EpisodeLimits) -> EpisodeConfig {
     }
 }
 
-fn expert(rules: ExpertRules) -> impl FnMut(&EgoRoute) -> Box<dyn Driver> {
+fn expert(rules: ExpertRules) -> impl FnMut(&EgoRoute, &RoadMap) -> Box<dyn Driver> {
     let profile = mkz();
-    move |route| Box::new(Expert::new(&profile, route, rules)) as Box<dyn Driver>
+    move |route, _| Box::new(Expert::new(&profile, route, rules)) as Box<dyn Driver>
 }
 
 fn run(
     config: &EpisodeConfig,
-    make: &mut dyn FnMut(&EgoRoute) -> Box<dyn Driver>,
+    make: &mut dyn FnMut(&EgoRoute, &RoadMap) -> Box<dyn Driver>,
     setup: &mut dyn FnMut(&mut TrafficScene) -> mvdata_traffic::Result<()>,
 ) -> (EpisodeSummary, EgoRoute) {
     let _lock = lock();
@@ -203,30 +203,30 @@ fn hitting_a_parked_vehicle_is_one_static_collision() {
 /// Brakes forever.
 struct Stands;
 impl Driver for Stands {
-    fn drive(&mut self, _: &Observation<'_>) -> (Control, Plan) {
-        (
+    fn drive(&mut self, _: &Observation<'_>) -> Result<(Control, Plan), DriveError> {
+        Ok((
             Control {
                 throttle: 0.0,
                 steer: 0.0,
                 brake: 1.0,
             },
             empty_plan(),
-        )
+        ))
     }
 }
 
 /// Full throttle, full left lock.
 struct Circles;
 impl Driver for Circles {
-    fn drive(&mut self, _: &Observation<'_>) -> (Control, Plan) {
-        (
+    fn drive(&mut self, _: &Observation<'_>) -> Result<(Control, Plan), DriveError> {
+        Ok((
             Control {
                 throttle: 0.5,
                 steer: 1.0,
                 brake: 0.0,
             },
             empty_plan(),
-        )
+        ))
     }
 }
 
@@ -240,6 +240,7 @@ fn empty_plan() -> Plan {
         vehicle_hazard: false,
         light_hazard: false,
         leader: None,
+        policy: None,
     }
 }
 
@@ -249,9 +250,11 @@ fn standing_still_forever_is_blocked_after_the_threshold() {
         blocked_after_s: 30.0,
         ..EpisodeLimits::default()
     };
-    let (summary, _) = run(&config(2, limits), &mut |_| Box::new(Stands), &mut |_| {
-        Ok(())
-    });
+    let (summary, _) = run(
+        &config(2, limits),
+        &mut |_, _| Box::new(Stands),
+        &mut |_| Ok(()),
+    );
     assert_eq!(summary.end, Some(EpisodeEnd::Blocked));
     assert_eq!(summary.infractions.len(), 1);
     let event = &summary.infractions[0];
@@ -270,7 +273,7 @@ fn standing_still_forever_is_blocked_after_the_threshold() {
 fn leaving_the_route_ends_the_episode() {
     let (summary, _) = run(
         &config(2, EpisodeLimits::default()),
-        &mut |_| Box::new(Circles),
+        &mut |_, _| Box::new(Circles),
         &mut |_| Ok(()),
     );
     // Circling at full lock stays within one turning circle: it either deviates (a circle of

@@ -29,6 +29,7 @@ fn the_benchmark_command_writes_its_table() {
     );
     let table = std::fs::read_to_string(work.join("performance.md")).unwrap();
     for row in [
+        "policy protocol overhead per step",
         "collection: recorded 4 Hz frames per second, 1 worker",
         "collection: 2 workers on 2 cores",
         "collection: frames per second per core, every core busy",

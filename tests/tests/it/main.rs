@@ -6,6 +6,7 @@ mod expert_quality;
 mod faults;
 #[cfg(feature = "rerun")]
 mod inspect;
+mod policy;
 mod shards;
 mod transfuser;
 mod vehicles;

@@ -1,0 +1,95 @@
+//! The evaluation's report: the per-vehicle table (episodes, failed, clean, RC, IP, DS,
+//! infractions by kind) over the episodes that ran, and the failures with their messages.
+
+use std::collections::BTreeMap;
+use std::io::Write;
+
+use super::worker::PolicyResult;
+
+/// Writes the table, then one line per failed episode.
+pub fn write_table(out: &mut impl Write, results: &[PolicyResult]) -> std::io::Result<()> {
+    let mut order: Vec<&str> = Vec::new();
+    let mut by_vehicle: BTreeMap<&str, Vec<&PolicyResult>> = BTreeMap::new();
+    for r in results {
+        if !by_vehicle.contains_key(r.vehicle.as_str()) {
+            order.push(&r.vehicle);
+        }
+        by_vehicle.entry(&r.vehicle).or_default().push(r);
+    }
+    writeln!(
+        out,
+        "| vehicle | episodes | failed | clean | RC | IP | DS | completed | infractions |\n| --- | --- | --- | --- | --- | --- | --- | --- | --- |"
+    )?;
+    for vehicle in order {
+        let all = &by_vehicle[vehicle];
+        let ran: Vec<_> = all.iter().filter_map(|r| r.summary.as_ref()).collect();
+        let mean = |f: fn(&crate::episode::EpisodeSummary) -> f64| {
+            if ran.is_empty() {
+                "-".to_owned()
+            } else {
+                format!(
+                    "{:.1}",
+                    ran.iter().map(|e| f(e)).sum::<f64>() / ran.len() as f64
+                )
+            }
+        };
+        let ip = if ran.is_empty() {
+            "-".to_owned()
+        } else {
+            format!(
+                "{:.3}",
+                ran.iter().map(|e| e.scores.infraction_penalty).sum::<f64>() / ran.len() as f64
+            )
+        };
+        let mut kinds: BTreeMap<String, usize> = BTreeMap::new();
+        for e in &ran {
+            for i in &e.infractions {
+                *kinds.entry(format!("{:?}", i.kind)).or_default() += 1;
+            }
+        }
+        let mut infractions: Vec<String> = kinds.iter().map(|(k, c)| format!("{k} x{c}")).collect();
+        // Driving outside the lane lowers IP without an infraction event (leaderboard).
+        let outside: f64 = ran.iter().map(|e| e.scores.outside_lane_pct).sum::<f64>();
+        if outside > 0.0 {
+            infractions.push(format!("outside lane {:.1} %", outside / ran.len() as f64));
+        }
+        let infractions = if infractions.is_empty() {
+            "-".to_owned()
+        } else {
+            infractions.join(", ")
+        };
+        writeln!(
+            out,
+            "| {vehicle} | {} | {} | {} | {} | {ip} | {} | {} | {infractions} |",
+            all.len(),
+            all.len() - ran.len(),
+            ran.iter().filter(|e| e.scores.is_clean()).count(),
+            mean(|e| e.scores.route_completion),
+            mean(|e| e.scores.driving_score),
+            ran.iter()
+                .filter(|e| e.end == Some(crate::infractions::EpisodeEnd::Completed))
+                .count(),
+        )?;
+    }
+    let failed: Vec<&PolicyResult> = results.iter().filter(|r| r.summary.is_none()).collect();
+    let clean = results
+        .iter()
+        .filter_map(|r| r.summary.as_ref())
+        .filter(|s| s.scores.is_clean())
+        .count();
+    writeln!(
+        out,
+        "\n{clean} of {} episodes clean, {} failed (RC, IP and DS are over the episodes that ran)",
+        results.len(),
+        failed.len()
+    )?;
+    for r in failed {
+        writeln!(
+            out,
+            "failed: {}: {}",
+            r.episode,
+            r.error.as_deref().unwrap_or("")
+        )?;
+    }
+    Ok(())
+}

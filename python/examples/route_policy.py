@@ -1,0 +1,35 @@
+"""A route-following policy for `mvcollect evaluate --policy`: waypoints along the observation's
+dense route at a fixed speed, blind to traffic and lights. It shows the protocol end to end and
+gives the fixed controller's behaviour on every vehicle without a model.
+
+    mvcollect evaluate --vehicle-set train --policy 'python3 python/examples/route_policy.py --speed-mps 5'
+"""
+import argparse
+import os
+import sys
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
+
+import numpy as np  # noqa: E402
+
+from mvdata_policy import serve, waypoints_along  # noqa: E402
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--speed-mps", type=float, default=5.0)
+    args = parser.parse_args()
+
+    def act(obs):
+        route = obs["route"]
+        ahead = route[route[:, 0] > 0.0]
+        if len(ahead) == 0:
+            # At the route's end: stay where it ends (the controller brakes).
+            ahead = route[-1:] if len(route) else np.zeros((1, 2))
+        return {"waypoints": waypoints_along(ahead, args.speed_mps).astype(np.float32)}
+
+    serve(act, name=f"route-follower {args.speed_mps} m/s")
+
+
+if __name__ == "__main__":
+    main()

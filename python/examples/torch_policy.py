@@ -1,0 +1,41 @@
+"""Evaluate a PyTorch waypoint model trained on mvdata shards: each observation is turned into
+tensors exactly as `torch_dataset.MVDataset` feeds a training batch (`sample_tensors`), the
+model predicts waypoints, and mvdata's fixed controller drives with them.
+
+    mvcollect evaluate --vehicle-set holdout --shards shards/ \
+        --policy 'python3 python/examples/torch_policy.py --model model.pt'
+
+`--model` is a TorchScript file (torch.jit.save) whose forward takes the batch dict of
+`sample_tensors` (each tensor with a leading batch dimension of 1) and returns waypoints
+[1, N, 2] in the ego frame (x forward, y left, 0.25 s apart), as the labels of the shards.
+It needs torch and Pillow.
+"""
+import argparse
+import os
+import sys
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
+
+import torch  # noqa: E402
+
+from mvdata_policy import serve  # noqa: E402
+from torch_dataset import sample_tensors  # noqa: E402
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--model", required=True, help="TorchScript model file")
+    args = parser.parse_args()
+    model = torch.jit.load(args.model, map_location="cpu").eval()
+
+    @torch.no_grad()
+    def act(obs):
+        batch = {k: v.unsqueeze(0) for k, v in sample_tensors(obs).items()}
+        waypoints = model(batch)[0]
+        return {"waypoints": waypoints.float().numpy()}
+
+    serve(act, name=f"torch {os.path.basename(args.model)}")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,129 @@
+"""Serve a driving policy to `mvcollect evaluate --policy` (docs/evaluation.md), with only
+msgpack and numpy.
+
+    from mvdata_policy import serve
+
+    def act(obs):
+        # obs: the fields of a shard sample without its labels, plus `step` and `route`
+        return {"waypoints": my_model(obs)}      # float [N >= 4, 2], ego frame, 0.25 s apart
+
+    serve(act, name="my-model")
+
+The protocol: MessagePack maps, each preceded by its length (4 bytes, little-endian), on stdin
+(from mvdata) and stdout (to mvdata). `serve` answers mvdata's hello, calls `on_episode` /
+`on_episode_end` (if given) at episode boundaries, and `act` for every observation. Whatever the
+policy prints after importing this module goes to stderr: stdout carries only the protocol.
+
+An observation holds rgb_jpeg (bytes), lidar_bev uint8 [2, 256, 256], target_point float32 [2],
+command int, speed float (m/s), physics / physics_raw float32 [D], physics_mask uint8 [D],
+vehicle, episode, time_s, step (20 Hz) and route float32 [K <= 20, 2] (dense route points 1 m
+apart, ego frame). An action is a dict with `waypoints` (and optionally `target_speed_mps`), or
+with `control` = {throttle, steer, brake} (steer positive left).
+"""
+import struct
+import sys
+
+import msgpack
+import numpy as np
+
+PROTOCOL = "mvdata-policy"
+PROTOCOL_VERSION = 1
+
+# The protocol owns stdout: from the moment this module is imported, whatever the policy prints
+# (print(), a library's progress output) goes to stderr, and `serve` writes to the real stdout.
+_PROTOCOL_OUT = sys.stdout.buffer
+sys.stdout = sys.stderr
+
+
+def decode_array(a):
+    """A {dtype, shape, data} map as a numpy array (little-endian)."""
+    return np.frombuffer(a["data"], dtype=np.dtype(a["dtype"]).newbyteorder("<")).reshape(a["shape"])
+
+
+def encode_array(a, dtype="<f4"):
+    """A numpy array as a {dtype, shape, data} map."""
+    a = np.ascontiguousarray(a, dtype=dtype)
+    return {"dtype": a.dtype.name, "shape": list(a.shape), "data": a.tobytes()}
+
+
+def read_message(stream):
+    """The next message, or None at the end of the stream."""
+    head = stream.read(4)
+    if len(head) < 4:
+        return None
+    (length,) = struct.unpack("<I", head)
+    body = stream.read(length)
+    if len(body) < length:
+        return None
+    return msgpack.unpackb(body, raw=False)
+
+
+def write_message(stream, message):
+    body = msgpack.packb(message, use_bin_type=True)
+    stream.write(struct.pack("<I", len(body)))
+    stream.write(body)
+    stream.flush()
+
+
+def decode_observation(message):
+    """An observation message with its arrays as numpy arrays."""
+    return {k: decode_array(v) if isinstance(v, dict) and "dtype" in v else v for k, v in message.items()}
+
+
+def encode_action(action):
+    """An action dict as its message: numpy waypoints become a float32 array."""
+    out = {"type": "action"}
+    if "control" in action:
+        c = action["control"]
+        out["control"] = {k: float(c[k]) for k in ("throttle", "steer", "brake")}
+        return out
+    wp = action["waypoints"]
+    out["waypoints"] = encode_array(wp) if isinstance(wp, np.ndarray) else [[float(x), float(y)] for x, y in wp]
+    if action.get("target_speed_mps") is not None:
+        out["target_speed_mps"] = float(action["target_speed_mps"])
+    return out
+
+
+def serve(act, name="policy", on_episode=None, on_episode_end=None, stdin=None, stdout=None):
+    """Answers mvdata until it says bye or closes the pipe. `act(obs) -> action`."""
+    stdin = stdin or sys.stdin.buffer
+    stdout = stdout or _PROTOCOL_OUT
+    hello = read_message(stdin)
+    if hello is None:
+        return
+    if hello.get("type") != "hello" or hello.get("protocol") != PROTOCOL:
+        raise RuntimeError(f"expected mvdata's hello, got {hello!r:.200}")
+    if hello.get("protocol_version") != PROTOCOL_VERSION:
+        raise RuntimeError(f"mvdata speaks protocol version {hello.get('protocol_version')}, this helper {PROTOCOL_VERSION}")
+    write_message(stdout, {"type": "hello", "protocol_version": PROTOCOL_VERSION, "name": name})
+    while True:
+        message = read_message(stdin)
+        if message is None or message["type"] == "bye":
+            return
+        kind = message["type"]
+        if kind == "episode":
+            if on_episode:
+                on_episode(message)
+        elif kind == "episode_end":
+            if on_episode_end:
+                on_episode_end(message)
+        elif kind == "observation":
+            write_message(stdout, encode_action(act(decode_observation(message))))
+        else:
+            raise RuntimeError(f"unknown message type {kind!r}")
+
+
+def waypoints_along(route, speed_mps, count=8, interval_s=0.25):
+    """`count` points along the polyline from the ego (0, 0) through `route` [K, 2], spaced by
+    speed_mps * interval_s; past the route's end they continue along its last segment."""
+    path = np.vstack([np.zeros((1, 2)), np.asarray(route, dtype=np.float64).reshape(-1, 2)])
+    seg = np.linalg.norm(np.diff(path, axis=0), axis=1)
+    s = np.concatenate([[0.0], np.cumsum(seg)])
+    want = speed_mps * interval_s * np.arange(1, count + 1)
+    points = np.stack([np.interp(want, s, path[:, 0]), np.interp(want, s, path[:, 1])], axis=1)
+    beyond = want > s[-1]
+    if beyond.any():
+        last = np.nonzero(seg > 1e-9)[0]
+        direction = (path[last[-1] + 1] - path[last[-1]]) / seg[last[-1]] if len(last) else np.array([1.0, 0.0])
+        points[beyond] = path[-1] + (want[beyond] - s[-1])[:, None] * direction
+    return points

@@ -1,0 +1,286 @@
+//! `mvcollect evaluate --policy`: learned-policy processes drive vehicles through the fixed
+//! waypoint controller, are scored, recorded, and fail one episode at a time.
+
+use std::path::Path;
+use std::process::Command;
+
+use mvdata_tests::{binary, episode_hashes, mvcollect, python, vehicle_file, workspace_root};
+
+fn policy_command(script: &Path, args: &[&str]) -> String {
+    let mut command = format!("'{}' '{}'", python().display(), script.display());
+    for a in args {
+        command.push_str(&format!(" '{a}'"));
+    }
+    command
+}
+
+fn route_policy() -> String {
+    policy_command(
+        &workspace_root().join("python/examples/route_policy.py"),
+        &["--speed-mps", "5"],
+    )
+}
+
+fn test_policy(name: &str) -> std::path::PathBuf {
+    workspace_root().join("tests/python/policies").join(name)
+}
+
+/// World options of these tests: one 80 m route, light traffic.
+const WORLD: [&str; 8] = [
+    "--routes",
+    "1",
+    "--route-length-m",
+    "80",
+    "--traffic",
+    "10",
+    "--seed",
+    "3",
+];
+
+fn evaluate(
+    vehicles: &str,
+    cache: &Path,
+    policy: &str,
+    extra: &[&str],
+) -> (Option<i32>, String, String) {
+    let cache = cache.to_string_lossy().into_owned();
+    let mut args = vec![
+        "evaluate",
+        "--vehicle-set",
+        vehicles,
+        "--town-cache",
+        cache.as_str(),
+        "--policy",
+        policy,
+    ];
+    args.extend(WORLD);
+    args.extend(extra);
+    mvcollect(&args)
+}
+
+#[test]
+fn a_route_following_policy_completes_its_routes_and_sees_what_the_shards_hold() {
+    // The PyTorch example and the transform it shares with training at least compile (torch
+    // itself is not installed for the tests).
+    let out = Command::new(python())
+        .args(["-m", "py_compile"])
+        .arg(workspace_root().join("python/examples/torch_policy.py"))
+        .arg(workspace_root().join("python/torch_dataset.py"))
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let dir = tempfile::tempdir().unwrap();
+    let cache = dir.path().join("towns");
+    // A car and the firetruck (12 t, 10 m): the same fixed controller drives both.
+    let vehicles = vehicle_file(
+        dir.path(),
+        "vehicles.toml",
+        &["vehicle.lincoln.mkz_2017", "vehicle.carlamotors.firetruck"],
+    );
+    let first = dir.path().join("first");
+    let (code, table, stderr) = evaluate(
+        &vehicles,
+        &cache,
+        &route_policy(),
+        &["--record", first.to_str().unwrap(), "--jobs", "2"],
+    );
+    assert_eq!(code, Some(0), "{stderr}");
+    // The table: both vehicles complete their route (a 5 m/s route follower on an 80 m route
+    // with light traffic), none failed.
+    for vehicle in ["vehicle.lincoln.mkz_2017", "vehicle.carlamotors.firetruck"] {
+        let row = table
+            .lines()
+            .find(|l| l.starts_with(&format!("| {vehicle} |")))
+            .unwrap_or_else(|| panic!("no row for {vehicle} in\n{table}"));
+        let cells: Vec<&str> = row.split('|').map(str::trim).collect();
+        assert_eq!(cells[2], "1", "episodes: {row}");
+        assert_eq!(cells[3], "0", "failed: {row}");
+        assert_eq!(cells[5], "100.0", "RC: {row}");
+        assert_eq!(cells[8], "1", "completed: {row}");
+    }
+    assert!(table.contains("0 failed"), "{table}");
+    assert!(stderr.contains("[2/2]"), "progress: {stderr}");
+
+    // The recorded episodes make shards like collected ones.
+    let shards = dir.path().join("shards");
+    let out = Command::new(binary("mvdata-preprocess", "mvprep"))
+        .args([
+            "shards",
+            first.to_str().unwrap(),
+            "-o",
+            shards.to_str().unwrap(),
+        ])
+        .args(["--val-fraction", "0.5", "--jobs", "1"])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+
+    // Again with the dataset's normalisation, one worker, dumping what the policy saw.
+    let second = dir.path().join("second");
+    let dump = dir.path().join("observations.msgpack");
+    let (code, json, stderr) = evaluate(
+        &vehicles,
+        &cache,
+        &policy_command(&test_policy("dump_policy.py"), &[dump.to_str().unwrap()]),
+        &[
+            "--record",
+            second.to_str().unwrap(),
+            "--shards",
+            shards.to_str().unwrap(),
+            "--json",
+        ],
+    );
+    assert_eq!(code, Some(0), "{stderr}");
+    let results: Vec<serde_json::Value> = serde_json::from_str(&json).unwrap();
+    assert_eq!(results.len(), 2);
+    for r in &results {
+        assert_eq!(r["summary"]["end"], "completed", "{r}");
+        assert!(r["error"].is_null());
+    }
+    // Same policy outputs and seed: the same files, whatever the number of workers.
+    let (a, b) = (episode_hashes(&first), episode_hashes(&second));
+    assert_eq!(a.len(), 2);
+    assert_eq!(a, b, "episodes differ between --jobs 2 and --jobs 1");
+
+    // Every shard sample was an observation of the policy, field for field.
+    let out = Command::new(python())
+        .arg(workspace_root().join("tests/python/check_policy_observations.py"))
+        .args([&dump, &shards])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let report: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(report["mismatch_count"], 0, "{report}");
+    assert_eq!(report["missing_count"], 0, "{report}");
+    // 80 m at 5 m/s: about 16 s, 2.5 s skipped and 2 s of label horizon: ~45 samples each.
+    assert!(report["compared"].as_u64().unwrap() >= 40, "{report}");
+
+    // The policy's answers are recorded on their own topic, one per step, read back with the
+    // official MCAP readers; nothing else is amiss in the files.
+    let out = Command::new(python())
+        .arg(workspace_root().join("tests/python/read_episodes.py"))
+        .arg(&second)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let report: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    for (episode, e) in report.as_object().unwrap() {
+        assert_eq!(e["problems"], serde_json::json!([]), "{episode}: {e}");
+        let counts = &e["counts"];
+        assert!(
+            counts["/ego/state"].as_u64().unwrap() > 200,
+            "{episode}: {counts}"
+        );
+        assert_eq!(
+            counts["/policy/action"], counts["/ego/state"],
+            "{episode}: {counts}"
+        );
+    }
+}
+
+#[test]
+fn a_policy_that_returns_garbage_exits_or_hangs_fails_only_its_episode() {
+    let dir = tempfile::tempdir().unwrap();
+    let cache = dir.path().join("towns");
+    let vehicles = vehicle_file(
+        dir.path(),
+        "vehicles.toml",
+        &[
+            "vehicle.audi.tt",
+            "vehicle.mini.cooper_s",
+            "vehicle.toyota.prius",
+            "vehicle.lincoln.mkz_2017",
+        ],
+    );
+    let (code, json, stderr) = evaluate(
+        &vehicles,
+        &cache,
+        &policy_command(&test_policy("misbehaving_policy.py"), &[]),
+        &["--policy-timeout-s", "2", "--json"],
+    );
+    assert_eq!(code, Some(3), "an episode failed: exit 3\n{stderr}");
+    let results: Vec<serde_json::Value> = serde_json::from_str(&json).unwrap();
+    let by_vehicle = |id: &str| {
+        results
+            .iter()
+            .find(|r| r["vehicle"] == id)
+            .unwrap_or_else(|| panic!("no result for {id}"))
+    };
+    let error = |id: &str| by_vehicle(id)["error"].as_str().unwrap_or("").to_owned();
+    let nan = error("vehicle.audi.tt");
+    assert!(nan.contains("returned waypoint 0 = (NaN, NaN)"), "{nan}");
+    assert!(nan.contains("at 2.00 s"), "{nan}");
+    let exited = error("vehicle.mini.cooper_s");
+    assert!(
+        exited.contains("the policy exited (exit status 7)"),
+        "{exited}"
+    );
+    assert!(
+        exited.contains("misbehaving: vehicle.mini.cooper_s exit"),
+        "stderr tail: {exited}"
+    );
+    let hung = error("vehicle.toyota.prius");
+    assert!(hung.contains("did not answer within 2 s"), "{hung}");
+    // The policy was started again after each failure; the last vehicle drove its route.
+    let fine = by_vehicle("vehicle.lincoln.mkz_2017");
+    assert!(fine["error"].is_null(), "{fine}");
+    assert_eq!(fine["summary"]["end"], "completed", "{fine}");
+    assert!(
+        stderr.contains("[policy w0] misbehaving: vehicle.audi.tt nan"),
+        "{stderr}"
+    );
+    assert!(
+        stderr.contains("[policy w0] a policy that prints to stdout"),
+        "{stderr}"
+    );
+}
+
+#[test]
+fn a_policy_that_cannot_start_or_speaks_another_version_fails_with_a_message() {
+    let dir = tempfile::tempdir().unwrap();
+    let cache = dir.path().join("towns");
+    let vehicles = vehicle_file(
+        dir.path(),
+        "vehicles.toml",
+        &["vehicle.lincoln.mkz_2017", "vehicle.toyota.prius"],
+    );
+    let (code, json, stderr) = evaluate(&vehicles, &cache, "exit 5", &["--json"]);
+    assert_eq!(code, Some(3), "{stderr}");
+    let results: Vec<serde_json::Value> = serde_json::from_str(&json).unwrap();
+    assert_eq!(results.len(), 2);
+    for r in &results {
+        let e = r["error"].as_str().unwrap();
+        assert!(
+            e.contains("starting the policy: the policy exited (exit status 5)"),
+            "{e}"
+        );
+    }
+    let other_version = format!(
+        "{} -c \"import sys, struct, msgpack; sys.stdin.buffer.read(4); b = msgpack.packb({{'type': 'hello', 'protocol_version': 99}}); sys.stdout.buffer.write(struct.pack('<I', len(b)) + b); sys.stdout.flush(); sys.stdin.read()\"",
+        python().display()
+    );
+    let (code, json, _) = evaluate(&vehicles, &cache, &other_version, &["--json"]);
+    assert_eq!(code, Some(3));
+    let results: Vec<serde_json::Value> = serde_json::from_str(&json).unwrap();
+    let e = results[0]["error"].as_str().unwrap();
+    assert!(
+        e.contains("the policy speaks protocol version 99; mvdata speaks 1"),
+        "{e}"
+    );
+}
