@@ -94,12 +94,12 @@ def as_bytes(list_scalar):
 
 
 def read_mcap(path):
-    frames = {"rgb": [], "bev": [], "points": [], "bev_semantic": []}
+    frames = {"rgb": [], "bev": [], "points": [], "bev_semantic": [], "policy": []}
     poses = []
     with open(path, "rb") as f:
         reader = make_reader(f, decoder_factories=[DecoderFactory()])
         topics = ["/camera/front/rgb", "/lidar/bev", "/lidar/points", "/ego/state", "/vehicle/physics",
-                  "/bev/semantic"]
+                  "/bev/semantic", "/policy/action"]
         for _, channel, message, m in reader.iter_decoded_messages(topics=topics, log_time_order=True):
             if channel.topic == "/camera/front/rgb":
                 frames["rgb"].append(bytes(m.data))
@@ -108,6 +108,8 @@ def read_mcap(path):
                 frames["bev"].append(np.transpose(grid, (2, 0, 1)).copy())
             elif channel.topic == "/bev/semantic":
                 frames["bev_semantic"].append(np.frombuffer(m.data, np.uint8).reshape(256, 256).copy())
+            elif channel.topic == "/policy/action":
+                frames["policy"].append([(w.x, w.y) for w in m.waypoints_ego_m])
             elif channel.topic == "/lidar/points":
                 frames["points"].append(len(m.data) // m.point_stride)
             elif channel.topic == "/ego/state":
@@ -133,6 +135,12 @@ def check_episode(rrd, mcap_path):
         check(rec.count("/" + p) == n_frames, f"{p}: {rec.count('/' + p)} rows for {n_frames} frames")
     for p in per_step:
         check(rec.count("/" + p) == n_steps, f"{p}: {rec.count('/' + p)} rows for {n_steps} steps")
+    # A learned policy's waypoints, every step it drove (none in collected episodes).
+    check(rec.count("/world/ego/policy_waypoints") == len(frames["policy"]),
+          f"policy waypoints: {rec.count('/world/ego/policy_waypoints')} rows for {len(frames['policy'])} answers")
+    for k in range(0, len(frames["policy"]), 53):
+        got = np.asarray(rec.row("/world/ego/policy_waypoints", k, "Points3D:positions").as_py())[:, :2]
+        check(np.allclose(got, np.asarray(frames["policy"][k]), atol=1e-4), f"step {k}: the policy's waypoints")
     # Sensor rows sit at steps 0, 5, 10, ...
     check(rec.times("/camera/rgb") == [5 * k for k in range(n_frames)], "camera rows every 5th step")
 
@@ -177,7 +185,7 @@ def check_episode(rrd, mcap_path):
     check(physics.id in doc and "physics vector" in doc.lower(), "the physics document names the vehicle")
     check(rec.count("/episode/summary") == 1, "one summary")
     views = rec.check_layout(rrd)
-    return {"frames": n_frames, "views": views, "steps": n_steps, "lanes": len(lanes),
+    return {"frames": n_frames, "views": views, "steps": n_steps, "policy_answers": len(frames["policy"]), "lanes": len(lanes),
             "max_pose_error_m": max_pose_error, "entities": sorted(rec.rows) + sorted(rec.static)}
 
 

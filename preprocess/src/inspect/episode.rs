@@ -10,7 +10,7 @@ use prost::Message;
 use mvdata_schemas::proto::foxglove_messages as fg;
 use mvdata_schemas::proto::mv;
 
-use super::style::{self, PLAN_COLOR, TARGET_COLOR, WAYPOINT_COLOR};
+use super::style::{self, PLAN_COLOR, POLICY_COLOR, TARGET_COLOR, WAYPOINT_COLOR};
 use super::{InspectError, Sink};
 use crate::episode::{
     EpisodeError, MessageError, PoseSample, check_magic, for_each_message, for_each_message_of,
@@ -38,6 +38,7 @@ mod paths {
     pub const LIDAR: &str = "world/ego/lidar";
     pub const PLAN: &str = "world/ego/plan";
     pub const AIM: &str = "world/ego/aim_point";
+    pub const POLICY: &str = "world/ego/policy_waypoints";
     pub const ROUTE: &str = "world/ego/route";
     pub const TARGETS: &str = "world/ego/target_points";
     pub const WAYPOINTS: &str = "world/ego/waypoints";
@@ -316,6 +317,9 @@ impl Logger<'_> {
             topics::EGO_STATE => self.ego_state(&mv::EgoState::decode(data).map_err(bad)?),
             topics::EGO_CONTROL => self.control(&mv::EgoControl::decode(data).map_err(bad)?),
             topics::EXPERT_PLAN => self.plan(&mv::ExpertPlan::decode(data).map_err(bad)?),
+            topics::POLICY_ACTION => {
+                self.policy_action(&mv::PolicyAction::decode(data).map_err(bad)?)
+            }
             topics::ROUTE_TARGET => self.target(&mv::RouteTarget::decode(data).map_err(bad)?),
             topics::VEHICLE_PHYSICS => {
                 self.physics(&mv::VehiclePhysics::decode(data).map_err(bad)?)
@@ -390,6 +394,32 @@ impl Logger<'_> {
             &rerun::Points3D::new([[aim.x as f32, aim.y as f32, 0.1]])
                 .with_colors([PLAN_COLOR])
                 .with_radii([0.3]),
+        )
+    }
+
+    /// A learned policy's waypoints (episodes of `mvcollect evaluate --policy --record`), next to
+    /// the waypoints the vehicle then drove.
+    fn policy_action(&self, a: &mv::PolicyAction) -> Result<(), InspectError> {
+        let points: Vec<[f32; 3]> = a
+            .waypoints_ego_m
+            .iter()
+            .map(|p| [p.x as f32, p.y as f32, 0.15])
+            .collect();
+        let label = match (a.has_control, a.has_target_speed) {
+            (true, _) => "policy: direct controls".to_owned(),
+            (false, true) => format!("policy, {:.1} m/s asked", a.target_speed_mps),
+            (false, false) => format!("policy, {:.1} m/s", a.desired_speed_mps),
+        };
+        let n = points.len();
+        self.log(
+            paths::POLICY,
+            &rerun::Points3D::new(points)
+                .with_colors([POLICY_COLOR])
+                .with_radii([0.2])
+                .with_labels(
+                    std::iter::once(label)
+                        .chain(std::iter::repeat_n(String::new(), n.saturating_sub(1))),
+                ),
         )
     }
 

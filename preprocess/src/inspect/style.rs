@@ -63,6 +63,8 @@ fn annotations(classes: &[SemanticClass]) -> rerun::AnnotationContext {
 pub const WAYPOINT_COLOR: rerun::Color = rerun::Color(rerun::Rgba32::from_rgb(255, 200, 0));
 pub const TARGET_COLOR: rerun::Color = rerun::Color(rerun::Rgba32::from_rgb(255, 40, 200));
 pub const PLAN_COLOR: rerun::Color = rerun::Color(rerun::Rgba32::from_rgb(0, 200, 255));
+/// A learned policy's waypoints.
+pub const POLICY_COLOR: rerun::Color = rerun::Color(rerun::Rgba32::from_rgb(120, 255, 80));
 
 /// The RoadOption name of a command.
 pub fn command_name(command: u32) -> &'static str {

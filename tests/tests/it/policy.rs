@@ -192,6 +192,8 @@ fn a_route_following_policy_completes_its_routes_and_sees_what_the_shards_hold()
             "{episode}: {counts}"
         );
     }
+    #[cfg(feature = "rerun")]
+    policy_waypoints_show_in_rerun(&second, dir.path());
 }
 
 #[test]
@@ -283,4 +285,38 @@ fn a_policy_that_cannot_start_or_speaks_another_version_fails_with_a_message() {
         e.contains("the policy speaks protocol version 99; mvdata speaks 1"),
         "{e}"
     );
+}
+
+/// Rerun shows what the policy wanted next to what the vehicle did: its waypoints on their own
+/// entity, every step, equal to the recorded ones (checked with the Rerun SDK).
+#[cfg(feature = "rerun")]
+fn policy_waypoints_show_in_rerun(recorded: &Path, dir: &Path) {
+    let entry = &mvdata_tests::manifest(recorded)[0];
+    let episode = recorded.join(entry["path"].as_str().unwrap());
+    let rrd = dir.join("policy.rrd");
+    let out = Command::new(binary("mvdata-preprocess", "mvprep"))
+        .arg("rerun")
+        .arg(&episode)
+        .arg("-o")
+        .arg(&rrd)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let out = Command::new(python())
+        .arg(workspace_root().join("tests/python/check_rrd.py"))
+        .arg("episode")
+        .args([&rrd, &episode])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let report: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(report["policy_answers"], report["steps"], "{report}");
 }
