@@ -15,7 +15,7 @@ export SUMO_HOME="${SUMO_HOME:-$(scripts/sumo-home.sh)}"
 if [ $# -eq 0 ]; then set -- --vehicle-set catalogue; fi
 
 if [ ! -x target/release/mvcollect ]; then
-  say "building mvcollect (release; about 5 min the first time on 2 cores)"
+  say "building mvcollect (release; about 4 to 5 min the first time on 2 cores)"
 fi
 cargo build --release --locked -p mvdata-collector --bin mvcollect >&2
 say "ready after $((SECONDS - started)) s; running: mvcollect $*"
