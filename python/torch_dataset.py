@@ -1,6 +1,6 @@
-"""A PyTorch Dataset over mvdata shards (an example: it needs torch and Pillow, which the tests
-do not install). The physics vector and its mask are the conditioning input of MVAdapt-style
-models.
+"""A PyTorch Dataset over mvdata shards (an example: it needs torch and Pillow; the tests run it
+with Debian's python3-torch and python3-pil for the system Python). The physics vector and its
+mask are the conditioning input of MVAdapt-style models.
 
     from torch.utils.data import DataLoader
     loader = DataLoader(MVDataset("shards/", "train"), batch_size=32, shuffle=True, num_workers=4)
@@ -11,11 +11,12 @@ import numpy as np
 import torch
 from PIL import Image
 
-from mvdata_shards import ShardDataset
-
 
 class MVDataset(torch.utils.data.Dataset):
     def __init__(self, root, split="train"):
+        # The shard reader (zstandard) only for datasets: `sample_tensors` does without it.
+        from mvdata_shards import ShardDataset
+
         self.shards = ShardDataset(root, split)
 
     def __len__(self):

@@ -4,7 +4,7 @@
 # against, the tools that build libjpeg-turbo and the zstd library (apt-get), and a
 # project-local venv (.venv) with SUMO (eclipse-sumo from PyPI) and the policy helper's msgpack
 # and numpy. `--test` also installs the Python readers the tests and the benchmark use
-# (scripts/requirements.txt). Seconds when already done.
+# (scripts/requirements.txt) and Debian's python3-torch. Seconds when already done.
 #
 #   scripts/bootstrap.sh [--test]
 #
@@ -42,4 +42,10 @@ if ! cat "$requirements" "$root/scripts/requirements-run.txt" | cmp -s - "$stamp
   log "installing Python packages from scripts/$(basename "$requirements")"
   "$venv/bin/python" -m pip install --quiet --disable-pip-version-check -r "$requirements" >&2
   cat "$requirements" "$root/scripts/requirements-run.txt" > "$stamp"
+fi
+
+# 3. With `--test`: Debian's CPU PyTorch and Pillow for the system Python, which the test of
+#    python/examples/torch_policy.py runs (PyPI's torch would pull about 3 GB of CUDA libraries).
+if [ "${1:-}" = "--test" ]; then
+  "$root/scripts/apt-install.sh" python3-torch python3-pil python3-msgpack
 fi

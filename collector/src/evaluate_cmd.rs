@@ -11,8 +11,8 @@ use mvdata_schemas::physics_bounds::Bounds;
 use mvdata_schemas::{PhysicsLayout, VehicleProfile};
 use mvdata_traffic::{Town, TownSpec};
 
-use crate::cli::{TownKind, WorldArgs};
-use crate::episode::{EpisodeConfig, EpisodeSummary, Flow, run_episode};
+use crate::cli::{SensorArgs, TownKind, WorldArgs};
+use crate::episode::{EpisodeSummary, Flow, run_episode};
 use crate::expert::{Expert, ExpertRules};
 use crate::infractions::{EpisodeEnd, EpisodeLimits};
 use crate::signature::{EpisodeSignature, SignatureTrace};
@@ -112,14 +112,15 @@ pub fn evaluate_traced(
     net_file: &std::path::Path,
     route: usize,
 ) -> Result<(EpisodeSummary, EpisodeSignature)> {
-    let config = EpisodeConfig {
-        profile: profile.clone(),
-        net_file: net_file.to_owned(),
-        seed: world.seed + route as u64,
-        background_vehicles: world.traffic,
-        route_length_m: world.route_length_m,
-        limits: world.limits(),
-    };
+    // The same episode as collection's job for this vehicle and route.
+    let jobs = crate::collect::plan::build_plan(
+        std::slice::from_ref(profile),
+        world,
+        SensorArgs {
+            no_augmented_camera: true,
+        },
+    );
+    let config = jobs[route].episode_config(net_file);
     let mut trace = SignatureTrace::default();
     let (summary, _) = run_episode(
         &config,

@@ -9,7 +9,10 @@ use mvdata_schemas::VehicleProfile;
 use mvdata_traffic::{RoadMap, RouteRequest, Sumo, SumoConfig, Town, TrafficError, plan_route};
 
 use crate::cli::{SensorArgs, WorldArgs};
-use crate::episode::ego_class;
+use crate::episode::{EpisodeConfig, ego_class};
+use crate::infractions::EpisodeLimits;
+use crate::record::recorder::EpisodeMeta;
+use crate::sensors::rig::RigConfig;
 
 /// One episode to record.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -37,6 +40,43 @@ impl EpisodeJob {
     /// The episode file, relative to the output directory.
     pub fn relative_path(&self) -> PathBuf {
         Path::new("episodes").join(format!("{}.mcap", self.episode))
+    }
+
+    /// The episode loop's configuration of this job on `net_file` (its town's network file):
+    /// the one mapping from a job to an episode, for recording and evaluation workers alike.
+    pub fn episode_config(&self, net_file: &Path) -> EpisodeConfig {
+        EpisodeConfig {
+            profile: self.profile.clone(),
+            net_file: net_file.to_owned(),
+            seed: self.seed,
+            background_vehicles: self.traffic,
+            route_length_m: self.route_length_m,
+            limits: EpisodeLimits {
+                blocked_after_s: self.blocked_after_s,
+                ..EpisodeLimits::default()
+            },
+        }
+    }
+
+    /// What identifies the episode in its file.
+    pub fn meta(&self, net_file: &Path) -> EpisodeMeta {
+        EpisodeMeta {
+            episode: self.episode.clone(),
+            town: self.town.name(),
+            seed: self.seed,
+            route_index: self.route_index,
+            route_length_m: self.route_length_m,
+            net_file: net_file.to_owned(),
+        }
+    }
+
+    /// The sensors recorded: TransFuser++'s rig at the vehicle's mounts, with or without the
+    /// augmented camera.
+    pub fn rig_config(&self) -> RigConfig {
+        RigConfig {
+            augmented_camera: self.augmented_camera,
+            ..RigConfig::transfuser(&self.profile)
+        }
     }
 
     /// The ego route this episode drives (its worker plans the same).

@@ -8,11 +8,9 @@ use serde::{Deserialize, Serialize};
 
 use mvdata_schemas::PhysicsLayout;
 
-use crate::episode::{EpisodeConfig, Flow, run_episode};
+use crate::episode::{Flow, run_episode};
 use crate::expert::{Expert, ExpertRules};
-use crate::infractions::EpisodeLimits;
-use crate::record::recorder::{EpisodeMeta, RecordTimings, Recorder, end_name};
-use crate::sensors::rig::RigConfig;
+use crate::record::recorder::{RecordTimings, Recorder, end_name};
 
 use super::plan::EpisodeJob;
 
@@ -54,33 +52,12 @@ pub fn run_job(
     let net_file = job.town.net_file(town_cache)?;
     let relative = job.relative_path();
     let path = out.join(&relative);
-    let meta = EpisodeMeta {
-        episode: job.episode.clone(),
-        town: job.town.name(),
-        seed: job.seed,
-        route_index: job.route_index,
-        route_length_m: job.route_length_m,
-        net_file: net_file.clone(),
-    };
-    let config = EpisodeConfig {
-        profile: job.profile.clone(),
-        net_file,
-        seed: job.seed,
-        background_vehicles: job.traffic,
-        route_length_m: job.route_length_m,
-        limits: EpisodeLimits {
-            blocked_after_s: job.blocked_after_s,
-            ..EpisodeLimits::default()
-        },
-    };
+    let config = job.episode_config(&net_file);
     let mut recorder = Recorder::create(
         &path,
         &job.profile,
-        meta,
-        RigConfig {
-            augmented_camera: job.augmented_camera,
-            ..RigConfig::transfuser(&job.profile)
-        },
+        job.meta(&net_file),
+        job.rig_config(),
         PhysicsLayout::default(),
     )?;
     let profile = job.profile.clone();

@@ -13,12 +13,10 @@ use serde::{Deserialize, Serialize};
 use mvdata_schemas::{PhysicsLayout, physics_bounds::Bounds};
 
 use crate::collect::plan::EpisodeJob;
-use crate::episode::{EpisodeConfig, EpisodeError, EpisodeSummary, Flow, run_episode};
-use crate::infractions::EpisodeLimits;
+use crate::episode::{EpisodeError, EpisodeSummary, Flow, run_episode};
 use crate::record::jpeg::JpegEncoder;
-use crate::record::recorder::{EpisodeMeta, Recorder};
+use crate::record::recorder::Recorder;
 use crate::sensors::camera::CameraConfig;
-use crate::sensors::rig::RigConfig;
 use crate::waypoint_controller::{MIN_WAYPOINTS, WAYPOINT_INTERVAL_S};
 
 use super::driver::{PhysicsInputs, PolicyDriver, PolicyEpisode, ROUTE_POINTS};
@@ -197,34 +195,14 @@ fn episode(
             route_index: job.route_index,
         })
         .map_err(|e| e.to_string())?;
-    let config = EpisodeConfig {
-        profile: job.profile.clone(),
-        net_file: net_file.clone(),
-        seed: job.seed,
-        background_vehicles: job.traffic,
-        route_length_m: job.route_length_m,
-        limits: EpisodeLimits {
-            blocked_after_s: job.blocked_after_s,
-            ..EpisodeLimits::default()
-        },
-    };
+    let config = job.episode_config(&net_file);
     let mut recorder = match &settings.record {
         Some(dir) => Some(
             Recorder::create(
                 &dir.join(job.relative_path()),
                 &job.profile,
-                EpisodeMeta {
-                    episode: job.episode.clone(),
-                    town: job.town.name(),
-                    seed: job.seed,
-                    route_index: job.route_index,
-                    route_length_m: job.route_length_m,
-                    net_file,
-                },
-                RigConfig {
-                    augmented_camera: job.augmented_camera,
-                    ..RigConfig::transfuser(&job.profile)
-                },
+                job.meta(&net_file),
+                job.rig_config(),
                 settings.layout,
             )
             .map_err(|e| format!("starting the episode file: {e}"))?,

@@ -60,19 +60,6 @@ fn evaluate(
 
 #[test]
 fn a_route_following_policy_completes_its_routes_and_sees_what_the_shards_hold() {
-    // The PyTorch example and the transform it shares with training at least compile (torch
-    // itself is not installed for the tests).
-    let out = Command::new(python())
-        .args(["-m", "py_compile"])
-        .arg(workspace_root().join("python/examples/torch_policy.py"))
-        .arg(workspace_root().join("python/torch_dataset.py"))
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
     let dir = tempfile::tempdir().unwrap();
     let cache = dir.path().join("towns");
     // A car and the firetruck (12 t, 10 m): the same fixed controller drives both.
@@ -319,4 +306,41 @@ fn policy_waypoints_show_in_rerun(recorded: &Path, dir: &Path) {
     );
     let report: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     assert_eq!(report["policy_answers"], report["steps"], "{report}");
+}
+
+/// The system Python with Debian's python3-torch, python3-pil and python3-msgpack
+/// (`scripts/bootstrap.sh --test` installs them; PyPI's torch would pull gigabytes of CUDA).
+const TORCH_PYTHON: &str = "/usr/bin/python3";
+
+#[test]
+fn a_pytorch_model_drives_through_the_example_policy() {
+    let dir = tempfile::tempdir().unwrap();
+    let model = dir.path().join("model.pt");
+    let out = Command::new(TORCH_PYTHON)
+        .arg(test_policy("make_torch_model.py"))
+        .arg(&model)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let vehicles = vehicle_file(dir.path(), "vehicles.toml", &["vehicle.lincoln.mkz_2017"]);
+    let policy = format!(
+        "'{TORCH_PYTHON}' '{}' --model '{}'",
+        workspace_root()
+            .join("python/examples/torch_policy.py")
+            .display(),
+        model.display()
+    );
+    let (code, json, stderr) = evaluate(&vehicles, &dir.path().join("towns"), &policy, &["--json"]);
+    assert_eq!(code, Some(0), "{stderr}");
+    let results: Vec<serde_json::Value> = serde_json::from_str(&json).unwrap();
+    let r = &results[0];
+    assert!(r["error"].is_null(), "{r}");
+    // The untrained model heads for the target points at 5 m/s: the vehicle drives on along
+    // its route (steering through TransFuser++'s controller on the model's waypoints).
+    let rc = r["summary"]["scores"]["route_completion"].as_f64().unwrap();
+    assert!(rc > 30.0, "route completion {rc}: {r}");
 }
