@@ -179,7 +179,7 @@ fn evaluate_policy(args: EvaluateArgs) -> Result<ExitCode> {
         }
         if let Some(dir) = &settings.record {
             let job = &policy_jobs[r.index].job;
-            if let Err(e) = manifest::append(&dir.join(manifest::MANIFEST), &manifest_entry(job, r))
+            if let Err(e) = manifest::append(&dir.join(manifest::MANIFEST), &r.manifest_entry(job))
             {
                 manifest_error.lock().expect("lock").get_or_insert(e);
             }
@@ -191,7 +191,7 @@ fn evaluate_policy(args: EvaluateArgs) -> Result<ExitCode> {
         }
         let entries: Vec<_> = results
             .iter()
-            .map(|r| manifest_entry(&policy_jobs[r.index].job, r))
+            .map(|r| r.manifest_entry(&policy_jobs[r.index].job))
             .collect();
         manifest::rewrite(&dir.join(manifest::MANIFEST), &entries)
             .context("writing the manifest")?;
@@ -209,34 +209,6 @@ fn evaluate_policy(args: EvaluateArgs) -> Result<ExitCode> {
     } else {
         ExitCode::SUCCESS
     })
-}
-
-/// The manifest line of a policy episode recorded with `--record`.
-fn manifest_entry(
-    job: &plan::EpisodeJob,
-    r: &policy::worker::PolicyResult,
-) -> manifest::ManifestEntry {
-    let scores = r.summary.as_ref().map(|s| s.scores);
-    manifest::ManifestEntry {
-        episode: job.episode.clone(),
-        path: job.relative_path().to_string_lossy().into_owned(),
-        vehicle: job.profile.id.clone(),
-        town: job.town.name(),
-        route_index: job.route_index,
-        seed: job.seed,
-        status: scores.map_or("failed", |s| s.status()).into(),
-        frames: r.recorded.as_ref().map_or(0, |x| x.frames),
-        route_completion: scores.map_or(0.0, |s| s.route_completion),
-        infraction_penalty: scores.map_or(0.0, |s| s.infraction_penalty),
-        driving_score: scores.map_or(0.0, |s| s.driving_score),
-        sha256: r
-            .recorded
-            .as_ref()
-            .map_or_else(String::new, |x| x.sha256.clone()),
-        bytes: r.recorded.as_ref().map_or(0, |x| x.bytes),
-        attempts: 1,
-        error: r.error.clone(),
-    }
 }
 
 fn run_policy_worker(args: PolicyWorkerArgs) -> Result<ExitCode> {

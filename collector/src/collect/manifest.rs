@@ -6,6 +6,8 @@ use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 
+use super::plan::EpisodeJob;
+
 /// One episode's line.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ManifestEntry {
@@ -27,6 +29,29 @@ pub struct ManifestEntry {
     pub attempts: u32,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub error: Option<String>,
+}
+
+impl ManifestEntry {
+    /// A job's line before it has run (or after it failed `attempts` times).
+    pub fn failed(job: &EpisodeJob, attempts: u32) -> ManifestEntry {
+        ManifestEntry {
+            episode: job.episode.clone(),
+            path: job.relative_path().to_string_lossy().into_owned(),
+            vehicle: job.profile.id.clone(),
+            town: job.town.name(),
+            route_index: job.route_index,
+            seed: job.seed,
+            status: "failed".into(),
+            frames: 0,
+            route_completion: 0.0,
+            infraction_penalty: 0.0,
+            driving_score: 0.0,
+            sha256: String::new(),
+            bytes: 0,
+            attempts,
+            error: None,
+        }
+    }
 }
 
 pub const MANIFEST: &str = "manifest.jsonl";

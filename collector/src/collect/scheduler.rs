@@ -63,26 +63,6 @@ struct Running {
     attempt: u32,
 }
 
-fn entry_for(job: &EpisodeJob, attempts: u32) -> ManifestEntry {
-    ManifestEntry {
-        episode: job.episode.clone(),
-        path: job.relative_path().to_string_lossy().into_owned(),
-        vehicle: job.profile.id.clone(),
-        town: job.town.name(),
-        route_index: job.route_index,
-        seed: job.seed,
-        status: "failed".into(),
-        frames: 0,
-        route_completion: 0.0,
-        infraction_penalty: 0.0,
-        driving_score: 0.0,
-        sha256: String::new(),
-        bytes: 0,
-        attempts,
-        error: None,
-    }
-}
-
 /// Removes files that a crashed run left half-written.
 fn remove_partials(dir: &Path) -> Result<usize> {
     let mut removed = 0;
@@ -248,7 +228,7 @@ pub fn run(jobs: &[EpisodeJob], opts: &RunOptions, interrupted: &AtomicBool) -> 
                         driving_score: result.driving_score,
                         sha256: result.sha256,
                         bytes: result.bytes,
-                        ..entry_for(job, r.attempt)
+                        ..ManifestEntry::failed(job, r.attempt)
                     }
                 }
                 None => {
@@ -271,7 +251,7 @@ pub fn run(jobs: &[EpisodeJob], opts: &RunOptions, interrupted: &AtomicBool) -> 
                     }
                     ManifestEntry {
                         error: Some(error),
-                        ..entry_for(job, r.attempt)
+                        ..ManifestEntry::failed(job, r.attempt)
                     }
                 }
             };

@@ -157,8 +157,7 @@ impl<'p> PolicyDriver<'p> {
 }
 
 fn to_world(ego: Pose2, p: Vec2) -> Vec2 {
-    let (s, c) = ego.yaw_rad.sin_cos();
-    ego.position + Vec2::new(c * p.x - s * p.y, s * p.x + c * p.y)
+    ego.position + p.rotated(ego.yaw_rad)
 }
 
 impl Driver for PolicyDriver<'_> {

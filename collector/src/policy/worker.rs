@@ -12,6 +12,7 @@ use serde::{Deserialize, Serialize};
 
 use mvdata_schemas::{PhysicsLayout, physics_bounds::Bounds};
 
+use crate::collect::manifest::ManifestEntry;
 use crate::collect::plan::EpisodeJob;
 use crate::episode::{EpisodeError, EpisodeSummary, Flow, run_episode};
 use crate::record::jpeg::JpegEncoder;
@@ -106,6 +107,24 @@ pub struct PolicyResult {
 }
 
 impl PolicyResult {
+    /// Its line in the manifest of a `--record` directory.
+    pub fn manifest_entry(&self, job: &EpisodeJob) -> ManifestEntry {
+        let mut entry = ManifestEntry::failed(job, 1);
+        if let Some(s) = &self.summary {
+            entry.status = s.scores.status().into();
+            entry.route_completion = s.scores.route_completion;
+            entry.infraction_penalty = s.scores.infraction_penalty;
+            entry.driving_score = s.scores.driving_score;
+        }
+        if let Some(r) = &self.recorded {
+            entry.frames = r.frames;
+            entry.sha256 = r.sha256.clone();
+            entry.bytes = r.bytes;
+        }
+        entry.error = self.error.clone();
+        entry
+    }
+
     pub fn failed(job: &PolicyJob, error: String) -> PolicyResult {
         PolicyResult {
             index: job.index,
