@@ -13,32 +13,41 @@ from PIL import Image
 
 
 class MVDataset(torch.utils.data.Dataset):
-    def __init__(self, root, split="train"):
+    """`camera=False` leaves the camera out (no JPEG decoded): for models that do not read it."""
+
+    def __init__(self, root, split="train", camera=True):
         # The shard reader (zstandard) only for datasets: `sample_tensors` does without it.
         from mvdata_shards import ShardDataset
 
         self.shards = ShardDataset(root, split)
+        self.camera = camera
 
     def __len__(self):
         return len(self.shards)
 
     def __getitem__(self, k):
         s = self.shards[k]
-        out = sample_tensors(s)
+        out = sample_tensors(s, camera=self.camera)
         out["waypoints"] = torch.from_numpy(s["waypoints"].copy())
+        out["vehicle"] = s["vehicle"]
+        out["episode"] = s["episode"]
         return out
 
 
-def sample_tensors(s):
+def sample_tensors(s, camera=True):
     """A sample's (or a policy observation's) model inputs as tensors: the same transform at
-    training time and in closed-loop evaluation (python/examples/torch_policy.py)."""
-    rgb = np.asarray(Image.open(io.BytesIO(s["rgb_jpeg"])).convert("RGB"))
-    return {
-        "rgb": torch.from_numpy(rgb.copy()).permute(2, 0, 1),            # uint8 [3, H, W]
+    training time and in closed-loop evaluation (python/examples/torch_policy.py). Without
+    `camera`, no `rgb`."""
+    out = {}
+    if camera:
+        rgb = np.asarray(Image.open(io.BytesIO(s["rgb_jpeg"])).convert("RGB"))
+        out["rgb"] = torch.from_numpy(rgb.copy()).permute(2, 0, 1)     # uint8 [3, H, W]
+    out.update({
         "lidar_bev": torch.from_numpy(s["lidar_bev"].astype(np.float32) / 5.0),  # TF++ scaling
         "target_point": torch.from_numpy(s["target_point"].copy()),
         "command": torch.tensor(s["command"] - 1),                         # RoadOption -> 0..5
         "speed": torch.tensor(s["speed"], dtype=torch.float32),
         "physics": torch.from_numpy(s["physics"].copy()),
         "physics_mask": torch.from_numpy(s["physics_mask"].astype(np.float32)),
-    }
+    })
+    return out

@@ -4,9 +4,11 @@
 # against, the tools that build libjpeg-turbo and the zstd library (apt-get), and a
 # project-local venv (.venv) with SUMO (eclipse-sumo from PyPI) and the policy helper's msgpack
 # and numpy. `--test` also installs the Python readers the tests and the benchmark use
-# (scripts/requirements.txt) and Debian's python3-torch. Seconds when already done.
+# (scripts/requirements.txt) and what `--torch` installs: Debian's CPU PyTorch, Pillow, msgpack
+# and zstandard for the system Python (the torch policy example and the baselines run there).
+# Seconds when already done.
 #
-#   scripts/bootstrap.sh [--test]
+#   scripts/bootstrap.sh [--test | --torch]
 #
 # Prints nothing on stdout; `source`-free: other scripts call it, then export SUMO_HOME with
 # scripts/sumo-home.sh.
@@ -44,8 +46,15 @@ if ! cat "$requirements" "$root/scripts/requirements-run.txt" | cmp -s - "$stamp
   cat "$requirements" "$root/scripts/requirements-run.txt" > "$stamp"
 fi
 
-# 3. With `--test`: Debian's CPU PyTorch and Pillow for the system Python, which the test of
-#    python/examples/torch_policy.py runs (PyPI's torch would pull about 3 GB of CUDA libraries).
+# 3. With `--test` or `--torch`: Debian's CPU PyTorch (1.13), Pillow, msgpack and zstandard for
+#    the system Python 3.11, which python/examples/torch_policy.py and baselines/ run with
+#    (PyPI's torch would pull about 3 GB of CUDA libraries; this installs in about a minute).
+if [ "${1:-}" = "--test" ] || [ "${1:-}" = "--torch" ]; then
+  "$root/scripts/apt-install.sh" python3-torch python3-pil python3-msgpack python3-zstandard
+fi
+
+# 4. With `--test`: Slurm and munge, for the test that runs the docs' job array on a real
+#    single-node cluster (scripts/slurm-local.sh starts and stops it).
 if [ "${1:-}" = "--test" ]; then
-  "$root/scripts/apt-install.sh" python3-torch python3-pil python3-msgpack
+  "$root/scripts/apt-install.sh" slurm-wlm munge
 fi

@@ -32,6 +32,10 @@ pub enum Command {
     Plan(PlanArgs),
     /// Run a plan, or one shard of it (for clusters: each machine runs --shard I/N).
     Run(RunArgs),
+    /// Merge the parts of one plan (the outputs of `run --shard I/N`) into one collection: every
+    /// part's run record, manifest and episode SHA-256 are checked, then OUT gets one manifest
+    /// in plan order (the episodes stay in their parts, or are moved with --move).
+    Merge(MergeArgs),
     /// Record one episode (internal: used by the scheduler).
     #[command(hide = true)]
     Worker(WorkerArgs),
@@ -190,7 +194,7 @@ pub struct PolicyWorkerArgs {
     pub label: String,
 }
 
-/// The vehicle set: catalogue, train, holdout, sampled:N, sampled:N@SEED, or a TOML file.
+/// The vehicle set: catalogue, train, holdout, sampled:N, sampled:N@SEED, ids:ID,ID (catalogue vehicles by id), or a TOML file.
 fn parse_set(s: &str) -> Result<VehicleSet, String> {
     s.parse()
         .map_err(|e: mvdata_schemas::ProfileError| e.to_string())
@@ -199,7 +203,7 @@ fn parse_set(s: &str) -> Result<VehicleSet, String> {
 /// Options of the main collection job.
 #[derive(Debug, Args)]
 pub struct CollectArgs {
-    /// Vehicles to collect: catalogue, train, holdout, sampled:N, sampled:N@SEED, or a TOML file.
+    /// Vehicles to collect: catalogue, train, holdout, sampled:N, sampled:N@SEED, ids:ID,ID (catalogue vehicles by id), or a TOML file.
     #[arg(long, default_value = "catalogue", value_parser = parse_set)]
     pub vehicle_set: VehicleSet,
     #[command(flatten)]
@@ -276,6 +280,25 @@ pub struct RunArgs {
     pub town_cache: Option<PathBuf>,
     #[command(flatten)]
     pub run: RunFlags,
+}
+
+/// Options of `mvcollect merge`.
+#[derive(Debug, Args)]
+pub struct MergeArgs {
+    /// The parts: output directories of `mvcollect run --shard I/N` of one plan, all N of them.
+    #[arg(required = true)]
+    pub parts: Vec<PathBuf>,
+    /// The merged collection's directory (its manifest.jsonl, run.json and, with --move,
+    /// episodes/).
+    #[arg(short, long)]
+    pub out: PathBuf,
+    /// Move the episode files into OUT/episodes (one file system) instead of pointing at them
+    /// in their parts.
+    #[arg(long = "move")]
+    pub move_files: bool,
+    /// The merged manifest's entries as JSON instead of the per-vehicle table.
+    #[arg(long)]
+    pub json: bool,
 }
 
 /// Options of the internal `mvcollect worker` (one episode; job on stdin, result on stdout).

@@ -7,10 +7,11 @@ use anyhow::{Context, Result, bail};
 use clap::Parser;
 
 use mvdata_collector::cli::{
-    Cli, CollectArgs, Command, EvaluateArgs, PlanArgs, PolicyWorkerArgs, RunArgs, RunFlags,
-    SensorArgs, TownArgs, VehiclesArgs, WorkerArgs,
+    Cli, CollectArgs, Command, EvaluateArgs, MergeArgs, PlanArgs, PolicyWorkerArgs, RunArgs,
+    RunFlags, SensorArgs, TownArgs, VehiclesArgs, WorkerArgs,
 };
-use mvdata_collector::collect::{manifest, plan, scheduler, worker};
+use mvdata_collector::collect::run_record::{RUN_FILE, RunRecord};
+use mvdata_collector::collect::{manifest, merge, plan, scheduler, worker};
 use mvdata_collector::{evaluate_cmd, policy, render_cmd, signature, vehicles_cmd};
 
 fn main() -> ExitCode {
@@ -21,6 +22,7 @@ fn main() -> ExitCode {
         Some(Command::Evaluate(args)) => evaluate(args),
         Some(Command::Plan(args)) => write_plan(args),
         Some(Command::Run(args)) => run_plan(args),
+        Some(Command::Merge(args)) => merge_parts(args),
         Some(Command::Worker(args)) => run_worker(args),
         Some(Command::PolicyWorker(args)) => run_policy_worker(args),
         Some(Command::Town(args)) => town(args),
@@ -236,7 +238,8 @@ fn collect(args: CollectArgs) -> Result<ExitCode> {
     let net = args.world.net_file_in(&town_cache)?;
     let jobs = plan::build_plan(&profiles, &args.world, args.sensors);
     plan::check_routes(&jobs, &net)?;
-    run_jobs(&jobs, &args.run, town_cache)
+    let record = RunRecord::new(&jobs, None);
+    run_jobs(&jobs, &record, &args.run, town_cache)
 }
 
 fn write_plan(args: PlanArgs) -> Result<ExitCode> {
@@ -271,6 +274,7 @@ fn run_plan(args: RunArgs) -> Result<ExitCode> {
         })?;
         jobs.push(job);
     }
+    let record = RunRecord::new(&jobs, args.shard);
     let jobs = match args.shard {
         Some(shard) => shard.select(&jobs),
         None => jobs,
@@ -279,7 +283,33 @@ fn run_plan(args: RunArgs) -> Result<ExitCode> {
         .town_cache
         .clone()
         .unwrap_or_else(|| args.run.out.join("towns"));
-    run_jobs(&jobs, &args.run, town_cache)
+    run_jobs(&jobs, &record, &args.run, town_cache)
+}
+
+/// `mvcollect merge`: one collection from a plan's parts.
+fn merge_parts(args: MergeArgs) -> Result<ExitCode> {
+    let merged = merge::merge(&args.parts, &args.out, args.move_files)?;
+    let mut stdout = std::io::stdout().lock();
+    if args.json {
+        serde_json::to_writer_pretty(&mut stdout, &merged.entries)?;
+        writeln!(stdout)?;
+    } else {
+        scheduler::write_table(&mut stdout, &merged.entries)?;
+    }
+    let failed = merged
+        .entries
+        .iter()
+        .filter(|e| e.status == "failed")
+        .count();
+    eprintln!(
+        "merged {} parts: {} episodes ({} failed), {} moved; manifest: {}",
+        merged.parts,
+        merged.entries.len(),
+        failed,
+        merged.moved,
+        args.out.join(manifest::MANIFEST).display()
+    );
+    Ok(ExitCode::SUCCESS)
 }
 
 /// `mvcollect town`: the town's network file, generated into the cache if needed.
@@ -293,9 +323,27 @@ fn town(args: TownArgs) -> Result<ExitCode> {
 
 fn run_jobs(
     jobs: &[plan::EpisodeJob],
+    record: &RunRecord,
     flags: &RunFlags,
     town_cache: std::path::PathBuf,
 ) -> Result<ExitCode> {
+    // The directory's plan and shard: a resume continues the same part, never another.
+    match RunRecord::read(&flags.out)? {
+        Some(existing) if &existing != record => bail!(
+            "{} holds {}, and this run is {}: choose another --out",
+            flags.out.display(),
+            existing.describe(),
+            record.describe()
+        ),
+        Some(_) => {}
+        None if flags.resume || !flags.out.join(manifest::MANIFEST).exists() => {
+            fs_err::create_dir_all(&flags.out)?;
+            record
+                .write(&flags.out)
+                .with_context(|| format!("writing {}", flags.out.join(RUN_FILE).display()))?;
+        }
+        None => {}
+    }
     let interrupted = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
     let flag = interrupted.clone();
     ctrlc::set_handler(move || flag.store(true, std::sync::atomic::Ordering::SeqCst))

@@ -8,6 +8,7 @@ model predicts waypoints, and mvdata's fixed controller drives with them.
 `--model` is a TorchScript file (torch.jit.save) whose forward takes the batch dict of
 `sample_tensors` (each tensor with a leading batch dimension of 1) and returns waypoints
 [1, N, 2] in the ego frame (x forward, y left, 0.25 s apart), as the labels of the shards.
+A model with a `uses_camera` attribute that is false gets no `rgb` (no JPEG decoded per step).
 It needs torch and Pillow.
 """
 import argparse
@@ -25,14 +26,19 @@ from torch_dataset import sample_tensors  # noqa: E402
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--model", required=True, help="TorchScript model file")
+    parser.add_argument("--threads", type=int, default=0, help="torch threads (default: torch's choice)")
+    parser.add_argument("--device", default="cpu", help="torch device, e.g. cuda")
     args = parser.parse_args()
-    model = torch.jit.load(args.model, map_location="cpu").eval()
+    if args.threads > 0:
+        torch.set_num_threads(args.threads)
+    model = torch.jit.load(args.model, map_location=args.device).eval()
+    camera = bool(getattr(model, "uses_camera", True))
 
     @torch.no_grad()
     def act(obs):
-        batch = {k: v.unsqueeze(0) for k, v in sample_tensors(obs).items()}
+        batch = {k: v.unsqueeze(0).to(args.device) for k, v in sample_tensors(obs, camera=camera).items()}
         waypoints = model(batch)[0]
-        return {"waypoints": waypoints.float().numpy()}
+        return {"waypoints": waypoints.float().cpu().numpy()}
 
     serve(act, name=f"torch {os.path.basename(args.model)}")
 

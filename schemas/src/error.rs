@@ -43,9 +43,12 @@ pub enum ProfileError {
     },
     /// A `--vehicle-set` value that is neither a known set nor a readable file.
     #[error(
-        "unknown vehicle set `{0}`: expected catalogue, train, holdout, sampled:N, sampled:N@SEED or a path to a .toml file"
+        "unknown vehicle set `{0}`: expected catalogue, train, holdout, sampled:N, sampled:N@SEED, ids:ID,... or a path to a .toml file"
     )]
     UnknownSet(String),
+    /// An `ids:` vehicle set naming a vehicle the catalogue does not have.
+    #[error("vehicle set ids: `{0}` is not a catalogue vehicle (`mvcollect vehicles` lists them)")]
+    UnknownVehicle(String),
     /// A sampler that could not find enough valid vehicles.
     #[error("sampled:{count}@{seed}: only {found} valid vehicles after {attempts} draws")]
     SamplerExhausted {

@@ -1,4 +1,5 @@
-//! `--vehicle-set` values: `catalogue`, `train`, `holdout`, `sampled:N[@SEED]` or a TOML file.
+//! `--vehicle-set` values: `catalogue`, `train`, `holdout`, `sampled:N[@SEED]`, `ids:ID,...` (catalogue
+//! vehicles by id) or a TOML file.
 
 use std::fmt;
 use std::path::PathBuf;
@@ -20,6 +21,8 @@ pub enum VehicleSet {
     Holdout,
     /// `count` vehicles sampled around the train cars with a seed (default 0).
     Sampled { count: usize, seed: u64 },
+    /// Catalogue vehicles by id, in the given order (`ids:vehicle.a,vehicle.b`).
+    Ids(Vec<String>),
     /// The profiles of a user's TOML file.
     File(PathBuf),
 }
@@ -44,6 +47,17 @@ impl FromStr for VehicleSet {
                         return Err(unknown());
                     }
                     VehicleSet::Sampled { count, seed }
+                } else if let Some(list) = s.strip_prefix("ids:") {
+                    let ids: Vec<String> = list
+                        .split(',')
+                        .map(str::trim)
+                        .filter(|id| !id.is_empty())
+                        .map(str::to_owned)
+                        .collect();
+                    if ids.is_empty() {
+                        return Err(unknown());
+                    }
+                    VehicleSet::Ids(ids)
                 } else if s.ends_with(".toml") || std::path::Path::new(s).is_file() {
                     VehicleSet::File(PathBuf::from(s))
                 } else {
@@ -61,6 +75,7 @@ impl fmt::Display for VehicleSet {
             VehicleSet::Train => f.write_str("train"),
             VehicleSet::Holdout => f.write_str("holdout"),
             VehicleSet::Sampled { count, seed } => write!(f, "sampled:{count}@{seed}"),
+            VehicleSet::Ids(ids) => write!(f, "ids:{}", ids.join(",")),
             VehicleSet::File(path) => write!(f, "{}", path.display()),
         }
     }
@@ -81,6 +96,16 @@ impl VehicleSet {
             VehicleSet::Train => Ok(with_role(Role::Train)),
             VehicleSet::Holdout => Ok(with_role(Role::Holdout)),
             VehicleSet::Sampled { count, seed } => sample_vehicles(*count, *seed),
+            VehicleSet::Ids(ids) => ids
+                .iter()
+                .map(|id| {
+                    catalogue()
+                        .iter()
+                        .find(|p| &p.id == id)
+                        .cloned()
+                        .ok_or_else(|| ProfileError::UnknownVehicle(id.clone()))
+                })
+                .collect(),
             VehicleSet::File(path) => read_profiles(path),
         }
     }

@@ -60,6 +60,21 @@ pub fn binary(package: &str, name: &str) -> PathBuf {
     path
 }
 
+/// Runs a command to its end and asserts that it succeeded (the assertion shows its stderr);
+/// returns its output.
+pub fn succeed(command: &mut Command) -> std::process::Output {
+    let out = command
+        .output()
+        .unwrap_or_else(|e| panic!("running {command:?}: {e}"));
+    assert!(
+        out.status.success(),
+        "{command:?} failed ({}): {}",
+        out.status,
+        String::from_utf8_lossy(&out.stderr)
+    );
+    out
+}
+
 /// The project venv's Python (made by scripts/bootstrap.sh), for the independent readers.
 pub fn python() -> PathBuf {
     workspace_root().join(".venv").join("bin").join("python")

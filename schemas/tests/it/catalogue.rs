@@ -152,12 +152,36 @@ fn vehicle_set_parsing() {
         "my/cars.toml".parse::<VehicleSet>().unwrap(),
         VehicleSet::File("my/cars.toml".into())
     );
+    let ids = "ids:vehicle.micro.microlino, vehicle.lincoln.mkz_2017"
+        .parse::<VehicleSet>()
+        .unwrap();
+    assert_eq!(
+        ids.to_string(),
+        "ids:vehicle.micro.microlino,vehicle.lincoln.mkz_2017"
+    );
+    let resolved: Vec<_> = ids.resolve().unwrap().into_iter().map(|p| p.id).collect();
+    assert_eq!(
+        resolved,
+        ["vehicle.micro.microlino", "vehicle.lincoln.mkz_2017"]
+    );
+    let err = "ids:vehicle.lincoln.mkz_2017,vehicle.nope"
+        .parse::<VehicleSet>()
+        .unwrap()
+        .resolve()
+        .unwrap_err()
+        .to_string();
+    assert!(
+        err.contains("`vehicle.nope` is not a catalogue vehicle"),
+        "{err}"
+    );
     for bad in [
         "catalog",
         "sampled:",
         "sampled:0",
         "sampled:x",
         "sampled:3@-1",
+        "ids:",
+        "ids:,",
         "",
     ] {
         let err = bad.parse::<VehicleSet>().unwrap_err().to_string();

@@ -8,7 +8,7 @@ use std::process::Command;
 use mvdata_schemas::catalogue;
 use mvdata_tests::{
     binary, episode_hashes, manifest, mvcollect, mvcollect_with_env, partial_files, python,
-    sha256_file, short_world, vehicle_file, workspace_root,
+    sha256_file, short_world, succeed, vehicle_file, workspace_root,
 };
 use serde_json::Value;
 
@@ -240,6 +240,7 @@ fn files_are_identical_for_any_jobs_threads_and_shard_split_and_seeds_matter() {
     let plan_file = dir.path().join("jobs.jsonl");
     std::fs::write(&plan_file, plan).unwrap();
     let mut merged = std::collections::BTreeMap::new();
+    let mut parts = Vec::new();
     for (shard, simd) in [("0/2", "JSIMD_FORCENONE"), ("1/2", "JSIMD_FORCESSE2")] {
         let out = dir.path().join(format!("shard{}", &shard[..1]));
         let (code, _, stderr) = mvcollect_with_env(
@@ -257,6 +258,7 @@ fn files_are_identical_for_any_jobs_threads_and_shard_split_and_seeds_matter() {
         );
         assert_eq!(code, Some(0), "{stderr}");
         merged.extend(episode_hashes(&out));
+        parts.push(out.to_string_lossy().into_owned());
     }
     assert_eq!(merged, reference);
 
@@ -269,6 +271,127 @@ fn files_are_identical_for_any_jobs_threads_and_shard_split_and_seeds_matter() {
     assert_eq!(code, Some(0));
     let other_hashes: Vec<String> = episode_hashes(&other).into_values().collect();
     assert!(reference.values().all(|h| !other_hashes.contains(h)));
+
+    merging_parts(dir.path(), &parts, &one, &other, &plan_file);
+}
+
+/// `mvcollect merge` on the two parts of `files_are_identical_...`: what does not make one
+/// plan is refused by name; merged, the parts are the one-machine run `one` byte for byte.
+fn merging_parts(dir: &Path, parts: &[String], one: &Path, other: &Path, plan_file: &Path) {
+    let merge = |args: &[&str], out: &Path| {
+        let mut all = vec!["merge"];
+        all.extend(args);
+        all.extend(["-o", out.to_str().unwrap()]);
+        mvcollect(&all)
+    };
+    let (p0, p1) = (parts[0].as_str(), parts[1].as_str());
+    let refused = |args: &[&str], expected: &[&str]| {
+        let out = dir.join("refused");
+        let (code, _, stderr) = merge(args, &out);
+        assert_eq!(code, Some(1), "{args:?}: {stderr}");
+        for e in expected {
+            assert!(stderr.contains(e), "{args:?}: `{e}` not in: {stderr}");
+        }
+        assert!(!out.join("manifest.jsonl").exists());
+    };
+    refused(&[p0], &["shard(s) [1] of 2 missing"]);
+    refused(&[p0, p0, p1], &[p0, "both hold shard 0/2"]);
+    let other = other.to_str().unwrap();
+    refused(
+        &[p0, other],
+        &[other, "parts of different plans", "shard 0/1"],
+    );
+    // A corrupt copy of part 1: one byte of one episode flipped.
+    let bad = dir.join("shard1-bad");
+    let copied = Command::new("cp")
+        .args(["-r", p1])
+        .arg(&bad)
+        .status()
+        .unwrap();
+    assert!(copied.success());
+    let episode = std::fs::read_dir(bad.join("episodes"))
+        .unwrap()
+        .next()
+        .unwrap()
+        .unwrap()
+        .path();
+    let mut bytes = std::fs::read(&episode).unwrap();
+    bytes[1000] ^= 0xff;
+    std::fs::write(&episode, bytes).unwrap();
+    let name = episode.file_stem().unwrap().to_str().unwrap();
+    refused(
+        &[p0, bad.to_str().unwrap()],
+        &["shard1-bad", name, "SHA-256"],
+    );
+    // A part resumed as another shard of the plan is refused too.
+    let (code, _, stderr) = mvcollect(&[
+        "run",
+        "--plan",
+        plan_file.to_str().unwrap(),
+        "--shard",
+        "1/2",
+        "--out",
+        p0,
+        "--resume",
+        "--quiet",
+    ]);
+    assert_eq!(code, Some(1), "{stderr}");
+    assert!(
+        stderr.contains("holds shard 0/2 of plan") && stderr.contains("this run is shard 1/2"),
+        "{stderr}"
+    );
+
+    // In place: the manifest points into the parts, and mvprep reads it as one dataset.
+    let pointing = dir.join("pointing");
+    let (code, table, stderr) = merge(&[p1, p0], &pointing);
+    assert_eq!(code, Some(0), "{stderr}");
+    assert!(
+        table.contains("| vehicle.carlamotors.firetruck | 1 |"),
+        "{table}"
+    );
+    let lines = std::fs::read_to_string(pointing.join("manifest.jsonl")).unwrap();
+    assert!(lines.contains("\"path\":\"../shard0/episodes/"), "{lines}");
+    let shards = dir.join("shards");
+    succeed(
+        Command::new(binary("mvdata-preprocess", "mvprep"))
+            .arg("shards")
+            .arg(&pointing)
+            .arg("-o")
+            .arg(&shards),
+    );
+    let index: Value =
+        serde_json::from_slice(&std::fs::read(shards.join("index.json")).unwrap()).unwrap();
+    let episodes: u64 = index["splits"]
+        .as_object()
+        .unwrap()
+        .values()
+        .map(|s| s["episodes"].as_u64().unwrap())
+        .sum();
+    let clean = manifest(&pointing)
+        .iter()
+        .filter(|e| e["status"] == "clean")
+        .count();
+    assert!(clean > 0);
+    assert_eq!(episodes, clean as u64, "{index}");
+
+    // Moved: the same manifest, run record and episode files as the one-machine run.
+    let moved = dir.join("moved");
+    let (code, _, stderr) = merge(&[p0, p1, "--move"], &moved);
+    assert_eq!(code, Some(0), "{stderr}");
+    for file in ["manifest.jsonl", "run.json"] {
+        assert_eq!(
+            std::fs::read(moved.join(file)).unwrap(),
+            std::fs::read(one.join(file)).unwrap(),
+            "{file}"
+        );
+    }
+    assert_eq!(episode_hashes(&moved), episode_hashes(one));
+    assert_eq!(
+        std::fs::read_dir(Path::new(p0).join("episodes"))
+            .unwrap()
+            .count(),
+        0
+    );
 }
 
 #[test]

@@ -1,5 +1,6 @@
 //! End-to-end tests across crates: binaries run as a user runs them.
 
+mod baselines;
 mod bench_smoke;
 mod collect;
 mod expert_quality;
@@ -8,5 +9,6 @@ mod faults;
 mod inspect;
 mod policy;
 mod shards;
+mod slurm;
 mod transfuser;
 mod vehicles;

@@ -1,0 +1,76 @@
+"""Closed-loop driving scores through `mvcollect evaluate` (docs/evaluation.md): a model drives
+through python/examples/torch_policy.py and mvdata's fixed controller; the expert drives on its
+own for reference."""
+import json
+import shlex
+import subprocess
+import sys
+from collections import defaultdict
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+def policy_command(model: Path, device="cpu", python=sys.executable) -> str:
+    """The policy process of one evaluation worker: one torch thread (a worker per core)."""
+    script = ROOT / "python" / "examples" / "torch_policy.py"
+    args = (python, script, "--model", model, "--threads", 1, "--device", device)
+    return " ".join(shlex.quote(str(a)) for a in args)
+
+
+def evaluate(mvcollect, vehicle_set, world, jobs, model=None, shards=None, policy_hz=None, device="cpu",
+             log=None) -> list:
+    """One `mvcollect evaluate` run: its per-episode results (the `--json` list). Exit code 3 (an
+    episode failed) is a result, not an error: failures are counted."""
+    cmd = [str(mvcollect), "evaluate", "--vehicle-set", vehicle_set, "--json", *world]
+    if model is not None:
+        # (The expert's evaluation runs in-process, without workers.)
+        cmd += ["--policy", policy_command(model, device), "--shards", str(shards), "--jobs", str(jobs)]
+        if policy_hz:
+            cmd += ["--policy-hz", str(policy_hz)]
+    if log:
+        log(f"closed loop: {'expert' if model is None else Path(model).stem} on {vehicle_set}")
+    done = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    if done.returncode not in (0, 3):
+        raise RuntimeError(f"{shlex.join(cmd)} exited with {done.returncode}:\n{done.stderr[-3000:]}")
+    return json.loads(done.stdout)
+
+
+def scores_of(result: dict):
+    """(vehicle, summary scores or None) of an episode result: a policy's (`summary` inside) or
+    the expert's (the summary itself)."""
+    if "summary" in result or "error" in result:
+        summary = result.get("summary")
+        return result["vehicle"], (summary or {}).get("scores"), result.get("error")
+    return result["vehicle"], result["scores"], None
+
+
+def summarise(results: list) -> dict:
+    """Mean DS, RC and IS (the infraction penalty) per vehicle and over every episode of the group;
+    a failed episode (the policy or the simulation broke) counts as DS 0, RC 0, IS 0."""
+    per_vehicle = defaultdict(list)
+    failures = []
+    for r in results:
+        vehicle, scores, error = scores_of(r)
+        if scores is None:
+            failures.append({"vehicle": vehicle, "error": error})
+            scores = {"driving_score": 0.0, "route_completion": 0.0, "infraction_penalty": 0.0}
+        per_vehicle[vehicle].append(scores)
+
+    def mean(rows, key):
+        return sum(r[key] for r in rows) / len(rows)
+
+    def figures(rows):
+        return {
+            "episodes": len(rows),
+            "ds": mean(rows, "driving_score"),
+            "rc": mean(rows, "route_completion"),
+            "is": mean(rows, "infraction_penalty"),
+        }
+
+    every = [s for rows in per_vehicle.values() for s in rows]
+    out = figures(every) if every else {"episodes": 0, "ds": 0.0, "rc": 0.0, "is": 0.0}
+    out["failed"] = len(failures)
+    out["failures"] = failures
+    out["vehicles"] = {v: figures(rows) for v, rows in sorted(per_vehicle.items())}
+    return out

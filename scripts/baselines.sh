@@ -1,0 +1,34 @@
+#!/usr/bin/env bash
+# The reference baselines (docs/baselines.md): collect (or reuse) a catalogue dataset, make
+# shards, train the physics-blind, concat-physics, MVAdapt and naive-transfer models, measure
+# them open and closed loop, fine-tune few-shot on the holdout truck, and write
+# baselines/results.json, docs/baselines.md and the plots.
+#
+#   scripts/baselines.sh [--quick] [baselines/study.py options: --work, --steps, --device, ...]
+#
+# --quick runs the same pipeline at toy size in a few minutes and writes into
+# baselines/work-quick/ (the committed report stays as it is). Set-up: bootstrap with
+# `--torch` (Debian's CPU PyTorch for the system Python), then release builds of mvcollect and
+# mvprep (without the Rerun SDK: the study does not need it). MVDATA_BIN_DIR=DIR uses the
+# mvcollect and mvprep in DIR instead of building (the test suite passes its own build).
+set -euo pipefail
+cd "$(dirname "${BASH_SOURCE[0]}")/.."
+say() { printf 'baselines.sh: %s\n' "$*" >&2; }
+started=$SECONDS
+
+scripts/bootstrap.sh --torch
+export SUMO_HOME="${SUMO_HOME:-$(scripts/sumo-home.sh)}"
+if [ -n "${MVDATA_BIN_DIR:-}" ]; then
+  mvcollect=$MVDATA_BIN_DIR/mvcollect mvprep=$MVDATA_BIN_DIR/mvprep
+else
+  say "building mvcollect and mvprep (release; about 8 min the first time on 2 cores)"
+  cargo build --release --locked -p mvdata-collector --bin mvcollect >&2
+  # mvprep without the Rerun SDK, in a target directory of its own: the Rerun-enabled
+  # target/release/mvprep that run.sh builds stays as it is.
+  cargo build --release --locked -p mvdata-preprocess --bin mvprep --target-dir target/baselines >&2
+  mvcollect=target/release/mvcollect mvprep=target/baselines/release/mvprep
+fi
+say "ready after $((SECONDS - started)) s"
+# The system Python: Debian's python3-torch is installed for it, not in the project's venv.
+/usr/bin/python3 baselines/study.py --mvcollect "$mvcollect" --mvprep "$mvprep" "$@"
+say "done in $((SECONDS - started)) s"

@@ -1,0 +1,71 @@
+#!/usr/bin/env bash
+# Builds the container image of Containerfile with buildah (chroot isolation: no daemon, no
+# OCI runtime needed) or, if there is no buildah, podman.
+#
+#   scripts/build-image.sh [-t TAG] [--local-bases] [--push REGISTRY/NAME:TAG]
+#
+# The Containerfile's base images come from Docker Hub (rust:1.95.0-slim-bookworm to build,
+# debian:bookworm-slim to run). `--local-bases` makes both here instead, for machines that
+# reach only package registries: a Debian 12 root file system from debootstrap
+# (localhost/mvdata-base:bookworm) and the same with this machine's pinned Rust toolchain
+# copied in (localhost/mvdata-builder:1.95.0), with the certificate authorities this machine
+# adds in /usr/local/share/ca-certificates. `--push` pushes the built image (log in first:
+# `buildah login REGISTRY`). Prints the image id.
+set -euo pipefail
+cd "$(dirname "${BASH_SOURCE[0]}")/.."
+say() { printf 'build-image: %s\n' "$*" >&2; }
+tag=mvdata:latest local_bases=0 push=""
+while [ $# -gt 0 ]; do
+  case "$1" in
+    -t) tag=$2; shift 2 ;;
+    --local-bases) local_bases=1; shift ;;
+    --push) push=$2; shift 2 ;;
+    *) echo "usage: build-image.sh [-t TAG] [--local-bases] [--push DEST]" >&2; exit 2 ;;
+  esac
+done
+if command -v buildah >/dev/null; then
+  build=(buildah bud --isolation chroot --layers)
+  tool=buildah
+elif command -v podman >/dev/null; then
+  build=(podman build)
+  tool=podman
+else
+  say "neither buildah nor podman: apt-get install buildah (or podman)"; exit 1
+fi
+args=()
+if [ "$local_bases" = 1 ]; then
+  toolchain=$(sed -n 's/^channel = "\(.*\)"/\1/p' rust-toolchain.toml)
+  if ! $tool images -q localhost/mvdata-base:bookworm | grep -q .; then
+    say "making localhost/mvdata-base:bookworm with debootstrap (about 2 min)"
+    scripts/apt-install.sh debootstrap
+    rootfs=$(mktemp -d)
+    debootstrap --variant=minbase bookworm "$rootfs" http://deb.debian.org/debian >&2
+    rm -rf "$rootfs"/var/cache/apt/archives/*.deb "$rootfs"/var/lib/apt/lists/*
+    tar -C "$rootfs" -c . | $tool import - localhost/mvdata-base:bookworm >&2
+    rm -rf "$rootfs"
+  fi
+  if ! $tool images -q "localhost/mvdata-builder:$toolchain" | grep -q .; then
+    say "making localhost/mvdata-builder:$toolchain: the base with this machine's Rust $toolchain"
+    rust=$(rustup which rustc --toolchain "$toolchain")
+    rust=$(cd "$(dirname "$rust")/.." && pwd -P)
+    ctr=$(buildah from localhost/mvdata-base:bookworm)
+    for part in bin lib libexec etc; do
+      [ -e "$rust/$part" ] && buildah copy "$ctr" "$rust/$part" "/usr/local/rust/$part" >/dev/null
+    done
+    # The certificate authorities this machine adds (a TLS-inspecting proxy's, say), so the
+    # build reaches PyPI and crates.io as this machine does.
+    if compgen -G "/usr/local/share/ca-certificates/*.crt" >/dev/null; then
+      buildah copy "$ctr" /usr/local/share/ca-certificates/ /usr/local/share/ca-certificates/ >/dev/null
+    fi
+    buildah config --env PATH=/usr/local/rust/bin:/usr/local/sbin:/usr/local/bin:/usr/sbin:/usr/bin:/sbin:/bin "$ctr"
+    buildah commit --rm "$ctr" "localhost/mvdata-builder:$toolchain" >&2
+  fi
+  args+=(--build-arg "BUILDER=localhost/mvdata-builder:$toolchain" --build-arg "BASE=localhost/mvdata-base:bookworm")
+fi
+say "building $tag with $tool"
+"${build[@]}" "${args[@]}" -f Containerfile -t "$tag" . >&2
+if [ -n "$push" ]; then
+  say "pushing $tag to $push"
+  $tool push "$tag" "$push" >&2
+fi
+$tool images -q "$tag" | head -1
