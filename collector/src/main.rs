@@ -327,22 +327,30 @@ fn run_jobs(
     flags: &RunFlags,
     town_cache: std::path::PathBuf,
 ) -> Result<ExitCode> {
-    // The directory's plan and shard: a resume continues the same part, never another.
+    // The directory's plan and shard. A resume never continues another shard of the same plan
+    // in it; a resume with another plan (a collection extended by more vehicles) makes the
+    // directory that plan's, as its manifest becomes at the end of the run.
     match RunRecord::read(&flags.out)? {
-        Some(existing) if &existing != record => bail!(
-            "{} holds {}, and this run is {}: choose another --out",
-            flags.out.display(),
-            existing.describe(),
-            record.describe()
-        ),
-        Some(_) => {}
-        None if flags.resume || !flags.out.join(manifest::MANIFEST).exists() => {
+        Some(existing)
+            if existing.plan_sha256 == record.plan_sha256
+                && (existing.shard_index, existing.shard_count)
+                    != (record.shard_index, record.shard_count) =>
+        {
+            bail!(
+                "{} holds {}, and this run is {}: choose another --out",
+                flags.out.display(),
+                existing.describe(),
+                record.describe()
+            )
+        }
+        Some(existing) if &existing == record => {}
+        _ if flags.resume || !flags.out.join(manifest::MANIFEST).exists() => {
             fs_err::create_dir_all(&flags.out)?;
             record
                 .write(&flags.out)
                 .with_context(|| format!("writing {}", flags.out.join(RUN_FILE).display()))?;
         }
-        None => {}
+        _ => {}
     }
     let interrupted = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
     let flag = interrupted.clone();
