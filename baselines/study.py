@@ -31,8 +31,7 @@ ROOT = Path(__file__).resolve().parent.parent
 NAIVE_VEHICLE = "vehicle.lincoln.mkz_2017"
 TRUCK = "vehicle.carlamotors.carlacola"
 HOLDOUT = ("vehicle.carlamotors.carlacola", "vehicle.micro.microlino")
-EVAL_TRAIN = (NAIVE_VEHICLE, "vehicle.audi.a2", "vehicle.mini.cooper_s", "vehicle.tesla.model3", "vehicle.toyota.prius",
-              "vehicle.ford.ambulance", "vehicle.mercedes.sprinter", "vehicle.carlamotors.firetruck")
+EVAL_TRAIN = (NAIVE_VEHICLE, "vehicle.mini.cooper_s", "vehicle.toyota.prius", "vehicle.carlamotors.firetruck")
 
 
 @dataclass
@@ -49,10 +48,11 @@ class Settings:
     batch_size: int = 64
     few_shot_frames: int = 400
     few_shot_steps: int = 300
-    # Closed loop: 8 of the 28 train vehicles, from the tiny Mini to the 10 t firetruck, with
-    # naive transfer's Lincoln (the whole train set takes 4 times as long on 2 cores).
+    # Closed loop: 4 of the 28 train vehicles (the Mini, the Prius, naive transfer's Lincoln and
+    # the 10 t firetruck), the holdout vehicles and 2 sampled ones: what one session's budget on
+    # 2 cores allowed (every train vehicle takes 7 times as long).
     eval_vehicles: dict = field(default_factory=lambda: {"train": "ids:" + ",".join(EVAL_TRAIN), "holdout": "holdout",
-                                                         "sampled": "sampled:4@1"})
+                                                         "sampled": "sampled:2@1"})
     eval_routes: int = 1
     eval_route_length_m: float = 200.0
     eval_seed: int = 1000
