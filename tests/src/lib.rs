@@ -197,3 +197,14 @@ pub fn collect_short_with(dir: &Path, ids: &[&str], seed: &'static str, extra: &
     assert_eq!(code, Some(0), "{stderr}");
     out
 }
+
+/// SUMO's home: `SUMO_HOME` (scripts/test.sh sets it), else the project venv's.
+pub fn sumo_home() -> PathBuf {
+    if let Some(home) = std::env::var_os("SUMO_HOME") {
+        return PathBuf::from(home);
+    }
+    let out = succeed(&mut Command::new(
+        workspace_root().join("scripts/sumo-home.sh"),
+    ));
+    PathBuf::from(String::from_utf8(out.stdout).unwrap().trim())
+}

@@ -77,10 +77,82 @@ pub struct Lane {
     pub links: Vec<LaneLink>,
 }
 
+/// What a lane is for, from the classes SUMO lets on it (an OpenStreetMap import keeps
+/// footways, cycleways, bus lanes and tracks as lanes of their own).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum LaneKind {
+    /// Cars, vans or trucks may use it (whatever else may too).
+    Road,
+    /// Buses (or taxis), but no cars.
+    Bus,
+    /// Bicycles (or mopeds), but no motor vehicles.
+    Bike,
+    /// Rail vehicles only (tram, train, subway).
+    Rail,
+    /// Pedestrians only: a sidewalk, footway, or a junction's walking area or crossing.
+    Sidewalk,
+    /// No class may use it.
+    Closed,
+}
+
+impl LaneKind {
+    /// A lane vehicles drive on (road paint marks its edges).
+    pub fn is_carriageway(self) -> bool {
+        matches!(self, LaneKind::Road | LaneKind::Bus | LaneKind::Bike)
+    }
+}
+
+const ROAD_CLASSES: [&str; 3] = ["passenger", "delivery", "truck"];
+const BUS_CLASSES: [&str; 3] = ["bus", "coach", "taxi"];
+const BIKE_CLASSES: [&str; 2] = ["bicycle", "moped"];
+const RAIL_CLASSES: [&str; 6] = [
+    "tram",
+    "rail_urban",
+    "rail",
+    "rail_electric",
+    "rail_fast",
+    "subway",
+];
+
 impl Lane {
     /// Whether vehicles of a SUMO vehicle class (`passenger`, `truck`, ...) may use the lane.
     pub fn allows(&self, vclass: &str) -> bool {
         !self.disallowed.iter().any(|c| c == vclass)
+    }
+
+    /// What the lane is for: from the classes it allows where SUMO lists them (a list of
+    /// disallowed classes depends on the SUMO version's classes), else from those it keeps off.
+    pub fn kind(&self) -> LaneKind {
+        let open_to = |c: &str| {
+            if self.allowed.is_empty() {
+                self.allows(c)
+            } else {
+                self.allowed.iter().any(|a| a == c)
+            }
+        };
+        let any = |classes: &[&str]| classes.iter().any(|c| open_to(c));
+        if any(&ROAD_CLASSES) {
+            LaneKind::Road
+        } else if any(&BUS_CLASSES) {
+            LaneKind::Bus
+        } else if any(&BIKE_CLASSES) {
+            LaneKind::Bike
+        } else if any(&RAIL_CLASSES) {
+            LaneKind::Rail
+        } else if self.allows("pedestrian") {
+            LaneKind::Sidewalk
+        } else {
+            LaneKind::Closed
+        }
+    }
+
+    /// A pedestrian crossing over a junction's road (SUMO names its edge `:<junction>_c<n>`).
+    pub fn is_crossing(&self) -> bool {
+        self.internal
+            && self
+                .edge_id
+                .rsplit_once("_c")
+                .is_some_and(|(_, n)| !n.is_empty() && n.bytes().all(|b| b.is_ascii_digit()))
     }
 }
 
@@ -237,7 +309,6 @@ impl RoadMap {
             .map(|i| &self.lanes[i])
     }
 
-    /// The lanes of a normal edge, rightmost first.
     /// The lanes of an edge that vehicles of `vclass` may use, rightmost first.
     pub fn edge_lanes_for(&self, edge_id: &str, vclass: &str) -> Vec<&Lane> {
         let mut lanes = self.edge_lanes(edge_id);
@@ -245,6 +316,7 @@ impl RoadMap {
         lanes
     }
 
+    /// The lanes of a normal edge, rightmost first.
     pub fn edge_lanes(&self, edge_id: &str) -> Vec<&Lane> {
         let mut lanes: Vec<&Lane> = self.lanes.iter().filter(|l| l.edge_id == edge_id).collect();
         lanes.sort_by_key(|l| l.index);
@@ -260,16 +332,20 @@ impl RoadMap {
     }
 }
 
-/// Lines of every normal edge: solid white at the right edge of the road, dashed white between
-/// lanes of one direction, solid yellow at the centre of a two-way road (solid white on a
-/// one-way road's left edge).
+/// Lines of every normal edge's carriageway (its road, bus and bike lanes; sidewalks and
+/// tracks carry no paint): solid white at the right edge of the road, dashed white between lanes
+/// of one kind and direction, solid white between a road lane and a bus or bike lane, solid
+/// yellow at the centre of a two-way road (solid white on a one-way road's left edge).
 fn markings(lanes: &[Lane], edges: &BTreeMap<String, (String, String)>) -> Vec<LaneMarking> {
     let pairs: BTreeSet<(&str, &str)> = edges
         .values()
         .map(|(a, b)| (a.as_str(), b.as_str()))
         .collect();
     let mut by_edge: BTreeMap<&str, Vec<&Lane>> = BTreeMap::new();
-    for lane in lanes.iter().filter(|l| !l.internal) {
+    for lane in lanes
+        .iter()
+        .filter(|l| !l.internal && l.kind().is_carriageway())
+    {
         by_edge.entry(&lane.edge_id).or_default().push(lane);
     }
     let mut out = Vec::new();
@@ -286,11 +362,13 @@ fn markings(lanes: &[Lane], edges: &BTreeMap<String, (String, String)>) -> Vec<L
                     color: MarkingColor::White,
                 });
             }
-            let last = i + 1 == edge_lanes.len();
-            let (kind, color) = match (last, two_way) {
-                (false, _) => (MarkingKind::Dashed, MarkingColor::White),
-                (true, true) => (MarkingKind::Solid, MarkingColor::Yellow),
-                (true, false) => (MarkingKind::Solid, MarkingColor::White),
+            let (kind, color) = match (edge_lanes.get(i + 1), two_way) {
+                (Some(next), _) if next.kind() == lane.kind() => {
+                    (MarkingKind::Dashed, MarkingColor::White)
+                }
+                (Some(_), _) => (MarkingKind::Solid, MarkingColor::White),
+                (None, true) => (MarkingKind::Solid, MarkingColor::Yellow),
+                (None, false) => (MarkingKind::Solid, MarkingColor::White),
             };
             // A two-way road's centre line is drawn once per direction, each half a line's
             // width inside its own side, so the two coincide closely enough to read as one.
@@ -335,4 +413,51 @@ fn stop_lines(
         });
     }
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn lane(index: usize, y: f64, allowed: &[&str]) -> Lane {
+        Lane {
+            id: format!("e_{index}"),
+            edge_id: "e".into(),
+            index,
+            internal: false,
+            shape: vec![Vec2::new(0.0, y), Vec2::new(100.0, y)],
+            width_m: 3.0,
+            length_m: 100.0,
+            speed_limit_mps: 13.89,
+            allowed: allowed.iter().map(|c| c.to_string()).collect(),
+            disallowed: vec![],
+            links: vec![],
+        }
+    }
+
+    /// A one-way street with a sidewalk, a bike lane and two road lanes: paint only on the
+    /// carriageway, solid between the bike lane and the road, dashed between the road lanes.
+    #[test]
+    fn markings_follow_the_lane_kinds() {
+        let lanes = vec![
+            lane(0, 0.0, &["pedestrian"]),
+            lane(1, 3.0, &["bicycle"]),
+            lane(2, 6.0, &[]),
+            lane(3, 9.0, &[]),
+        ];
+        let edges = BTreeMap::from([("e".to_owned(), ("a".to_owned(), "b".to_owned()))]);
+        let lines: Vec<(f64, MarkingKind)> = markings(&lanes, &edges)
+            .iter()
+            .map(|m| (m.points[0].y, m.kind))
+            .collect();
+        assert_eq!(
+            lines,
+            [
+                (1.5, MarkingKind::Solid),
+                (4.5, MarkingKind::Solid),
+                (7.5, MarkingKind::Dashed),
+                (10.5, MarkingKind::Solid)
+            ]
+        );
+    }
 }

@@ -40,8 +40,8 @@ fn light_class(state: LightState) -> Option<u8> {
 
 fn surface_class(s: Surface) -> u8 {
     match s {
-        Surface::Ground => bev_class::UNLABELED,
-        Surface::Road => bev_class::ROAD,
+        Surface::Ground | Surface::Rail => bev_class::UNLABELED,
+        Surface::Road | Surface::BikeLane => bev_class::ROAD,
         Surface::Sidewalk => bev_class::SIDEWALK,
         s if s.is_dashed_line() => bev_class::LANE_MARKING_BROKEN,
         _ => bev_class::LANE_MARKING,

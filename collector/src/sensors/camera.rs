@@ -132,6 +132,8 @@ impl CameraImage {
 fn surface_color(s: Surface) -> [u8; 3] {
     match s {
         Surface::Road => [72, 72, 78],
+        Surface::BikeLane => [120, 66, 62],
+        Surface::Rail => [112, 98, 86],
         Surface::LineWhite | Surface::LineWhiteDashed => [235, 235, 235],
         Surface::LineYellow | Surface::LineYellowDashed => [235, 200, 40],
         Surface::Sidewalk => [160, 158, 150],

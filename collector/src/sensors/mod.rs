@@ -2,7 +2,7 @@
 //! spinning LiDAR (`lidar`), the TransFuser++ BEV histogram (`bev`), its BEV semantic label
 //! (`bev_semantic`) and the camera (`camera`).
 //!
-//! The world is 2.5D: a flat ground (road, markings, sidewalks, ground) and vertical prisms
+//! The world is 2.5D: a flat ground (road, bike lanes, markings, sidewalks, tracks, ground) and vertical prisms
 //! (vehicles, buildings, poles, lamps). Both the LiDAR and the level pinhole camera cast rays in
 //! vertical fans: every ray of one LiDAR column or one image column shares its horizontal
 //! direction, so the footprint intersections are computed once per column and each ray only
@@ -27,5 +27,6 @@ pub mod class {
     pub const VEHICLE: u8 = 10;
     pub const SKY: u8 = 13;
     pub const GROUND: u8 = 14;
+    pub const RAIL_TRACK: u8 = 16;
     pub const TRAFFIC_LIGHT: u8 = 18;
 }

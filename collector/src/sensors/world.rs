@@ -1,5 +1,5 @@
-//! What the sensors see: a ground map (road, lane markings, sidewalks, plain ground) rasterised
-//! once per episode from the road map, buildings placed deterministically off the road from the
+//! What the sensors see: a ground map (road, bike lanes, lane markings, sidewalks, tracks, plain
+//! ground) rasterised once per episode from the road map and its lane kinds, buildings placed deterministically off the road from the
 //! net and the seed, traffic-light poles with lamps, and each frame's vehicles as prisms.
 
 use rand::Rng;
@@ -8,7 +8,9 @@ use rand_chacha::ChaCha8Rng;
 
 use mvdata_traffic::Pose2;
 use mvdata_traffic::geometry::{Vec2, arc_lengths, offset_polyline};
-use mvdata_traffic::road_map::{MarkingColor, MarkingKind, RoadMap, SignalRef};
+use std::collections::BTreeSet;
+
+use mvdata_traffic::road_map::{Lane, LaneKind, MarkingColor, MarkingKind, RoadMap, SignalRef};
 use mvdata_traffic::scene::{LightState, NearbyVehicle};
 
 use super::class;
@@ -17,7 +19,7 @@ use super::class;
 pub const GROUND_CELL_M: f64 = 0.1;
 /// Ground-map tile side in cells (a tile is 25.6 m square).
 const TILE_CELLS: usize = 256;
-/// Width of the sidewalk along the outer edge of every road, m.
+/// Width of the sidewalk drawn along the outer edge of a road whose net has none, m.
 pub const SIDEWALK_WIDTH_M: f64 = 2.5;
 /// Painted line width, m, and the dash pattern of dashed lines.
 const LINE_WIDTH_M: f64 = 0.15;
@@ -37,6 +39,10 @@ pub enum Surface {
     LineYellow = 4,
     LineWhiteDashed = 5,
     LineYellowDashed = 6,
+    /// A bike-only lane (CARLA's class: road).
+    BikeLane = 7,
+    /// A rail-only lane: tram or railway track.
+    Rail = 8,
 }
 
 impl Surface {
@@ -48,6 +54,8 @@ impl Surface {
             4 => Surface::LineYellow,
             5 => Surface::LineWhiteDashed,
             6 => Surface::LineYellowDashed,
+            7 => Surface::BikeLane,
+            8 => Surface::Rail,
             _ => Surface::Ground,
         }
     }
@@ -56,8 +64,9 @@ impl Surface {
     pub fn class(self) -> u8 {
         match self {
             Surface::Ground => class::GROUND,
-            Surface::Road => class::ROAD,
+            Surface::Road | Surface::BikeLane => class::ROAD,
             Surface::Sidewalk => class::SIDEWALK,
+            Surface::Rail => class::RAIL_TRACK,
             Surface::LineWhite
             | Surface::LineYellow
             | Surface::LineWhiteDashed
@@ -290,21 +299,60 @@ impl StaticWorld {
         let min = map.boundary_min - Vec2::new(margin, margin);
         let max = map.boundary_max + Vec2::new(margin, margin);
         let mut ground = GroundMap::new(min, max);
-        // Roads: every lane's full width (junction paths too) and the junction areas.
-        for lane in &map.lanes {
+        // Carriageways: every road, bus and bike lane's full width (junction paths too), then
+        // the junction areas.
+        let band = |ground: &mut GroundMap, lane: &Lane, s: Surface, only_over| {
             ground.fill_band(
                 &lane.shape,
                 lane.width_m / 2.0,
                 -lane.width_m / 2.0,
-                Surface::Road,
-                None,
+                s,
+                only_over,
             );
+        };
+        for lane in &map.lanes {
+            match lane.kind() {
+                LaneKind::Road | LaneKind::Bus => band(&mut ground, lane, Surface::Road, None),
+                LaneKind::Bike => band(&mut ground, lane, Surface::BikeLane, None),
+                LaneKind::Rail | LaneKind::Sidewalk | LaneKind::Closed => {}
+            }
         }
         for junction in &map.junctions {
             fill_polygon_fan(&mut ground, &junction.shape);
         }
-        // Sidewalks along the outer edge of every normal edge's rightmost lane.
-        for lane in map.lanes.iter().filter(|l| !l.internal && l.index == 0) {
+        // The net's own sidewalks and walking areas (crossings stay road), and its tracks where
+        // they are not embedded in a road.
+        for lane in &map.lanes {
+            match lane.kind() {
+                LaneKind::Sidewalk if !lane.is_crossing() => {
+                    band(&mut ground, lane, Surface::Sidewalk, None)
+                }
+                LaneKind::Rail if !lane.internal => {
+                    band(&mut ground, lane, Surface::Rail, Some(Surface::Ground))
+                }
+                _ => {}
+            }
+        }
+        // A net without sidewalks (a generated town) gets one along the outer edge of every
+        // road edge's rightmost carriageway lane.
+        let has_sidewalk: BTreeSet<&str> = map
+            .lanes
+            .iter()
+            .filter(|l| !l.internal && l.kind() == LaneKind::Sidewalk)
+            .map(|l| l.edge_id.as_str())
+            .collect();
+        let mut edged: BTreeSet<&str> = BTreeSet::new();
+        let mut carriageway: Vec<&Lane> = map
+            .lanes
+            .iter()
+            .filter(|l| !l.internal && l.kind().is_carriageway())
+            .filter(|l| !has_sidewalk.contains(l.edge_id.as_str()))
+            .collect();
+        carriageway.sort_by_key(|l| (l.edge_id.as_str(), l.index));
+        for lane in carriageway {
+            if !edged.insert(lane.edge_id.as_str()) {
+                continue;
+            }
             let edge = offset_polyline(&lane.shape, -lane.width_m / 2.0);
             ground.fill_band(
                 &edge,

@@ -6,10 +6,10 @@ use mvdata_collector::sensors::bev::{self, BEV_CELLS};
 use mvdata_collector::sensors::camera::{self, CameraConfig, CameraImage, SKY_DEPTH_M};
 use mvdata_collector::sensors::class;
 use mvdata_collector::sensors::lidar::{self, LidarConfig};
-use mvdata_collector::sensors::world::{Prism, StaticWorld};
+use mvdata_collector::sensors::world::{Prism, StaticWorld, Surface};
 use mvdata_traffic::Pose2;
 use mvdata_traffic::geometry::Vec2;
-use mvdata_traffic::road_map::{Lane, RoadMap};
+use mvdata_traffic::road_map::{Lane, LaneKind, RoadMap};
 
 const MOUNT_LIDAR: [f64; 3] = [0.0, 0.0, 2.5];
 const MOUNT_CAMERA: [f64; 3] = [-1.5, 0.0, 2.0];
@@ -246,11 +246,115 @@ fn road_lines_and_sidewalks_come_from_the_road_map() {
     assert_eq!(class_at(10.0, 1.6), class::ROAD, "gap from 7 to 13 m");
     // No building stands on the road or sidewalk.
     for b in &world.buildings {
-        assert!(
-            world.ground.surface(b.pose.position)
-                == mvdata_collector::sensors::world::Surface::Ground
-        );
+        assert!(world.ground.surface(b.pose.position) == Surface::Ground);
     }
+}
+
+/// Every vehicle class SUMO knows (what libsumo lists as disallowed on a lane open to none).
+const SUMO_CLASSES: [&str; 26] = [
+    "private",
+    "emergency",
+    "authority",
+    "army",
+    "vip",
+    "pedestrian",
+    "passenger",
+    "hov",
+    "taxi",
+    "bus",
+    "coach",
+    "delivery",
+    "truck",
+    "trailer",
+    "motorcycle",
+    "moped",
+    "bicycle",
+    "evehicle",
+    "tram",
+    "rail_urban",
+    "rail",
+    "rail_electric",
+    "rail_fast",
+    "ship",
+    "custom1",
+    "custom2",
+];
+
+#[test]
+fn lanes_are_painted_by_what_they_are_for() {
+    // An OpenStreetMap-style street along the ego's heading: a sidewalk (lane 0), a bike lane
+    // (1) and two road lanes (2, 3); beside it a tram track on its own edge, and a footway
+    // crossing the street inside a junction.
+    let lane = |edge: &str, index: usize, y: f64, only: &[&str]| Lane {
+        id: format!("{edge}_{index}"),
+        edge_id: edge.into(),
+        index,
+        internal: edge.starts_with(':'),
+        shape: vec![world_point(-50.0, y), world_point(150.0, y)],
+        width_m: 3.0,
+        length_m: 200.0,
+        speed_limit_mps: 13.89,
+        allowed: only.iter().map(|c| c.to_string()).collect(),
+        disallowed: if only.is_empty() {
+            vec![]
+        } else {
+            SUMO_CLASSES
+                .iter()
+                .filter(|c| !only.contains(c))
+                .map(|c| c.to_string())
+                .collect()
+        },
+        links: vec![],
+    };
+    let mut crossing = lane(":j_c0", 0, 0.0, &["pedestrian"]);
+    crossing.shape = vec![world_point(60.0, -3.0), world_point(60.0, 12.0)];
+    let lanes = vec![
+        lane("street", 0, -4.5, &["pedestrian"]),
+        lane("street", 1, -1.5, &["bicycle"]),
+        lane("street", 2, 1.5, &[]),
+        lane("street", 3, 4.5, &[]),
+        lane("track", 0, 12.0, &["tram"]),
+        crossing,
+    ];
+    assert_eq!(
+        lanes.iter().map(|l| l.kind()).collect::<Vec<_>>(),
+        [
+            LaneKind::Sidewalk,
+            LaneKind::Bike,
+            LaneKind::Road,
+            LaneKind::Road,
+            LaneKind::Rail,
+            LaneKind::Sidewalk
+        ]
+    );
+    assert!(lanes[5].is_crossing() && !lanes[0].is_crossing());
+    let map = RoadMap {
+        boundary_min: Vec2::new(-300.0, -300.0),
+        boundary_max: Vec2::new(300.0, 300.0),
+        lanes,
+        junctions: vec![],
+        markings: vec![],
+        stop_lines: vec![],
+        traffic_lights: vec![],
+    };
+    let world = StaticWorld::build(&map, 1);
+    let at = |x: f64, y: f64| world.ground.surface(world_point(x, y));
+    assert_eq!(at(20.0, -4.5), Surface::Sidewalk, "the net's sidewalk");
+    assert_eq!(at(20.0, -1.5), Surface::BikeLane);
+    assert_eq!(
+        Surface::BikeLane.class(),
+        class::ROAD,
+        "CARLA's bike lanes are road"
+    );
+    assert_eq!(at(20.0, 1.5), Surface::Road);
+    assert_eq!(at(20.0, 4.5), Surface::Road);
+    assert_eq!(at(20.0, 12.0), Surface::Rail);
+    assert_eq!(Surface::Rail.class(), class::RAIL_TRACK);
+    // The street has its own sidewalk, so none is drawn beyond it; the track gets none.
+    assert_eq!(at(20.0, -7.5), Surface::Ground);
+    assert_eq!(at(20.0, 14.5), Surface::Ground);
+    // The crossing is not painted as a sidewalk over the road.
+    assert_eq!(at(60.0, 1.5), Surface::Road);
 }
 
 #[test]

@@ -1,10 +1,11 @@
 //! Expert quality over the whole catalogue: three seeded routes with traffic per vehicle,
-//! driven by `mvcollect evaluate` in two worker processes (libsumo is one per process).
+//! driven by `mvcollect evaluate` in two worker processes (libsumo is one per process); and on
+//! real cities imported from OpenStreetMap, nets nobody tuned the expert on.
 
 use std::process::{Command, Stdio};
 
 use mvdata_schemas::{Role, catalogue};
-use mvdata_tests::binary;
+use mvdata_tests::{binary, sumo_home};
 use serde_json::Value;
 
 const ROUTES: usize = 3;
@@ -104,4 +105,74 @@ fn expert_drives_every_catalogue_vehicle_cleanly() {
             "route {seed}"
         );
     }
+}
+
+/// Real cities as SUMO's own package ships them, imported from OpenStreetMap (its `tools/game`
+/// scenarios): a stretch of Berlin's A10 ring with its junctions, and Braunschweig's inner
+/// city with sidewalks, bike and bus lanes, tram tracks and signalised crossings. Vehicles of
+/// every kind (a car, a small car, a van, a pickup, the fire truck) over three routes each:
+/// no episode fails, every one is scored, and at least 90 % are clean.
+#[test]
+fn expert_drives_cleanly_on_real_city_nets() {
+    const VEHICLES: &str = "ids:vehicle.lincoln.mkz_2017,vehicle.mini.cooper_s,\
+        vehicle.mercedes.sprinter,vehicle.tesla.cybertruck,vehicle.carlamotors.firetruck";
+    let exe = binary("mvdata-collector", "mvcollect");
+    let game = sumo_home().join("tools/game");
+    let dir = tempfile::tempdir().unwrap();
+    let children: Vec<_> = ["A10KW/osm.net.xml", "bs3d/bs.net.xml"]
+        .iter()
+        .map(|net| {
+            let net = game.join(net);
+            assert!(net.is_file(), "{} is not in SUMO's package", net.display());
+            Command::new(&exe)
+                .args(["evaluate", "--json", "--routes", "3", "--seed", "1"])
+                .args(["--vehicle-set", VEHICLES, "--net"])
+                .arg(&net)
+                .arg("--town-cache")
+                .arg(dir.path())
+                .stdout(Stdio::piped())
+                .stderr(Stdio::piped())
+                .spawn()
+                .unwrap()
+        })
+        .collect();
+    let mut episodes: Vec<Value> = Vec::new();
+    for child in children {
+        let out = child.wait_with_output().unwrap();
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let part: Vec<Value> = serde_json::from_slice(&out.stdout).unwrap();
+        assert_eq!(part.len(), 5 * 3);
+        episodes.extend(part);
+    }
+    let clean = episodes
+        .iter()
+        .filter(|e| e["scores"]["driving_score"].as_f64().unwrap() >= 100.0 - 1e-9)
+        .count();
+    for e in &episodes {
+        println!(
+            "{} seed {}: {} DS {:.1} {}",
+            e["vehicle"], e["seed"], e["end"], e["scores"]["driving_score"], e["infractions"]
+        );
+        // No collision on roads nobody tuned for.
+        let kinds = e["infractions"].as_array().unwrap();
+        assert!(
+            kinds
+                .iter()
+                .all(|i| !i["kind"].as_str().unwrap().starts_with("collision")),
+            "{} seed {}: {}",
+            e["vehicle"],
+            e["seed"],
+            e["infractions"]
+        );
+    }
+    println!("clean: {clean} of {}", episodes.len());
+    assert!(
+        clean * 10 >= episodes.len() * 9,
+        "{clean} of {}",
+        episodes.len()
+    );
 }
