@@ -2,11 +2,11 @@
 //! spinning LiDAR (`lidar`), the TransFuser++ BEV histogram (`bev`), its BEV semantic label
 //! (`bev_semantic`) and the camera (`camera`).
 //!
-//! The world is 2.5D: a flat ground (road, bike lanes, markings, sidewalks, tracks, ground) and vertical prisms
-//! (vehicles, buildings, poles, lamps). Both the LiDAR and the level pinhole camera cast rays in
-//! vertical fans: every ray of one LiDAR column or one image column shares its horizontal
-//! direction, so the footprint intersections are computed once per column and each ray only
-//! compares heights.
+//! The world is 2.5D: a flat ground (road, bike lanes, markings, sidewalks, tracks, ground)
+//! and vertical prisms (vehicles, buildings, poles, lamps). Both the LiDAR and the level
+//! pinhole camera cast rays in vertical fans: every ray of one LiDAR column or one image column
+//! shares its horizontal direction, so the footprint intersections are computed once per column
+//! and each ray only compares heights.
 
 pub mod bev;
 pub mod bev_semantic;

@@ -2,6 +2,8 @@
 //! driven by `mvcollect evaluate` in two worker processes (libsumo is one per process); and on
 //! real cities imported from OpenStreetMap, nets nobody tuned the expert on.
 
+use std::ffi::OsString;
+use std::path::Path;
 use std::process::{Command, Stdio};
 
 use mvdata_schemas::{Role, catalogue};
@@ -10,38 +12,27 @@ use serde_json::Value;
 
 const ROUTES: usize = 3;
 
-#[test]
-fn expert_drives_every_catalogue_vehicle_cleanly() {
-    let exe = binary("mvdata-collector", "mvcollect");
-    let dir = tempfile::tempdir().unwrap();
-    let all = catalogue();
-    let halves = [&all[..15], &all[15..]];
-    let children: Vec<_> = halves
+fn os_args(args: &[&str]) -> Vec<OsString> {
+    args.iter().map(OsString::from).collect()
+}
+
+/// Runs `mvcollect evaluate --json ARGS` for each argument list at once (libsumo is one per
+/// process), with one town cache, and returns every episode's result.
+fn evaluate_in_parallel(exe: &Path, town_cache: &Path, runs: &[Vec<OsString>]) -> Vec<Value> {
+    let children: Vec<_> = runs
         .iter()
-        .enumerate()
-        .map(|(i, half)| {
-            let file = dir.path().join(format!("half{i}.toml"));
-            std::fs::write(&file, mvdata_schemas::catalogue::to_toml(half)).unwrap();
-            Command::new(&exe)
-                .args([
-                    "evaluate",
-                    "--json",
-                    "--routes",
-                    &ROUTES.to_string(),
-                    "--route-length-m",
-                    "300",
-                ])
-                .args(["--traffic", "100", "--seed", "0", "--vehicle-set"])
-                .arg(&file)
-                .arg("--town-cache")
-                .arg(dir.path())
+        .map(|args| {
+            Command::new(exe)
+                .args(["evaluate", "--json", "--town-cache"])
+                .arg(town_cache)
+                .args(args)
                 .stdout(Stdio::piped())
                 .stderr(Stdio::piped())
                 .spawn()
                 .unwrap()
         })
         .collect();
-    let mut episodes: Vec<Value> = Vec::new();
+    let mut episodes = Vec::new();
     for child in children {
         let out = child.wait_with_output().unwrap();
         assert!(
@@ -52,6 +43,35 @@ fn expert_drives_every_catalogue_vehicle_cleanly() {
         let part: Vec<Value> = serde_json::from_slice(&out.stdout).unwrap();
         episodes.extend(part);
     }
+    episodes
+}
+
+#[test]
+fn expert_drives_every_catalogue_vehicle_cleanly() {
+    let exe = binary("mvdata-collector", "mvcollect");
+    let dir = tempfile::tempdir().unwrap();
+    let all = catalogue();
+    let halves = [&all[..15], &all[15..]];
+    let runs: Vec<Vec<OsString>> = halves
+        .iter()
+        .enumerate()
+        .map(|(i, half)| {
+            let file = dir.path().join(format!("half{i}.toml"));
+            std::fs::write(&file, mvdata_schemas::catalogue::to_toml(half)).unwrap();
+            let routes = ROUTES.to_string();
+            let mut args = os_args(&["--routes", &routes, "--route-length-m", "300"]);
+            args.extend(os_args(&[
+                "--traffic",
+                "100",
+                "--seed",
+                "0",
+                "--vehicle-set",
+            ]));
+            args.push(file.into());
+            args
+        })
+        .collect();
+    let episodes = evaluate_in_parallel(&exe, dir.path(), &runs);
     assert_eq!(episodes.len(), all.len() * ROUTES);
 
     let mut train = (0, 0);
@@ -119,35 +139,18 @@ fn expert_drives_cleanly_on_real_city_nets() {
     let exe = binary("mvdata-collector", "mvcollect");
     let game = sumo_home().join("tools/game");
     let dir = tempfile::tempdir().unwrap();
-    let children: Vec<_> = ["A10KW/osm.net.xml", "bs3d/bs.net.xml"]
+    let runs: Vec<Vec<OsString>> = ["A10KW/osm.net.xml", "bs3d/bs.net.xml"]
         .iter()
         .map(|net| {
             let net = game.join(net);
             assert!(net.is_file(), "{} is not in SUMO's package", net.display());
-            Command::new(&exe)
-                .args(["evaluate", "--json", "--routes", "3", "--seed", "1"])
-                .args(["--vehicle-set", VEHICLES, "--net"])
-                .arg(&net)
-                .arg("--town-cache")
-                .arg(dir.path())
-                .stdout(Stdio::piped())
-                .stderr(Stdio::piped())
-                .spawn()
-                .unwrap()
+            let mut args = os_args(&["--routes", "3", "--seed", "1", "--vehicle-set", VEHICLES]);
+            args.extend([OsString::from("--net"), net.into()]);
+            args
         })
         .collect();
-    let mut episodes: Vec<Value> = Vec::new();
-    for child in children {
-        let out = child.wait_with_output().unwrap();
-        assert!(
-            out.status.success(),
-            "{}",
-            String::from_utf8_lossy(&out.stderr)
-        );
-        let part: Vec<Value> = serde_json::from_slice(&out.stdout).unwrap();
-        assert_eq!(part.len(), 5 * 3);
-        episodes.extend(part);
-    }
+    let episodes = evaluate_in_parallel(&exe, dir.path(), &runs);
+    assert_eq!(episodes.len(), 2 * 5 * 3);
     let clean = episodes
         .iter()
         .filter(|e| e["scores"]["driving_score"].as_f64().unwrap() >= 100.0 - 1e-9)
