@@ -5,7 +5,7 @@ import json
 import shlex
 import subprocess
 import sys
-from collections import defaultdict
+from collections import Counter, defaultdict
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -45,17 +45,31 @@ def scores_of(result: dict):
     return result["vehicle"], result["scores"], None
 
 
+def end_of(result: dict):
+    """(how the episode ended, its infraction kinds) of an episode result; a failed episode ends
+    as `failed`. Ends are mvcollect's: completed, route_timeout, blocked, off_route, ..."""
+    summary = result.get("summary") if ("summary" in result or "error" in result) else result
+    if not summary:
+        return "failed", []
+    return summary.get("end") or "stopped", [i["kind"] for i in summary.get("infractions", [])]
+
+
 def summarise(results: list) -> dict:
     """Mean DS, RC and IS (the infraction penalty) per vehicle and over every episode of the group;
-    a failed episode (the policy or the simulation broke) counts as DS 0, RC 0, IS 0."""
+    a failed episode (the policy or the simulation broke) counts as DS 0, RC 0, IS 0. With how the
+    episodes ended (`ends`) and the infractions by kind, over the group."""
     per_vehicle = defaultdict(list)
     failures = []
+    ends, infractions = Counter(), Counter()
     for r in results:
         vehicle, scores, error = scores_of(r)
         if scores is None:
             failures.append({"vehicle": vehicle, "error": error})
             scores = {"driving_score": 0.0, "route_completion": 0.0, "infraction_penalty": 0.0}
         per_vehicle[vehicle].append(scores)
+        end, kinds = end_of(r)
+        ends[end] += 1
+        infractions.update(kinds)
 
     def mean(rows, key):
         return sum(r[key] for r in rows) / len(rows)
@@ -72,5 +86,7 @@ def summarise(results: list) -> dict:
     out = figures(every) if every else {"episodes": 0, "ds": 0.0, "rc": 0.0, "is": 0.0}
     out["failed"] = len(failures)
     out["failures"] = failures
+    out["ends"] = dict(sorted(ends.items()))
+    out["infractions"] = dict(sorted(infractions.items()))
     out["vehicles"] = {v: figures(rows) for v, rows in sorted(per_vehicle.items())}
     return out

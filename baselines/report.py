@@ -83,14 +83,21 @@ def open_loop_tables(results):
 
 def closed_loop_table(results):
     c = results["closed_loop"]
-    lines = ["| setting | model | episodes (failed) | DS | RC | IS |", "| --- | --- | --- | --- | --- | --- |"]
+    lines = ["| setting | model | episodes (failed) | DS | RC | IS | ended | infractions |",
+             "| --- | --- | --- | --- | --- | --- | --- | --- |"]
+
+    def counts(d):
+        return ", ".join(f"{k} {v}" for k, v in d.items()) if d else "-"
+
     for group, label in GROUPS.items():
         for name, groups in c.items():
             if group not in groups:
                 continue
             g = groups[group]
+            # (Results from before the ends were kept have none.)
+            ended = counts(g["ends"]) if "ends" in g else "not recorded"
             lines.append(f"| {label} | {NAMES[name]} | {g['episodes']} ({g['failed']}) | {fmt(g['ds'])} | "
-                         f"{fmt(g['rc'])} | {fmt(g['is'])} |")
+                         f"{fmt(g['rc'])} | {fmt(g['is'])} | {ended} | {counts(g.get('infractions', {}))} |")
     return "\n".join(lines)
 
 

@@ -114,10 +114,14 @@ fn the_quick_baselines_study_trains_scores_and_reports_every_model() {
             let ds = f(&g["ds"]);
             assert!((0.0..=100.0).contains(&ds), "{name} {group}: {g}");
             assert!(f(&g["rc"]) > 0.0, "{name} {group}: {g}");
+            // How each episode ended is kept (one end per episode).
+            let ends = g["ends"].as_object().unwrap();
+            assert_eq!(ends.values().map(|n| n.as_u64().unwrap()).sum::<u64>(), 1, "{g}");
         }
     }
     let expert = &r["closed_loop"]["expert"]["train"];
     assert!(f(&expert["rc"]) > 90.0, "{expert}");
+    assert_eq!(expert["ends"]["completed"], 1, "{expert}");
 
     // Few-shot: fine-tuned on at most --max-frames truck samples of other episodes than those
     // it is measured on, and better there than before.
