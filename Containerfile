@@ -37,7 +37,7 @@ FROM ${BASE} AS runtime
 # policy helpers (msgpack, numpy).
 RUN apt-get update -qq \
  && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends \
-      libgl1 libx11-6 libxext6 libxrender1 zlib1g libexpat1 libzstd1 procps python3 \
+      libatomic1 libgl1 libx11-6 libxext6 libxrender1 zlib1g libexpat1 libzstd1 procps python3 \
  && rm -rf /var/lib/apt/lists/*
 COPY --from=build /opt/mvdata/.venv /opt/mvdata/.venv
 COPY --from=build /opt/mvdata/bin /usr/local/bin
