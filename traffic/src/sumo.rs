@@ -30,7 +30,8 @@ pub struct SumoConfig {
 
 impl SumoConfig {
     /// The options that suit an externally driven ego: fixed 20 Hz steps, collisions reported
-    /// but not acted on, no teleporting, junction collisions checked, no console chatter.
+    /// but not acted on, no teleporting, the sublane model (0.8 m), junction collisions
+    /// checked, no console chatter.
     pub fn new(net_file: impl Into<PathBuf>, seed: u64) -> Self {
         SumoConfig {
             net_file: net_file.into(),
@@ -53,6 +54,13 @@ impl SumoConfig {
             "--collision.check-junctions",
             "--time-to-teleport",
             "-1",
+            // SUMO's sublane model: a vehicle changing lanes occupies both lanes, so the
+            // vehicles behind it in either lane see it. Our ego moves sideways over a second
+            // or more; without it, SUMO had it in one lane only, and followers in the other
+            // drove into it (on a two-lane roundabout 46 % of the episodes were clean, with it
+            // 79 %: docs/traffic.md).
+            "--lateral-resolution",
+            "0.8",
             "--no-step-log",
             "--no-warnings",
             "--verbose",
