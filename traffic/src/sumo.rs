@@ -30,7 +30,7 @@ pub struct SumoConfig {
 
 impl SumoConfig {
     /// The options that suit an externally driven ego: fixed 20 Hz steps, collisions reported
-    /// but not acted on, no teleporting, the sublane model (0.8 m), junction collisions
+    /// but not acted on, no teleporting, the sublane model (1.75 m), junction collisions
     /// checked, no console chatter.
     pub fn new(net_file: impl Into<PathBuf>, seed: u64) -> Self {
         SumoConfig {
@@ -54,13 +54,14 @@ impl SumoConfig {
             "--collision.check-junctions",
             "--time-to-teleport",
             "-1",
-            // SUMO's sublane model: a vehicle changing lanes occupies both lanes, so the
-            // vehicles behind it in either lane see it. Our ego moves sideways over a second
-            // or more; without it, SUMO had it in one lane only, and followers in the other
-            // drove into it (on a two-lane roundabout 46 % of the episodes were clean, with it
-            // 79 %: docs/traffic.md).
+            // SUMO's sublane model, at half a lane: a vehicle changing lanes occupies both
+            // lanes, so the vehicles behind it in either lane see it. Our ego moves sideways
+            // over a second or more; without it, SUMO had it in one lane only, and followers in
+            // the other drove into it (clean episodes on a two-lane roundabout 46 -> 77 %, on
+            // SUMO's fokr_bs junction 64 -> 85 %; 0.8 m gave 79 and 81 % at a higher cost:
+            // docs/traffic.md).
             "--lateral-resolution",
-            "0.8",
+            "1.75",
             "--no-step-log",
             "--no-warnings",
             "--verbose",
