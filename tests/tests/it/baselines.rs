@@ -116,7 +116,11 @@ fn the_quick_baselines_study_trains_scores_and_reports_every_model() {
             assert!(f(&g["rc"]) > 0.0, "{name} {group}: {g}");
             // How each episode ended is kept (one end per episode).
             let ends = g["ends"].as_object().unwrap();
-            assert_eq!(ends.values().map(|n| n.as_u64().unwrap()).sum::<u64>(), 1, "{g}");
+            assert_eq!(
+                ends.values().map(|n| n.as_u64().unwrap()).sum::<u64>(),
+                1,
+                "{g}"
+            );
         }
     }
     let expert = &r["closed_loop"]["expert"]["train"];
