@@ -179,3 +179,46 @@ fn expert_drives_cleanly_on_real_city_nets() {
         episodes.len()
     );
 }
+
+/// A two-lane roundabout (traffic/tests/data/roundabout-2lane.*: four arms, made with
+/// `netconvert --roundabouts.guess` from its node and edge files), where the ego changes lanes
+/// on a tight ring. SUMO sees the ego in both lanes while it changes (the sublane model), so
+/// followers in either lane keep their distance: without it, 4 of these 12 episodes were
+/// clean, with 10 collisions (with it 9, and 1).
+#[test]
+fn expert_changes_lanes_on_a_two_lane_roundabout_without_being_hit() {
+    const VEHICLES: &str = "ids:vehicle.audi.tt,vehicle.chevrolet.impala,\
+        vehicle.carlamotors.firetruck,vehicle.bmw.grandtourer";
+    let exe = binary("mvdata-collector", "mvcollect");
+    let net = mvdata_tests::workspace_root().join("traffic/tests/data/roundabout-2lane.net.xml");
+    let dir = tempfile::tempdir().unwrap();
+    let mut args = os_args(&["--routes", "3", "--seed", "1", "--traffic", "30"]);
+    args.extend(os_args(&["--vehicle-set", VEHICLES]));
+    args.extend([OsString::from("--net"), net.into()]);
+    let episodes = evaluate_in_parallel(&exe, dir.path(), &[args]);
+    assert_eq!(episodes.len(), 4 * 3);
+    let clean = episodes
+        .iter()
+        .filter(|e| e["scores"]["driving_score"].as_f64().unwrap() >= 100.0 - 1e-9)
+        .count();
+    let collisions: usize = episodes
+        .iter()
+        .map(|e| {
+            e["infractions"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .filter(|i| i["kind"].as_str().unwrap().starts_with("collision"))
+                .count()
+        })
+        .sum();
+    for e in &episodes {
+        println!(
+            "{} seed {}: {} DS {:.1} {}",
+            e["vehicle"], e["seed"], e["end"], e["scores"]["driving_score"], e["infractions"]
+        );
+    }
+    println!("clean: {clean} of 12, collisions: {collisions}");
+    assert!(clean >= 8, "{clean} of 12 clean");
+    assert!(collisions <= 4, "{collisions} collisions");
+}
