@@ -139,7 +139,7 @@ impl Lane {
             LaneKind::Bike
         } else if any(&RAIL_CLASSES) {
             LaneKind::Rail
-        } else if self.allows("pedestrian") {
+        } else if open_to("pedestrian") {
             LaneKind::Sidewalk
         } else {
             LaneKind::Closed

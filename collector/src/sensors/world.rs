@@ -1,6 +1,9 @@
 //! What the sensors see: a ground map (road, bike lanes, lane markings, sidewalks, tracks, plain
-//! ground) rasterised once per episode from the road map and its lane kinds, buildings placed deterministically off the road from the
-//! net and the seed, traffic-light poles with lamps, and each frame's vehicles as prisms.
+//! ground) rasterised once per episode from the road map and its lane kinds, buildings placed
+//! deterministically off the road from the net and the seed, traffic-light poles with lamps, and
+//! each frame's vehicles as prisms.
+
+use std::collections::BTreeSet;
 
 use rand::Rng;
 use rand::SeedableRng;
@@ -8,8 +11,6 @@ use rand_chacha::ChaCha8Rng;
 
 use mvdata_traffic::Pose2;
 use mvdata_traffic::geometry::{Vec2, arc_lengths, offset_polyline};
-use std::collections::BTreeSet;
-
 use mvdata_traffic::road_map::{Lane, LaneKind, MarkingColor, MarkingKind, RoadMap, SignalRef};
 use mvdata_traffic::scene::{LightState, NearbyVehicle};
 
@@ -341,18 +342,15 @@ impl StaticWorld {
             .filter(|l| !l.internal && l.kind() == LaneKind::Sidewalk)
             .map(|l| l.edge_id.as_str())
             .collect();
-        let mut edged: BTreeSet<&str> = BTreeSet::new();
-        let mut carriageway: Vec<&Lane> = map
+        let mut rightmost: Vec<&Lane> = map
             .lanes
             .iter()
             .filter(|l| !l.internal && l.kind().is_carriageway())
             .filter(|l| !has_sidewalk.contains(l.edge_id.as_str()))
             .collect();
-        carriageway.sort_by_key(|l| (l.edge_id.as_str(), l.index));
-        for lane in carriageway {
-            if !edged.insert(lane.edge_id.as_str()) {
-                continue;
-            }
+        rightmost.sort_by_key(|l| (l.edge_id.as_str(), l.index));
+        rightmost.dedup_by_key(|l| l.edge_id.as_str());
+        for lane in rightmost {
             let edge = offset_polyline(&lane.shape, -lane.width_m / 2.0);
             ground.fill_band(
                 &edge,

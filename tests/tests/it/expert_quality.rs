@@ -46,6 +46,31 @@ fn evaluate_in_parallel(exe: &Path, town_cache: &Path, runs: &[Vec<OsString>]) -
     episodes
 }
 
+/// Whether an episode result scored full marks (DS 100).
+fn is_clean(episode: &Value) -> bool {
+    episode["scores"]["driving_score"].as_f64().unwrap() >= 100.0 - 1e-9
+}
+
+/// The collisions among an episode result's infractions.
+fn collisions(episode: &Value) -> usize {
+    episode["infractions"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|i| i["kind"].as_str().unwrap().starts_with("collision"))
+        .count()
+}
+
+/// One line per episode result, for the test's output.
+fn print_episodes(episodes: &[Value]) {
+    for e in episodes {
+        println!(
+            "{} seed {}: {} DS {:.1} {}",
+            e["vehicle"], e["seed"], e["end"], e["scores"]["driving_score"], e["infractions"]
+        );
+    }
+}
+
 #[test]
 fn expert_drives_every_catalogue_vehicle_cleanly() {
     let exe = binary("mvdata-collector", "mvcollect");
@@ -96,7 +121,7 @@ fn expert_drives_every_catalogue_vehicle_cleanly() {
         );
         if profile.role == Role::Train {
             train.1 += 1;
-            if ds >= 100.0 - 1e-9 {
+            if is_clean(e) {
                 train.0 += 1;
             }
         }
@@ -151,21 +176,13 @@ fn expert_drives_cleanly_on_real_city_nets() {
         .collect();
     let episodes = evaluate_in_parallel(&exe, dir.path(), &runs);
     assert_eq!(episodes.len(), 2 * 5 * 3);
-    let clean = episodes
-        .iter()
-        .filter(|e| e["scores"]["driving_score"].as_f64().unwrap() >= 100.0 - 1e-9)
-        .count();
+    print_episodes(&episodes);
+    let clean = episodes.iter().filter(|e| is_clean(e)).count();
+    // No collision on roads nobody tuned for.
     for e in &episodes {
-        println!(
-            "{} seed {}: {} DS {:.1} {}",
-            e["vehicle"], e["seed"], e["end"], e["scores"]["driving_score"], e["infractions"]
-        );
-        // No collision on roads nobody tuned for.
-        let kinds = e["infractions"].as_array().unwrap();
-        assert!(
-            kinds
-                .iter()
-                .all(|i| !i["kind"].as_str().unwrap().starts_with("collision")),
+        assert_eq!(
+            collisions(e),
+            0,
             "{} seed {}: {}",
             e["vehicle"],
             e["seed"],
@@ -197,27 +214,9 @@ fn expert_changes_lanes_on_a_two_lane_roundabout_without_being_hit() {
     args.extend([OsString::from("--net"), net.into()]);
     let episodes = evaluate_in_parallel(&exe, dir.path(), &[args]);
     assert_eq!(episodes.len(), 4 * 3);
-    let clean = episodes
-        .iter()
-        .filter(|e| e["scores"]["driving_score"].as_f64().unwrap() >= 100.0 - 1e-9)
-        .count();
-    let collisions: usize = episodes
-        .iter()
-        .map(|e| {
-            e["infractions"]
-                .as_array()
-                .unwrap()
-                .iter()
-                .filter(|i| i["kind"].as_str().unwrap().starts_with("collision"))
-                .count()
-        })
-        .sum();
-    for e in &episodes {
-        println!(
-            "{} seed {}: {} DS {:.1} {}",
-            e["vehicle"], e["seed"], e["end"], e["scores"]["driving_score"], e["infractions"]
-        );
-    }
+    print_episodes(&episodes);
+    let clean = episodes.iter().filter(|e| is_clean(e)).count();
+    let collisions: usize = episodes.iter().map(collisions).sum();
     println!("clean: {clean} of 12, collisions: {collisions}");
     assert!(clean >= 8, "{clean} of 12 clean");
     assert!(collisions <= 4, "{collisions} collisions");
