@@ -11,8 +11,8 @@ use mvdata_collector::policy::process::PolicyProcess;
 use mvdata_collector::policy::protocol::{ObservationMessage, action_of};
 use mvdata_collector::policy::worker::PolicySettings;
 use mvdata_collector::record::jpeg::JpegEncoder;
-use mvdata_collector::sensors::camera::CameraImage;
 use mvdata_schemas::{Array, PhysicsLayout};
+use mvdata_sim::sensors::camera::CameraImage;
 
 fn main() {
     let mut args = std::env::args().skip(1);

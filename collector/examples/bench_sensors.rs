@@ -4,10 +4,10 @@
 
 use std::time::Instant;
 
-use mvdata_collector::sensors::rig::{RigConfig, SensorRig};
-use mvdata_collector::sensors::world::StaticWorld;
-use mvdata_collector::sensors::{bev, camera, lidar};
-use mvdata_traffic::scene::EgoShape;
+use mvdata_sim::scene::EgoShape;
+use mvdata_sim::sensors::rig::{RigConfig, SensorRig};
+use mvdata_sim::sensors::world::StaticWorld;
+use mvdata_sim::sensors::{bev, camera, lidar};
 use mvdata_traffic::{SceneConfig, Town, TownSpec, TrafficScene};
 
 fn main() {
@@ -24,7 +24,7 @@ fn main() {
             length_m: 4.9,
             width_m: 2.1,
             height_m: 1.5,
-            vclass: mvdata_traffic::VehicleClass::Passenger,
+            vclass: mvdata_sim::VehicleClass::Passenger,
         },
     })
     .unwrap();
@@ -44,8 +44,8 @@ fn main() {
     };
     let light = |tls: &str, i: usize| {
         lights.get(tls).and_then(|s| s.chars().nth(i)).map_or(
-            mvdata_traffic::scene::LightState::Off,
-            mvdata_traffic::scene::LightState::from_sumo,
+            mvdata_sim::scene::LightState::Off,
+            mvdata_sim::scene::LightState::from_sumo,
         )
     };
     let prisms = rig.world.frame_prisms(&vehicles, &light);

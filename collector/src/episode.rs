@@ -7,17 +7,18 @@ use std::path::PathBuf;
 use serde::{Deserialize, Serialize};
 
 use mvdata_schemas::VehicleProfile;
-use mvdata_traffic::geometry::Vec2;
-use mvdata_traffic::road_map::RoadMap;
-use mvdata_traffic::route::EgoRoute;
-use mvdata_traffic::scene::{EgoShape, NearbyVehicle, RouteSignalState};
-use mvdata_traffic::sumo::STEP_LENGTH_S;
-use mvdata_traffic::{Pose2, SceneConfig, TrafficScene, VehicleClass};
+use mvdata_sim::STEP_LENGTH_S;
+use mvdata_sim::geometry::Vec2;
+use mvdata_sim::road_map::RoadMap;
+use mvdata_sim::route::EgoRoute;
+use mvdata_sim::scene::{EgoShape, NearbyVehicle, RouteSignalState};
+use mvdata_sim::{Pose2, VehicleClass};
+use mvdata_traffic::{SceneConfig, TrafficScene};
 
-use crate::dynamics::{Control, Vehicle, VehicleState};
-use crate::expert::{Driver, Observation, Plan};
-use crate::infractions::{EpisodeEnd, EpisodeLimits, Infraction, InfractionMonitor, Scores};
-use crate::route_tracker::{RouteProgress, RouteTracker};
+use mvdata_sim::dynamics::{Control, Vehicle, VehicleState};
+use mvdata_sim::expert::{Driver, Observation, Plan};
+use mvdata_sim::infractions::{EpisodeEnd, EpisodeLimits, Infraction, InfractionMonitor, Scores};
+use mvdata_sim::route_tracker::{RouteProgress, RouteTracker};
 
 /// Vehicles within this radius of the ego are read every step (the LiDAR's range), m.
 pub const PERCEPTION_RADIUS_M: f64 = 85.0;
@@ -94,7 +95,7 @@ pub enum EpisodeError {
     #[error("the driver failed at {time_s:.2} s: {source}")]
     Driver {
         time_s: f64,
-        source: crate::expert::DriveError,
+        source: mvdata_sim::expert::DriveError,
     },
 }
 

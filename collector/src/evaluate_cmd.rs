@@ -13,9 +13,9 @@ use mvdata_traffic::{Town, TownSpec};
 
 use crate::cli::{SensorArgs, TownKind, WorldArgs};
 use crate::episode::{EpisodeSummary, Flow, run_episode};
-use crate::expert::{Expert, ExpertRules};
-use crate::infractions::{EpisodeEnd, EpisodeLimits};
 use crate::signature::{EpisodeSignature, SignatureTrace};
+use mvdata_sim::expert::{Expert, ExpertRules};
+use mvdata_sim::infractions::{EpisodeEnd, EpisodeLimits};
 
 impl WorldArgs {
     /// The town these options name.

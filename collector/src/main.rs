@@ -1,5 +1,6 @@
 //! `mvcollect`: the collection command. Errors are reported once, here.
 
+use mvdata_schemas::EpisodeStatus;
 use std::io::Write;
 use std::process::ExitCode;
 
@@ -299,7 +300,7 @@ fn merge_parts(args: MergeArgs) -> Result<ExitCode> {
     let failed = merged
         .entries
         .iter()
-        .filter(|e| e.status == "failed")
+        .filter(|e| e.status == EpisodeStatus::Failed)
         .count();
     eprintln!(
         "merged {} parts: {} episodes ({} failed), {} moved; manifest: {}",

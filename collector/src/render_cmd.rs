@@ -4,16 +4,16 @@ use std::path::Path;
 
 use anyhow::{Context, Result, bail};
 
-use mvdata_traffic::Pose2;
-use mvdata_traffic::geometry::Vec2;
+use mvdata_sim::Pose2;
+use mvdata_sim::geometry::Vec2;
 
 use crate::cli::RenderArgs;
 use crate::episode::{EpisodeConfig, Flow, run_episode};
-use crate::expert::{Expert, ExpertRules};
-use crate::sensors::bev::BEV_CELLS;
-use crate::sensors::preview;
-use crate::sensors::rig::{RigConfig, SensorFrame, SensorRig};
-use crate::sensors::world::StaticWorld;
+use crate::preview;
+use mvdata_sim::expert::{Expert, ExpertRules};
+use mvdata_sim::sensors::bev::BEV_CELLS;
+use mvdata_sim::sensors::rig::{RigConfig, SensorFrame, SensorRig};
+use mvdata_sim::sensors::world::StaticWorld;
 
 /// Drives, captures the frame at `after_s`, writes the PNGs; returns their paths.
 pub fn render(args: &RenderArgs) -> Result<Vec<std::path::PathBuf>> {
@@ -32,7 +32,7 @@ pub fn render(args: &RenderArgs) -> Result<Vec<std::path::PathBuf>> {
     };
     let mut rig: Option<SensorRig> = None;
     let mut frame: Option<SensorFrame> = None;
-    let capture_step = (args.after_s / mvdata_traffic::sumo::STEP_LENGTH_S).round() as u64;
+    let capture_step = (args.after_s / mvdata_sim::STEP_LENGTH_S).round() as u64;
     run_episode(
         &config,
         &mut |route, _| Box::new(Expert::new(&profile, route, ExpertRules::default())),

@@ -25,11 +25,11 @@ use serde::Serialize;
 
 use mvdata_schemas::VehicleProfile;
 
-pub use crate::capability::Capability;
 use crate::episode::{EpisodeSummary, StepView};
-use crate::infractions::EpisodeEnd;
+pub use mvdata_sim::capability::Capability;
+use mvdata_sim::infractions::EpisodeEnd;
 
-use crate::capability::{LAUNCH_BELOW_MPS, WINDOW_STEPS};
+use mvdata_sim::capability::{LAUNCH_BELOW_MPS, WINDOW_STEPS};
 /// A step turns hard above this yaw rate, rad/s.
 const TURN_YAW_RATE_RAD_PER_S: f64 = 0.25;
 

@@ -200,10 +200,24 @@ pub fn output_dir(root: &Path, episodes: &[(&str, &str)]) {
     std::fs::create_dir_all(root.join("episodes")).unwrap();
     let mut lines = String::new();
     for (episode, vehicle) in episodes {
-        lines.push_str(
-            &serde_json::json!({ "episode": episode, "path": format!("episodes/{episode}.mcap"), "vehicle": vehicle, "status": "clean" })
-                .to_string(),
-        );
+        let entry = mvdata_schemas::ManifestEntry {
+            episode: episode.to_string(),
+            path: format!("episodes/{episode}.mcap"),
+            vehicle: vehicle.to_string(),
+            town: "fixture".into(),
+            route_index: 0,
+            seed: 0,
+            status: mvdata_schemas::EpisodeStatus::Clean,
+            frames: 0,
+            route_completion: 100.0,
+            infraction_penalty: 1.0,
+            driving_score: 100.0,
+            sha256: String::new(),
+            bytes: 0,
+            attempts: 1,
+            error: None,
+        };
+        lines.push_str(&serde_json::to_string(&entry).unwrap());
         lines.push('\n');
     }
     std::fs::write(root.join("manifest.jsonl"), lines).unwrap();

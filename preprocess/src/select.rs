@@ -5,6 +5,7 @@ use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result};
+use mvdata_schemas::manifest::{EpisodeStatus, MANIFEST, ManifestEntry};
 
 /// Makes the empty, uniquely named temporary directory a command's output `out` is built in
 /// (`.<name>.XXXXXX.partial` next to it), to be renamed to `out` once complete.
@@ -38,16 +39,17 @@ pub struct Selected {
     pub seed: u64,
 }
 
-fn manifest_entries(dir: &Path) -> Result<Vec<serde_json::Value>> {
-    let path = dir.join("manifest.jsonl");
+fn manifest_entries(dir: &Path) -> Result<Vec<ManifestEntry>> {
+    let path = dir.join(MANIFEST);
     let text = fs_err::read_to_string(&path)
         .with_context(|| format!("{} is not an mvcollect output", dir.display()))?;
     text.lines()
         .enumerate()
         .filter(|(_, l)| !l.trim().is_empty())
         .map(|(n, l)| {
-            serde_json::from_str(l)
-                .with_context(|| format!("{}: line {} is not JSON", path.display(), n + 1))
+            serde_json::from_str(l).with_context(|| {
+                format!("{}: line {} is not a manifest entry", path.display(), n + 1)
+            })
         })
         .collect()
 }
@@ -58,28 +60,28 @@ pub fn select(inputs: &[PathBuf], filter: &Filter) -> Result<Vec<Selected>> {
     let mut seen = BTreeSet::new();
     for dir in inputs {
         for entry in manifest_entries(dir)? {
-            let status = entry["status"].as_str().unwrap_or("failed");
-            let wanted =
-                status == "clean" || (filter.include_infractions && status == "infraction");
-            let vehicle = entry["vehicle"].as_str().unwrap_or_default().to_owned();
-            let episode = entry["episode"].as_str().unwrap_or_default().to_owned();
+            let wanted = match entry.status {
+                EpisodeStatus::Clean => true,
+                EpisodeStatus::Infraction => filter.include_infractions,
+                EpisodeStatus::Failed => false,
+            };
             if !wanted
-                || filter.exclude.contains(&vehicle)
+                || filter.exclude.contains(&entry.vehicle)
                 || filter
                     .vehicles
                     .as_ref()
-                    .is_some_and(|v| !v.contains(&vehicle))
-                || !seen.insert(episode.clone())
+                    .is_some_and(|v| !v.contains(&entry.vehicle))
+                || !seen.insert(entry.episode.clone())
             {
                 continue;
             }
             selected.push(Selected {
-                path: dir.join(entry["path"].as_str().unwrap_or_default()),
-                town: entry["town"].as_str().unwrap_or_default().to_owned(),
-                route_index: entry["route_index"].as_u64().unwrap_or(0),
-                seed: entry["seed"].as_u64().unwrap_or(0),
-                episode,
-                vehicle,
+                path: dir.join(&entry.path),
+                town: entry.town,
+                route_index: entry.route_index as u64,
+                seed: entry.seed,
+                episode: entry.episode,
+                vehicle: entry.vehicle,
             });
         }
     }

@@ -4,7 +4,7 @@
 
 use std::time::Instant;
 
-use mvdata_traffic::scene::EgoShape;
+use mvdata_sim::scene::EgoShape;
 use mvdata_traffic::{SceneConfig, Town, TownSpec, TrafficScene};
 
 const STEPS: usize = 2000;
@@ -24,7 +24,7 @@ fn config() -> SceneConfig {
             length_m: 4.9,
             width_m: 2.1,
             height_m: 1.5,
-            vclass: mvdata_traffic::VehicleClass::Passenger,
+            vclass: mvdata_sim::VehicleClass::Passenger,
         },
     }
 }

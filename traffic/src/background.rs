@@ -6,9 +6,9 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
 use crate::error::Result;
-use crate::geometry::{Vec2, distance_to_polyline};
-use crate::road_map::RoadMap;
 use crate::sumo::{NewVehicle, Sumo, VehicleShape};
+use mvdata_sim::RoadMap;
+use mvdata_sim::geometry::{Vec2, distance_to_polyline};
 
 /// Prefix of background vehicle ids (the ego is never among them).
 pub const BACKGROUND_PREFIX: &str = "bg.";

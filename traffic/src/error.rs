@@ -49,4 +49,7 @@ pub enum TrafficError {
     /// No route could be built with the requested properties.
     #[error("no ego route: {0}")]
     NoRoute(String),
+    /// The simulation core found no ego route.
+    #[error(transparent)]
+    Route(#[from] mvdata_sim::RouteError),
 }

@@ -1,6 +1,8 @@
-//! SUMO in-process through libsumo: generated towns, background traffic, traffic lights, the
-//! ego vehicle moved to externally computed poses, and a plain-Rust road map snapshot.
-//! The only crate of the workspace with FFI (`ffi`); everything above it is safe Rust.
+//! SUMO in-process through libsumo: generated and imported towns, background traffic, traffic
+//! lights and the ego vehicle moved to externally computed poses. It is the adapter that fills
+//! the simulation core's types (`mvdata_sim`: the road map, the ego route, what is read out of
+//! the traffic each step) from SUMO. The only crate of the workspace with FFI (`ffi`);
+//! everything above it is safe Rust.
 
 #[expect(
     unsafe_code,
@@ -17,14 +19,8 @@ pub mod signal_timing;
 pub mod speed_limits;
 pub mod town;
 pub use town::{Town, TownSpec};
-pub mod geometry;
+pub mod background;
 pub mod net_check;
 pub mod road_map;
-pub use road_map::RoadMap;
-pub mod route;
-pub use route::{EgoRoute, RouteRequest, VehicleClass, plan_route};
-pub mod background;
-pub mod ego;
 pub mod scene;
-pub use ego::Pose2;
-pub use scene::{NearbyVehicle, SceneConfig, TrafficScene};
+pub use scene::{SceneConfig, TrafficScene};

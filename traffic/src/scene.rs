@@ -5,14 +5,14 @@
 use std::collections::BTreeMap;
 use std::path::PathBuf;
 
-use serde::{Deserialize, Serialize};
+use mvdata_sim::geometry::Vec2;
+use mvdata_sim::pose::{Pose2, center_pose_from_sumo, sumo_front_pose};
+use mvdata_sim::road_map::RoadMap;
+use mvdata_sim::route::{EgoRoute, RouteRequest, plan_route};
+use mvdata_sim::scene::{EgoShape, LightState, NearbyVehicle, RouteSignalState};
 
 use crate::background::{BACKGROUND_PREFIX, BackgroundTraffic};
-use crate::ego::{Pose2, center_pose_from_sumo, sumo_front_pose};
 use crate::error::{Result, TrafficError};
-use crate::geometry::Vec2;
-use crate::road_map::{RoadMap, SignalRef};
-use crate::route::{EgoRoute, RouteRequest, VehicleClass, plan_route};
 use crate::sumo::{NewVehicle, Sumo, SumoConfig, VehicleShape};
 
 /// The ego's SUMO id.
@@ -24,16 +24,6 @@ const BACKGROUND_UPKEEP_STEPS: u64 = 10;
 /// How far from the ego SUMO looks for the lane it is on (it is placed exactly regardless).
 const EGO_LANE_MATCH_RADIUS_M: f64 = 10.0;
 
-/// The ego as SUMO sees it: its box and its vehicle class.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-pub struct EgoShape {
-    pub length_m: f64,
-    pub width_m: f64,
-    pub height_m: f64,
-    #[serde(default)]
-    pub vclass: VehicleClass,
-}
-
 /// What one episode's traffic is made of.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SceneConfig {
@@ -42,54 +32,6 @@ pub struct SceneConfig {
     pub background_vehicles: usize,
     pub route_length_m: f64,
     pub ego: EgoShape,
-}
-
-/// A vehicle near the ego, in our conventions (box centre, yaw counter-clockwise from +x).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct NearbyVehicle {
-    pub id: String,
-    pub type_id: String,
-    pub lane_id: String,
-    pub pose: Pose2,
-    pub speed_mps: f64,
-    pub accel_mps2: f64,
-    pub length_m: f64,
-    pub width_m: f64,
-    pub height_m: f64,
-    pub braking: bool,
-    pub blinker_left: bool,
-    pub blinker_right: bool,
-}
-
-/// What a signal shows.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-pub enum LightState {
-    Red,
-    RedYellow,
-    Yellow,
-    Green,
-    Off,
-}
-
-impl LightState {
-    /// Parses one character of SUMO's state string.
-    pub fn from_sumo(c: char) -> LightState {
-        match c {
-            'r' | 'R' | 's' => LightState::Red,
-            'u' => LightState::RedYellow,
-            'y' | 'Y' => LightState::Yellow,
-            'g' | 'G' => LightState::Green,
-            _ => LightState::Off,
-        }
-    }
-}
-
-/// A signal on the ego route and what it shows now.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct RouteSignalState {
-    pub signal: SignalRef,
-    pub stop_s_m: f64,
-    pub state: LightState,
 }
 
 /// SUMO's vehicle signal bits (TraCI VEH_SIGNAL_*).
@@ -114,7 +56,7 @@ impl TrafficScene {
     /// background fleet.
     pub fn start(config: &SceneConfig) -> Result<TrafficScene> {
         let mut sumo = Sumo::start(&SumoConfig::new(&config.net_file, config.seed))?;
-        let road_map = RoadMap::snapshot(&mut sumo)?;
+        let road_map = crate::road_map::snapshot(&mut sumo)?;
         let route = plan_route(
             &road_map,
             RouteRequest {

@@ -9,13 +9,10 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use crate::error::{Result, TrafficError};
 use crate::ffi::bridge as ffi;
 
-pub use crate::ffi::bridge::{LinkInfo, TlsLink, VehicleReadout, XY};
+pub(crate) use crate::ffi::bridge::{LinkInfo, TlsLink, VehicleReadout, XY};
 
 /// Whether a simulation is loaded in this process.
 static LOADED: AtomicBool = AtomicBool::new(false);
-
-/// Step length of the whole pipeline (20 Hz, as TransFuser++ and the CARLA leaderboard).
-pub const STEP_LENGTH_S: f64 = 0.05;
 
 /// How a simulation is started.
 #[derive(Debug, Clone, PartialEq)]
@@ -35,7 +32,7 @@ impl SumoConfig {
     pub fn new(net_file: impl Into<PathBuf>, seed: u64) -> Self {
         SumoConfig {
             net_file: net_file.into(),
-            step_length_s: STEP_LENGTH_S,
+            step_length_s: mvdata_sim::STEP_LENGTH_S,
             seed,
             extra_args: Vec::new(),
         }
@@ -145,7 +142,7 @@ impl Sumo {
     }
 
     /// The network's bounding box: (min, max).
-    pub fn net_boundary(&mut self) -> Result<(XY, XY)> {
+    pub(crate) fn net_boundary(&mut self) -> Result<(XY, XY)> {
         let b = ffi::sim_net_boundary().map_err(sumo_err("net boundary"))?;
         match b.as_slice() {
             [min, max, ..] => Ok((*min, *max)),
@@ -252,17 +249,22 @@ impl Sumo {
         ffi::vehicle_remove(id).map_err(vehicle_err("remove vehicle", id))
     }
 
-    pub fn vehicle(&mut self, id: &str) -> Result<VehicleReadout> {
+    pub(crate) fn vehicle(&mut self, id: &str) -> Result<VehicleReadout> {
         ffi::vehicle_readout(id).map_err(vehicle_err("read vehicle", id))
     }
 
     /// A vehicle's front-bumper position (one cheap call; fails for an unknown vehicle).
-    pub fn vehicle_front(&mut self, id: &str) -> Result<XY> {
+    pub(crate) fn vehicle_front(&mut self, id: &str) -> Result<XY> {
         ffi::vehicle_front(id).map_err(vehicle_err("read vehicle position", id))
     }
 
     /// Every vehicle whose front bumper lies within `radius + 20 m` of a point.
-    pub fn vehicles_near(&mut self, x: f64, y: f64, radius_m: f64) -> Result<Vec<VehicleReadout>> {
+    pub(crate) fn vehicles_near(
+        &mut self,
+        x: f64,
+        y: f64,
+        radius_m: f64,
+    ) -> Result<Vec<VehicleReadout>> {
         ffi::vehicles_near(x, y, radius_m).map_err(sumo_err("vehicles near"))
     }
 
@@ -271,7 +273,7 @@ impl Sumo {
     }
 
     /// Everything the road map needs of one lane.
-    pub fn lane(&mut self, id: &str) -> Result<LaneData> {
+    pub(crate) fn lane(&mut self, id: &str) -> Result<LaneData> {
         let read = || -> Result<LaneData, cxx::Exception> {
             Ok(LaneData {
                 edge_id: ffi::lane_edge(id)?,
@@ -308,7 +310,7 @@ impl Sumo {
         ffi::junction_ids().map_err(sumo_err("junction ids"))
     }
 
-    pub fn junction_shape(&mut self, id: &str) -> Result<Vec<XY>> {
+    pub(crate) fn junction_shape(&mut self, id: &str) -> Result<Vec<XY>> {
         ffi::junction_shape(id).map_err(sumo_err("junction shape"))
     }
 
@@ -326,7 +328,7 @@ impl Sumo {
         ffi::tls_set_state(id, state).map_err(sumo_err("set traffic light state"))
     }
 
-    pub fn traffic_light_links(&mut self, id: &str) -> Result<Vec<TlsLink>> {
+    pub(crate) fn traffic_light_links(&mut self, id: &str) -> Result<Vec<TlsLink>> {
         ffi::tls_links(id).map_err(sumo_err("traffic light links"))
     }
 }
@@ -364,7 +366,7 @@ pub struct NewVehicle<'a> {
 
 /// One lane as SUMO reports it.
 #[derive(Debug, Clone)]
-pub struct LaneData {
+pub(crate) struct LaneData {
     pub edge_id: String,
     pub shape: Vec<XY>,
     pub width_m: f64,

@@ -1,60 +1,35 @@
-//! `OUT/manifest.jsonl`: one JSON object per episode. Lines are appended as episodes finish
-//! (so a crash loses nothing), and the file is rewritten in plan order at the end.
+//! Writing and reading `OUT/manifest.jsonl` (its line is `mvdata_schemas::ManifestEntry`).
+//! Lines are appended as episodes finish (so a crash loses nothing), and the file is rewritten
+//! in plan order at the end.
 
 use std::io::{BufRead, Write};
 use std::path::Path;
 
-use serde::{Deserialize, Serialize};
+use mvdata_schemas::EpisodeStatus;
+pub use mvdata_schemas::manifest::{MANIFEST, ManifestEntry};
 
 use super::plan::EpisodeJob;
 
-/// One episode's line.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct ManifestEntry {
-    pub episode: String,
-    /// Relative to the output directory.
-    pub path: String,
-    pub vehicle: String,
-    pub town: String,
-    pub route_index: usize,
-    pub seed: u64,
-    /// `clean`, `infraction` or `failed`.
-    pub status: String,
-    pub frames: u64,
-    pub route_completion: f64,
-    pub infraction_penalty: f64,
-    pub driving_score: f64,
-    pub sha256: String,
-    pub bytes: u64,
-    pub attempts: u32,
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub error: Option<String>,
-}
-
-impl ManifestEntry {
-    /// A job's line before it has run (or after it failed `attempts` times).
-    pub fn failed(job: &EpisodeJob, attempts: u32) -> ManifestEntry {
-        ManifestEntry {
-            episode: job.episode.clone(),
-            path: job.relative_path().to_string_lossy().into_owned(),
-            vehicle: job.profile.id.clone(),
-            town: job.town.name(),
-            route_index: job.route_index,
-            seed: job.seed,
-            status: "failed".into(),
-            frames: 0,
-            route_completion: 0.0,
-            infraction_penalty: 0.0,
-            driving_score: 0.0,
-            sha256: String::new(),
-            bytes: 0,
-            attempts,
-            error: None,
-        }
+/// A job's line before it has run (or after it failed `attempts` times).
+pub fn failed(job: &EpisodeJob, attempts: u32) -> ManifestEntry {
+    ManifestEntry {
+        episode: job.episode.clone(),
+        path: job.relative_path().to_string_lossy().into_owned(),
+        vehicle: job.profile.id.clone(),
+        town: job.town.name(),
+        route_index: job.route_index,
+        seed: job.seed,
+        status: EpisodeStatus::Failed,
+        frames: 0,
+        route_completion: 0.0,
+        infraction_penalty: 0.0,
+        driving_score: 0.0,
+        sha256: String::new(),
+        bytes: 0,
+        attempts,
+        error: None,
     }
 }
-
-pub const MANIFEST: &str = "manifest.jsonl";
 
 /// Reads a manifest, skipping lines that do not parse (a line cut by a crash); the later line
 /// of an episode wins.

@@ -4,6 +4,7 @@
 //! of the whole plan, the same bytes a one-machine run of the plan writes. The episodes stay
 //! in their parts (the manifest points at them) or, with `--move`, are moved into OUT/episodes.
 
+use mvdata_schemas::EpisodeStatus;
 use std::collections::BTreeMap;
 use std::path::{Component, Path, PathBuf};
 
@@ -105,7 +106,7 @@ pub fn merge(parts: &[PathBuf], out: &Path, move_files: bool) -> Result<Merged, 
                     episode: episode.clone(),
                 });
             };
-            let file = if entry.status == "failed" {
+            let file = if entry.status == EpisodeStatus::Failed {
                 None
             } else {
                 Some(check_file(part, entry, &episodes, move_files)?)

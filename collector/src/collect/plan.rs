@@ -6,13 +6,14 @@ use std::path::{Path, PathBuf};
 use serde::{Deserialize, Serialize};
 
 use mvdata_schemas::VehicleProfile;
-use mvdata_traffic::{RoadMap, RouteRequest, Sumo, SumoConfig, Town, TrafficError, plan_route};
+use mvdata_sim::{RouteError, RouteRequest, plan_route};
+use mvdata_traffic::{Sumo, SumoConfig, Town, TrafficError};
 
 use crate::cli::{SensorArgs, WorldArgs};
 use crate::episode::{EpisodeConfig, ego_class};
-use crate::infractions::EpisodeLimits;
 use crate::record::recorder::EpisodeMeta;
-use crate::sensors::rig::RigConfig;
+use mvdata_sim::infractions::EpisodeLimits;
+use mvdata_sim::sensors::rig::RigConfig;
 
 /// One episode to record.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -110,7 +111,7 @@ pub enum PlanError {
         length_m: f64,
         vclass: &'static str,
         #[source]
-        source: Box<TrafficError>,
+        source: RouteError,
     },
 }
 
@@ -129,7 +130,7 @@ pub fn check_routes(jobs: &[EpisodeJob], net_file: &Path) -> Result<(), PlanErro
         source: Box::new(source),
     };
     let mut sumo = Sumo::start(&SumoConfig::new(net_file, first.seed)).map_err(load)?;
-    let map = RoadMap::snapshot(&mut sumo);
+    let map = mvdata_traffic::road_map::snapshot(&mut sumo);
     sumo.close().map_err(load)?;
     let map = map.map_err(load)?;
     for job in jobs {
@@ -140,7 +141,7 @@ pub fn check_routes(jobs: &[EpisodeJob], net_file: &Path) -> Result<(), PlanErro
             episode: job.episode.clone(),
             length_m: request.length_m,
             vclass: request.vclass.sumo_name(),
-            source: Box::new(source),
+            source,
         })?;
     }
     Ok(())

@@ -3,6 +3,7 @@
 //! bounded number of times and then records the episode as failed, appends each result to the
 //! manifest as it arrives, shows one progress bar, and stops cleanly on Ctrl-C.
 
+use mvdata_schemas::EpisodeStatus;
 use std::collections::{BTreeMap, VecDeque};
 use std::io::{Read, Write};
 use std::path::{Path, PathBuf};
@@ -53,7 +54,10 @@ pub struct RunReport {
 
 impl RunReport {
     pub fn failed(&self) -> usize {
-        self.entries.iter().filter(|e| e.status == "failed").count()
+        self.entries
+            .iter()
+            .filter(|e| e.status == EpisodeStatus::Failed)
+            .count()
     }
 }
 
@@ -133,7 +137,7 @@ pub fn run(jobs: &[EpisodeJob], opts: &RunOptions, interrupted: &AtomicBool) -> 
     let mut done: BTreeMap<String, ManifestEntry> = BTreeMap::new();
     if opts.resume {
         for entry in manifest::read(&manifest_path).context("reading the manifest")? {
-            if entry.status == "failed" {
+            if entry.status == EpisodeStatus::Failed {
                 continue;
             }
             let path = opts.out.join(&entry.path);
@@ -228,7 +232,7 @@ pub fn run(jobs: &[EpisodeJob], opts: &RunOptions, interrupted: &AtomicBool) -> 
                         driving_score: result.driving_score,
                         sha256: result.sha256,
                         bytes: result.bytes,
-                        ..ManifestEntry::failed(job, r.attempt)
+                        ..manifest::failed(job, r.attempt)
                     }
                 }
                 None => {
@@ -251,7 +255,7 @@ pub fn run(jobs: &[EpisodeJob], opts: &RunOptions, interrupted: &AtomicBool) -> 
                     }
                     ManifestEntry {
                         error: Some(error),
-                        ..ManifestEntry::failed(job, r.attempt)
+                        ..manifest::failed(job, r.attempt)
                     }
                 }
             };
@@ -295,8 +299,8 @@ pub fn write_table(out: &mut impl Write, entries: &[ManifestEntry]) -> std::io::
     )?;
     for v in order {
         let es = &by_vehicle[v];
-        let count = |s: &str| es.iter().filter(|e| e.status == s).count();
-        let ok: Vec<&&ManifestEntry> = es.iter().filter(|e| e.status != "failed").collect();
+        let count = |s: EpisodeStatus| es.iter().filter(|e| e.status == s).count();
+        let ok: Vec<&&ManifestEntry> = es.iter().filter(|e| e.status.is_recorded()).collect();
         let mean = |f: fn(&ManifestEntry) -> f64| {
             if ok.is_empty() {
                 0.0
@@ -308,9 +312,9 @@ pub fn write_table(out: &mut impl Write, entries: &[ManifestEntry]) -> std::io::
             out,
             "| {v} | {} | {} | {} | {} | {} | {:.1} | {:.3} | {:.1} |",
             es.len(),
-            count("clean"),
-            count("infraction"),
-            count("failed"),
+            count(EpisodeStatus::Clean),
+            count(EpisodeStatus::Infraction),
+            count(EpisodeStatus::Failed),
             es.iter().map(|e| e.frames).sum::<u64>(),
             mean(|e| e.route_completion),
             mean(|e| e.infraction_penalty),

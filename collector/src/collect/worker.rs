@@ -2,6 +2,7 @@
 //! `mvcollect worker --out DIR` with the job as JSON on stdin and the result as one JSON line
 //! on stdout, so a crash (or a SUMO segfault) costs only this episode.
 
+use mvdata_schemas::EpisodeStatus;
 use std::path::Path;
 
 use serde::{Deserialize, Serialize};
@@ -9,8 +10,8 @@ use serde::{Deserialize, Serialize};
 use mvdata_schemas::PhysicsLayout;
 
 use crate::episode::{Flow, run_episode};
-use crate::expert::{Expert, ExpertRules};
 use crate::record::recorder::{RecordTimings, Recorder, end_name};
+use mvdata_sim::expert::{Expert, ExpertRules};
 
 use super::plan::EpisodeJob;
 
@@ -19,7 +20,7 @@ use super::plan::EpisodeJob;
 pub struct WorkerResult {
     pub episode: String,
     pub path: String,
-    pub status: String,
+    pub status: EpisodeStatus,
     pub end: String,
     pub frames: u64,
     pub steps: u64,
@@ -76,7 +77,7 @@ pub fn run_job(
     Ok(WorkerResult {
         episode: job.episode.clone(),
         path: relative.to_string_lossy().into_owned(),
-        status: summary.scores.status().into(),
+        status: summary.scores.status(),
         end: summary.end.map_or("stopped", end_name).into(),
         frames,
         steps: summary.steps,

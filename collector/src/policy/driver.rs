@@ -7,19 +7,19 @@
 use std::time::Duration;
 
 use mvdata_schemas::{Array, PhysicsLayout, VehicleProfile, physics_bounds::Bounds};
-use mvdata_traffic::Pose2;
-use mvdata_traffic::geometry::Vec2;
-use mvdata_traffic::road_map::RoadMap;
-use mvdata_traffic::route::EgoRoute;
+use mvdata_sim::Pose2;
+use mvdata_sim::geometry::Vec2;
+use mvdata_sim::road_map::RoadMap;
+use mvdata_sim::route::EgoRoute;
 
-use crate::dynamics::Control;
-use crate::expert::{DriveError, Driver, Observation, Plan, PlanPoint, PolicyStep};
 use crate::record::jpeg::JpegEncoder;
 use crate::record::messages::to_ego;
 use crate::record::targets::TargetPlanner;
-use crate::sensors::rig::{RigConfig, SensorRig};
-use crate::sensors::world::StaticWorld;
-use crate::waypoint_controller::WaypointController;
+use mvdata_sim::dynamics::Control;
+use mvdata_sim::expert::{DriveError, Driver, Observation, Plan, PlanPoint, PolicyStep};
+use mvdata_sim::sensors::rig::{RigConfig, SensorRig};
+use mvdata_sim::sensors::world::StaticWorld;
+use mvdata_sim::waypoint_controller::WaypointController;
 
 use super::process::{PolicyError, PolicyProcess};
 use super::protocol::{Action, ObservationMessage, action_of};

@@ -8,10 +8,10 @@ use std::io::{Read, Write};
 use serde::{Deserialize, Serialize};
 
 use mvdata_schemas::Array;
-use mvdata_traffic::geometry::Vec2;
+use mvdata_sim::geometry::Vec2;
 
-use crate::dynamics::Control;
-use crate::waypoint_controller::{MIN_WAYPOINTS, WAYPOINT_INTERVAL_S};
+use mvdata_sim::dynamics::Control;
+use mvdata_sim::waypoint_controller::{MIN_WAYPOINTS, WAYPOINT_INTERVAL_S};
 
 /// The protocol's name and version, in both hellos.
 pub const PROTOCOL: &str = "mvdata-policy";

@@ -67,7 +67,7 @@ pub fn write_table(out: &mut impl Write, results: &[PolicyResult]) -> std::io::R
             mean(|e| e.scores.route_completion),
             mean(|e| e.scores.driving_score),
             ran.iter()
-                .filter(|e| e.end == Some(crate::infractions::EpisodeEnd::Completed))
+                .filter(|e| e.end == Some(mvdata_sim::infractions::EpisodeEnd::Completed))
                 .count(),
         )?;
     }

@@ -4,6 +4,7 @@
 //! result line per job. A policy that fails fails only its episode; it is started again for the
 //! next one.
 
+use mvdata_schemas::EpisodeStatus;
 use std::io::{BufRead, Write};
 use std::path::PathBuf;
 use std::time::Duration;
@@ -12,13 +13,13 @@ use serde::{Deserialize, Serialize};
 
 use mvdata_schemas::{PhysicsLayout, physics_bounds::Bounds};
 
-use crate::collect::manifest::ManifestEntry;
+use crate::collect::manifest::{self, ManifestEntry};
 use crate::collect::plan::EpisodeJob;
 use crate::episode::{EpisodeError, EpisodeSummary, Flow, run_episode};
 use crate::record::jpeg::JpegEncoder;
 use crate::record::recorder::Recorder;
-use crate::sensors::camera::CameraConfig;
-use crate::waypoint_controller::{MIN_WAYPOINTS, WAYPOINT_INTERVAL_S};
+use mvdata_sim::sensors::camera::CameraConfig;
+use mvdata_sim::waypoint_controller::{MIN_WAYPOINTS, WAYPOINT_INTERVAL_S};
 
 use super::driver::{PhysicsInputs, PolicyDriver, PolicyEpisode, ROUTE_POINTS};
 use super::process::{PolicyError, PolicyProcess};
@@ -68,7 +69,7 @@ impl PolicySettings {
                 optional: vec!["target_speed_mps".into(), "control".into()],
             },
             policy_hz: self.policy_hz,
-            step_length_s: mvdata_traffic::sumo::STEP_LENGTH_S,
+            step_length_s: mvdata_sim::STEP_LENGTH_S,
             timeout_s: self.timeout_s,
         }
     }
@@ -109,9 +110,9 @@ pub struct PolicyResult {
 impl PolicyResult {
     /// Its line in the manifest of a `--record` directory.
     pub fn manifest_entry(&self, job: &EpisodeJob) -> ManifestEntry {
-        let mut entry = ManifestEntry::failed(job, 1);
+        let mut entry = manifest::failed(job, 1);
         if let Some(s) = &self.summary {
-            entry.status = s.scores.status().into();
+            entry.status = s.scores.status();
             entry.route_completion = s.scores.route_completion;
             entry.infraction_penalty = s.scores.infraction_penalty;
             entry.driving_score = s.scores.driving_score;
@@ -295,7 +296,10 @@ fn tell_end(process: &mut PolicyProcess, result: &PolicyResult) {
     let _ = process.send(&EpisodeEnd {
         kind: "episode_end".into(),
         episode: result.episode.clone(),
-        status: s.map_or("failed", |s| s.scores.status()).into(),
+        status: s
+            .map_or(EpisodeStatus::Failed, |s| s.scores.status())
+            .as_str()
+            .into(),
         route_completion: s.map_or(0.0, |s| s.scores.route_completion),
         infraction_penalty: s.map_or(0.0, |s| s.scores.infraction_penalty),
         driving_score: s.map_or(0.0, |s| s.scores.driving_score),

@@ -4,7 +4,7 @@
 //! used (OpenCV encodes with libjpeg-turbo too). libjpeg-turbo's SIMD paths give the same bytes
 //! as its plain C path (tested), so episode files do not depend on the CPU.
 
-use crate::sensors::camera::CameraImage;
+use mvdata_sim::sensors::camera::CameraImage;
 
 /// JPEG quality of the camera images.
 pub const QUALITY: i32 = 95;

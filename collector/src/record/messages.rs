@@ -6,14 +6,14 @@ use prost::bytes::Bytes;
 
 use mvdata_schemas::proto::mv;
 use mvdata_schemas::{PhysicsLayout, VehicleProfile};
-use mvdata_traffic::Pose2;
-use mvdata_traffic::geometry::Vec2;
-use mvdata_traffic::scene::{LightState, NearbyVehicle};
+use mvdata_sim::Pose2;
+use mvdata_sim::geometry::Vec2;
+use mvdata_sim::scene::{LightState, NearbyVehicle};
 
-use crate::sensors::bev::{BEV_CELLS, BEV_CELLS_PER_M, BEV_HALF_EXTENT_M};
-use crate::sensors::camera::{CameraConfig, CameraImage, CameraShift};
-use crate::sensors::lidar::LidarPoint;
-use crate::sensors::world::vehicle_color;
+use mvdata_sim::sensors::bev::{BEV_CELLS, BEV_CELLS_PER_M, BEV_HALF_EXTENT_M};
+use mvdata_sim::sensors::camera::{CameraConfig, CameraImage, CameraShift};
+use mvdata_sim::sensors::lidar::LidarPoint;
+use mvdata_sim::sensors::world::vehicle_color;
 
 use super::topics::{FRAME_CAMERA, FRAME_CAMERA_AUG, FRAME_EGO, FRAME_LIDAR, FRAME_WORLD};
 

@@ -11,17 +11,17 @@ use serde::{Deserialize, Serialize};
 use mvdata_schemas::proto::foxglove_messages as fg;
 use mvdata_schemas::proto::mv;
 use mvdata_schemas::{PhysicsLayout, VehicleProfile};
-use mvdata_traffic::Pose2;
+use mvdata_sim::Pose2;
+use mvdata_sim::geometry::Vec2;
+use mvdata_sim::scene::LightState;
 use mvdata_traffic::TrafficScene;
-use mvdata_traffic::geometry::Vec2;
-use mvdata_traffic::scene::LightState;
 
 use crate::episode::{EpisodeSummary, StepView};
-use crate::infractions::InfractionKind;
-use crate::sensors::bev_semantic;
-use crate::sensors::camera::{CameraImage, CameraShift};
-use crate::sensors::rig::{RigConfig, SensorRig};
-use crate::sensors::world::StaticWorld;
+use mvdata_sim::infractions::InfractionKind;
+use mvdata_sim::sensors::bev_semantic;
+use mvdata_sim::sensors::camera::{CameraImage, CameraShift};
+use mvdata_sim::sensors::rig::{RigConfig, SensorRig};
+use mvdata_sim::sensors::world::StaticWorld;
 
 use super::jpeg::JpegEncoder;
 use super::messages::{self as m, mv_vec2, to_ego};
@@ -122,10 +122,7 @@ impl Recorder {
                 "simulator",
                 "SUMO 1.28.0 (libsumo) for traffic; mvdata dynamics for the ego".to_owned(),
             ),
-            (
-                "step_length_s",
-                mvdata_traffic::sumo::STEP_LENGTH_S.to_string(),
-            ),
+            ("step_length_s", mvdata_sim::STEP_LENGTH_S.to_string()),
             ("sensor_every_steps", SENSOR_EVERY_STEPS.to_string()),
             ("lidar", serde_json::to_string(&rig_config.lidar)?),
             ("camera", serde_json::to_string(&rig_config.camera)?),
@@ -357,15 +354,16 @@ impl Recorder {
         let started = Instant::now();
         let light = |tls: &str, i: usize| light_state_of(&lights, tls, i);
         let prisms = rig.world.frame_prisms(view.nearby, &light);
-        let points = crate::sensors::lidar::scan(&rig.config.lidar, &prisms, ego, seed ^ view.step);
-        let bev = crate::sensors::bev::histogram(&points);
+        let points =
+            mvdata_sim::sensors::lidar::scan(&rig.config.lidar, &prisms, ego, seed ^ view.step);
+        let bev = mvdata_sim::sensors::bev::histogram(&points);
         let lidar_done = Instant::now();
         let c = &rig.config.camera;
         // Every pixel is drawn each frame: the image's buffers are reused.
         let image = self
             .image
             .get_or_insert_with(|| CameraImage::new(c.width, c.height));
-        crate::sensors::camera::render(c, &rig.world, &prisms, ego, image);
+        mvdata_sim::sensors::camera::render(c, &rig.world, &prisms, ego, image);
         // The BEV label, and TransFuser++'s augmented camera with the BEV label around it.
         let front_s = view.progress.s_m + self.profile.extent.length_m / 2.0;
         let stop_lines = stop_lines_near(&rig.world, ego, view.signals, front_s, &light);
@@ -375,7 +373,7 @@ impl Recorder {
             let image = self
                 .augmented
                 .get_or_insert_with(|| CameraImage::new(c.width, c.height));
-            crate::sensors::camera::render_shifted(c, &rig.world, &prisms, ego, shift, image);
+            mvdata_sim::sensors::camera::render_shifted(c, &rig.world, &prisms, ego, shift, image);
             let label = bev_semantic::render(&rig.world, shift.apply(ego), &governing, view.nearby);
             (shift, label)
         });
@@ -461,7 +459,7 @@ impl Recorder {
             vehicle: summary.vehicle.clone(),
             town: self.meta.town.clone(),
             seed: summary.seed,
-            status: summary.scores.status().into(),
+            status: summary.scores.status().as_str().into(),
             end: summary.end.map_or("stopped", end_name).into(),
             route_completion: summary.scores.route_completion,
             infraction_penalty: summary.scores.infraction_penalty,
@@ -500,8 +498,8 @@ pub fn kind_name(kind: InfractionKind) -> &'static str {
     }
 }
 
-pub fn end_name(end: crate::infractions::EpisodeEnd) -> &'static str {
-    use crate::infractions::EpisodeEnd::*;
+pub fn end_name(end: mvdata_sim::infractions::EpisodeEnd) -> &'static str {
+    use mvdata_sim::infractions::EpisodeEnd::*;
     match end {
         Completed => "completed",
         RouteDeviation => "route_deviation",

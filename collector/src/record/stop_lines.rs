@@ -2,12 +2,12 @@
 //! the one the ego must obey next, for the scene entities (TransFuser++'s traffic-light boxes
 //! sit on the lane at the stop line) and the BEV semantic label.
 
-use mvdata_traffic::Pose2;
-use mvdata_traffic::scene::{LightState, RouteSignalState};
+use mvdata_sim::Pose2;
+use mvdata_sim::scene::{LightState, RouteSignalState};
 
 use super::messages::StopLineEntity;
-use crate::sensors::bev_semantic::LitStopLine;
-use crate::sensors::world::StaticWorld;
+use mvdata_sim::sensors::bev_semantic::LitStopLine;
+use mvdata_sim::sensors::world::StaticWorld;
 
 /// Stop lines this close to the ego are reported, m.
 pub const STOP_LINE_RANGE_M: f64 = 50.0;
@@ -85,9 +85,9 @@ pub fn governing(lines: &[StopLineEntity]) -> Vec<LitStopLine> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::sensors::world::SignalStopLine;
-    use mvdata_traffic::geometry::Vec2;
-    use mvdata_traffic::road_map::SignalRef;
+    use mvdata_sim::geometry::Vec2;
+    use mvdata_sim::road_map::SignalRef;
+    use mvdata_sim::sensors::world::SignalStopLine;
 
     fn signal(tls: &str, link: usize) -> SignalRef {
         SignalRef {

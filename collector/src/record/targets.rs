@@ -12,10 +12,8 @@
 //! labels its short lane-change segments; the rest of that edge is lane follow. (The route
 //! marks the whole edge, which the expert uses to plan the change.)
 
-use mvdata_traffic::geometry::Vec2;
-use mvdata_traffic::route::{
-    EgoRoute, LANE_CHANGE_BLEND_SHARE, LANE_CHANGE_BLEND_START, RoadOption,
-};
+use mvdata_sim::geometry::Vec2;
+use mvdata_sim::route::{EgoRoute, LANE_CHANGE_BLEND_SHARE, LANE_CHANGE_BLEND_START, RoadOption};
 
 /// Keypoints are at most this far apart along the route, m.
 pub const KEYPOINT_SPACING_M: f64 = 50.0;
@@ -133,7 +131,7 @@ pub struct Targets {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use mvdata_traffic::route::RoutePoint;
+    use mvdata_sim::route::RoutePoint;
 
     /// A route along x: 0-40 m lane follow, 40-60 m a left turn, then an edge with a lane
     /// change right.

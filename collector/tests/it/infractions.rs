@@ -3,16 +3,17 @@
 
 use std::sync::{Mutex, MutexGuard};
 
-use mvdata_collector::dynamics::Control;
 use mvdata_collector::episode::{EpisodeConfig, EpisodeSummary, Flow, run_episode};
-use mvdata_collector::expert::{DriveError, Driver, Expert, ExpertRules, Observation, Plan};
-use mvdata_collector::infractions::{
+use mvdata_schemas::VehicleProfile;
+use mvdata_sim::RoadMap;
+use mvdata_sim::dynamics::Control;
+use mvdata_sim::expert::{DriveError, Driver, Expert, ExpertRules, Observation, Plan};
+use mvdata_sim::geometry::{Vec2, arc_lengths};
+use mvdata_sim::infractions::{
     EpisodeEnd, EpisodeLimits, InfractionKind, PENALTY_COLLISION_STATIC, PENALTY_RED_LIGHT,
 };
-use mvdata_schemas::VehicleProfile;
-use mvdata_traffic::geometry::{Vec2, arc_lengths};
-use mvdata_traffic::route::EgoRoute;
-use mvdata_traffic::{RoadMap, Town, TownSpec, TrafficScene};
+use mvdata_sim::route::EgoRoute;
+use mvdata_traffic::{Town, TownSpec, TrafficScene};
 
 static SUMO: Mutex<()> = Mutex::new(());
 
@@ -235,7 +236,7 @@ fn empty_plan() -> Plan {
         path: Vec::new(),
         target_speed_mps: 0.0,
         aim_point: Vec2::default(),
-        command: mvdata_traffic::route::RoadOption::LaneFollow,
+        command: mvdata_sim::route::RoadOption::LaneFollow,
         in_junction: false,
         vehicle_hazard: false,
         light_hazard: false,

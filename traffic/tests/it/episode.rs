@@ -2,8 +2,8 @@
 
 use std::collections::BTreeMap;
 
+use mvdata_sim::scene::LightState;
 use mvdata_traffic::TrafficScene;
-use mvdata_traffic::scene::LightState;
 
 use crate::{scene_config, sumo_lock};
 
@@ -33,7 +33,7 @@ fn ego_follows_its_route_exactly_while_background_density_holds() {
             .unwrap_or_else(|e| panic!("step {step}: {e}"));
         let in_sumo = scene.ego_in_sumo().unwrap();
         worst_error_m = worst_error_m.max(in_sumo.position.distance(pose.position));
-        let yaw_error = mvdata_traffic::geometry::wrap_angle(in_sumo.yaw_rad - pose.yaw_rad);
+        let yaw_error = mvdata_sim::geometry::wrap_angle(in_sumo.yaw_rad - pose.yaw_rad);
         assert!(
             yaw_error.abs() < 1e-6,
             "step {step}: yaw differs by {yaw_error} rad"

@@ -53,7 +53,7 @@ fn unknown_vehicle_is_named_and_singleton_is_enforced() {
     let _lock = sumo_lock();
     let net = grid_net();
     let mut sumo = Sumo::start(&SumoConfig::new(&net, 1)).unwrap();
-    let err = sumo.vehicle("no-such-car").unwrap_err();
+    let err = sumo.set_speed("no-such-car", 1.0).unwrap_err();
     assert!(
         matches!(&err, TrafficError::UnknownVehicle(id) if id == "no-such-car"),
         "{err:?}"

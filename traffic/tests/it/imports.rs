@@ -7,10 +7,8 @@
 
 use std::path::{Path, PathBuf};
 
-use mvdata_traffic::{
-    RoadMap, RouteRequest, SceneConfig, Sumo, SumoConfig, Town, TrafficScene, VehicleClass,
-    plan_route,
-};
+use mvdata_sim::{RouteRequest, VehicleClass, plan_route};
+use mvdata_traffic::{SceneConfig, Sumo, SumoConfig, Town, TrafficScene};
 
 use crate::{MKZ, sumo_lock};
 
@@ -117,7 +115,7 @@ fn routes_follow_the_lane_permissions_of_the_vehicle_class() {
         .net_file(cache.path())
         .unwrap();
     let mut sumo = Sumo::start(&SumoConfig::new(&net, 1)).unwrap();
-    let map = RoadMap::snapshot(&mut sumo).unwrap();
+    let map = mvdata_traffic::road_map::snapshot(&mut sumo).unwrap();
     sumo.close().unwrap();
     let service = |lane_id: &str| lane_id.starts_with("1100_") || lane_id.starts_with("-1100_");
     let mut van_on_service = 0;
@@ -179,7 +177,7 @@ fn an_opendrive_file_is_converted_with_all_its_lanes_and_driven() {
         .collect();
     assert!(!closed.is_empty(), "the restricted lanes");
     let mut sumo = Sumo::start(&SumoConfig::new(&net, 1)).unwrap();
-    let map = RoadMap::snapshot(&mut sumo).unwrap();
+    let map = mvdata_traffic::road_map::snapshot(&mut sumo).unwrap();
     sumo.close().unwrap();
     for id in &closed {
         let lane = map.lane(id).unwrap();

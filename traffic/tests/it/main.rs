@@ -11,8 +11,9 @@ mod towns;
 use std::path::{Path, PathBuf};
 use std::sync::{Mutex, MutexGuard};
 
-use mvdata_traffic::scene::EgoShape;
-use mvdata_traffic::{SceneConfig, Town, TownSpec, VehicleClass};
+use mvdata_sim::VehicleClass;
+use mvdata_sim::scene::EgoShape;
+use mvdata_traffic::{SceneConfig, Town, TownSpec};
 
 static SUMO: Mutex<()> = Mutex::new(());
 

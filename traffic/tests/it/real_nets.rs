@@ -5,11 +5,9 @@
 use std::io::Write;
 use std::path::PathBuf;
 
+use mvdata_sim::{RouteRequest, VehicleClass, plan_route};
 use mvdata_traffic::net_check::{check_net_file, read_net_xml};
-use mvdata_traffic::{
-    RoadMap, RouteRequest, SceneConfig, Sumo, SumoConfig, Town, TrafficScene, VehicleClass,
-    plan_route,
-};
+use mvdata_traffic::{SceneConfig, Sumo, SumoConfig, Town, TrafficScene};
 
 use crate::{MKZ, grid_net, sumo_lock};
 
@@ -34,7 +32,7 @@ fn ego_routes_on_an_osm_city_use_only_lanes_for_its_class() {
     let _lock = sumo_lock();
     let net = shipped_net("A10KW/osm.net.xml");
     let mut sumo = Sumo::start(&SumoConfig::new(&net, 1)).unwrap();
-    let map = RoadMap::snapshot(&mut sumo).unwrap();
+    let map = mvdata_traffic::road_map::snapshot(&mut sumo).unwrap();
     sumo.close().unwrap();
     let closed = map
         .lanes

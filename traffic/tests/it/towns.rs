@@ -1,11 +1,10 @@
 //! Generated towns, the road map snapshot and ego routes.
 
-use mvdata_traffic::geometry::Vec2;
-use mvdata_traffic::road_map::{MarkingColor, MarkingKind};
-use mvdata_traffic::route::{ROUTE_SPACING_M, RoadOption};
-use mvdata_traffic::{
-    RoadMap, RouteRequest, Sumo, SumoConfig, Town, TownSpec, VehicleClass, plan_route,
-};
+use mvdata_sim::geometry::Vec2;
+use mvdata_sim::road_map::{MarkingColor, MarkingKind};
+use mvdata_sim::route::{ROUTE_SPACING_M, RoadOption};
+use mvdata_sim::{RouteRequest, VehicleClass, plan_route};
+use mvdata_traffic::{Sumo, SumoConfig, Town, TownSpec};
 
 use crate::{grid_net, sumo_lock, town_cache};
 
@@ -15,7 +14,7 @@ use crate::{grid_net, sumo_lock, town_cache};
 fn generated_streets_have_their_own_speed_limits() {
     let _lock = sumo_lock();
     let mut sumo = Sumo::start(&SumoConfig::new(grid_net(), 1)).unwrap();
-    let map = RoadMap::snapshot(&mut sumo).unwrap();
+    let map = mvdata_traffic::road_map::snapshot(&mut sumo).unwrap();
     sumo.close().unwrap();
     let limit_kmh = |edge: &str| {
         let lanes: Vec<f64> = map
@@ -67,7 +66,7 @@ fn generated_signals_cycle_in_40_s_out_of_step() {
     assert_eq!(ids.len(), 16);
     // Each second for 81 s: every light's state.
     let mut seconds: Vec<Vec<String>> = Vec::new();
-    let steps_per_s = (1.0 / mvdata_traffic::sumo::STEP_LENGTH_S).round() as usize;
+    let steps_per_s = (1.0 / mvdata_sim::STEP_LENGTH_S).round() as usize;
     for step in 0..=81 * steps_per_s {
         if step % steps_per_s == 0 {
             let states = ids
@@ -116,7 +115,7 @@ fn generated_signals_cycle_in_40_s_out_of_step() {
 fn grid_road_map_is_consistent() {
     let _lock = sumo_lock();
     let mut sumo = Sumo::start(&SumoConfig::new(grid_net(), 1)).unwrap();
-    let map = RoadMap::snapshot(&mut sumo).unwrap();
+    let map = mvdata_traffic::road_map::snapshot(&mut sumo).unwrap();
     sumo.close().unwrap();
     // 500 m x 500 m with the attached dead ends: 4 x 100 m + 2 x 100 m = 0 .. 500.
     assert_eq!(map.boundary_min, Vec2::new(0.0, 0.0));
@@ -181,7 +180,7 @@ fn grid_road_map_is_consistent() {
 fn routes_turn_both_ways_and_are_dense_and_deterministic() {
     let _lock = sumo_lock();
     let mut sumo = Sumo::start(&SumoConfig::new(grid_net(), 1)).unwrap();
-    let map = RoadMap::snapshot(&mut sumo).unwrap();
+    let map = mvdata_traffic::road_map::snapshot(&mut sumo).unwrap();
     sumo.close().unwrap();
     for seed in 0..6 {
         let request = RouteRequest {
@@ -289,7 +288,7 @@ fn spider_random_and_user_towns_run() {
             modified
         );
         let mut sumo = Sumo::start(&SumoConfig::new(&net, 1)).unwrap();
-        let map = RoadMap::snapshot(&mut sumo).unwrap();
+        let map = mvdata_traffic::road_map::snapshot(&mut sumo).unwrap();
         sumo.close().unwrap();
         let route = plan_route(
             &map,

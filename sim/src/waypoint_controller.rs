@@ -5,7 +5,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use mvdata_traffic::geometry::Vec2;
+use crate::geometry::Vec2;
 
 use crate::dynamics::Control;
 

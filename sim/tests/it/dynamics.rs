@@ -2,8 +2,8 @@
 //! mass, top speed is bounded by max rpm or drag, braking by brakes and tyres, and the
 //! low-speed turning circle by wheelbase and steer angle.
 
-use mvdata_collector::dynamics::{Control, Vehicle};
 use mvdata_schemas::{VehicleProfile, catalogue};
+use mvdata_sim::dynamics::{Control, Vehicle};
 
 const DT: f64 = 0.05;
 const FULL_THROTTLE: Control = Control {

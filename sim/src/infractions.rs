@@ -7,10 +7,12 @@ use std::collections::BTreeMap;
 
 use serde::{Deserialize, Serialize};
 
-use mvdata_traffic::Pose2;
-use mvdata_traffic::geometry::Vec2;
-use mvdata_traffic::route::EgoRoute;
-use mvdata_traffic::scene::{LightState, NearbyVehicle, RouteSignalState};
+use mvdata_schemas::EpisodeStatus;
+
+use crate::Pose2;
+use crate::geometry::Vec2;
+use crate::route::EgoRoute;
+use crate::scene::{LightState, NearbyVehicle, RouteSignalState};
 
 use crate::boxes::OrientedBox;
 use crate::dynamics::VehicleState;
@@ -108,12 +110,12 @@ impl Scores {
         self.driving_score >= 100.0 - 1e-9
     }
 
-    /// The episode status recorded in files and the manifest: `clean` or `infraction`.
-    pub fn status(&self) -> &'static str {
+    /// The status of a recorded episode: clean or with an infraction.
+    pub fn status(&self) -> EpisodeStatus {
         if self.is_clean() {
-            "clean"
+            EpisodeStatus::Clean
         } else {
-            "infraction"
+            EpisodeStatus::Infraction
         }
     }
 }
@@ -351,7 +353,7 @@ impl InfractionMonitor {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use mvdata_traffic::route::{RoadOption, RoutePoint};
+    use crate::route::{RoadOption, RoutePoint};
 
     fn straight_route() -> EgoRoute {
         let points = (0..=200)

@@ -7,7 +7,7 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
-use crate::error::{Result, TrafficError};
+use crate::error::{Result, RouteError};
 use crate::geometry::{Vec2, arc_lengths, point_at, resample_n, wrap_angle};
 use crate::road_map::{Lane, LaneLink, RoadMap, SignalRef, Turn};
 
@@ -140,7 +140,7 @@ fn is_turn(t: Turn) -> bool {
 pub fn plan_route(map: &RoadMap, request: RouteRequest) -> Result<EgoRoute> {
     let walker = Walker::new(map, request.vclass.sumo_name());
     if walker.start_edges.is_empty() {
-        return Err(TrafficError::NoRoute(format!(
+        return Err(RouteError::NoRoute(format!(
             "the network has no through-edges that vehicle class {} may drive",
             request.vclass.sumo_name()
         )));
@@ -164,7 +164,7 @@ pub fn plan_route(map: &RoadMap, request: RouteRequest) -> Result<EgoRoute> {
         }
     }
     let (steps, start) = best.ok_or_else(|| {
-        TrafficError::NoRoute(format!(
+        RouteError::NoRoute(format!(
             "no walk of {} m over lanes for vehicle class {} found in {ATTEMPTS} attempts \
              (every one ran into a dead end first)",
             request.length_m,
@@ -381,7 +381,7 @@ fn build(map: &RoadMap, start: &Lane, steps: &[Step<'_>], length_m: f64) -> Resu
         }
         let to = map
             .lane(&step.link.to_lane)
-            .ok_or_else(|| TrafficError::NoRoute(format!("unknown lane {}", step.link.to_lane)))?;
+            .ok_or_else(|| RouteError::NoRoute(format!("unknown lane {}", step.link.to_lane)))?;
         edges.push(to.edge_id.clone());
         entry = to;
     }

@@ -1,8 +1,8 @@
 //! Where the ego is along its dense route: progress (arc length), the nearest point and the
 //! lateral distance from the route's centre-line, tracked forward step by step.
 
-use mvdata_traffic::EgoRoute;
-use mvdata_traffic::geometry::Vec2;
+use crate::EgoRoute;
+use crate::geometry::Vec2;
 
 /// How far ahead of the last match the tracker searches, m (one step at any speed is < 3 m).
 const SEARCH_AHEAD_M: f64 = 30.0;

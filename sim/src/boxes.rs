@@ -1,7 +1,7 @@
 //! Oriented 2D boxes (vehicle footprints) and their intersection test (separating axes).
 
-use mvdata_traffic::Pose2;
-use mvdata_traffic::geometry::Vec2;
+use crate::Pose2;
+use crate::geometry::Vec2;
 
 /// A rectangle at a pose: centre, heading, half length (along the heading) and half width.
 #[derive(Debug, Clone, Copy, PartialEq)]

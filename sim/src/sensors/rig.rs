@@ -5,9 +5,9 @@ use std::collections::BTreeMap;
 
 use serde::{Deserialize, Serialize};
 
+use crate::Pose2;
+use crate::scene::{LightState, NearbyVehicle};
 use mvdata_schemas::VehicleProfile;
-use mvdata_traffic::Pose2;
-use mvdata_traffic::scene::{LightState, NearbyVehicle};
 
 use super::bev;
 use super::camera::{self, CameraConfig, CameraImage};

@@ -3,8 +3,8 @@
 
 use std::path::Path;
 
-use super::bev::{BEV_CELLS, BEV_MAX_COUNT};
-use super::camera::CameraImage;
+use mvdata_sim::sensors::bev::{BEV_CELLS, BEV_MAX_COUNT};
+use mvdata_sim::sensors::camera::CameraImage;
 
 use mvdata_schemas::carla::{class_rgb, depth_log_u8};
 

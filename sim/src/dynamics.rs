@@ -16,11 +16,11 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::geometry::Vec2;
 use mvdata_schemas::VehicleProfile;
 use mvdata_schemas::performance::{
     AIR_DENSITY_KG_M3, DRIVETRAIN_EFFICIENCY, GRAVITY_MPS2, ROLLING_RESISTANCE,
 };
-use mvdata_traffic::geometry::Vec2;
 
 /// Integration sub-step, s (10 per 0.05 s simulation step).
 pub const SUBSTEP_S: f64 = 0.005;
@@ -376,7 +376,7 @@ impl Vehicle {
         // Pose.
         let velocity_world = Vec2::new(self.vx, self.vy).rotated(self.yaw);
         self.cg = self.cg + velocity_world * dt;
-        self.yaw = mvdata_traffic::geometry::wrap_angle(self.yaw + self.yaw_rate * dt);
+        self.yaw = crate::geometry::wrap_angle(self.yaw + self.yaw_rate * dt);
     }
 }
 

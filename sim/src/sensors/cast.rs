@@ -4,7 +4,7 @@
 //! with height z(t) = z_origin + slope * t over the horizontal distance t, then only compares
 //! heights against the sorted spans.
 
-use mvdata_traffic::geometry::Vec2;
+use crate::geometry::Vec2;
 
 use super::world::Prism;
 
@@ -204,7 +204,7 @@ fn dot(a: Vec2, b: Vec2) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use mvdata_traffic::Pose2;
+    use crate::Pose2;
 
     fn cube_at(x: f64, y: f64) -> Prism {
         Prism::new(

@@ -1,14 +1,14 @@
 //! The expert drives each vehicle as that vehicle: physics-level facts, on synthetic roads
 //! (no SUMO), with the real expert, fixed controller and dynamics.
 
-use mvdata_collector::dynamics::{Control, Vehicle};
-use mvdata_collector::expert::{Driver, Expert, ExpertRules, Observation};
-use mvdata_collector::route_tracker::RouteTracker;
 use mvdata_schemas::{VehicleProfile, catalogue};
-use mvdata_traffic::geometry::{Vec2, arc_lengths};
-use mvdata_traffic::road_map::SignalRef;
-use mvdata_traffic::route::{EgoRoute, RoadOption, RoutePoint};
-use mvdata_traffic::scene::{LightState, RouteSignalState};
+use mvdata_sim::dynamics::{Control, Vehicle};
+use mvdata_sim::expert::{Driver, Expert, ExpertRules, Observation};
+use mvdata_sim::geometry::{Vec2, arc_lengths};
+use mvdata_sim::road_map::SignalRef;
+use mvdata_sim::route::{EgoRoute, RoadOption, RoutePoint};
+use mvdata_sim::route_tracker::RouteTracker;
+use mvdata_sim::scene::{LightState, RouteSignalState};
 
 const DT_S: f64 = 0.05;
 
@@ -298,12 +298,8 @@ fn each_road_limit_is_followed() {
 }
 
 /// Another car, 4.5 m x 1.8 m, in `lane_id` at `pose`, at a steady `speed_mps`.
-fn car(
-    lane_id: &str,
-    pose: mvdata_traffic::Pose2,
-    speed_mps: f64,
-) -> mvdata_traffic::NearbyVehicle {
-    mvdata_traffic::NearbyVehicle {
+fn car(lane_id: &str, pose: mvdata_sim::Pose2, speed_mps: f64) -> mvdata_sim::NearbyVehicle {
+    mvdata_sim::NearbyVehicle {
         id: "other".into(),
         type_id: "car".into(),
         lane_id: lane_id.into(),
@@ -361,7 +357,7 @@ fn lane_change_with_company(seconds: f64) -> (f64, f64) {
         let accompanied = step as f64 * DT_S < seconds;
         let other = car(
             "L_1",
-            mvdata_traffic::Pose2 {
+            mvdata_sim::Pose2 {
                 position: Vec2::new(position.x - 6.0, 3.5),
                 yaw_rad: 0.0,
             },
@@ -411,14 +407,14 @@ fn a_lane_change_waits_for_a_gap() {
 /// are clear of it, the body of a vehicle cutting the corner may not be. Whether the ego's body
 /// touched it, and whether the ego finished the route.
 fn clearance_from_car_inside_turn(id: &str, radius_m: f64, inside_m: f64) -> (bool, bool) {
-    use mvdata_collector::boxes::OrientedBox;
+    use mvdata_sim::boxes::OrientedBox;
     let (route, centre) = left_turn(radius_m);
     let p = profile(id);
     let angle = -std::f64::consts::FRAC_PI_4;
     // The car lies along the arc; its outer corners are its farthest points from the centre.
     let corner_radius = radius_m - 1.1 * p.extent.width_m / 2.0 - inside_m;
     let other_radius = (corner_radius.powi(2) - 2.25_f64.powi(2)).sqrt() - 0.9;
-    let other_pose = mvdata_traffic::Pose2 {
+    let other_pose = mvdata_sim::Pose2 {
         position: centre + Vec2::new(angle.cos(), angle.sin()) * other_radius,
         yaw_rad: angle + std::f64::consts::FRAC_PI_2,
     };
@@ -439,7 +435,7 @@ fn clearance_from_car_inside_turn(id: &str, radius_m: f64, inside_m: f64) -> (bo
             break;
         }
         let body = OrientedBox::new(
-            mvdata_traffic::Pose2 {
+            mvdata_sim::Pose2 {
                 position,
                 yaw_rad: state.yaw_rad,
             },

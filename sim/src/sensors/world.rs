@@ -9,10 +9,10 @@ use rand::Rng;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
-use mvdata_traffic::Pose2;
-use mvdata_traffic::geometry::{Vec2, arc_lengths, offset_polyline};
-use mvdata_traffic::road_map::{Lane, LaneKind, MarkingColor, MarkingKind, RoadMap, SignalRef};
-use mvdata_traffic::scene::{LightState, NearbyVehicle};
+use crate::Pose2;
+use crate::geometry::{Vec2, arc_lengths, offset_polyline};
+use crate::road_map::{Lane, LaneKind, MarkingColor, MarkingKind, RoadMap, SignalRef};
+use crate::scene::{LightState, NearbyVehicle};
 
 use super::class;
 

@@ -20,11 +20,11 @@ use std::collections::BTreeMap;
 
 use serde::{Deserialize, Serialize};
 
+use crate::Pose2;
+use crate::geometry::{Vec2, wrap_angle};
+use crate::route::{EgoRoute, LANE_CHANGE_BLEND_START, RoadOption, RoutePoint};
+use crate::scene::{LightState, NearbyVehicle, RouteSignalState};
 use mvdata_schemas::VehicleProfile;
-use mvdata_traffic::Pose2;
-use mvdata_traffic::geometry::{Vec2, wrap_angle};
-use mvdata_traffic::route::{EgoRoute, LANE_CHANGE_BLEND_START, RoadOption, RoutePoint};
-use mvdata_traffic::scene::{LightState, NearbyVehicle, RouteSignalState};
 
 use crate::boxes::OrientedBox;
 use crate::capability::Capability;
@@ -773,7 +773,7 @@ fn curve_speeds(route: &EgoRoute, lateral_accel_mps2: f64) -> Vec<f64> {
 
 impl Driver for Expert {
     fn drive(&mut self, obs: &Observation<'_>) -> Result<(Control, Plan), DriveError> {
-        const DT_S: f64 = mvdata_traffic::sumo::STEP_LENGTH_S;
+        const DT_S: f64 = crate::STEP_LENGTH_S;
         let v = obs.state.speed_mps();
         let (steer, aim_point) = self.steer(obs);
         let point = &obs.route.points[obs.progress.index];

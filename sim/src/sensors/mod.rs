@@ -13,7 +13,6 @@ pub mod bev_semantic;
 pub mod camera;
 pub mod cast;
 pub mod lidar;
-pub mod preview;
 pub mod rig;
 pub mod world;
 

@@ -7,8 +7,8 @@
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use mvdata_traffic::Pose2;
-use mvdata_traffic::geometry::Vec2;
+use crate::Pose2;
+use crate::geometry::Vec2;
 
 use super::cast::{AzimuthBins, Span, column_spans, first_hit};
 use super::world::Prism;

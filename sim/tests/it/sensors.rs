@@ -2,14 +2,14 @@
 //! and image pixels, depth equal to the distance of the surface hit, semantic ids, road
 //! classes from a road map, range limits, and identical output with any number of threads.
 
-use mvdata_collector::sensors::bev::{self, BEV_CELLS};
-use mvdata_collector::sensors::camera::{self, CameraConfig, CameraImage, SKY_DEPTH_M};
-use mvdata_collector::sensors::class;
-use mvdata_collector::sensors::lidar::{self, LidarConfig};
-use mvdata_collector::sensors::world::{Prism, StaticWorld, Surface};
-use mvdata_traffic::Pose2;
-use mvdata_traffic::geometry::Vec2;
-use mvdata_traffic::road_map::{Lane, LaneKind, RoadMap};
+use mvdata_sim::Pose2;
+use mvdata_sim::geometry::Vec2;
+use mvdata_sim::road_map::{Lane, LaneKind, RoadMap};
+use mvdata_sim::sensors::bev::{self, BEV_CELLS};
+use mvdata_sim::sensors::camera::{self, CameraConfig, CameraImage, SKY_DEPTH_M};
+use mvdata_sim::sensors::class;
+use mvdata_sim::sensors::lidar::{self, LidarConfig};
+use mvdata_sim::sensors::world::{Prism, StaticWorld, Surface};
 
 const MOUNT_LIDAR: [f64; 3] = [0.0, 0.0, 2.5];
 const MOUNT_CAMERA: [f64; 3] = [-1.5, 0.0, 2.0];
@@ -208,7 +208,7 @@ fn road_lines_and_sidewalks_come_from_the_road_map() {
         links: vec![],
     };
     let lanes = vec![lane(0, 0.0), lane(1, 3.2)];
-    use mvdata_traffic::road_map::{LaneMarking, MarkingColor, MarkingKind};
+    use mvdata_sim::road_map::{LaneMarking, MarkingColor, MarkingKind};
     let markings = vec![
         LaneMarking {
             points: vec![world_point(-50.0, -1.6), world_point(150.0, -1.6)],

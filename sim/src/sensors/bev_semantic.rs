@@ -5,9 +5,9 @@
 //! stop lines of the signals that govern the ego in their light's colour, vehicles. The ego
 //! itself is not drawn (neither is it in TransFuser++'s classes).
 
-use mvdata_traffic::Pose2;
-use mvdata_traffic::geometry::Vec2;
-use mvdata_traffic::scene::{LightState, NearbyVehicle};
+use crate::Pose2;
+use crate::geometry::Vec2;
+use crate::scene::{LightState, NearbyVehicle};
 
 use super::bev::{BEV_CELLS, BEV_CELLS_PER_M, BEV_HALF_EXTENT_M};
 use super::world::{StaticWorld, Surface};

@@ -1,0 +1,68 @@
+//! What the simulation reads out of the traffic around the ego each step: the ego's box, the
+//! vehicles near it and the signals on its route, in our conventions (box centre, yaw
+//! counter-clockwise from +x). The traffic adapter fills these; dynamics, the expert,
+//! infractions and sensors read them.
+
+use serde::{Deserialize, Serialize};
+
+use crate::pose::Pose2;
+use crate::road_map::SignalRef;
+use crate::route::VehicleClass;
+
+/// The ego as SUMO sees it: its box and its vehicle class.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct EgoShape {
+    pub length_m: f64,
+    pub width_m: f64,
+    pub height_m: f64,
+    #[serde(default)]
+    pub vclass: VehicleClass,
+}
+
+/// A vehicle near the ego, in our conventions (box centre, yaw counter-clockwise from +x).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct NearbyVehicle {
+    pub id: String,
+    pub type_id: String,
+    pub lane_id: String,
+    pub pose: Pose2,
+    pub speed_mps: f64,
+    pub accel_mps2: f64,
+    pub length_m: f64,
+    pub width_m: f64,
+    pub height_m: f64,
+    pub braking: bool,
+    pub blinker_left: bool,
+    pub blinker_right: bool,
+}
+
+/// What a signal shows.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum LightState {
+    Red,
+    RedYellow,
+    Yellow,
+    Green,
+    Off,
+}
+
+impl LightState {
+    /// Parses one character of SUMO's state string.
+    pub fn from_sumo(c: char) -> LightState {
+        match c {
+            'r' | 'R' | 's' => LightState::Red,
+            'u' => LightState::RedYellow,
+            'y' | 'Y' => LightState::Yellow,
+            'g' | 'G' => LightState::Green,
+            _ => LightState::Off,
+        }
+    }
+}
+
+/// A signal on the ego route and what it shows now.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RouteSignalState {
+    pub signal: SignalRef,
+    pub stop_s_m: f64,
+    pub state: LightState,
+}
