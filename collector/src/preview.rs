@@ -3,7 +3,7 @@
 
 use std::path::Path;
 
-use mvdata_sim::sensors::bev::{BEV_CELLS, BEV_MAX_COUNT};
+use mvdata_schemas::bev::{BEV_CELLS, BEV_MAX_COUNT};
 use mvdata_sim::sensors::camera::CameraImage;
 
 use mvdata_schemas::carla::{class_rgb, depth_log_u8};

@@ -10,8 +10,8 @@ use mvdata_sim::geometry::Vec2;
 use crate::cli::RenderArgs;
 use crate::episode::{EpisodeConfig, Flow, run_episode};
 use crate::preview;
+use mvdata_schemas::bev::BEV_CELLS;
 use mvdata_sim::expert::{Expert, ExpertRules};
-use mvdata_sim::sensors::bev::BEV_CELLS;
 use mvdata_sim::sensors::rig::{RigConfig, SensorFrame, SensorRig};
 use mvdata_sim::sensors::world::StaticWorld;
 

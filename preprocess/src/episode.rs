@@ -3,19 +3,16 @@
 //! physics message and the summary. Any corrupt, truncated or foreign file is an error that
 //! names the file and what is wrong; nothing panics.
 
-use mvdata_schemas::topics;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
-use prost::Message;
-
-use mvdata_schemas::proto::foxglove_messages as fg;
+use mvdata_schemas::bev::{BEV_CELLS, BEV_CHANNELS};
 use mvdata_schemas::proto::mv;
+use mvdata_schemas::topics::Topic;
 
-pub use crate::mcap_io::{
-    FileSource, MessageError, MessageHandler, Source, check_magic, for_each_message,
-    for_each_message_of, precheck_chunks,
-};
+use crate::decode::{self, Message, Missing, ReadError, require_at};
+
+use crate::mcap_io::Source;
 
 /// Why an episode file cannot be used.
 #[derive(Debug, thiserror::Error)]
@@ -35,40 +32,16 @@ pub struct PoseSample {
     pub speed_mps: f64,
 }
 
-/// The pose of an `/ego/state` message.
-pub fn decode_pose(data: &[u8]) -> Result<PoseSample, prost::DecodeError> {
-    let s = mv::EgoState::decode(data)?;
+/// The pose of an ego state message.
+pub fn pose_of(s: &mv::EgoState) -> PoseSample {
     let p = s.position_world_m.unwrap_or_default();
-    Ok(PoseSample {
+    PoseSample {
         time_s: s.time_s,
         x_m: p.x,
         y_m: p.y,
         yaw_rad: s.yaw_rad,
         speed_mps: s.speed_mps,
-    })
-}
-
-/// The x, y, z of each point of a cloud (f32 fields, found by name).
-pub fn cloud_xyz(cloud: &fg::PointCloud) -> Result<Vec<[f32; 3]>, String> {
-    let offset = |name: &str| {
-        cloud
-            .fields
-            .iter()
-            .find(|f| f.name == name)
-            .map(|f| f.offset as usize)
-            .ok_or_else(|| format!("no field {name:?}"))
-    };
-    let (ox, oy, oz) = (offset("x")?, offset("y")?, offset("z")?);
-    let stride = cloud.point_stride as usize;
-    if stride < 12 || [ox, oy, oz].iter().any(|o| o + 4 > stride) {
-        return Err(format!("bad point stride {stride}"));
     }
-    let f = |p: &[u8], at: usize| f32::from_le_bytes([p[at], p[at + 1], p[at + 2], p[at + 3]]);
-    Ok(cloud
-        .data
-        .chunks_exact(stride)
-        .map(|p| [f(p, ox), f(p, oy), f(p, oz)])
-        .collect())
 }
 
 /// One 4 Hz sensor frame with the state at its time.
@@ -181,7 +154,6 @@ pub fn stream_episode<S: Source + ?Sized>(
         path: path.to_owned(),
         what,
     };
-    check_magic(source).map_err(err)?;
     let mut physics = None;
     let mut summary = None;
     let mut poses: Vec<PoseSample> = Vec::new();
@@ -205,28 +177,23 @@ pub fn stream_episode<S: Source + ?Sized>(
             let step = steps.remove(&t).unwrap_or_default();
             // The steps before this frame belong to no frame.
             *steps = steps.split_off(&t);
-            let frame = complete_frame(t, time_s, handed_out, sensors, step).map_err(err)?;
+            let frame = complete_frame(t, time_s, handed_out, sensors, step)
+                .map_err(|e| err(e.to_string()))?;
             handed_out += 1;
             on_frame(frame, poses)?;
         }
         Ok(())
     };
-    let mut handle = |topic: &str, t: u64, data: &[u8]| -> Result<(), EpisodeError> {
-        let decode_err = |e: prost::DecodeError| {
-            err(format!("message on {topic} at {t} ns does not decode: {e}"))
-        };
-        match topic {
-            topics::VEHICLE_PHYSICS => {
-                physics = Some(mv::VehiclePhysics::decode(data).map_err(decode_err)?)
-            }
-            topics::EPISODE_SUMMARY => {
-                summary = Some(mv::EpisodeSummary::decode(data).map_err(decode_err)?)
-            }
-            topics::EGO_STATE => {
-                let pose = decode_pose(data).map_err(decode_err)?;
+    let mut handle = |t: u64, message: Message| -> Result<(), EpisodeError> {
+        match message {
+            Message::VehiclePhysics(m) => physics = Some(m),
+            Message::EpisodeSummary(m) => summary = Some(m),
+            Message::EgoState(s) => {
+                let pose = pose_of(&s);
                 if poses.last().is_some_and(|last| pose.time_s < last.time_s) {
                     return Err(err(format!(
-                        "/ego/state at {t} ns goes back in time ({} s after {} s)",
+                        "{} at {t} ns goes back in time ({} s after {} s)",
+                        Topic::EgoState,
                         pose.time_s,
                         poses.last().map_or(0.0, |p| p.time_s)
                     )));
@@ -237,37 +204,32 @@ pub fn stream_episode<S: Source + ?Sized>(
                 // once a pose past its horizon is read; the margin covers rounding.
                 flush(&mut pending, &mut steps, &poses, Some(pose.time_s - 1e-6))?;
             }
-            topics::EGO_CONTROL => {
-                let c = mv::EgoControl::decode(data).map_err(decode_err)?;
+            Message::EgoControl(c) => {
                 steps.entry(t).or_default().control =
                     Some([c.throttle as f32, c.steer as f32, c.brake as f32]);
             }
-            topics::ROUTE_TARGET => {
-                let r = mv::RouteTarget::decode(data).map_err(decode_err)?;
+            Message::RouteTarget(r) => {
                 let tp = r.target_point_ego_m.unwrap_or_default();
                 steps.entry(t).or_default().target = Some(([tp.x as f32, tp.y as f32], r.command));
             }
-            topics::CAMERA_RGB => {
-                let m = fg::CompressedImage::decode(data).map_err(decode_err)?;
-                pending.entry(t).or_default().rgb = Some(m.data.to_vec());
-            }
-            topics::LIDAR_BEV => {
-                let m = fg::Grid::decode(data).map_err(decode_err)?;
-                if m.data.len() != 2 * 256 * 256 || m.cell_stride != 2 {
+            Message::CameraRgb(m) => pending.entry(t).or_default().rgb = Some(m.data.to_vec()),
+            Message::LidarBev(m) => {
+                if m.data.len() != BEV_CHANNELS * BEV_CELLS * BEV_CELLS
+                    || m.cell_stride as usize != BEV_CHANNELS
+                {
                     return Err(err(format!(
-                        "/lidar/bev at {t} ns is not a 256 x 256 x 2 grid"
+                        "{} at {t} ns is not a {BEV_CELLS} x {BEV_CELLS} x {BEV_CHANNELS} grid",
+                        Topic::LidarBev
                     )));
                 }
                 pending.entry(t).or_default().bev = Some(channel_major(&m.data));
             }
-            topics::CAMERA_DEPTH if wanted.depth => {
-                let m = fg::RawImage::decode(data).map_err(decode_err)?;
+            Message::CameraDepth(m) => {
                 let entry = pending.entry(t).or_default();
                 entry.image_size = (m.width, m.height);
                 entry.depth = Some(m.data.to_vec());
             }
-            topics::CAMERA_SEMANTIC if wanted.semantic => {
-                let m = fg::RawImage::decode(data).map_err(decode_err)?;
+            Message::CameraSemantic(m) => {
                 let entry = pending.entry(t).or_default();
                 entry.image_size = (m.width, m.height);
                 entry.semantic = Some(m.data.to_vec());
@@ -277,30 +239,33 @@ pub fn stream_episode<S: Source + ?Sized>(
         Ok(())
     };
     let mut wanted_topics = vec![
-        topics::VEHICLE_PHYSICS,
-        topics::EPISODE_SUMMARY,
-        topics::EGO_STATE,
-        topics::EGO_CONTROL,
-        topics::ROUTE_TARGET,
-        topics::CAMERA_RGB,
-        topics::LIDAR_BEV,
+        Topic::VehiclePhysics,
+        Topic::EpisodeSummary,
+        Topic::EgoState,
+        Topic::EgoControl,
+        Topic::RouteTarget,
+        Topic::CameraRgb,
+        Topic::LidarBev,
     ];
     if wanted.depth {
-        wanted_topics.push(topics::CAMERA_DEPTH);
+        wanted_topics.push(Topic::CameraDepth);
     }
     if wanted.semantic {
-        wanted_topics.push(topics::CAMERA_SEMANTIC);
+        wanted_topics.push(Topic::CameraSemantic);
     }
-    for_each_message_of(source, &wanted_topics, &mut handle).map_err(|e| match e {
-        MessageError::Mcap(what) => err(what),
-        MessageError::Handler(e) => e,
+    decode::for_each_of(source, &wanted_topics, &mut handle).map_err(|e| match e {
+        ReadError::Mcap(what) => err(what),
+        ReadError::Decode(e) => err(e.to_string()),
+        ReadError::Handler(e) => e,
     })?;
-    let physics = physics
-        .ok_or_else(|| err("no /vehicle/physics message (not an mvcollect episode?)".into()))?;
-    let summary =
-        summary.ok_or_else(|| err("no /episode/summary message (unfinished episode?)".into()))?;
+    let missing = |e: Missing| err(e.to_string());
+    let physics = decode::require(physics, Topic::VehiclePhysics).map_err(missing)?;
+    let summary = decode::require(summary, Topic::EpisodeSummary).map_err(missing)?;
     if poses.is_empty() {
-        return Err(err("no /ego/state messages".into()));
+        return Err(missing(Missing {
+            topic: Topic::EgoState,
+            at_ns: None,
+        }));
     }
     // The last frames: their horizons run past the last pose.
     flush(&mut pending, &mut steps, &poses, None)?;
@@ -352,15 +317,10 @@ fn complete_frame(
     index: usize,
     sensors: Partial,
     step: Step,
-) -> Result<Frame, String> {
-    let (Some(rgb_jpeg), Some(bev)) = (sensors.rgb, sensors.bev) else {
-        return Err(format!(
-            "the sensor frame at {t} ns lacks its camera image or BEV grid"
-        ));
-    };
-    let (target_point, command) = step
-        .target
-        .ok_or_else(|| format!("no /route/target at {t} ns"))?;
+) -> Result<Frame, Missing> {
+    let rgb_jpeg = require_at(sensors.rgb, Topic::CameraRgb, t)?;
+    let bev = require_at(sensors.bev, Topic::LidarBev, t)?;
+    let (target_point, command) = require_at(step.target, Topic::RouteTarget, t)?;
     Ok(Frame {
         index,
         time_s,
@@ -372,12 +332,8 @@ fn complete_frame(
         image_size: sensors.image_size,
         target_point,
         command,
-        speed_mps: step
-            .speed_mps
-            .ok_or_else(|| format!("no /ego/state at {t} ns"))?,
-        control: step
-            .control
-            .ok_or_else(|| format!("no /ego/control at {t} ns"))?,
+        speed_mps: require_at(step.speed_mps, Topic::EgoState, t)?,
+        control: require_at(step.control, Topic::EgoControl, t)?,
     })
 }
 

@@ -53,11 +53,15 @@ pub fn episode_bytes(vehicle: &str, options: &Options) -> Vec<u8> {
         .unwrap();
     let mut channels: BTreeMap<String, u16> = BTreeMap::new();
     let mut seq = 0;
+    // The schema of an mv message: its type's name and the descriptor set.
+    fn mvs<T: prost::Name>() -> (String, &'static [u8]) {
+        (T::full_name(), MV_DESCRIPTOR_SET)
+    }
     let mut put =
-        |w: &mut mcap::Writer<_>, topic: &str, schema: (&str, &[u8]), t: u64, data: Vec<u8>| {
+        |w: &mut mcap::Writer<_>, topic: &str, schema: (String, &[u8]), t: u64, data: Vec<u8>| {
             let topic = format!("{}{topic}", options.topics_prefix);
             let id = *channels.entry(topic.clone()).or_insert_with(|| {
-                let s = w.add_schema(schema.0, "protobuf", schema.1).unwrap();
+                let s = w.add_schema(&schema.0, "protobuf", schema.1).unwrap();
                 w.add_channel(s, &topic, "protobuf", &BTreeMap::new())
                     .unwrap()
             });
@@ -73,7 +77,7 @@ pub fn episode_bytes(vehicle: &str, options: &Options) -> Vec<u8> {
             )
             .unwrap();
         };
-    let mvs = |name| (name, MV_DESCRIPTOR_SET);
+
     if options.physics {
         let v = mvdata_schemas::PhysicsLayout::default()
             .vector(profile)
@@ -89,7 +93,7 @@ pub fn episode_bytes(vehicle: &str, options: &Options) -> Vec<u8> {
         put(
             &mut w,
             topics::VEHICLE_PHYSICS,
-            mvs("mv.VehiclePhysics"),
+            mvs::<mv::VehiclePhysics>(),
             0,
             msg.encode_to_vec(),
         );
@@ -119,14 +123,14 @@ pub fn episode_bytes(vehicle: &str, options: &Options) -> Vec<u8> {
         put(
             &mut w,
             topics::EGO_STATE,
-            mvs("mv.EgoState"),
+            mvs::<mv::EgoState>(),
             t,
             state.encode_to_vec(),
         );
         put(
             &mut w,
             topics::EGO_CONTROL,
-            mvs("mv.EgoControl"),
+            mvs::<mv::EgoControl>(),
             t,
             mv::EgoControl {
                 time_s,
@@ -144,7 +148,7 @@ pub fn episode_bytes(vehicle: &str, options: &Options) -> Vec<u8> {
         put(
             &mut w,
             topics::ROUTE_TARGET,
-            mvs("mv.RouteTarget"),
+            mvs::<mv::RouteTarget>(),
             t,
             target.encode_to_vec(),
         );
@@ -157,7 +161,7 @@ pub fn episode_bytes(vehicle: &str, options: &Options) -> Vec<u8> {
             put(
                 &mut w,
                 topics::CAMERA_RGB,
-                (&image_schema.name, &image_schema.data),
+                (image_schema.name.clone(), &image_schema.data),
                 t,
                 rgb.encode_to_vec(),
             );
@@ -173,7 +177,7 @@ pub fn episode_bytes(vehicle: &str, options: &Options) -> Vec<u8> {
             put(
                 &mut w,
                 topics::LIDAR_BEV,
-                (&grid_schema.name, &grid_schema.data),
+                (grid_schema.name.clone(), &grid_schema.data),
                 t,
                 grid.encode_to_vec(),
             );
@@ -187,7 +191,7 @@ pub fn episode_bytes(vehicle: &str, options: &Options) -> Vec<u8> {
     put(
         &mut w,
         topics::EPISODE_SUMMARY,
-        mvs("mv.EpisodeSummary"),
+        mvs::<mv::EpisodeSummary>(),
         options.steps * 50_000_000,
         summary.encode_to_vec(),
     );

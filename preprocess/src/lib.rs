@@ -1,6 +1,7 @@
 //! mvprep: from recorded episodes (MCAP) to training shards with future-waypoint labels and
 //! normalised, zero-padded physics vectors; never links libsumo.
 
+pub mod decode;
 pub mod episode;
 pub mod fixture;
 #[cfg(feature = "rerun")]

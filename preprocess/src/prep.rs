@@ -2,7 +2,6 @@
 //! (train, val, holdout), builds samples with waypoint labels and normalised physics, and writes
 //! shards, `index.json` and `stats.json` into a temporary directory renamed at the end.
 
-use mvdata_schemas::topics;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
@@ -12,10 +11,13 @@ use serde::Serialize;
 use serde_json::json;
 use sha2::{Digest, Sha256};
 
-use mvdata_schemas::PhysicsLayout;
+use mvdata_schemas::{PhysicsLayout, Role};
 
-use crate::episode::{FileSource, Source, Wanted, stream_episode};
+use crate::decode::PhysicsError;
+
+use crate::episode::{Wanted, stream_episode};
 use crate::labels::{LabelConfig, waypoints};
+use crate::mcap_io::{FileSource, Source};
 use crate::ordered::for_each_in_order;
 use crate::physics::Bounds;
 use crate::sample::{Array, Sample};
@@ -66,7 +68,7 @@ pub struct PrepReport {
 /// A vehicle's physics, from its episodes' physics message.
 #[derive(Debug, Clone)]
 struct VehiclePhysics {
-    role: String,
+    role: Role,
     raw: Vec<f64>,
     mask: Vec<u32>,
 }
@@ -78,44 +80,19 @@ fn unit_hash(name: &str) -> f64 {
 }
 
 /// The physics of an episode: its profile re-laid out for the requested layout.
-fn episode_physics(path: &Path, layout: PhysicsLayout) -> Result<(String, VehiclePhysics), String> {
-    use crate::episode::{check_magic, for_each_message_of};
-    use prost::Message;
-    let source =
-        FileSource::open(path).map_err(|e| format!("{}: cannot read: {e}", path.display()))?;
-    check_magic(&source).map_err(|e| format!("{}: {e}", path.display()))?;
-    let mut found = None;
-    // Only the chunk holding the physics message is read; the handler's error ends the walk.
-    let walk = for_each_message_of(&source, &[topics::VEHICLE_PHYSICS], &mut |_, _, data| {
-        found = Some(mvdata_schemas::proto::mv::VehiclePhysics::decode(data));
-        Err(())
-    });
-    if let Err(crate::episode::MessageError::Mcap(what)) = walk {
-        return Err(format!("{}: {what}", path.display()));
-    }
-    if let Some(decoded) = found {
-        let physics = decoded
-            .map_err(|e| format!("{}: /vehicle/physics does not decode: {e}", path.display()))?;
-        let profiles = mvdata_schemas::parse_profiles(
-            &physics.profile_toml,
-            &format!("{} (/vehicle/physics)", path.display()),
-        )
-        .map_err(|e| e.to_string())?;
-        let v = layout
-            .vector(&profiles[0])
-            .map_err(|e| format!("{}: {e}", path.display()))?;
-        return Ok((
-            physics.id,
-            VehiclePhysics {
-                role: physics.role,
-                raw: v.values,
-                mask: v.mask.iter().map(|m| *m as u32).collect(),
-            },
-        ));
-    }
-    Err(format!(
-        "{}: no /vehicle/physics message (not an mvcollect episode?)",
-        path.display()
+fn episode_physics(
+    path: &Path,
+    layout: PhysicsLayout,
+) -> Result<(String, VehiclePhysics), PhysicsError> {
+    let vehicle = crate::decode::read_vehicle(path)?;
+    let v = vehicle.vector(layout, path)?;
+    Ok((
+        vehicle.message.id,
+        VehiclePhysics {
+            role: vehicle.profile.role,
+            raw: v.values,
+            mask: v.mask.iter().map(|m| *m as u32).collect(),
+        },
     ))
 }
 
@@ -318,12 +295,13 @@ pub fn run(config: &PrepConfig) -> Result<PrepReport> {
 
     // 2. Each episode's physics (the first message: cheap), checking every file on the way.
     let mut skipped: Vec<Skipped> = Vec::new();
-    let physics: Vec<Result<(String, VehiclePhysics), String>> = pool(config.jobs)?.install(|| {
-        selected
-            .par_iter()
-            .map(|s| episode_physics(&s.path, config.layout))
-            .collect()
-    });
+    let physics: Vec<Result<(String, VehiclePhysics), PhysicsError>> =
+        pool(config.jobs)?.install(|| {
+            selected
+                .par_iter()
+                .map(|s| episode_physics(&s.path, config.layout))
+                .collect()
+        });
     let mut vehicles: BTreeMap<String, VehiclePhysics> = BTreeMap::new();
     let mut usable = Vec::new();
     for (s, p) in selected.into_iter().zip(physics) {
@@ -332,10 +310,10 @@ pub fn run(config: &PrepConfig) -> Result<PrepReport> {
                 vehicles.entry(id.clone()).or_insert(phys);
                 usable.push((s, id));
             }
-            Err(error) if config.strict => bail!(error),
+            Err(error) if config.strict => return Err(error.into()),
             Err(error) => skipped.push(Skipped {
                 path: s.path.display().to_string(),
-                error,
+                error: error.to_string(),
             }),
         }
     }
@@ -343,7 +321,7 @@ pub fn run(config: &PrepConfig) -> Result<PrepReport> {
     // 3. Splits and normalisation bounds (over the train vehicles).
     let is_holdout = |v: &str| match &config.holdout {
         Some(ids) => ids.iter().any(|i| i == v),
-        None => vehicles.get(v).is_some_and(|p| p.role == "holdout"),
+        None => vehicles.get(v).is_some_and(|p| p.role == Role::Holdout),
     };
     let split_of = |s: &Selected| {
         if is_holdout(&s.vehicle) {

@@ -9,35 +9,62 @@ pub struct SemanticClass {
     pub rgb: [u8; 3],
 }
 
-const fn class(id: u8, name: &'static str, rgb: [u8; 3]) -> SemanticClass {
+const fn semantic(id: u8, name: &'static str, rgb: [u8; 3]) -> SemanticClass {
     SemanticClass { id, name, rgb }
+}
+
+/// CARLA 0.9.12 semantic class ids (the rows of [`SEMANTIC_CLASSES`]).
+pub mod class {
+    pub const UNLABELED: u8 = 0;
+    pub const BUILDING: u8 = 1;
+    pub const FENCE: u8 = 2;
+    pub const OTHER: u8 = 3;
+    pub const PEDESTRIAN: u8 = 4;
+    pub const POLE: u8 = 5;
+    pub const ROAD_LINE: u8 = 6;
+    pub const ROAD: u8 = 7;
+    pub const SIDEWALK: u8 = 8;
+    pub const VEGETATION: u8 = 9;
+    pub const VEHICLE: u8 = 10;
+    pub const WALL: u8 = 11;
+    pub const TRAFFIC_SIGN: u8 = 12;
+    pub const SKY: u8 = 13;
+    pub const GROUND: u8 = 14;
+    pub const BRIDGE: u8 = 15;
+    pub const RAIL_TRACK: u8 = 16;
+    pub const GUARD_RAIL: u8 = 17;
+    pub const TRAFFIC_LIGHT: u8 = 18;
+    pub const STATIC: u8 = 19;
+    pub const DYNAMIC: u8 = 20;
+    pub const WATER: u8 = 21;
+    pub const TERRAIN: u8 = 22;
 }
 
 /// Every class of CARLA 0.9.12 (the CityScapes palette), indexed by id.
 pub const SEMANTIC_CLASSES: [SemanticClass; 23] = [
-    class(0, "Unlabeled", [0, 0, 0]),
-    class(1, "Building", [70, 70, 70]),
-    class(2, "Fence", [100, 40, 40]),
-    class(3, "Other", [55, 90, 80]),
-    class(4, "Pedestrian", [220, 20, 60]),
-    class(5, "Pole", [153, 153, 153]),
-    class(6, "RoadLine", [157, 234, 50]),
-    class(7, "Road", [128, 64, 128]),
-    class(8, "SideWalk", [244, 35, 232]),
-    class(9, "Vegetation", [107, 142, 35]),
-    class(10, "Vehicles", [0, 0, 142]),
-    class(11, "Wall", [102, 102, 156]),
-    class(12, "TrafficSign", [220, 220, 0]),
-    class(13, "Sky", [70, 130, 180]),
-    class(14, "Ground", [81, 0, 81]),
-    class(15, "Bridge", [150, 100, 100]),
-    class(16, "RailTrack", [230, 150, 140]),
-    class(17, "GuardRail", [180, 165, 180]),
-    class(18, "TrafficLight", [250, 170, 30]),
-    class(19, "Static", [110, 190, 160]),
-    class(20, "Dynamic", [170, 120, 50]),
-    class(21, "Water", [45, 60, 150]),
-    class(22, "Terrain", [145, 170, 100]),
+    semantic(class::UNLABELED, "Unlabeled", [0, 0, 0]),
+    semantic(class::BUILDING, "Building", [70, 70, 70]),
+    semantic(class::FENCE, "Fence", [100, 40, 40]),
+    semantic(class::OTHER, "Other", [55, 90, 80]),
+    semantic(class::PEDESTRIAN, "Pedestrian", [220, 20, 60]),
+    semantic(class::POLE, "Pole", [153, 153, 153]),
+    semantic(class::ROAD_LINE, "RoadLine", [157, 234, 50]),
+    semantic(class::ROAD, "Road", [128, 64, 128]),
+    semantic(class::SIDEWALK, "SideWalk", [244, 35, 232]),
+    semantic(class::VEGETATION, "Vegetation", [107, 142, 35]),
+    semantic(class::VEHICLE, "Vehicles", [0, 0, 142]),
+    semantic(class::WALL, "Wall", [102, 102, 156]),
+    semantic(class::TRAFFIC_SIGN, "TrafficSign", [220, 220, 0]),
+    semantic(class::SKY, "Sky", [70, 130, 180]),
+    semantic(class::GROUND, "Ground", [81, 0, 81]),
+    semantic(class::BRIDGE, "Bridge", [150, 100, 100]),
+    semantic(class::RAIL_TRACK, "RailTrack", [230, 150, 140]),
+    semantic(class::GUARD_RAIL, "GuardRail", [180, 165, 180]),
+    semantic(class::TRAFFIC_LIGHT, "TrafficLight", [250, 170, 30]),
+    semantic(class::STATIC, "Static", [110, 190, 160]),
+    semantic(class::DYNAMIC, "Dynamic", [170, 120, 50]),
+    semantic(class::WATER, "Water", [45, 60, 150]),
+    semantic(class::TERRAIN, "Terrain", [145, 170, 100]),
 ];
 
 /// The palette colour of a class id (black for unknown ids).
@@ -64,21 +91,21 @@ pub mod bev_class {
 
 /// The BEV classes in id order, with display colours (ours, for viewers).
 pub const BEV_CLASSES: [SemanticClass; 11] = [
-    class(bev_class::UNLABELED, "unlabeled", [0, 0, 0]),
-    class(bev_class::ROAD, "road", [200, 200, 200]),
-    class(bev_class::SIDEWALK, "sidewalk", [255, 255, 255]),
-    class(bev_class::LANE_MARKING, "lane marking", [255, 255, 0]),
-    class(
+    semantic(bev_class::UNLABELED, "unlabeled", [0, 0, 0]),
+    semantic(bev_class::ROAD, "road", [200, 200, 200]),
+    semantic(bev_class::SIDEWALK, "sidewalk", [255, 255, 255]),
+    semantic(bev_class::LANE_MARKING, "lane marking", [255, 255, 0]),
+    semantic(
         bev_class::LANE_MARKING_BROKEN,
         "broken lane marking",
         [50, 234, 157],
     ),
-    class(bev_class::STOP_SIGN, "stop sign", [160, 160, 0]),
-    class(bev_class::LIGHT_GREEN, "green light", [0, 255, 0]),
-    class(bev_class::LIGHT_YELLOW, "yellow light", [255, 200, 0]),
-    class(bev_class::LIGHT_RED, "red light", [255, 0, 0]),
-    class(bev_class::VEHICLE, "vehicle", [250, 170, 30]),
-    class(bev_class::WALKER, "walker", [220, 20, 60]),
+    semantic(bev_class::STOP_SIGN, "stop sign", [160, 160, 0]),
+    semantic(bev_class::LIGHT_GREEN, "green light", [0, 255, 0]),
+    semantic(bev_class::LIGHT_YELLOW, "yellow light", [255, 200, 0]),
+    semantic(bev_class::LIGHT_RED, "red light", [255, 0, 0]),
+    semantic(bev_class::VEHICLE, "vehicle", [250, 170, 30]),
+    semantic(bev_class::WALKER, "walker", [220, 20, 60]),
 ];
 
 /// Far plane of CARLA's depth camera, m: its encoding saturates there (our sky is at it).

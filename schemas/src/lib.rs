@@ -5,6 +5,7 @@
 //! boundary.
 
 pub mod array;
+pub mod bev;
 pub mod carla;
 pub mod catalogue;
 pub mod error;

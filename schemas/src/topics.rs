@@ -39,3 +39,116 @@ pub const SENSOR_EVERY_STEPS: u64 = 5;
 
 /// The MCAP metadata record describing the episode.
 pub const METADATA_EPISODE: &str = "mvdata.episode";
+
+/// Every topic of an episode file, for readers that match on them (the constants above are
+/// their names).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub enum Topic {
+    CameraRgb,
+    CameraDepth,
+    CameraSemantic,
+    CameraCalibration,
+    CameraAugRgb,
+    CameraAugDepth,
+    CameraAugSemantic,
+    CameraAugShift,
+    BevSemantic,
+    BevSemanticAug,
+    LidarPoints,
+    LidarBev,
+    Tf,
+    SceneActors,
+    EgoState,
+    EgoControl,
+    ExpertPlan,
+    PolicyAction,
+    RouteTarget,
+    VehiclePhysics,
+    TrafficLights,
+    Infractions,
+    EpisodeSummary,
+}
+
+impl Topic {
+    pub const ALL: [Topic; 23] = [
+        Topic::CameraRgb,
+        Topic::CameraDepth,
+        Topic::CameraSemantic,
+        Topic::CameraCalibration,
+        Topic::CameraAugRgb,
+        Topic::CameraAugDepth,
+        Topic::CameraAugSemantic,
+        Topic::CameraAugShift,
+        Topic::BevSemantic,
+        Topic::BevSemanticAug,
+        Topic::LidarPoints,
+        Topic::LidarBev,
+        Topic::Tf,
+        Topic::SceneActors,
+        Topic::EgoState,
+        Topic::EgoControl,
+        Topic::ExpertPlan,
+        Topic::PolicyAction,
+        Topic::RouteTarget,
+        Topic::VehiclePhysics,
+        Topic::TrafficLights,
+        Topic::Infractions,
+        Topic::EpisodeSummary,
+    ];
+
+    /// The topic's name in the file.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Topic::CameraRgb => CAMERA_RGB,
+            Topic::CameraDepth => CAMERA_DEPTH,
+            Topic::CameraSemantic => CAMERA_SEMANTIC,
+            Topic::CameraCalibration => CAMERA_CALIBRATION,
+            Topic::CameraAugRgb => CAMERA_AUG_RGB,
+            Topic::CameraAugDepth => CAMERA_AUG_DEPTH,
+            Topic::CameraAugSemantic => CAMERA_AUG_SEMANTIC,
+            Topic::CameraAugShift => CAMERA_AUG_SHIFT,
+            Topic::BevSemantic => BEV_SEMANTIC,
+            Topic::BevSemanticAug => BEV_SEMANTIC_AUG,
+            Topic::LidarPoints => LIDAR_POINTS,
+            Topic::LidarBev => LIDAR_BEV,
+            Topic::Tf => TF,
+            Topic::SceneActors => SCENE_ACTORS,
+            Topic::EgoState => EGO_STATE,
+            Topic::EgoControl => EGO_CONTROL,
+            Topic::ExpertPlan => EXPERT_PLAN,
+            Topic::PolicyAction => POLICY_ACTION,
+            Topic::RouteTarget => ROUTE_TARGET,
+            Topic::VehiclePhysics => VEHICLE_PHYSICS,
+            Topic::TrafficLights => TRAFFIC_LIGHTS,
+            Topic::Infractions => INFRACTIONS,
+            Topic::EpisodeSummary => EPISODE_SUMMARY,
+        }
+    }
+
+    /// The topic of a name (None for a topic this format does not define).
+    pub fn from_name(name: &str) -> Option<Topic> {
+        Topic::ALL.into_iter().find(|t| t.as_str() == name)
+    }
+}
+
+impl std::fmt::Display for Topic {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.as_str())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_topic_has_its_own_name_and_is_found_by_it() {
+        let names: std::collections::BTreeSet<&str> =
+            Topic::ALL.iter().map(|t| t.as_str()).collect();
+        assert_eq!(names.len(), Topic::ALL.len());
+        for topic in Topic::ALL {
+            assert_eq!(Topic::from_name(topic.as_str()), Some(topic));
+        }
+        assert_eq!(Topic::from_name("/camera/rear/rgb"), None);
+    }
+}

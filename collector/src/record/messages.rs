@@ -10,7 +10,7 @@ use mvdata_sim::Pose2;
 use mvdata_sim::geometry::Vec2;
 use mvdata_sim::scene::{LightState, NearbyVehicle};
 
-use mvdata_sim::sensors::bev::{BEV_CELLS, BEV_CELLS_PER_M, BEV_HALF_EXTENT_M};
+use mvdata_schemas::bev::{BEV_CELLS, BEV_CELLS_PER_M, BEV_HALF_EXTENT_M};
 use mvdata_sim::sensors::camera::{CameraConfig, CameraImage, CameraShift};
 use mvdata_sim::sensors::lidar::LidarPoint;
 use mvdata_sim::sensors::world::vehicle_color;

@@ -132,12 +132,7 @@ impl Recorder {
         .collect();
         writer.write_metadata(METADATA_EPISODE, fields)?;
         writer.attach(&format!("{}.net.xml", meta.town), "application/xml", &net)?;
-        writer.write_mv(
-            VEHICLE_PHYSICS,
-            "mv.VehiclePhysics",
-            0,
-            &m::vehicle_physics(profile, layout)?,
-        )?;
+        writer.write_mv(VEHICLE_PHYSICS, 0, &m::vehicle_physics(profile, layout)?)?;
         Ok(Recorder {
             writer,
             profile: profile.clone(),
@@ -176,7 +171,6 @@ impl Recorder {
 
         self.writer.write_mv(
             EGO_STATE,
-            "mv.EgoState",
             t,
             &mv::EgoState {
                 time_s: view.time_s,
@@ -204,7 +198,6 @@ impl Recorder {
         let c = view.control;
         self.writer.write_mv(
             EGO_CONTROL,
-            "mv.EgoControl",
             t,
             &mv::EgoControl {
                 time_s: view.time_s,
@@ -216,7 +209,6 @@ impl Recorder {
         let plan = view.plan;
         self.writer.write_mv(
             EXPERT_PLAN,
-            "mv.ExpertPlan",
             t,
             &mv::ExpertPlan {
                 time_s: view.time_s,
@@ -240,7 +232,6 @@ impl Recorder {
         if let Some(policy) = &plan.policy {
             self.writer.write_mv(
                 POLICY_ACTION,
-                "mv.PolicyAction",
                 t,
                 &mv::PolicyAction {
                     time_s: view.time_s,
@@ -266,7 +257,6 @@ impl Recorder {
         let targets = targets.update(ego.position);
         self.writer.write_mv(
             ROUTE_TARGET,
-            "mv.RouteTarget",
             t,
             &mv::RouteTarget {
                 time_s: view.time_s,
@@ -284,7 +274,6 @@ impl Recorder {
         let front_s = view.progress.s_m + self.profile.extent.length_m / 2.0;
         self.writer.write_mv(
             TRAFFIC_LIGHTS,
-            "mv.TrafficLights",
             t,
             &mv::TrafficLights {
                 time_s: view.time_s,
@@ -317,7 +306,6 @@ impl Recorder {
         for event in view.events {
             self.writer.write_mv(
                 INFRACTIONS,
-                "mv.Infraction",
                 t,
                 &mv::Infraction {
                     time_s: event.time_s,
@@ -423,8 +411,7 @@ impl Recorder {
         self.writer.write_foxglove(SCENE_ACTORS, t, &actors)?;
         self.writer.write_foxglove(BEV_SEMANTIC, t, &bev_semantic)?;
         if let Some(a) = &augmented {
-            self.writer
-                .write_mv(CAMERA_AUG_SHIFT, "mv.CameraShift", t, &a.shift)?;
+            self.writer.write_mv(CAMERA_AUG_SHIFT, t, &a.shift)?;
             self.writer.write_foxglove(CAMERA_AUG_RGB, t, &a.rgb)?;
             self.writer
                 .write_foxglove(BEV_SEMANTIC_AUG, t, &a.bev_semantic)?;
@@ -478,8 +465,7 @@ impl Recorder {
                 .collect(),
         };
         let t = ns(summary.time_s);
-        self.writer
-            .write_mv(EPISODE_SUMMARY, "mv.EpisodeSummary", t, &message)?;
+        self.writer.write_mv(EPISODE_SUMMARY, t, &message)?;
         self.writer.finish()
     }
 }

@@ -9,7 +9,7 @@ use std::path::{Path, PathBuf};
 
 use mcap::records::MessageHeader;
 use mcap::{Attachment, Compression, WriteOptions, Writer};
-use prost::Message;
+use prost::{Message, Name};
 use sha2::{Digest, Sha256};
 
 use mvdata_schemas::proto::{FoxgloveEncode, MV_DESCRIPTOR_SET};
@@ -59,7 +59,7 @@ pub struct EpisodeWriter {
     path: PathBuf,
     tmp: PathBuf,
     channels: BTreeMap<&'static str, (u16, u32)>,
-    mv_schemas: BTreeMap<&'static str, u16>,
+    mv_schemas: BTreeMap<String, u16>,
     /// The encoding buffer, reused from message to message (sensor messages are megabytes).
     buf: Vec<u8>,
 }
@@ -184,11 +184,10 @@ impl EpisodeWriter {
         })
     }
 
-    /// Writes an `mv.*` message (`type_name` like `mv.EgoState`) on a topic.
-    pub fn write_mv<T: Message>(
+    /// Writes an `mv.*` message on a topic; its schema is named after the type (`mv.EgoState`).
+    pub fn write_mv<T: Message + Name>(
         &mut self,
         topic: &'static str,
-        type_name: &'static str,
         log_time_ns: u64,
         msg: &T,
     ) -> Result<(), WriteError> {
@@ -198,12 +197,13 @@ impl EpisodeWriter {
                 path: tmp.clone(),
                 source,
             };
-            let schema_id = match self.mv_schemas.get(type_name) {
+            let type_name = T::full_name();
+            let schema_id = match self.mv_schemas.get(&type_name) {
                 Some(id) => *id,
                 None => {
                     let id = self
                         .writer()
-                        .add_schema(type_name, "protobuf", MV_DESCRIPTOR_SET)
+                        .add_schema(&type_name, "protobuf", MV_DESCRIPTOR_SET)
                         .map_err(err)?;
                     self.mv_schemas.insert(type_name, id);
                     id

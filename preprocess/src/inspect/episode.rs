@@ -2,21 +2,19 @@
 //! the ego, nearby actors, LiDAR points, the expert's plan and the waypoint labels, plots of the
 //! ego's state and control, the vehicle physics and the infractions.
 
-use mvdata_schemas::topics;
+use std::convert::Infallible;
 use std::path::Path;
-
-use prost::Message;
 
 use mvdata_schemas::proto::foxglove_messages as fg;
 use mvdata_schemas::proto::mv;
+use mvdata_schemas::topics::{self, Topic};
 
 use super::style::{self, PLAN_COLOR, POLICY_COLOR, TARGET_COLOR, WAYPOINT_COLOR};
 use super::{InspectError, Sink};
-use crate::episode::{
-    EpisodeError, MessageError, PoseSample, check_magic, for_each_message, for_each_message_of,
-    precheck_chunks,
-};
+use crate::decode::{self, Message, ReadError};
+use crate::episode::{EpisodeError, PoseSample, pose_of};
 use crate::labels::{self, LabelConfig};
+use crate::mcap_io::{check_magic, precheck_chunks};
 
 /// What was logged.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
@@ -95,7 +93,7 @@ pub fn log_episode(path: &Path, sink: &Sink) -> Result<EpisodeRecording, Inspect
         .map_err(|e| err(format!("corrupt MCAP summary: {e}")))?
         .ok_or_else(|| err("no MCAP summary (an unfinished file?)".into()))?;
     let clock = clock(&bytes, &summary);
-    let poses = poses(&bytes).map_err(err)?;
+    let poses = poses(&bytes).map_err(|e| err(e.to_string()))?;
     let name = path
         .file_stem()
         .map_or_else(|| "episode".into(), |s| s.to_string_lossy().into_owned());
@@ -109,33 +107,30 @@ pub fn log_episode(path: &Path, sink: &Sink) -> Result<EpisodeRecording, Inspect
             log_road(rec, lines)?;
         }
         let mut logger = Logger {
-            path,
             rec,
             clock,
             poses: &poses,
             labels: LabelConfig::default(),
             counts: EpisodeRecording::default(),
         };
-        let mut handle = |topic: &str, t: u64, data: &[u8]| logger.message(topic, t, data);
-        for_each_message(&bytes, &mut handle).map_err(|e| match e {
-            MessageError::Mcap(what) => InspectError::from(err(what)),
-            MessageError::Handler(e) => e,
+        let mut handle = |t: u64, message: Message| logger.message(t, message);
+        decode::for_each(&bytes, &mut handle).map_err(|e| match e {
+            ReadError::Mcap(what) => InspectError::from(err(what)),
+            ReadError::Decode(e) => InspectError::from(err(e.to_string())),
+            ReadError::Handler(e) => e,
         })?;
         Ok(logger.counts)
     })
 }
 
 /// The 20 Hz ego poses (for the waypoint labels at each frame).
-fn poses(bytes: &[u8]) -> Result<Vec<PoseSample>, String> {
+fn poses(bytes: &[u8]) -> Result<Vec<PoseSample>, ReadError<Infallible>> {
     let mut poses = Vec::new();
-    let mut handle = |_: &str, t: u64, data: &[u8]| -> Result<(), String> {
-        let pose = crate::episode::decode_pose(data)
-            .map_err(|e| format!("/ego/state at {t} ns does not decode: {e}"))?;
-        poses.push(pose);
+    decode::for_each_of(bytes, &[Topic::EgoState], &mut |_, message| {
+        if let Message::EgoState(s) = message {
+            poses.push(pose_of(&s));
+        }
         Ok(())
-    };
-    for_each_message_of(bytes, &[topics::EGO_STATE], &mut handle).map_err(|e| match e {
-        MessageError::Mcap(what) | MessageError::Handler(what) => what,
     })?;
     Ok(poses)
 }
@@ -148,7 +143,7 @@ fn clock(bytes: &[u8], summary: &mcap::Summary) -> Clock {
     let Some(meta) = summary
         .metadata_indexes
         .iter()
-        .find(|m| m.name == "mvdata.episode")
+        .find(|m| m.name == topics::METADATA_EPISODE)
         .filter(|m| in_file(bytes, m.offset, m.length))
         .and_then(|m| mcap::read::metadata(bytes, m).ok())
     else {
@@ -297,8 +292,6 @@ fn log_road(rec: &rerun::RecordingStream, lines: &super::RoadLines) -> Result<()
 
 /// Logs each message as it comes.
 struct Logger<'a> {
-    /// The episode file, for errors.
-    path: &'a Path,
     rec: &'a rerun::RecordingStream,
     clock: Clock,
     poses: &'a [PoseSample],
@@ -307,34 +300,24 @@ struct Logger<'a> {
 }
 
 impl Logger<'_> {
-    fn message(&mut self, topic: &str, t: u64, data: &[u8]) -> Result<(), InspectError> {
-        let bad = |e: prost::DecodeError| InspectError::Input {
-            path: self.path.to_owned(),
-            what: format!("message on {topic} at {t} ns does not decode: {e}"),
-        };
+    fn message(&mut self, t: u64, message: Message) -> Result<(), InspectError> {
         self.clock.set(self.rec, t);
-        match topic {
-            topics::EGO_STATE => self.ego_state(&mv::EgoState::decode(data).map_err(bad)?),
-            topics::EGO_CONTROL => self.control(&mv::EgoControl::decode(data).map_err(bad)?),
-            topics::EXPERT_PLAN => self.plan(&mv::ExpertPlan::decode(data).map_err(bad)?),
-            topics::POLICY_ACTION => {
-                self.policy_action(&mv::PolicyAction::decode(data).map_err(bad)?)
-            }
-            topics::ROUTE_TARGET => self.target(&mv::RouteTarget::decode(data).map_err(bad)?),
-            topics::VEHICLE_PHYSICS => {
-                self.physics(&mv::VehiclePhysics::decode(data).map_err(bad)?)
-            }
-            topics::INFRACTIONS => self.infraction(&mv::Infraction::decode(data).map_err(bad)?),
-            topics::EPISODE_SUMMARY => {
-                self.summary(&mv::EpisodeSummary::decode(data).map_err(bad)?)
-            }
-            topics::CAMERA_RGB => self.rgb(&fg::CompressedImage::decode(data).map_err(bad)?, t),
-            topics::CAMERA_DEPTH => self.depth(&fg::RawImage::decode(data).map_err(bad)?),
-            topics::CAMERA_SEMANTIC => self.semantic(&fg::RawImage::decode(data).map_err(bad)?),
-            topics::LIDAR_POINTS => self.points(&fg::PointCloud::decode(data).map_err(bad)?),
-            topics::LIDAR_BEV => self.bev(&fg::Grid::decode(data).map_err(bad)?),
-            topics::BEV_SEMANTIC => self.bev_semantic(&fg::Grid::decode(data).map_err(bad)?),
-            topics::SCENE_ACTORS => self.actors(&fg::SceneUpdate::decode(data).map_err(bad)?),
+        match message {
+            Message::EgoState(m) => self.ego_state(&m),
+            Message::EgoControl(m) => self.control(&m),
+            Message::ExpertPlan(m) => self.plan(&m),
+            Message::PolicyAction(m) => self.policy_action(&m),
+            Message::RouteTarget(m) => self.target(&m),
+            Message::VehiclePhysics(m) => self.physics(&m),
+            Message::Infraction(m) => self.infraction(&m),
+            Message::EpisodeSummary(m) => self.summary(&m),
+            Message::CameraRgb(m) => self.rgb(&m, t),
+            Message::CameraDepth(m) => self.depth(&m),
+            Message::CameraSemantic(m) => self.semantic(&m),
+            Message::LidarPoints(m) => self.points(&m),
+            Message::LidarBev(m) => self.bev(&m),
+            Message::BevSemantic(m) => self.bev_semantic(&m),
+            Message::SceneActors(m) => self.actors(&m),
             _ => Ok(()),
         }
     }
@@ -576,7 +559,7 @@ impl Logger<'_> {
     }
 
     fn points(&self, cloud: &fg::PointCloud) -> Result<(), InspectError> {
-        let Ok(positions) = crate::episode::cloud_xyz(cloud) else {
+        let Ok(positions) = decode::cloud_xyz(cloud) else {
             return Ok(());
         };
         let colors: Vec<rerun::Color> = positions.iter().map(|p| height_color(p[2])).collect();

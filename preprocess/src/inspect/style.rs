@@ -3,11 +3,10 @@
 
 use mvdata_schemas::carla::{BEV_CLASSES, SEMANTIC_CLASSES, SemanticClass};
 
-/// BEV cells per side, cell size and half extent (TransFuser++: 256 x 256 of 0.25 m).
-pub const BEV_CELLS: usize = 256;
-const BEV_CELL_M: f32 = 0.25;
-const BEV_HALF_EXTENT_M: f32 = 32.0;
-const BEV_MAX_COUNT: u32 = 5;
+pub use mvdata_schemas::bev::BEV_CELLS;
+use mvdata_schemas::bev::{BEV_CELLS_PER_M, BEV_HALF_EXTENT_M, BEV_MAX_COUNT};
+
+const BEV_CELL_M: f32 = (1.0 / BEV_CELLS_PER_M) as f32;
 
 /// The BEV grid, channel-major `[2][256][256]` (row 0 front, column 0 left), as a tensor.
 pub fn bev_tensor(bev: &[u8]) -> rerun::Tensor {
@@ -22,7 +21,7 @@ pub fn bev_tensor(bev: &[u8]) -> rerun::Tensor {
 /// level, brighter with more points; the ego's cell white.
 pub fn bev_image(bev: &[u8]) -> rerun::Image {
     let n = BEV_CELLS * BEV_CELLS;
-    let scale = |c: u8| (u32::from(c).min(BEV_MAX_COUNT) * 255 / BEV_MAX_COUNT) as u8;
+    let scale = |c: u8| (u32::from(c.min(BEV_MAX_COUNT)) * 255 / u32::from(BEV_MAX_COUNT)) as u8;
     let mut rgb = Vec::with_capacity(3 * n);
     for i in 0..n {
         rgb.extend_from_slice(&[scale(bev[n + i]), scale(bev[i]), 0]);
@@ -35,8 +34,8 @@ pub fn bev_image(bev: &[u8]) -> rerun::Image {
 /// An ego-frame point (x forward, y left) in BEV image pixels (column, row).
 pub fn bev_pixel(p: [f32; 2]) -> [f32; 2] {
     [
-        (BEV_HALF_EXTENT_M - p[1]) / BEV_CELL_M,
-        (BEV_HALF_EXTENT_M - p[0]) / BEV_CELL_M,
+        (BEV_HALF_EXTENT_M as f32 - p[1]) / BEV_CELL_M,
+        (BEV_HALF_EXTENT_M as f32 - p[0]) / BEV_CELL_M,
     ]
 }
 

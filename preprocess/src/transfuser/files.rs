@@ -20,7 +20,7 @@ pub fn write_gray_png(path: &Path, width: u32, height: u32, pixels: &[u8]) -> st
 
 /// Writes points (x, y, z, m) as LAZ, point format 0, scale 0.001, offset = the minimum of
 /// each coordinate, as TransFuser++'s data agent does with laspy.
-pub fn write_laz(path: &Path, points: &[[f64; 3]]) -> Result<(), String> {
+pub fn write_laz(path: &Path, points: &[[f64; 3]]) -> std::io::Result<()> {
     let mut min = [0.0f64; 3];
     for (axis, m) in min.iter_mut().enumerate() {
         *m = points.iter().map(|p| p[axis]).fold(f64::INFINITY, f64::min);
@@ -29,7 +29,7 @@ pub fn write_laz(path: &Path, points: &[[f64; 3]]) -> Result<(), String> {
         }
     }
     let mut builder = las::Builder::from((1, 2));
-    let mut format = las::point::Format::new(0).map_err(|e| e.to_string())?;
+    let mut format = las::point::Format::new(0).map_err(std::io::Error::other)?;
     format.is_compressed = true;
     builder.point_format = format;
     builder.generating_software = format!("mvdata mvprep {}", env!("CARGO_PKG_VERSION"));
@@ -43,9 +43,9 @@ pub fn write_laz(path: &Path, points: &[[f64; 3]]) -> Result<(), String> {
         y: transform(min[1]),
         z: transform(min[2]),
     };
-    let header = builder.into_header().map_err(|e| e.to_string())?;
-    let file = std::io::BufWriter::new(std::fs::File::create(path).map_err(|e| e.to_string())?);
-    let mut writer = las::Writer::new(file, header).map_err(|e| e.to_string())?;
+    let header = builder.into_header().map_err(std::io::Error::other)?;
+    let file = std::io::BufWriter::new(std::fs::File::create(path)?);
+    let mut writer = las::Writer::new(file, header).map_err(std::io::Error::other)?;
     for p in points {
         writer
             .write_point(las::Point {
@@ -54,9 +54,9 @@ pub fn write_laz(path: &Path, points: &[[f64; 3]]) -> Result<(), String> {
                 z: p[2],
                 ..Default::default()
             })
-            .map_err(|e| e.to_string())?;
+            .map_err(std::io::Error::other)?;
     }
-    writer.close().map_err(|e| e.to_string())
+    writer.close().map_err(std::io::Error::other)
 }
 
 /// Writes a value as gzipped JSON (no file name or time in the gzip header).

@@ -24,7 +24,11 @@ use rayon::prelude::*;
 use serde::Serialize;
 use serde_json::json;
 
-pub use route::{BOX_RANGE_M, RouteExport, export_route};
+pub use route::{BOX_RANGE_M, ExportError, RouteExport, export_route};
+
+use mvdata_schemas::topics::Topic;
+
+use crate::decode;
 
 use crate::prep::{Skipped, pool};
 use crate::select::{Filter, Selected, partial_dir, select};
@@ -105,21 +109,22 @@ pub fn run(config: &ExportConfig) -> Result<ExportReport> {
 type Exported = (Vec<ExportedRoute>, Vec<Skipped>);
 
 fn export_all(config: &ExportConfig, selected: &[Selected], root: &Path) -> Result<Exported> {
-    let results: Vec<Result<RouteExport, String>> = pool(config.jobs)?.install(|| {
+    let results: Vec<Result<RouteExport, ExportError>> = pool(config.jobs)?.install(|| {
         selected
             .par_iter()
             .map(|s| {
                 let dir = root.join(route_folder(s));
-                let r = export_route(&s.path, &dir)
-                    .and_then(|done| {
-                        let physics = done.physics.as_ref().ok_or("no physics")?;
-                        let entry = serde_json::to_vec_pretty(&vehicle_entry(physics))
-                            .map_err(|e| e.to_string())?;
-                        let p = dir.join(VEHICLE_FILE);
-                        std::fs::write(&p, entry).map_err(|e| format!("{}: {e}", p.display()))?;
-                        Ok(done)
-                    })
-                    .map_err(|e| format!("{}: {e}", s.path.display()));
+                let r = export_route(&s.path, &dir).and_then(|done| {
+                    let physics = decode::require(done.physics.as_ref(), Topic::VehiclePhysics)?;
+                    let entry = serde_json::to_vec_pretty(&vehicle_entry(physics))
+                        .expect("a JSON value serialises");
+                    let p = dir.join(VEHICLE_FILE);
+                    std::fs::write(&p, entry).map_err(|source| ExportError::Write {
+                        path: p.clone(),
+                        source,
+                    })?;
+                    Ok(done)
+                });
                 if r.is_err() {
                     let _ = std::fs::remove_dir_all(&dir);
                 }
@@ -143,10 +148,10 @@ fn export_all(config: &ExportConfig, selected: &[Selected], root: &Path) -> Resu
                     augmented_camera: done.augmented_camera,
                 });
             }
-            Err(error) if config.strict => bail!(error),
+            Err(error) if config.strict => bail!("{}: {error}", s.path.display()),
             Err(error) => skipped.push(Skipped {
                 path: s.path.display().to_string(),
-                error,
+                error: format!("{}: {error}", s.path.display()),
             }),
         }
     }
@@ -162,7 +167,7 @@ fn export_all(config: &ExportConfig, selected: &[Selected], root: &Path) -> Resu
 
 /// A route folder's `vehicle.json`: the full profile and its physics vector.
 fn vehicle_entry(p: &mvdata_schemas::proto::mv::VehiclePhysics) -> serde_json::Value {
-    let profile = mvdata_schemas::parse_profiles(&p.profile_toml, "/vehicle/physics")
+    let profile = mvdata_schemas::parse_profiles(&p.profile_toml, Topic::VehiclePhysics.as_str())
         .ok()
         .and_then(|v| v.into_iter().next());
     json!({

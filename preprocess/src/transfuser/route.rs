@@ -5,20 +5,61 @@
 //! (the light chunks), then the depth, semantic and point-cloud chunks one frame at a time, so
 //! memory stays at one frame whatever the episode's length.
 
-use mvdata_schemas::topics;
 use std::collections::BTreeMap;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
-use prost::Message;
 use serde_json::{Value, json};
 
 use mvdata_schemas::carla::depth_linear_u8;
 use mvdata_schemas::proto::foxglove_messages as fg;
 use mvdata_schemas::proto::mv;
+use mvdata_schemas::topics::Topic;
 
 use super::carla;
 use super::files::{write_gray_png, write_json_gz, write_laz};
-use crate::episode::{FileSource, MessageError, check_magic, for_each_message_of};
+use crate::decode::{self, DecodeError, Message, Missing, ReadError, require, require_at};
+use crate::mcap_io::FileSource;
+
+/// Why an episode cannot be exported.
+#[derive(Debug, thiserror::Error)]
+pub enum ExportError {
+    #[error("cannot read: {0}")]
+    Read(#[source] std::io::Error),
+    #[error("{}: {source}", path.display())]
+    Write {
+        path: PathBuf,
+        #[source]
+        source: std::io::Error,
+    },
+    /// The MCAP container is corrupt, truncated or not MCAP.
+    #[error("{0}")]
+    Mcap(String),
+    #[error(transparent)]
+    Decode(#[from] DecodeError),
+    #[error(transparent)]
+    Missing(#[from] Missing),
+    /// The messages are there but do not fit together.
+    #[error("{0}")]
+    Content(String),
+}
+
+impl From<ReadError<ExportError>> for ExportError {
+    fn from(e: ReadError<ExportError>) -> ExportError {
+        match e {
+            ReadError::Mcap(what) => ExportError::Mcap(what),
+            ReadError::Decode(e) => ExportError::Decode(e),
+            ReadError::Handler(e) => e,
+        }
+    }
+}
+
+/// The error of writing `path`.
+fn write_error(path: &Path) -> impl FnOnce(std::io::Error) -> ExportError + '_ {
+    move |source| ExportError::Write {
+        path: path.to_owned(),
+        source,
+    }
+}
 
 /// Boxes of actors this close to the ego are exported (TransFuser++: 40 m).
 pub const BOX_RANGE_M: f64 = 40.0;
@@ -33,51 +74,53 @@ pub struct RouteExport {
     pub augmented_camera: bool,
 }
 
-const LIGHT_TOPICS: [&str; 9] = [
-    topics::VEHICLE_PHYSICS,
-    topics::EPISODE_SUMMARY,
-    topics::EGO_STATE,
-    topics::EGO_CONTROL,
-    topics::EXPERT_PLAN,
-    topics::ROUTE_TARGET,
-    topics::TRAFFIC_LIGHTS,
-    topics::SCENE_ACTORS,
-    topics::CAMERA_RGB,
+/// Pass 1's topics.
+const LIGHT_TOPICS: [Topic; 10] = [
+    Topic::VehiclePhysics,
+    Topic::EpisodeSummary,
+    Topic::EgoState,
+    Topic::EgoControl,
+    Topic::ExpertPlan,
+    Topic::RouteTarget,
+    Topic::TrafficLights,
+    Topic::SceneActors,
+    Topic::CameraRgb,
+    Topic::Infractions,
 ];
 /// Per-frame topics, read once every frame's time is known (pass 2).
-const FRAME_TOPICS: [&str; 9] = [
-    topics::CAMERA_DEPTH,
-    topics::CAMERA_SEMANTIC,
-    topics::LIDAR_POINTS,
-    topics::CAMERA_AUG_RGB,
-    topics::CAMERA_AUG_DEPTH,
-    topics::CAMERA_AUG_SEMANTIC,
-    topics::CAMERA_AUG_SHIFT,
-    topics::BEV_SEMANTIC,
-    topics::BEV_SEMANTIC_AUG,
+const FRAME_TOPICS: [Topic; 9] = [
+    Topic::CameraDepth,
+    Topic::CameraSemantic,
+    Topic::LidarPoints,
+    Topic::CameraAugRgb,
+    Topic::CameraAugDepth,
+    Topic::CameraAugSemantic,
+    Topic::CameraAugShift,
+    Topic::BevSemantic,
+    Topic::BevSemanticAug,
 ];
 /// What each frame must have from pass 2.
-const REQUIRED: [(&str, &str); 4] = [
-    (topics::CAMERA_DEPTH, "depth image"),
-    (topics::CAMERA_SEMANTIC, "semantic image"),
-    (topics::LIDAR_POINTS, "point cloud"),
+const REQUIRED: [(Topic, &str); 4] = [
+    (Topic::CameraDepth, "depth image"),
+    (Topic::CameraSemantic, "semantic image"),
+    (Topic::LidarPoints, "point cloud"),
     (
-        topics::BEV_SEMANTIC,
+        Topic::BevSemantic,
         "BEV semantic label (/bev/semantic: episodes recorded before it cannot be exported)",
     ),
 ];
 /// The augmented camera's topics (all or none per episode: without them the front camera's
 /// files and the ego's BEV label stand in, unshifted).
-const AUGMENTED: [&str; 5] = [
-    topics::CAMERA_AUG_RGB,
-    topics::CAMERA_AUG_DEPTH,
-    topics::CAMERA_AUG_SEMANTIC,
-    topics::CAMERA_AUG_SHIFT,
-    topics::BEV_SEMANTIC_AUG,
+const AUGMENTED: [Topic; 5] = [
+    Topic::CameraAugRgb,
+    Topic::CameraAugDepth,
+    Topic::CameraAugSemantic,
+    Topic::CameraAugShift,
+    Topic::BevSemanticAug,
 ];
 
 /// A per-frame topic's index in `FRAME_TOPICS` (for the per-frame bookkeeping).
-fn slot_of(topic: &str) -> Option<usize> {
+fn slot_of(topic: Topic) -> Option<usize> {
     FRAME_TOPICS.iter().position(|x| *x == topic)
 }
 
@@ -121,25 +164,20 @@ struct Light {
 }
 
 /// Writes the route folder `dir` (created) from the episode at `path`.
-pub fn export_route(path: &Path, dir: &Path) -> Result<RouteExport, String> {
+pub fn export_route(path: &Path, dir: &Path) -> Result<RouteExport, ExportError> {
     // Read chunk by chunk: an episode is never held in memory whole.
-    let source = FileSource::open(path).map_err(|e| format!("cannot read: {e}"))?;
-    check_magic(&source)?;
+    let source = FileSource::open(path).map_err(ExportError::Read)?;
     for sub in FOLDERS {
-        std::fs::create_dir_all(dir.join(sub))
-            .map_err(|e| format!("{}: {e}", dir.join(sub).display()))?;
+        let sub = dir.join(sub);
+        std::fs::create_dir_all(&sub).map_err(write_error(&sub))?;
     }
     let mut light = read_light(&source, dir)?;
-    let physics = light
-        .physics
-        .clone()
-        .ok_or("no /vehicle/physics message (not an mvcollect episode?)")?;
-    let summary = light
-        .summary
-        .clone()
-        .ok_or("no /episode/summary message (unfinished episode?)")?;
+    let physics = require(light.physics.clone(), Topic::VehiclePhysics)?;
+    let summary = require(light.summary.clone(), Topic::EpisodeSummary)?;
     if light.frames.is_empty() {
-        return Err("the episode has no sensor frames".into());
+        return Err(ExportError::Content(
+            "the episode has no sensor frames".into(),
+        ));
     }
     let frame_of: BTreeMap<u64, usize> = light
         .frames
@@ -150,72 +188,65 @@ pub fn export_route(path: &Path, dir: &Path) -> Result<RouteExport, String> {
     let mut written = vec![[false; FRAME_TOPICS.len()]; light.frames.len()];
     let mut shifts = vec![None; light.frames.len()];
     let mut lidar_points = 0u64;
-    let mut per_frame = |topic: &str, t: u64, data: &[u8]| -> Result<(), String> {
-        let k = *frame_of
-            .get(&t)
-            .ok_or_else(|| format!("{topic} at {t} ns has no camera frame"))?;
-        let bad = |e: prost::DecodeError| format!("{topic} at {t} ns does not decode: {e}");
+    let mut per_frame = |t: u64, message: Message| -> Result<(), ExportError> {
+        let topic = message.topic();
+        let k = *frame_of.get(&t).ok_or_else(|| {
+            ExportError::Content(format!("{topic} at {t} ns has no camera frame"))
+        })?;
         let file = |sub: &str, ext: &str| dir.join(sub).join(format!("{k:04}.{ext}"));
-        let io = |p: &Path, e: std::io::Error| format!("{}: {e}", p.display());
-        let slot = slot_of(topic).ok_or_else(|| format!("unexpected topic {topic}"))?;
-        match topic {
-            topics::CAMERA_DEPTH | topics::CAMERA_AUG_DEPTH => {
-                let m = fg::RawImage::decode(data).map_err(bad)?;
+        let unexpected = || ExportError::Content(format!("unexpected topic {topic}"));
+        let slot = slot_of(topic).ok_or_else(unexpected)?;
+        match message {
+            Message::CameraDepth(m) | Message::CameraAugDepth(m) => {
                 let depth: Vec<u8> = m
                     .data
                     .chunks_exact(4)
                     .map(|b| depth_linear_u8(f32::from_le_bytes([b[0], b[1], b[2], b[3]])))
                     .collect();
-                let sub = if topic == topics::CAMERA_DEPTH {
+                let sub = if topic == Topic::CameraDepth {
                     "depth"
                 } else {
                     "depth_augmented"
                 };
                 let p = file(sub, "png");
                 check_size(&m, depth.len(), topic)?;
-                write_gray_png(&p, m.width, m.height, &depth).map_err(|e| io(&p, e))?;
+                write_gray_png(&p, m.width, m.height, &depth).map_err(write_error(&p))?;
             }
-            topics::CAMERA_SEMANTIC | topics::CAMERA_AUG_SEMANTIC => {
-                let m = fg::RawImage::decode(data).map_err(bad)?;
+            Message::CameraSemantic(m) | Message::CameraAugSemantic(m) => {
                 check_size(&m, m.data.len(), topic)?;
-                let sub = if topic == topics::CAMERA_SEMANTIC {
+                let sub = if topic == Topic::CameraSemantic {
                     "semantics"
                 } else {
                     "semantics_augmented"
                 };
                 let p = file(sub, "png");
-                write_gray_png(&p, m.width, m.height, &m.data).map_err(|e| io(&p, e))?;
+                write_gray_png(&p, m.width, m.height, &m.data).map_err(write_error(&p))?;
             }
-            topics::CAMERA_AUG_RGB => {
-                let image = fg::CompressedImage::decode(data).map_err(bad)?;
+            Message::CameraAugRgb(image) => {
                 let p = file("rgb_augmented", "jpg");
-                std::fs::write(&p, &image.data).map_err(|e| io(&p, e))?;
+                std::fs::write(&p, &image.data).map_err(write_error(&p))?;
             }
-            topics::CAMERA_AUG_SHIFT => {
-                shifts[k] = Some(mv::CameraShift::decode(data).map_err(bad)?);
-            }
-            topics::BEV_SEMANTIC | topics::BEV_SEMANTIC_AUG => {
-                let grid = fg::Grid::decode(data).map_err(bad)?;
+            Message::CameraAugShift(shift) => shifts[k] = Some(shift),
+            Message::BevSemantic(grid) | Message::BevSemanticAug(grid) => {
                 let cells = grid.column_count as usize;
                 if grid.cell_stride != 1 || grid.data.len() != cells * cells {
-                    return Err(format!(
+                    return Err(ExportError::Content(format!(
                         "{topic} at {t} ns: {} bytes for a {cells} x {cells} grid of one byte",
                         grid.data.len()
-                    ));
+                    )));
                 }
-                let sub = if topic == topics::BEV_SEMANTIC {
+                let sub = if topic == Topic::BevSemantic {
                     "bev_semantics"
                 } else {
                     "bev_semantics_augmented"
                 };
                 let p = file(sub, "png");
                 write_gray_png(&p, cells as u32, cells as u32, &grid.data)
-                    .map_err(|e| io(&p, e))?;
+                    .map_err(write_error(&p))?;
             }
-            _ => {
-                let cloud = fg::PointCloud::decode(data).map_err(bad)?;
-                let points = crate::episode::cloud_xyz(&cloud)
-                    .map_err(|e| format!("{topic} at {t} ns: {e}"))?;
+            Message::LidarPoints(cloud) => {
+                let points = decode::cloud_xyz(&cloud)
+                    .map_err(|e| ExportError::Content(format!("{topic} at {t} ns: {e}")))?;
                 lidar_points += points.len() as u64;
                 let carla_points: Vec<[f64; 3]> = points
                     .iter()
@@ -224,22 +255,24 @@ pub fn export_route(path: &Path, dir: &Path) -> Result<RouteExport, String> {
                         [x, y, f64::from(p[2])]
                     })
                     .collect();
-                write_laz(&file("lidar", "laz"), &carla_points)?;
+                let p = file("lidar", "laz");
+                write_laz(&p, &carla_points).map_err(write_error(&p))?;
                 let boxes = frame_boxes(&light, &physics, t, &points)?;
                 let p = file("boxes", "json.gz");
-                write_json_gz(&p, &boxes).map_err(|e| io(&p, e))?;
+                write_json_gz(&p, &boxes).map_err(write_error(&p))?;
             }
+            _ => return Err(unexpected()),
         }
         written[k][slot] = true;
         Ok(())
     };
-    for_each_message_of(&source, &FRAME_TOPICS, &mut per_frame).map_err(|e| match e {
-        MessageError::Mcap(what) | MessageError::Handler(what) => what,
-    })?;
+    decode::for_each_of(&source, &FRAME_TOPICS, &mut per_frame)?;
     for (k, done) in written.iter().enumerate() {
         for (topic, what) in REQUIRED {
             if slot_of(topic).is_none_or(|slot| !done[slot]) {
-                return Err(format!("sensor frame {k} has no {what}"));
+                return Err(ExportError::Content(format!(
+                    "sensor frame {k} has no {what}"
+                )));
             }
         }
     }
@@ -248,7 +281,7 @@ pub fn export_route(path: &Path, dir: &Path) -> Result<RouteExport, String> {
         .filter(|done| {
             AUGMENTED
                 .iter()
-                .all(|topic| slot_of(topic).is_some_and(|slot| done[slot]))
+                .all(|topic| slot_of(*topic).is_some_and(|slot| done[slot]))
         })
         .count();
     if augmented_frames == 0 {
@@ -264,24 +297,23 @@ pub fn export_route(path: &Path, dir: &Path) -> Result<RouteExport, String> {
                     dir.join(from).join(format!("{k:04}.{ext}")),
                     dir.join(to).join(format!("{k:04}.{ext}")),
                 );
-                std::fs::copy(&a, &b).map_err(|e| format!("{}: {e}", b.display()))?;
+                std::fs::copy(&a, &b).map_err(write_error(&b))?;
             }
         }
     } else if augmented_frames != light.frames.len() {
-        return Err(format!(
+        return Err(ExportError::Content(format!(
             "the augmented camera is in {augmented_frames} of {} sensor frames",
             light.frames.len()
-        ));
+        )));
     }
     light.shifts = shifts;
     for (k, t) in light.frames.iter().enumerate() {
         let m = measurement(&light, *t, light.shifts[k].as_ref())?;
         let p = dir.join("measurements").join(format!("{k:04}.json.gz"));
-        write_json_gz(&p, &m).map_err(|e| format!("{}: {e}", p.display()))?;
+        write_json_gz(&p, &m).map_err(write_error(&p))?;
     }
     let p = dir.join("results.json.gz");
-    write_json_gz(&p, &results(&summary, &light.infractions))
-        .map_err(|e| format!("{}: {e}", p.display()))?;
+    write_json_gz(&p, &results(&summary, &light.infractions)).map_err(write_error(&p))?;
     Ok(RouteExport {
         frames: light.frames.len(),
         lidar_points,
@@ -290,86 +322,62 @@ pub fn export_route(path: &Path, dir: &Path) -> Result<RouteExport, String> {
     })
 }
 
-fn check_size(m: &fg::RawImage, pixels: usize, topic: &str) -> Result<(), String> {
+fn check_size(m: &fg::RawImage, pixels: usize, topic: Topic) -> Result<(), ExportError> {
     if pixels != (m.width as usize) * (m.height as usize) {
-        return Err(format!(
+        return Err(ExportError::Content(format!(
             "{topic}: {pixels} pixels for a {} x {} image",
             m.width, m.height
-        ));
+        )));
     }
     Ok(())
 }
 
 /// Pass 1: state, plan, targets, actors; the camera JPEGs are written as they come.
-fn read_light(source: &FileSource, dir: &Path) -> Result<Light, String> {
+fn read_light(source: &FileSource, dir: &Path) -> Result<Light, ExportError> {
     let mut light = Light::default();
-    let mut handle = |topic: &str, t: u64, data: &[u8]| -> Result<(), String> {
-        let bad = |e: prost::DecodeError| format!("{topic} at {t} ns does not decode: {e}");
-        match topic {
-            topics::VEHICLE_PHYSICS => {
-                light.physics = Some(mv::VehiclePhysics::decode(data).map_err(bad)?)
+    let mut handle = |t: u64, message: Message| -> Result<(), ExportError> {
+        match message {
+            Message::VehiclePhysics(m) => light.physics = Some(m),
+            Message::EpisodeSummary(m) => light.summary = Some(m),
+            Message::EgoState(m) => light.steps.entry(t).or_default().state = Some(m),
+            Message::EgoControl(m) => light.steps.entry(t).or_default().control = Some(m),
+            Message::ExpertPlan(m) => light.steps.entry(t).or_default().plan = Some(m),
+            Message::RouteTarget(m) => light.steps.entry(t).or_default().target = Some(m),
+            Message::TrafficLights(m) => light.steps.entry(t).or_default().lights = Some(m),
+            Message::SceneActors(m) => {
+                light.actors.insert(t, m);
             }
-            topics::EPISODE_SUMMARY => {
-                light.summary = Some(mv::EpisodeSummary::decode(data).map_err(bad)?)
-            }
-            topics::EGO_STATE => {
-                light.steps.entry(t).or_default().state =
-                    Some(mv::EgoState::decode(data).map_err(bad)?)
-            }
-            topics::EGO_CONTROL => {
-                light.steps.entry(t).or_default().control =
-                    Some(mv::EgoControl::decode(data).map_err(bad)?)
-            }
-            topics::EXPERT_PLAN => {
-                light.steps.entry(t).or_default().plan =
-                    Some(mv::ExpertPlan::decode(data).map_err(bad)?)
-            }
-            topics::ROUTE_TARGET => {
-                light.steps.entry(t).or_default().target =
-                    Some(mv::RouteTarget::decode(data).map_err(bad)?)
-            }
-            topics::TRAFFIC_LIGHTS => {
-                light.steps.entry(t).or_default().lights =
-                    Some(mv::TrafficLights::decode(data).map_err(bad)?)
-            }
-            topics::SCENE_ACTORS => {
-                light
-                    .actors
-                    .insert(t, fg::SceneUpdate::decode(data).map_err(bad)?);
-            }
-            topics::INFRACTIONS => light
-                .infractions
-                .push(mv::Infraction::decode(data).map_err(bad)?),
-            _ => {
-                let image = fg::CompressedImage::decode(data).map_err(bad)?;
+            Message::Infraction(m) => light.infractions.push(m),
+            Message::CameraRgb(image) => {
                 let k = light.frames.len();
                 if light.frames.last().is_some_and(|last| *last >= t) {
-                    return Err(format!("camera frames out of order at {t} ns"));
+                    return Err(ExportError::Content(format!(
+                        "camera frames out of order at {t} ns"
+                    )));
                 }
                 light.frames.push(t);
                 let p = dir.join("rgb").join(format!("{k:04}.jpg"));
-                std::fs::write(&p, &image.data).map_err(|e| format!("{}: {e}", p.display()))?;
+                std::fs::write(&p, &image.data).map_err(write_error(&p))?;
+            }
+            other => {
+                return Err(ExportError::Content(format!(
+                    "unexpected topic {}",
+                    other.topic()
+                )));
             }
         }
         Ok(())
     };
-    let mut wanted = LIGHT_TOPICS.to_vec();
-    wanted.push(topics::INFRACTIONS);
-    for_each_message_of(source, &wanted, &mut handle).map_err(|e| match e {
-        MessageError::Mcap(what) | MessageError::Handler(what) => what,
-    })?;
+    decode::for_each_of(source, &LIGHT_TOPICS, &mut handle)?;
     Ok(light)
 }
 
-fn step_at(light: &Light, t: u64) -> Result<(&Step, &mv::EgoState), String> {
+fn step_at(light: &Light, t: u64) -> Result<(&Step, &mv::EgoState), ExportError> {
     let step = light
         .steps
         .get(&t)
-        .ok_or_else(|| format!("no 20 Hz messages at the frame at {t} ns"))?;
-    let state = step
-        .state
-        .as_ref()
-        .ok_or_else(|| format!("no /ego/state at {t} ns"))?;
+        .ok_or_else(|| ExportError::Content(format!("no 20 Hz messages at the frame at {t} ns")))?;
+    let state = require_at(step.state.as_ref(), Topic::EgoState, t)?;
     Ok((step, state))
 }
 
@@ -379,20 +387,15 @@ fn vec2(v: Option<&mv::Vec2>) -> [f64; 2] {
 }
 
 /// One frame's `measurements/NNNN.json.gz` (docs/transfuser-export.md lists every field).
-fn measurement(light: &Light, t: u64, shift: Option<&mv::CameraShift>) -> Result<Value, String> {
+fn measurement(
+    light: &Light,
+    t: u64,
+    shift: Option<&mv::CameraShift>,
+) -> Result<Value, ExportError> {
     let (step, s) = step_at(light, t)?;
-    let plan = step
-        .plan
-        .as_ref()
-        .ok_or_else(|| format!("no /expert/plan at {t} ns"))?;
-    let target = step
-        .target
-        .as_ref()
-        .ok_or_else(|| format!("no /route/target at {t} ns"))?;
-    let control = step
-        .control
-        .as_ref()
-        .ok_or_else(|| format!("no /ego/control at {t} ns"))?;
+    let plan = require_at(step.plan.as_ref(), Topic::ExpertPlan, t)?;
+    let target = require_at(step.target.as_ref(), Topic::RouteTarget, t)?;
+    let control = require_at(step.control.as_ref(), Topic::EgoControl, t)?;
     let p = s.position_world_m.unwrap_or_default();
     let aim = vec2(plan.aim_point_ego_m.as_ref());
     let (target_speed, brake) = carla::target_speed_and_brake(plan.target_speed_mps);
@@ -440,7 +443,7 @@ fn frame_boxes(
     physics: &mv::VehiclePhysics,
     t: u64,
     points: &[[f32; 3]],
-) -> Result<Vec<Value>, String> {
+) -> Result<Vec<Value>, ExportError> {
     let (step, s) = step_at(light, t)?;
     let p0 = s.position_world_m.unwrap_or_default();
     let (sin0, cos0) = s.yaw_rad.sin_cos();
@@ -494,7 +497,9 @@ fn frame_boxes(
                     .id
                     .strip_prefix("stop:")
                     .and_then(|i| i.parse::<u64>().ok())
-                    .ok_or_else(|| format!("stop line entity {:?} at {t} ns", entity.id))?;
+                    .ok_or_else(|| {
+                        ExportError::Content(format!("stop line entity {:?} at {t} ns", entity.id))
+                    })?;
                 boxes.push(json!({
                     "class": "traffic_light",
                     // Half depth along the lane, half of 0.9 of the lane's width across it

@@ -1,18 +1,12 @@
-//! The TransFuser++ LiDAR BEV histogram: 256 x 256 cells of 0.25 m (4 per metre) over x and y
-//! in [-32, 32] m around the ego, points split at 0.2 m above the ground into two channels
-//! (0: at or below, 1: above), counts clipped at 5, stored as u8.
-//!
-//! Orientation (see docs/data-format.md): `bev[channel][row][col]`, row 0 is the far front
-//! (x = +32 m) and rows go backwards; column 0 is the far left (y = +32 m) and columns go right.
-//! So the grid reads like a map with the driving direction up.
+//! The TransFuser++ LiDAR BEV histogram of a point cloud, in the grid `mvdata_schemas::bev`
+//! defines (256 x 256 cells of 0.25 m, two height channels, counts clipped at 5). The grid
+//! reads like a map with the driving direction up.
+
+use mvdata_schemas::bev::{
+    BEV_CELLS, BEV_CELLS_PER_M, BEV_HALF_EXTENT_M, BEV_MAX_COUNT, BEV_SPLIT_HEIGHT_M,
+};
 
 use super::lidar::LidarPoint;
-
-pub const BEV_CELLS: usize = 256;
-pub const BEV_CELLS_PER_M: f64 = 4.0;
-pub const BEV_HALF_EXTENT_M: f64 = 32.0;
-pub const BEV_SPLIT_HEIGHT_M: f32 = 0.2;
-pub const BEV_MAX_COUNT: u8 = 5;
 
 /// The histogram: two channels of `BEV_CELLS` x `BEV_CELLS`, channel-major.
 pub fn histogram(points: &[LidarPoint]) -> Vec<u8> {

@@ -9,8 +9,8 @@ use crate::Pose2;
 use crate::geometry::Vec2;
 use crate::scene::{LightState, NearbyVehicle};
 
-use super::bev::{BEV_CELLS, BEV_CELLS_PER_M, BEV_HALF_EXTENT_M};
 use super::world::{StaticWorld, Surface};
+use mvdata_schemas::bev::{BEV_CELLS, BEV_CELLS_PER_M, BEV_HALF_EXTENT_M};
 
 pub use mvdata_schemas::carla::bev_class;
 

@@ -14,8 +14,8 @@ use crate::Pose2;
 use crate::geometry::Vec2;
 
 use super::cast::{AzimuthBins, Hit, Span, column_spans, first_hit};
-use super::class;
 use super::world::{Prism, StaticWorld, Surface};
+use mvdata_schemas::carla::class;
 
 /// Depth written for the sky, m (CARLA's far plane).
 pub const SKY_DEPTH_M: f32 = 1000.0;

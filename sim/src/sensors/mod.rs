@@ -15,17 +15,3 @@ pub mod cast;
 pub mod lidar;
 pub mod rig;
 pub mod world;
-
-/// CARLA 0.9.12 semantic class ids.
-pub mod class {
-    pub const BUILDING: u8 = 1;
-    pub const POLE: u8 = 5;
-    pub const ROAD_LINE: u8 = 6;
-    pub const ROAD: u8 = 7;
-    pub const SIDEWALK: u8 = 8;
-    pub const VEHICLE: u8 = 10;
-    pub const SKY: u8 = 13;
-    pub const GROUND: u8 = 14;
-    pub const RAIL_TRACK: u8 = 16;
-    pub const TRAFFIC_LIGHT: u8 = 18;
-}

@@ -14,7 +14,7 @@ use crate::geometry::{Vec2, arc_lengths, offset_polyline};
 use crate::road_map::{Lane, LaneKind, MarkingColor, MarkingKind, RoadMap, SignalRef};
 use crate::scene::{LightState, NearbyVehicle};
 
-use super::class;
+use mvdata_schemas::carla::class;
 
 /// Cell size of the ground map, m.
 pub const GROUND_CELL_M: f64 = 0.1;

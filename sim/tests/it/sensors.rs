@@ -2,12 +2,13 @@
 //! and image pixels, depth equal to the distance of the surface hit, semantic ids, road
 //! classes from a road map, range limits, and identical output with any number of threads.
 
+use mvdata_schemas::bev::BEV_CELLS;
+use mvdata_schemas::carla::class;
 use mvdata_sim::Pose2;
 use mvdata_sim::geometry::Vec2;
 use mvdata_sim::road_map::{Lane, LaneKind, RoadMap};
-use mvdata_sim::sensors::bev::{self, BEV_CELLS};
+use mvdata_sim::sensors::bev;
 use mvdata_sim::sensors::camera::{self, CameraConfig, CameraImage, SKY_DEPTH_M};
-use mvdata_sim::sensors::class;
 use mvdata_sim::sensors::lidar::{self, LidarConfig};
 use mvdata_sim::sensors::world::{Prism, StaticWorld, Surface};
 
