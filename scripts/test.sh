@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
-# The test command: set-up, formatting, lints, and every test of the workspace with every
-# feature (the Rerun SDK included).
+# The test command: set-up, formatting, lints, the API docs and the fuzz targets built, and
+# every test of the workspace with every feature (the Rerun SDK included).
 #
 # Clippy runs inside the test build: clippy-driver compiles the workspace's own crates (it is
 # rustc plus the lints) while the dependencies are built once, for the tests, instead of a
@@ -26,6 +26,10 @@ export RUSTC_WORKSPACE_WRAPPER CLIPPY_ARGS
 say "== cargo clippy -D warnings and the test build (all targets, all features)"
 cargo test --workspace --all-features --locked --no-run
 say "   built after $((SECONDS - started)) s"
+say "== cargo doc -D warnings (the workspace's own crates)"
+RUSTDOCFLAGS="-D warnings" cargo doc --workspace --no-deps --all-features --locked
+say "== the fuzz targets build (fuzz/, its own workspace; cargo fuzz runs them)"
+cargo build --manifest-path fuzz/Cargo.toml --locked
 say "== cargo test"
 cargo test --workspace --all-features --locked "$@"
 say "done in $((SECONDS - started)) s"

@@ -1,9 +1,15 @@
 //! Command-line definition of `mvcollect` (clap derive; the doc comments are the help text).
 
+use std::path::{Path, PathBuf};
+
+use anyhow::{Context, Result};
 use clap::{Args, Parser, Subcommand};
-use std::path::PathBuf;
 
 use mvdata_schemas::{PhysicsLayout, VehicleSet};
+use mvdata_sim::infractions::EpisodeLimits;
+use mvdata_traffic::{Town, TownSpec};
+
+use crate::collect::plan::PlanSpec;
 
 /// Collects multi-vehicle driving data: for every vehicle physics profile of a set, an expert
 /// drives that vehicle with its own physics through SUMO traffic, recorded to MCAP.
@@ -122,7 +128,7 @@ pub struct WorldArgs {
 /// Options of `mvcollect evaluate`.
 #[derive(Debug, Args)]
 pub struct EvaluateArgs {
-    #[arg(long, default_value = "catalogue", value_parser = parse_set)]
+    #[arg(long, default_value = "catalogue")]
     pub vehicle_set: VehicleSet,
     #[command(flatten)]
     pub world: WorldArgs,
@@ -172,13 +178,22 @@ pub struct PolicyArgs {
     pub jobs: Option<usize>,
 }
 
+/// A `--policy-hz` that is not a divisor of the simulation's rate.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum PolicyHzError {
+    #[error("{0:?} is not a whole number of Hz")]
+    NotANumber(String),
+    #[error("{0} Hz does not divide the 20 Hz simulation (1, 2, 4, 5, 10 or 20)")]
+    NotADivisor(u32),
+}
+
 /// `--policy-hz`: a divisor of 20.
-fn parse_policy_hz(s: &str) -> Result<u32, String> {
-    let hz: u32 = s.parse().map_err(|e| format!("{s}: {e}"))?;
+fn parse_policy_hz(s: &str) -> Result<u32, PolicyHzError> {
+    let hz: u32 = s
+        .parse()
+        .map_err(|_| PolicyHzError::NotANumber(s.to_owned()))?;
     if hz == 0 || 20 % hz != 0 {
-        return Err(format!(
-            "{hz} Hz does not divide the 20 Hz simulation (1, 2, 4, 5, 10 or 20)"
-        ));
+        return Err(PolicyHzError::NotADivisor(hz));
     }
     Ok(hz)
 }
@@ -194,17 +209,11 @@ pub struct PolicyWorkerArgs {
     pub label: String,
 }
 
-/// The vehicle set: catalogue, train, holdout, sampled:N, sampled:N@SEED, ids:ID,ID (catalogue vehicles by id), or a TOML file.
-fn parse_set(s: &str) -> Result<VehicleSet, String> {
-    s.parse()
-        .map_err(|e: mvdata_schemas::ProfileError| e.to_string())
-}
-
 /// Options of the main collection job.
 #[derive(Debug, Args)]
 pub struct CollectArgs {
     /// Vehicles to collect: catalogue, train, holdout, sampled:N, sampled:N@SEED, ids:ID,ID (catalogue vehicles by id), or a TOML file.
-    #[arg(long, default_value = "catalogue", value_parser = parse_set)]
+    #[arg(long, default_value = "catalogue")]
     pub vehicle_set: VehicleSet,
     #[command(flatten)]
     pub world: WorldArgs,
@@ -258,7 +267,7 @@ pub struct RunFlags {
 /// Options of `mvcollect plan`.
 #[derive(Debug, Args)]
 pub struct PlanArgs {
-    #[arg(long, default_value = "catalogue", value_parser = parse_set)]
+    #[arg(long, default_value = "catalogue")]
     pub vehicle_set: VehicleSet,
     #[command(flatten)]
     pub world: WorldArgs,
@@ -343,7 +352,7 @@ impl From<LayoutArgs> for PhysicsLayout {
 #[derive(Debug, Args)]
 pub struct VehiclesArgs {
     /// The set to list.
-    #[arg(long, default_value = "catalogue", value_parser = parse_set, conflicts_with = "check")]
+    #[arg(long, default_value = "catalogue", conflicts_with = "check")]
     pub vehicle_set: VehicleSet,
     /// Print JSON on stdout: each profile, its raw physics vector, mask and dimension names.
     #[arg(long)]
@@ -353,6 +362,75 @@ pub struct VehiclesArgs {
     pub check: Option<PathBuf>,
     #[command(flatten)]
     pub layout: LayoutArgs,
+}
+
+impl WorldArgs {
+    /// The town these options name.
+    pub fn town(&self) -> Town {
+        match (&self.net, self.town) {
+            (Some(path), _) => Town::File(path.clone()),
+            (None, TownKind::Grid) => Town::Generated(TownSpec::Grid {
+                junctions: self.town_size,
+                block_m: 100.0,
+                lanes: self.lanes,
+            }),
+            (None, TownKind::Spider) => Town::Generated(TownSpec::Spider {
+                arms: self.town_size.max(3),
+                circles: 3,
+                ring_spacing_m: 90.0,
+                lanes: self.lanes,
+            }),
+            (None, TownKind::Random) => Town::Generated(TownSpec::Random {
+                iterations: 20 * self.town_size.max(1),
+                seed: self.seed,
+                lanes: self.lanes,
+            }),
+        }
+    }
+
+    /// `--town-cache`, else `default`.
+    pub fn town_cache_or(&self, default: &Path) -> PathBuf {
+        self.town_cache
+            .clone()
+            .unwrap_or_else(|| default.to_owned())
+    }
+
+    /// `--town-cache`, else the system's temporary directory (`evaluate`, `render`).
+    pub fn town_cache_dir(&self) -> PathBuf {
+        self.town_cache_or(&std::env::temp_dir().join("mvdata-towns"))
+    }
+
+    /// The network file, generated into (or found in) `--town-cache` or the temporary one.
+    pub fn net_file(&self) -> Result<PathBuf> {
+        self.net_file_in(&self.town_cache_dir())
+    }
+
+    /// The network file, generated into (or found in) `cache_dir` if it is a generated town.
+    pub fn net_file_in(&self, cache_dir: &Path) -> Result<PathBuf> {
+        let town = self.town();
+        town.net_file(cache_dir)
+            .with_context(|| format!("preparing town {}", town.name()))
+    }
+
+    /// The plan these options and `sensors` describe (without the vehicles).
+    pub fn plan_spec(&self, sensors: SensorArgs) -> PlanSpec {
+        PlanSpec {
+            town: self.town(),
+            routes: self.routes,
+            seed: self.seed,
+            route_length_m: self.route_length_m,
+            traffic: self.traffic,
+            blocked_after_s: self.blocked_after_s,
+            augmented_camera: !sensors.no_augmented_camera,
+        }
+    }
+
+    pub fn limits(&self) -> EpisodeLimits {
+        EpisodeLimits {
+            blocked_after_s: self.blocked_after_s,
+            ..EpisodeLimits::default()
+        }
+    }
 }
 
 #[cfg(test)]

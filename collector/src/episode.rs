@@ -6,6 +6,7 @@ use std::path::PathBuf;
 
 use serde::{Deserialize, Serialize};
 
+use crate::record::RecordError;
 use mvdata_schemas::VehicleProfile;
 use mvdata_sim::STEP_LENGTH_S;
 use mvdata_sim::geometry::Vec2;
@@ -88,9 +89,9 @@ pub enum Flow {
 pub enum EpisodeError {
     #[error(transparent)]
     Traffic(#[from] mvdata_traffic::TrafficError),
-    /// The observer (e.g. the recorder) failed.
-    #[error("{0}")]
-    Observer(Box<dyn std::error::Error + Send + Sync>),
+    /// The observer (the recorder, or a sensor capture) failed.
+    #[error(transparent)]
+    Observer(#[from] RecordError),
     /// The driver (a learned policy) failed at a step.
     #[error("the driver failed at {time_s:.2} s: {source}")]
     Driver {
@@ -100,11 +101,8 @@ pub enum EpisodeError {
 }
 
 /// An observer of every step; it may read the scene (e.g. the traffic lights for sensors).
-pub type Observer<'a> = &'a mut dyn FnMut(
-    &StepView<'_>,
-    &mut TrafficScene,
-)
-    -> Result<Flow, Box<dyn std::error::Error + Send + Sync>>;
+pub type Observer<'a> =
+    &'a mut dyn FnMut(&StepView<'_>, &mut TrafficScene) -> Result<Flow, RecordError>;
 
 /// A scene set-up hook (for scripted scenarios in tests: parked cars, forced lights).
 pub type SceneHook<'a> = &'a mut dyn FnMut(&mut TrafficScene) -> mvdata_traffic::Result<()>;

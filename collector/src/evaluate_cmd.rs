@@ -3,75 +3,17 @@
 
 use std::collections::BTreeMap;
 use std::io::Write;
-use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result};
 
 use mvdata_schemas::physics_bounds::Bounds;
 use mvdata_schemas::{PhysicsLayout, VehicleProfile};
-use mvdata_traffic::{Town, TownSpec};
 
-use crate::cli::{SensorArgs, TownKind, WorldArgs};
+use crate::cli::{SensorArgs, WorldArgs};
 use crate::episode::{EpisodeSummary, Flow, run_episode};
 use crate::signature::{EpisodeSignature, SignatureTrace};
 use mvdata_sim::expert::{Expert, ExpertRules};
-use mvdata_sim::infractions::{EpisodeEnd, EpisodeLimits};
-
-impl WorldArgs {
-    /// The town these options name.
-    pub fn town(&self) -> Town {
-        match (&self.net, self.town) {
-            (Some(path), _) => Town::File(path.clone()),
-            (None, TownKind::Grid) => Town::Generated(TownSpec::Grid {
-                junctions: self.town_size,
-                block_m: 100.0,
-                lanes: self.lanes,
-            }),
-            (None, TownKind::Spider) => Town::Generated(TownSpec::Spider {
-                arms: self.town_size.max(3),
-                circles: 3,
-                ring_spacing_m: 90.0,
-                lanes: self.lanes,
-            }),
-            (None, TownKind::Random) => Town::Generated(TownSpec::Random {
-                iterations: 20 * self.town_size.max(1),
-                seed: self.seed,
-                lanes: self.lanes,
-            }),
-        }
-    }
-
-    /// `--town-cache`, else `default`.
-    pub fn town_cache_or(&self, default: &Path) -> PathBuf {
-        self.town_cache
-            .clone()
-            .unwrap_or_else(|| default.to_owned())
-    }
-
-    /// `--town-cache`, else the system's temporary directory (`evaluate`, `render`).
-    pub fn town_cache_dir(&self) -> PathBuf {
-        self.town_cache_or(&std::env::temp_dir().join("mvdata-towns"))
-    }
-
-    /// The network file, generated into (or found in) `--town-cache` or the temporary one.
-    pub fn net_file(&self) -> Result<PathBuf> {
-        self.net_file_in(&self.town_cache_dir())
-    }
-
-    /// The network file, generated into (or found in) `cache_dir` if it is a generated town.
-    pub fn net_file_in(&self, cache_dir: &Path) -> Result<PathBuf> {
-        let town = self.town();
-        town.net_file(cache_dir)
-            .with_context(|| format!("preparing town {}", town.name()))
-    }
-
-    pub fn limits(&self) -> EpisodeLimits {
-        EpisodeLimits {
-            blocked_after_s: self.blocked_after_s,
-            ..EpisodeLimits::default()
-        }
-    }
-}
+use mvdata_sim::infractions::EpisodeEnd;
 
 /// The default physics layout and min-max bounds over the catalogue's train vehicles: what
 /// `mvprep shards` computes for a dataset of all of them (`evaluate --policy` without
@@ -113,13 +55,10 @@ pub fn evaluate_traced(
     route: usize,
 ) -> Result<(EpisodeSummary, EpisodeSignature)> {
     // The same episode as collection's job for this vehicle and route.
-    let jobs = crate::collect::plan::build_plan(
-        std::slice::from_ref(profile),
-        world,
-        SensorArgs {
-            no_augmented_camera: true,
-        },
-    );
+    let spec = world.plan_spec(SensorArgs {
+        no_augmented_camera: true,
+    });
+    let jobs = crate::collect::plan::build_plan(std::slice::from_ref(profile), &spec);
     let config = jobs[route].episode_config(net_file);
     let mut trace = SignatureTrace::default();
     let (summary, _) = run_episode(

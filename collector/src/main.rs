@@ -124,7 +124,7 @@ fn evaluate_policy(args: EvaluateArgs) -> Result<ExitCode> {
     let sensors = SensorArgs {
         no_augmented_camera: p.no_augmented_camera,
     };
-    let jobs = plan::build_plan(&profiles, &args.world, sensors);
+    let jobs = plan::build_plan(&profiles, &args.world.plan_spec(sensors));
     plan::check_routes(&jobs, &net)?;
     let (layout, bounds) = match &p.shards {
         Some(dir) => mvdata_schemas::physics_bounds::Bounds::of_dataset(dir)?,
@@ -237,7 +237,7 @@ fn collect(args: CollectArgs) -> Result<ExitCode> {
         .with_context(|| format!("creating {}", args.run.out.display()))?;
     let town_cache = args.world.town_cache_or(&args.run.out.join("towns"));
     let net = args.world.net_file_in(&town_cache)?;
-    let jobs = plan::build_plan(&profiles, &args.world, args.sensors);
+    let jobs = plan::build_plan(&profiles, &args.world.plan_spec(args.sensors));
     plan::check_routes(&jobs, &net)?;
     let record = RunRecord::new(&jobs, None);
     run_jobs(&jobs, &record, &args.run, town_cache)
@@ -248,7 +248,7 @@ fn write_plan(args: PlanArgs) -> Result<ExitCode> {
     // The town is made (or found) in --town-cache (else a temporary one), so its routes can be
     // checked before the plan is written.
     let net = args.world.net_file_in(&args.world.town_cache_dir())?;
-    let jobs = plan::build_plan(&profiles, &args.world, args.sensors);
+    let jobs = plan::build_plan(&profiles, &args.world.plan_spec(args.sensors));
     plan::check_routes(&jobs, &net)?;
     let mut stdout = std::io::stdout().lock();
     for job in jobs {
@@ -439,7 +439,7 @@ fn point_proj_at_its_database() {
     if std::env::var_os("PROJ_DATA").is_some() {
         return;
     }
-    if let Some(dir) = mvdata_traffic::import::proj_data_dir() {
+    if let Some(dir) = mvdata_traffic::tools::proj_data_dir() {
         #[expect(
             unsafe_code,
             reason = "setting the environment (unsafe since Rust 2024)"

@@ -12,7 +12,7 @@ use mvdata_schemas::proto::mv;
 use mvdata_schemas::topics::Topic;
 use mvdata_schemas::{PhysicsLayout, PhysicsVector, VehicleProfile};
 
-use crate::mcap_io::{self, MessageError, Source};
+use crate::mcap_io::{self, McapError, MessageError, Source};
 
 /// One decoded message, by topic.
 #[derive(Debug, Clone, PartialEq)]
@@ -159,7 +159,7 @@ pub fn decode(topic: Topic, log_time_ns: u64, data: &[u8]) -> Result<Message, De
 #[derive(Debug)]
 pub enum ReadError<E> {
     /// The MCAP container is corrupt, truncated or not MCAP.
-    Mcap(String),
+    Mcap(McapError),
     /// A message does not decode.
     Decode(DecodeError),
     /// The handler stopped the walk.
@@ -169,7 +169,7 @@ pub enum ReadError<E> {
 impl<E: std::fmt::Display> std::fmt::Display for ReadError<E> {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
-            ReadError::Mcap(what) => f.write_str(what),
+            ReadError::Mcap(e) => e.fmt(f),
             ReadError::Decode(e) => e.fmt(f),
             ReadError::Handler(e) => e.fmt(f),
         }
@@ -333,7 +333,7 @@ pub fn read_vehicle(path: &Path) -> Result<EpisodeVehicle, PhysicsError> {
     });
     match walk {
         Ok(()) | Err(ReadError::Handler(())) => {}
-        Err(ReadError::Mcap(what)) => return Err(episode(what)),
+        Err(ReadError::Mcap(e)) => return Err(episode(e.0)),
         Err(ReadError::Decode(e)) => return Err(episode(e.to_string())),
     }
     let Some(Message::VehiclePhysics(message)) = found else {

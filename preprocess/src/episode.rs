@@ -254,7 +254,7 @@ pub fn stream_episode<S: Source + ?Sized>(
         wanted_topics.push(Topic::CameraSemantic);
     }
     decode::for_each_of(source, &wanted_topics, &mut handle).map_err(|e| match e {
-        ReadError::Mcap(what) => err(what),
+        ReadError::Mcap(e) => err(e.0),
         ReadError::Decode(e) => err(e.to_string()),
         ReadError::Handler(e) => e,
     })?;

@@ -1,9 +1,11 @@
 //! mvprep: from recorded episodes (MCAP) to training shards with future-waypoint labels and
 //! normalised, zero-padded physics vectors; never links libsumo.
 
+pub mod batch;
 pub mod decode;
 pub mod episode;
 pub mod fixture;
+pub mod index;
 #[cfg(feature = "rerun")]
 pub mod inspect;
 pub mod labels;

@@ -82,14 +82,31 @@ impl Source for FileSource {
     }
 }
 
+/// What is wrong with an MCAP container (the text names the record and its byte offset).
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("{0}")]
+pub struct McapError(pub String);
+
+impl From<String> for McapError {
+    fn from(what: String) -> McapError {
+        McapError(what)
+    }
+}
+
+impl From<&str> for McapError {
+    fn from(what: &str) -> McapError {
+        McapError(what.to_owned())
+    }
+}
+
 /// The MCAP magic at the start of every file.
 const MAGIC: &[u8; 8] = b"\x89MCAP0\r\n";
 
 /// An error unless the source starts with the MCAP magic.
-pub fn check_magic<S: Source + ?Sized>(source: &S) -> Result<(), String> {
+pub fn check_magic<S: Source + ?Sized>(source: &S) -> Result<(), McapError> {
     let mut magic = [0u8; 8];
     if source.read_at(0, &mut magic).is_err() || &magic != MAGIC {
-        return Err("not an MCAP file (bad magic)".into());
+        return Err(McapError("not an MCAP file (bad magic)".into()));
     }
     Ok(())
 }
@@ -100,12 +117,12 @@ pub type MessageHandler<'a, E> = dyn FnMut(&str, u64, &[u8]) -> Result<(), E> + 
 /// Why reading messages stopped early.
 #[derive(Debug)]
 pub enum MessageError<E> {
-    Mcap(String),
+    Mcap(McapError),
     Handler(E),
 }
 
 fn corrupt<E>(what: impl std::fmt::Display) -> MessageError<E> {
-    MessageError::Mcap(format!("corrupt or truncated MCAP: {what}"))
+    MessageError::Mcap(McapError(format!("corrupt or truncated MCAP: {what}")))
 }
 
 /// Calls `f(topic, log_time_ns, data)` for every message of a whole file in memory, in file
@@ -155,7 +172,7 @@ pub fn for_each_message_of<E, S: Source + ?Sized>(
 }
 
 /// The summary section of a file (None if it has none), read from its end.
-fn read_summary<S: Source + ?Sized>(source: &S) -> Result<Option<mcap::Summary>, String> {
+fn read_summary<S: Source + ?Sized>(source: &S) -> Result<Option<mcap::Summary>, McapError> {
     use mcap::sans_io::summary_reader::{SummaryReadEvent, SummaryReader, SummaryReaderOptions};
     let size = source.size();
     let options = SummaryReaderOptions::default()
@@ -208,9 +225,9 @@ impl ChunkReader {
             .filter(|l| (RECORD_PREFIX as u64..=MAX_CHUNK_BYTES).contains(&(*l as u64)))
             .ok_or_else(|| corrupt(format!("the chunk index at byte {at} has a bad length")))?;
         let outside = || {
-            MessageError::Mcap(format!(
+            MessageError::Mcap(McapError(format!(
                 "corrupt MCAP: a chunk index points outside the file (offset {at})"
-            ))
+            )))
         };
         // Checked before the buffer grows: a bad index must not cost a large allocation.
         if at
@@ -235,10 +252,10 @@ impl ChunkReader {
             Err(e) => return Err(corrupt(format!("the chunk at byte {at}: {e}"))),
         };
         if header.uncompressed_size > MAX_CHUNK_BYTES {
-            return Err(MessageError::Mcap(format!(
+            return Err(MessageError::Mcap(McapError(format!(
                 "corrupt MCAP: a chunk at byte {at} claims {} decompressed bytes",
                 header.uncompressed_size
-            )));
+            ))));
         }
         let records: &[u8] = match header.compression.as_str() {
             "" => {
@@ -262,9 +279,9 @@ impl ChunkReader {
                 &self.records
             }
             other => {
-                return Err(MessageError::Mcap(format!(
+                return Err(MessageError::Mcap(McapError(format!(
                     "unsupported MCAP chunk compression `{other}` at byte {at}"
-                )));
+                ))));
             }
         };
         if records.len() as u64 != header.uncompressed_size
@@ -322,10 +339,10 @@ fn on_record<E>(
                 return Ok(());
             }
             let topic = channels.get(&header.channel_id).ok_or_else(|| {
-                MessageError::Mcap(format!(
+                MessageError::Mcap(McapError(format!(
                     "corrupt MCAP: a message on unknown channel {}",
                     header.channel_id
-                ))
+                )))
             })?;
             f(topic, header.log_time, &data).map_err(MessageError::Handler)?;
         }
@@ -369,7 +386,7 @@ fn walk<E>(
 /// Refuses chunks whose header claims more decompressed bytes than any episode chunk has: the
 /// MCAP reader would try to allocate that much at once (found by fuzzing: an edited size field
 /// asked for 8 EB and aborted the process).
-pub fn precheck_chunks(bytes: &[u8]) -> Result<(), String> {
+pub fn precheck_chunks(bytes: &[u8]) -> Result<(), McapError> {
     let le = |b: &[u8], at: usize| -> Option<u64> {
         Some(u64::from_le_bytes(b.get(at..at + 8)?.try_into().ok()?))
     };
@@ -382,9 +399,9 @@ pub fn precheck_chunks(bytes: &[u8]) -> Result<(), String> {
             && let Some(uncompressed) = le(bytes, body + 16)
             && uncompressed > MAX_CHUNK_BYTES
         {
-            return Err(format!(
+            return Err(McapError(format!(
                 "corrupt MCAP: a chunk at byte {at} claims {uncompressed} decompressed bytes"
-            ));
+            )));
         }
         match usize::try_from(len).ok().and_then(|l| body.checked_add(l)) {
             Some(next) if next <= bytes.len() => at = next,
@@ -458,7 +475,8 @@ mod tests {
             panic!("a corrupt chunk was read")
         };
         assert!(
-            what.contains(&format!("byte {}", chunk.chunk_start_offset)),
+            what.0
+                .contains(&format!("byte {}", chunk.chunk_start_offset)),
             "{what}"
         );
     }

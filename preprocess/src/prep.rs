@@ -8,14 +8,19 @@ use std::path::{Path, PathBuf};
 use anyhow::{Context, Result, bail};
 use rayon::prelude::*;
 use serde::Serialize;
-use serde_json::json;
 use sha2::{Digest, Sha256};
 
+use mvdata_schemas::bev::{BEV_CELLS, BEV_CHANNELS};
 use mvdata_schemas::{PhysicsLayout, Role};
 
+use crate::batch::{Skipped, pool};
 use crate::decode::PhysicsError;
+use crate::index::{
+    BalanceIndex, DatasetIndex, DatasetStats, FORMAT, LabelsIndex, MinMax, PhysicsIndex,
+    SampleStats, SplitIndex, SplitStats, write_json,
+};
 
-use crate::episode::{Wanted, stream_episode};
+use crate::episode::{EpisodeError, Wanted, stream_episode};
 use crate::labels::{LabelConfig, waypoints};
 use crate::mcap_io::{FileSource, Source};
 use crate::ordered::for_each_in_order;
@@ -24,8 +29,7 @@ use crate::sample::{Array, Sample};
 use crate::select::{Filter, Selected, partial_dir, select};
 use crate::shard::{ShardInfo, ShardWriter, compress};
 
-/// The shard format version in index.json.
-pub const FORMAT_VERSION: u32 = 1;
+pub use crate::index::FORMAT_VERSION;
 
 /// What to build.
 #[derive(Debug, Clone)]
@@ -46,13 +50,6 @@ pub struct PrepConfig {
     pub jobs: usize,
     pub strict: bool,
     pub wanted: Wanted,
-}
-
-/// An episode that could not be used.
-#[derive(Debug, Clone, Serialize)]
-pub struct Skipped {
-    pub path: String,
-    pub error: String,
 }
 
 /// What a run produced.
@@ -110,13 +107,15 @@ fn episode_samples(
     selected: &Selected,
     physics: &VehiclePhysics,
     bounds: &Bounds,
-) -> Result<EpisodeSamples, String> {
+) -> Result<EpisodeSamples, EpisodeError> {
     let labels = &config.labels;
     let (normalized, outside) = bounds.normalize(&physics.raw, &physics.mask);
     let d = physics.raw.len() as u32;
     let physics_mask: Vec<u8> = physics.mask.iter().map(|m| *m as u8).collect();
-    let source = FileSource::open(&selected.path)
-        .map_err(|e| format!("{}: cannot read: {e}", selected.path.display()))?;
+    let source = FileSource::open(&selected.path).map_err(|e| EpisodeError {
+        path: selected.path.clone(),
+        what: format!("cannot read: {e}"),
+    })?;
     let horizon_s = labels.pred_len as f64 * labels.wp_interval_s;
     // Each sample with its final waypoint and speed, for the statistics of those kept.
     let mut frames = Vec::new();
@@ -136,7 +135,10 @@ fn episode_samples(
             let (w, h) = frame.image_size;
             let sample = Sample {
                 rgb_jpeg: frame.rgb_jpeg,
-                lidar_bev: Array::u8(&[2, 256, 256], frame.bev),
+                lidar_bev: Array::u8(
+                    &[BEV_CHANNELS as u32, BEV_CELLS as u32, BEV_CELLS as u32],
+                    frame.bev,
+                ),
                 waypoints: Array::f32(&[labels.pred_len as u32, 2], wps.iter().flatten().copied()),
                 target_point: Array::f32(&[2], frame.target_point),
                 command: frame.command,
@@ -160,8 +162,7 @@ fn episode_samples(
             kinds.push((wps.last().copied().unwrap_or([0.0, 0.0]), frame.speed_mps));
             Ok(())
         },
-    )
-    .map_err(|e| e.to_string())?;
+    )?;
     let standing: Vec<bool> = kinds.iter().map(|(_, v)| is_standing(*v)).collect();
     let keep = config
         .max_standing_share
@@ -268,17 +269,18 @@ impl EpisodeStats {
         self.physics_outside += o.physics_outside;
     }
 
-    fn to_json(&self) -> serde_json::Value {
+    fn summary(&self) -> SampleStats {
         let n = self.samples.max(1) as f64;
-        json!({
-            "samples": self.samples,
-            "final_waypoint_mean_m": [self.last_wp_sum[0] / n, self.last_wp_sum[1] / n],
-            "final_waypoint_min_m": if self.samples > 0 { json!(self.last_wp_min) } else { json!(null) },
-            "final_waypoint_max_m": if self.samples > 0 { json!(self.last_wp_max) } else { json!(null) },
-            "speed_mean_mps": self.speed_sum / n,
-            "speed_max_mps": self.speed_max,
-            "standing_share": self.standing as f64 / n,
-        })
+        let any = self.samples > 0;
+        SampleStats {
+            samples: self.samples,
+            final_waypoint_mean_m: [self.last_wp_sum[0] / n, self.last_wp_sum[1] / n],
+            final_waypoint_min_m: any.then_some(self.last_wp_min),
+            final_waypoint_max_m: any.then_some(self.last_wp_max),
+            speed_mean_mps: self.speed_sum / n,
+            speed_max_mps: self.speed_max,
+            standing_share: self.standing as f64 / n,
+        }
     }
 }
 
@@ -367,40 +369,46 @@ pub fn run(config: &PrepConfig) -> Result<PrepReport> {
         &bounds,
         &mut skipped,
     );
-    let (index, stats, samples, episodes, input_bytes) = match result {
+    let written = match result {
         Ok(r) => r,
         Err(e) => {
             let _ = std::fs::remove_dir_all(&tmp);
             return Err(e);
         }
     };
-    let stats = json!({ "splits": stats, "skipped": skipped });
-    fs_err::write(tmp.join("index.json"), serde_json::to_vec_pretty(&index)?)?;
-    fs_err::write(tmp.join("stats.json"), serde_json::to_vec_pretty(&stats)?)?;
+    let stats = DatasetStats {
+        splits: written.stats,
+        skipped: skipped.clone(),
+    };
+    write_json(&tmp.join("index.json"), &written.index)?;
+    write_json(&tmp.join("stats.json"), &stats)?;
     fs_err::rename(&tmp, &config.out)?;
+    let samples = written
+        .index
+        .splits
+        .iter()
+        .map(|(k, s)| (k.clone(), s.samples))
+        .collect();
+    let episodes = written
+        .index
+        .splits
+        .iter()
+        .map(|(k, s)| (k.clone(), s.episodes))
+        .collect();
     Ok(PrepReport {
         out: config.out.clone(),
         samples,
         episodes,
         skipped,
-        input_bytes,
+        input_bytes: written.input_bytes,
     })
 }
 
-type Written = (
-    serde_json::Value,
-    serde_json::Value,
-    BTreeMap<String, u64>,
-    BTreeMap<String, usize>,
-    u64,
-);
-
-pub(crate) fn pool(jobs: usize) -> Result<rayon::ThreadPool> {
-    rayon::ThreadPoolBuilder::new()
-        .num_threads(jobs.max(1))
-        .thread_name(|i| format!("mvprep-{i}"))
-        .build()
-        .context("starting the worker threads")
+/// What the samples were written as.
+struct Written {
+    index: DatasetIndex,
+    stats: BTreeMap<String, SplitStats>,
+    input_bytes: u64,
 }
 
 fn write_dataset(
@@ -420,10 +428,8 @@ fn write_dataset(
         None
     };
     let max_bytes = (config.shard_size_mb * 1024.0 * 1024.0) as u64;
-    let mut index_splits = serde_json::Map::new();
-    let mut stats_splits = serde_json::Map::new();
-    let mut samples_per_split = BTreeMap::new();
-    let mut episodes_per_split = BTreeMap::new();
+    let mut index_splits = BTreeMap::new();
+    let mut stats_splits = BTreeMap::new();
     let mut input_bytes = 0u64;
     for split in ["train", "val", "holdout"] {
         let of_split: Vec<&(Selected, String)> = episodes
@@ -447,11 +453,11 @@ fn write_dataset(
                     input_bytes: bytes,
                 } = match result {
                     Ok(r) => r,
-                    Err(error) if config.strict => bail!(error),
+                    Err(error) if config.strict => return Err(error.into()),
                     Err(error) => {
                         skipped.push(Skipped {
                             path: selected.path.display().to_string(),
-                            error,
+                            error: error.to_string(),
                         });
                         return Ok(());
                     }
@@ -491,47 +497,63 @@ fn write_dataset(
         for s in per_vehicle.values() {
             all.merge(s);
         }
-        let vehicles_of_split: Vec<&String> = per_vehicle.keys().collect();
         index_splits.insert(
-            split.into(),
-            json!({ "samples": total, "episodes": used_episodes, "vehicles": vehicles_of_split, "shards": shards }),
+            split.to_owned(),
+            SplitIndex {
+                samples: total,
+                episodes: used_episodes,
+                vehicles: per_vehicle.keys().cloned().collect(),
+                shards,
+            },
         );
         stats_splits.insert(
-            split.into(),
-            json!({
-                "all": all.to_json(),
-                "physics_values_outside_0_1": all.physics_outside,
-                "per_vehicle": per_vehicle.iter().map(|(v, s)| (v.clone(), s.to_json())).collect::<serde_json::Map<_, _>>(),
-            }),
+            split.to_owned(),
+            SplitStats {
+                all: all.summary(),
+                physics_values_outside_0_1: all.physics_outside,
+                per_vehicle: per_vehicle
+                    .iter()
+                    .map(|(v, s)| (v.clone(), s.summary()))
+                    .collect(),
+            },
         );
-        samples_per_split.insert(split.to_owned(), total);
-        episodes_per_split.insert(split.to_owned(), used_episodes);
     }
-    let index = json!({
-        "format": "mvdata-shards",
-        "format_version": FORMAT_VERSION,
-        "software": format!("mvprep {}", env!("CARGO_PKG_VERSION")),
-        "splits": index_splits,
-        "labels": { "pred_len": config.labels.pred_len, "wp_interval_s": config.labels.wp_interval_s, "skip_first_s": config.labels.skip_first_s },
-        "balance": { "standing_below_mps": STANDING_BELOW_MPS, "max_standing_share": config.max_standing_share },
-        "physics": {
-            "dimension_names": bounds.dimension_names,
-            "torque_points": config.layout.torque_points,
-            "gears": config.layout.gears,
-            "extended": config.layout.extended,
-            "normalization": "min-max over the train vehicles; padded entries 0 with mask 0",
-            "bounds": { "min": bounds.min, "max": bounds.max },
+    let index = DatasetIndex {
+        format: FORMAT.into(),
+        format_version: FORMAT_VERSION,
+        software: format!("mvprep {}", env!("CARGO_PKG_VERSION")),
+        splits: index_splits,
+        labels: LabelsIndex {
+            pred_len: config.labels.pred_len,
+            wp_interval_s: config.labels.wp_interval_s,
+            skip_first_s: config.labels.skip_first_s,
         },
-        "sample_fields": ["rgb_jpeg", "lidar_bev", "waypoints", "target_point", "command", "speed", "control", "physics", "physics_mask", "physics_raw", "vehicle", "episode", "frame", "time_s", "depth", "semantic"],
-        "val_fraction": config.val_fraction,
-    });
-    Ok((
+        balance: BalanceIndex {
+            standing_below_mps: f64::from(STANDING_BELOW_MPS),
+            max_standing_share: config.max_standing_share,
+        },
+        physics: PhysicsIndex {
+            dimension_names: bounds.dimension_names.clone(),
+            torque_points: config.layout.torque_points,
+            gears: config.layout.gears,
+            extended: config.layout.extended,
+            normalization: "min-max over the train vehicles; padded entries 0 with mask 0".into(),
+            bounds: MinMax {
+                min: bounds.min.clone(),
+                max: bounds.max.clone(),
+            },
+        },
+        sample_fields: crate::sample::FIELDS
+            .iter()
+            .map(|f| f.to_string())
+            .collect(),
+        val_fraction: config.val_fraction,
+    };
+    Ok(Written {
         index,
-        serde_json::Value::Object(stats_splits),
-        samples_per_split,
-        episodes_per_split,
+        stats: stats_splits,
         input_bytes,
-    ))
+    })
 }
 
 #[cfg(test)]

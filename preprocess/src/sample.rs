@@ -15,19 +15,19 @@ pub struct Sample {
     pub lidar_bev: Array,
     /// float32 [pred_len, 2]: future positions in this sample's ego frame (x forward, y left).
     pub waypoints: Array,
-    /// float32 [2]: the route target point in the ego frame.
+    /// float32 `[2]`: the route target point in the ego frame.
     pub target_point: Array,
     /// RoadOption of the target point: 1 left, 2 right, 3 straight, 4 follow, 5/6 lane change.
     pub command: u32,
     /// m/s.
     pub speed: f32,
-    /// float32 [3]: throttle, steer, brake.
+    /// float32 `[3]`: throttle, steer, brake.
     pub control: Array,
-    /// float32 [D]: the normalised physics vector (padded entries 0).
+    /// float32 `[D]`: the normalised physics vector (padded entries 0).
     pub physics: Array,
-    /// uint8 [D]: 1 real, 0 padded.
+    /// uint8 `[D]`: 1 real, 0 padded.
     pub physics_mask: Array,
-    /// float32 [D]: the raw physics vector.
+    /// float32 `[D]`: the raw physics vector.
     pub physics_raw: Array,
     pub vehicle: String,
     pub episode: String,
@@ -51,5 +51,86 @@ impl Sample {
 
     pub fn from_msgpack(bytes: &[u8]) -> Result<Sample, rmp_serde::decode::Error> {
         rmp_serde::from_slice(bytes)
+    }
+}
+
+/// The fields of a sample, in order (index.json lists them; `depth` and `semantic` only when
+/// asked for).
+pub const FIELDS: [&str; 16] = [
+    "rgb_jpeg",
+    "lidar_bev",
+    "waypoints",
+    "target_point",
+    "command",
+    "speed",
+    "control",
+    "physics",
+    "physics_mask",
+    "physics_raw",
+    "vehicle",
+    "episode",
+    "frame",
+    "time_s",
+    "depth",
+    "semantic",
+];
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_listed_fields_are_the_samples_own_in_order() {
+        let a = || Array::u8(&[1], vec![0]);
+        let sample = Sample {
+            rgb_jpeg: vec![1],
+            lidar_bev: a(),
+            waypoints: a(),
+            target_point: a(),
+            command: 4,
+            speed: 0.0,
+            control: a(),
+            physics: a(),
+            physics_mask: a(),
+            physics_raw: a(),
+            vehicle: "v".into(),
+            episode: "e".into(),
+            frame: 0,
+            time_s: 0.0,
+            depth: Some(a()),
+            semantic: Some(a()),
+        };
+        let mut bytes = Vec::new();
+        sample.write_msgpack(&mut bytes);
+        // rmp_serde writes the map in field order: read its keys in that order.
+        let map: OrderedMap = rmp_serde::from_slice(&bytes).unwrap();
+        let keys: Vec<String> = map.0.into_iter().map(|(k, _)| k).collect();
+        assert_eq!(keys, FIELDS);
+    }
+
+    /// A map's entries in their written order.
+    struct OrderedMap(Vec<(String, serde::de::IgnoredAny)>);
+
+    impl<'de> serde::Deserialize<'de> for OrderedMap {
+        fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+            struct V;
+            impl<'de> serde::de::Visitor<'de> for V {
+                type Value = OrderedMap;
+                fn expecting(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+                    f.write_str("a map")
+                }
+                fn visit_map<A: serde::de::MapAccess<'de>>(
+                    self,
+                    mut m: A,
+                ) -> Result<OrderedMap, A::Error> {
+                    let mut out = Vec::new();
+                    while let Some(entry) = m.next_entry::<String, serde::de::IgnoredAny>()? {
+                        out.push(entry);
+                    }
+                    Ok(OrderedMap(out))
+                }
+            }
+            d.deserialize_map(V)
+        }
     }
 }

@@ -80,6 +80,19 @@ pub fn python() -> PathBuf {
     workspace_root().join(".venv").join("bin").join("python")
 }
 
+/// Runs `mvprep` with arguments to its end; returns its output (status, stdout, stderr).
+pub fn mvprep<S: AsRef<std::ffi::OsStr>>(args: &[S]) -> std::process::Output {
+    Command::new(binary("mvdata-preprocess", "mvprep"))
+        .args(args)
+        .output()
+        .expect("running mvprep")
+}
+
+/// The stderr of a finished command, as text.
+pub fn stderr_of(out: &std::process::Output) -> String {
+    String::from_utf8_lossy(&out.stderr).into_owned()
+}
+
 /// Runs `mvcollect` with arguments; returns (exit code, stdout, stderr).
 pub fn mvcollect(args: &[&str]) -> (Option<i32>, String, String) {
     mvcollect_with_env(args, &[])

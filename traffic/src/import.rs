@@ -9,7 +9,8 @@ use sha2::{Digest, Sha256};
 
 use crate::error::Result;
 use crate::net_check::probe_net_file;
-use crate::town::{cached_net, io, run_tool, sumo_home, sumo_tool};
+use crate::tools::{io, run_tool, sumo_home, sumo_tool};
+use crate::town_cache::cached_net;
 
 /// The format of a road network file, by its name.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -141,14 +142,6 @@ pub fn imported_net(path: &Path, format: NetFormat, cache_dir: &Path) -> Result<
         run_tool(netconvert)?;
         std::fs::read_to_string(converted.path()).map_err(io("reading", converted.path()))
     })
-}
-
-/// Where the SUMO wheel keeps PROJ's database (`proj.db`), which netconvert and libsumo need
-/// for geo-referenced networks (OpenStreetMap imports); without it they print
-/// `pj_obj_create: Cannot find proj.db`.
-pub fn proj_data_dir() -> Option<PathBuf> {
-    let dir = sumo_home().join("data").join("proj");
-    dir.join("proj.db").is_file().then_some(dir)
 }
 
 #[cfg(test)]

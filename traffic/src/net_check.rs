@@ -100,7 +100,7 @@ pub fn check_net_file(path: &Path) -> Result<()> {
 /// not generated here is tried out of process before a worker loads it in-process.
 pub fn probe_net_file(path: &Path) -> Result<()> {
     check_net_file(path)?;
-    let mut command = crate::town::sumo_tool(&crate::town::sumo_home(), "sumo");
+    let mut command = crate::tools::sumo_tool(&crate::tools::sumo_home(), "sumo");
     let sumo = PathBuf::from(command.get_program());
     if !sumo.is_file() {
         return Err(TrafficError::ToolMissing(sumo));

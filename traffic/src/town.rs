@@ -5,14 +5,13 @@
 
 use std::io::Write;
 use std::path::{Path, PathBuf};
-use std::process::Command;
 
-use mvdata_publish::FileLock;
 use serde::{Deserialize, Serialize};
 
 use crate::error::{Result, TrafficError};
 use crate::import::{NetFormat, imported_net};
-use crate::net_check::check_net_file;
+use crate::tools::{io, run_tool, sumo_home, sumo_tool};
+use crate::town_cache::cached_net;
 use crate::{signal_timing, speed_limits};
 
 /// The parameters of a generated town.
@@ -176,14 +175,6 @@ impl Town {
     }
 }
 
-/// SUMO's install: `SUMO_HOME` when set, else the one the crate was built against.
-pub fn sumo_home() -> PathBuf {
-    std::env::var_os("SUMO_HOME")
-        .map(PathBuf::from)
-        .filter(|p| p.join("bin").is_dir())
-        .unwrap_or_else(|| PathBuf::from(env!("MVDATA_SUMO_HOME")))
-}
-
 /// The cached net of a generated town, made by netgenerate (and netconvert, for its streets'
 /// speed limits) if the cache does not hold a complete one.
 fn generate(spec: &TownSpec, cache_dir: &Path) -> Result<PathBuf> {
@@ -228,127 +219,4 @@ fn generate(spec: &TownSpec, cache_dir: &Path) -> Result<PathBuf> {
             ))
         },
     )
-}
-
-/// A temporary file next to a cached net (removed when dropped).
-pub(crate) type Temporary<'a> = &'a dyn Fn() -> Result<tempfile::NamedTempFile>;
-
-/// The net at `path` in the town cache, made by `make` if the cache does not hold a complete
-/// one (well-formed, `check_net_file`). A net just made must also pass `verify` (loading it in
-/// a child `sumo`, for imports) before it is published; a cached one passed it then, so asking
-/// again costs a read of the file, not a load.
-///
-/// Any number of threads, processes or machines may ask for the same net at once: one maker
-/// runs at a time per net (an exclusive `flock` on `.NAME.lock` in the cache; the kernel
-/// releases it when its holder dies, so a killed maker blocks no one), and the net is written
-/// to a unique temporary file, checked, verified, synced, then renamed into place, so a reader
-/// never sees a partial net. A cached file that is not complete (truncated, say) is made
-/// again.
-/// `make` returns the net's XML; the tools' header comment (the date and temporary paths) is
-/// dropped, so a net is the same bytes wherever and whenever it is made (episodes attach it).
-pub(crate) fn cached_net(
-    path: &Path,
-    verify: fn(&Path) -> Result<()>,
-    make: impl FnOnce(Temporary<'_>) -> Result<String>,
-) -> Result<PathBuf> {
-    if path.is_file() && check_net_file(path).is_ok() {
-        return Ok(path.to_owned());
-    }
-    let cache_dir = path.parent().unwrap_or(Path::new("."));
-    std::fs::create_dir_all(cache_dir).map_err(io("creating the town cache", cache_dir))?;
-    let name = path
-        .file_name()
-        .map_or_else(String::new, |n| n.to_string_lossy().into_owned());
-    let lock_path = cache_dir.join(format!(".{name}.lock"));
-    let _lock = FileLock::acquire(&lock_path).map_err(io("locking", &lock_path))?;
-    // Another maker may have finished while we waited.
-    if path.is_file() && check_net_file(path).is_ok() {
-        return Ok(path.to_owned());
-    }
-    // Holding the lock, no other maker of this net is writing: what temporary files of it
-    // there are, killed makers left. Best effort: a leftover that cannot be removed does not
-    // stop the net being made.
-    let _ = mvdata_publish::remove_temporaries_of(path);
-    let temporary =
-        || mvdata_publish::temporary_file(path).map_err(io("creating a file in", cache_dir));
-    let text = make(&temporary)?;
-    let mut net = temporary()?;
-    net.write_all(strip_generation_comment(&text).as_bytes())
-        .map_err(io("writing", net.path()))?;
-    net.flush().map_err(io("writing", net.path()))?;
-    check_net_file(net.path())?;
-    verify(net.path())?;
-    mvdata_publish::publish(net, path).map_err(io("publishing the net to", path))?;
-    Ok(path.to_owned())
-}
-
-/// A command for one of SUMO's programs (`bin/NAME` of `home`), with `SUMO_HOME` and PROJ's
-/// database (`import::proj_data_dir`, which geo-referenced nets need) set.
-pub(crate) fn sumo_tool(home: &Path, name: &str) -> Command {
-    let mut command = Command::new(home.join("bin").join(name));
-    command.env("SUMO_HOME", home);
-    if let Some(proj) = crate::import::proj_data_dir() {
-        command.env("PROJ_DATA", proj);
-    }
-    command
-}
-
-/// Runs one of SUMO's tools quietly; its failure is an error with its command line and stderr.
-pub(crate) fn run_tool(mut command: Command) -> Result<()> {
-    let tool = PathBuf::from(command.get_program());
-    if !tool.is_file() {
-        return Err(TrafficError::ToolMissing(tool));
-    }
-    let output = command
-        .args(["--no-warnings", "--verbose=false"])
-        .output()
-        .map_err(io("running", &tool))?;
-    if output.status.success() {
-        return Ok(());
-    }
-    let args: Vec<String> = command
-        .get_args()
-        .map(|a| a.to_string_lossy().into_owned())
-        .collect();
-    Err(TrafficError::Tool {
-        tool: format!("{} {}", tool.display(), args.join(" ")),
-        status: output.status.to_string(),
-        stderr: String::from_utf8_lossy(&output.stderr).trim().to_owned(),
-    })
-}
-
-/// An [`TrafficError::Io`] maker for `map_err`.
-pub(crate) fn io(action: &'static str, path: &Path) -> impl FnOnce(std::io::Error) -> TrafficError {
-    let path = path.to_owned();
-    move |source| TrafficError::Io {
-        action,
-        path,
-        source,
-    }
-}
-
-/// Removes the `<!-- generated on ... -->` comment that SUMO tools put at the top of a file.
-fn strip_generation_comment(text: &str) -> String {
-    match (text.find("<!-- generated on"), text.find("-->")) {
-        (Some(start), Some(end)) if end > start => {
-            let rest = text[end + 3..].trim_start_matches(['\r', '\n']);
-            format!("{}{}", &text[..start], rest)
-        }
-        _ => text.to_owned(),
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::strip_generation_comment;
-
-    #[test]
-    fn the_generation_comment_is_removed() {
-        let text = "<?xml version=\"1.0\"?>\n\n<!-- generated on 2026 by netgenerate\n<cfg/>\n-->\n\n<net/>\n";
-        assert_eq!(
-            strip_generation_comment(text),
-            "<?xml version=\"1.0\"?>\n\n<net/>\n"
-        );
-        assert_eq!(strip_generation_comment("<net/>"), "<net/>");
-    }
 }

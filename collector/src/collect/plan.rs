@@ -9,7 +9,6 @@ use mvdata_schemas::VehicleProfile;
 use mvdata_sim::{RouteError, RouteRequest, plan_route};
 use mvdata_traffic::{Sumo, SumoConfig, Town, TrafficError};
 
-use crate::cli::{SensorArgs, WorldArgs};
 use crate::episode::{EpisodeConfig, ego_class};
 use crate::record::recorder::EpisodeMeta;
 use mvdata_sim::infractions::EpisodeLimits;
@@ -147,19 +146,29 @@ pub fn check_routes(jobs: &[EpisodeJob], net_file: &Path) -> Result<(), PlanErro
     Ok(())
 }
 
+/// What a plan is made of besides its vehicles: the town, the routes and the episode settings.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PlanSpec {
+    pub town: Town,
+    /// Routes per vehicle (route r is driven with seed `seed + r`).
+    pub routes: usize,
+    pub seed: u64,
+    pub route_length_m: f64,
+    /// Background vehicles.
+    pub traffic: usize,
+    pub blocked_after_s: f64,
+    pub augmented_camera: bool,
+}
+
 /// The jobs of a set of vehicles: every vehicle drives routes 0..routes, route r with seed
 /// `seed + r` (so every vehicle meets the same routes and traffic).
-pub fn build_plan(
-    profiles: &[VehicleProfile],
-    world: &WorldArgs,
-    sensors: SensorArgs,
-) -> Vec<EpisodeJob> {
-    let town = world.town();
+pub fn build_plan(profiles: &[VehicleProfile], spec: &PlanSpec) -> Vec<EpisodeJob> {
+    let town = &spec.town;
     let town_name = town.name();
-    let mut jobs = Vec::with_capacity(profiles.len() * world.routes);
+    let mut jobs = Vec::with_capacity(profiles.len() * spec.routes);
     for profile in profiles {
-        for route_index in 0..world.routes {
-            let seed = world.seed + route_index as u64;
+        for route_index in 0..spec.routes {
+            let seed = spec.seed + route_index as u64;
             jobs.push(EpisodeJob {
                 episode: format!(
                     "{}__{}__route{:03}__seed{}",
@@ -169,10 +178,10 @@ pub fn build_plan(
                 town: town.clone(),
                 route_index,
                 seed,
-                route_length_m: world.route_length_m,
-                traffic: world.traffic,
-                blocked_after_s: world.blocked_after_s,
-                augmented_camera: !sensors.no_augmented_camera,
+                route_length_m: spec.route_length_m,
+                traffic: spec.traffic,
+                blocked_after_s: spec.blocked_after_s,
+                augmented_camera: spec.augmented_camera,
             });
         }
     }
@@ -186,10 +195,15 @@ pub struct Shard {
     pub count: usize,
 }
 
+/// A `--shard` value that is not I/N with 0 <= I < N.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("`{0}` is not a shard: expected I/N with 0 <= I < N, e.g. 0/4")]
+pub struct BadShard(pub String);
+
 impl std::str::FromStr for Shard {
-    type Err = String;
-    fn from_str(s: &str) -> Result<Self, String> {
-        let bad = || format!("`{s}` is not a shard: expected I/N with 0 <= I < N, e.g. 0/4");
+    type Err = BadShard;
+    fn from_str(s: &str) -> Result<Self, BadShard> {
+        let bad = || BadShard(s.to_owned());
         let (i, n) = s.split_once('/').ok_or_else(bad)?;
         let (index, count): (usize, usize) =
             (i.parse().map_err(|_| bad())?, n.parse().map_err(|_| bad())?);

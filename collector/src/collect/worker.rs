@@ -42,13 +42,23 @@ pub struct StageTimings {
     pub record: RecordTimings,
 }
 
+/// Why a job's episode was not recorded.
+#[derive(Debug, thiserror::Error)]
+pub enum JobError {
+    /// Its town could not be generated or imported.
+    #[error(transparent)]
+    Town(#[from] mvdata_traffic::TrafficError),
+    #[error(transparent)]
+    Record(#[from] crate::record::RecordError),
+    #[error(transparent)]
+    Episode(#[from] crate::episode::EpisodeError),
+    #[error(transparent)]
+    Finish(#[from] crate::record::writer::WriteError),
+}
+
 /// Records one job under `out`, with generated towns from `town_cache` (the sensors run on
 /// rayon's global pool, which the caller sizes).
-pub fn run_job(
-    job: &EpisodeJob,
-    out: &Path,
-    town_cache: &Path,
-) -> Result<WorkerResult, Box<dyn std::error::Error + Send + Sync>> {
+pub fn run_job(job: &EpisodeJob, out: &Path, town_cache: &Path) -> Result<WorkerResult, JobError> {
     let started = std::time::Instant::now();
     let net_file = job.town.net_file(town_cache)?;
     let relative = job.relative_path();

@@ -58,7 +58,7 @@ impl Worker {
     }
 
     /// Runs one job; an error when the worker died or answered nonsense.
-    fn run(&mut self, job: &PolicyJob) -> std::result::Result<PolicyResult, String> {
+    fn run(&mut self, job: &PolicyJob) -> std::result::Result<PolicyResult, WorkerError> {
         let line = serde_json::to_string(job).expect("a job serialises");
         if writeln!(self.stdin, "{line}").is_err() {
             return Err(self.died());
@@ -66,23 +66,31 @@ impl Worker {
         let mut answer = String::new();
         match self.stdout.read_line(&mut answer) {
             Ok(0) | Err(_) => Err(self.died()),
-            Ok(_) => serde_json::from_str(&answer)
-                .map_err(|e| format!("the evaluation worker answered nonsense ({e})")),
+            Ok(_) => serde_json::from_str(&answer).map_err(WorkerError::Nonsense),
         }
     }
 
-    fn died(&mut self) -> String {
+    fn died(&mut self) -> WorkerError {
         let status = self
             .child
             .wait()
             .map_or_else(|e| e.to_string(), |s| s.to_string());
-        format!("the evaluation worker died ({status})")
+        WorkerError::Died { status }
     }
 
     fn close(mut self) {
         drop(self.stdin);
         let _ = self.child.wait();
     }
+}
+
+/// What went wrong with an evaluation worker process.
+#[derive(Debug, thiserror::Error)]
+enum WorkerError {
+    #[error("the evaluation worker died ({status})")]
+    Died { status: String },
+    #[error("the evaluation worker answered nonsense ({0})")]
+    Nonsense(#[source] serde_json::Error),
 }
 
 /// Runs every job; `on_result` sees each result as it arrives (in completion order). The
@@ -120,7 +128,7 @@ pub fn run(
                     let w = worker.as_mut().expect("spawned above");
                     let result = w.run(job).unwrap_or_else(|e| {
                         worker = None;
-                        PolicyResult::failed(job, e)
+                        PolicyResult::failed(job, e.to_string())
                     });
                     on_result(&result);
                     results.lock().expect("results").push(result);

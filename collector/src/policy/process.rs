@@ -13,7 +13,7 @@ use std::time::Duration;
 
 use serde::Serialize;
 
-use super::protocol::{self, FrameError, Hello, PROTOCOL_VERSION, Reply};
+use super::protocol::{self, BadReply, FrameError, Hello, PROTOCOL_VERSION, Reply};
 
 /// Lines of the policy's stderr kept for error messages.
 const STDERR_TAIL_LINES: usize = 6;
@@ -37,7 +37,7 @@ pub enum PolicyError {
         stderr_tail: Vec<String>,
     },
     #[error("the policy {0}")]
-    Bad(String),
+    Bad(#[from] super::protocol::BadReply),
     #[error("the policy's pipe failed: {0}")]
     Io(#[from] std::io::Error),
 }
@@ -121,12 +121,12 @@ impl PolicyProcess {
         };
         let reply = process.request(hello, "hello", startup_timeout)?;
         if reply.protocol_version != Some(PROTOCOL_VERSION) {
-            let e = PolicyError::Bad(match reply.protocol_version {
+            let e = PolicyError::Bad(BadReply(match reply.protocol_version {
                 Some(v) => format!("speaks protocol version {v}; mvdata speaks {PROTOCOL_VERSION}"),
                 None => format!(
                     "sent a hello without protocol_version; mvdata speaks {PROTOCOL_VERSION}"
                 ),
-            });
+            }));
             process.kill();
             return Err(e);
         }
@@ -153,9 +153,9 @@ impl PolicyProcess {
         self.send(message)?;
         match self.frames.recv_timeout(timeout) {
             Ok(Ok(bytes)) => protocol::parse_reply(&bytes, kind).map_err(PolicyError::Bad),
-            Ok(Err(FrameError::TooLarge(n))) => {
-                Err(PolicyError::Bad(format!("{}", FrameError::TooLarge(n))))
-            }
+            Ok(Err(FrameError::TooLarge(n))) => Err(PolicyError::Bad(BadReply(
+                FrameError::TooLarge(n).to_string(),
+            ))),
             Ok(Err(_)) | Err(RecvTimeoutError::Disconnected) => Err(self.exited()),
             Err(RecvTimeoutError::Timeout) => Err(PolicyError::Timeout {
                 timeout_s: timeout.as_secs_f64(),

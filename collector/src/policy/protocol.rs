@@ -155,7 +155,7 @@ pub struct ObservationMessage {
     pub rgb_jpeg: Vec<u8>,
     /// uint8 [2, 256, 256]: channel 0 at ground level, 1 above; row 0 front, column 0 left.
     pub lidar_bev: Array,
-    /// float32 [2]: the route target point in the ego frame.
+    /// float32 `[2]`: the route target point in the ego frame.
     pub target_point: Array,
     pub command: u32,
     /// m/s.
@@ -217,22 +217,27 @@ pub enum Action {
     Control(Control),
 }
 
+/// A reply that breaks the protocol (the text says what the policy did, after "the policy").
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("{0}")]
+pub struct BadReply(pub String);
+
 /// Parses and checks a reply of `kind`.
-pub fn parse_reply(bytes: &[u8], kind: &str) -> Result<Reply, String> {
+pub fn parse_reply(bytes: &[u8], kind: &str) -> Result<Reply, BadReply> {
     let reply: Reply = rmp_serde::from_slice(bytes)
-        .map_err(|e| format!("sent a message that is not a protocol map ({e})"))?;
+        .map_err(|e| BadReply(format!("sent a message that is not a protocol map ({e})")))?;
     if reply.kind != kind {
-        return Err(format!(
+        return Err(BadReply(format!(
             "sent a message of type `{}` where `{kind}` was due",
             reply.kind
-        ));
+        )));
     }
     Ok(reply)
 }
 
 /// The action of an `action` reply, checked: finite numbers, waypoints of shape [N, 2] with
 /// `MIN_WAYPOINTS <= N <= MAX_WAYPOINTS`, a target speed >= 0.
-pub fn action_of(reply: &Reply) -> Result<Action, String> {
+pub fn action_of(reply: &Reply) -> Result<Action, BadReply> {
     if let Some(c) = reply.control {
         for (name, v) in [
             ("throttle", c.throttle),
@@ -240,7 +245,7 @@ pub fn action_of(reply: &Reply) -> Result<Action, String> {
             ("brake", c.brake),
         ] {
             if !v.is_finite() {
-                return Err(format!("returned control.{name} = {v}"));
+                return Err(BadReply(format!("returned control.{name} = {v}")));
             }
         }
         return Ok(Action::Control(Control {
@@ -250,26 +255,31 @@ pub fn action_of(reply: &Reply) -> Result<Action, String> {
         }));
     }
     let Some(waypoints) = &reply.waypoints else {
-        return Err("returned an action with neither `waypoints` nor `control`".into());
+        return Err(BadReply(
+            "returned an action with neither `waypoints` nor `control`".into(),
+        ));
     };
     let points = waypoints_of(waypoints)?;
     if !(MIN_WAYPOINTS..=MAX_WAYPOINTS).contains(&points.len()) {
-        return Err(format!(
+        return Err(BadReply(format!(
             "returned {} waypoints (the controller reads {MIN_WAYPOINTS} to {MAX_WAYPOINTS}, {WAYPOINT_INTERVAL_S} s apart)",
             points.len()
-        ));
+        )));
     }
     if let Some((i, p)) = points
         .iter()
         .enumerate()
         .find(|(_, p)| !(p.x.is_finite() && p.y.is_finite()))
     {
-        return Err(format!("returned waypoint {i} = ({}, {})", p.x, p.y));
+        return Err(BadReply(format!(
+            "returned waypoint {i} = ({}, {})",
+            p.x, p.y
+        )));
     }
     if let Some(v) = reply.target_speed_mps
         && !(v.is_finite() && v >= 0.0)
     {
-        return Err(format!("returned target_speed_mps = {v}"));
+        return Err(BadReply(format!("returned target_speed_mps = {v}")));
     }
     Ok(Action::Waypoints {
         waypoints: points,
@@ -277,25 +287,25 @@ pub fn action_of(reply: &Reply) -> Result<Action, String> {
     })
 }
 
-fn waypoints_of(w: &WaypointsIn) -> Result<Vec<Vec2>, String> {
+fn waypoints_of(w: &WaypointsIn) -> Result<Vec<Vec2>, BadReply> {
     match w {
         WaypointsIn::Lists(rows) => rows
             .iter()
             .enumerate()
             .map(|(i, row)| match row.as_slice() {
                 [x, y] => Ok(Vec2::new(*x, *y)),
-                _ => Err(format!(
+                _ => Err(BadReply(format!(
                     "returned waypoint {i} with {} numbers (shape [N, 2] wanted)",
                     row.len()
-                )),
+                ))),
             })
             .collect(),
         WaypointsIn::Array(a) => {
             if a.shape.len() != 2 || a.shape[1] != 2 {
-                return Err(format!(
+                return Err(BadReply(format!(
                     "returned waypoints of shape {:?} (shape [N, 2] wanted)",
                     a.shape
-                ));
+                )));
             }
             let n = a.shape[0] as usize;
             let values: Vec<f64> = match a.dtype.as_str() {
@@ -308,17 +318,17 @@ fn waypoints_of(w: &WaypointsIn) -> Result<Vec<Vec2>, String> {
                     .map(|b| f64::from_le_bytes(b.try_into().expect("8 bytes")))
                     .collect(),
                 "float32" | "float64" => {
-                    return Err(format!(
+                    return Err(BadReply(format!(
                         "returned waypoints of shape {:?} with {} bytes of {}",
                         a.shape,
                         a.data.len(),
                         a.dtype
-                    ));
+                    )));
                 }
                 other => {
-                    return Err(format!(
+                    return Err(BadReply(format!(
                         "returned waypoints of dtype `{other}` (float32 or float64 wanted)"
-                    ));
+                    )));
                 }
             };
             Ok(values
@@ -410,8 +420,8 @@ mod tests {
         let err = |v: serde_json::Value| {
             let reply = parse_reply(&msgpack(v), "action");
             match reply {
-                Err(e) => e,
-                Ok(r) => action_of(&r).unwrap_err(),
+                Err(e) => e.0,
+                Ok(r) => action_of(&r).unwrap_err().0,
             }
         };
         assert!(
@@ -441,10 +451,11 @@ mod tests {
         })
         .unwrap();
         let e = action_of(&parse_reply(&bytes, "action").unwrap()).unwrap_err();
-        assert!(e.contains("waypoint 1 = (NaN, 0)"), "{e}");
+        assert!(e.0.contains("waypoint 1 = (NaN, 0)"), "{e}");
         assert!(
             parse_reply(b"\xc1", "action")
                 .unwrap_err()
+                .0
                 .contains("not a protocol map")
         );
     }

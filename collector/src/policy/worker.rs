@@ -189,32 +189,60 @@ fn run_one(
             // The policy's state is unknown after a failure: it is killed (on drop) and
             // started afresh for the next episode.
             *policy = None;
-            PolicyResult::failed(job, e)
+            PolicyResult::failed(job, e.to_string())
         }
     }
+}
+
+/// Why an evaluation episode failed (its text goes to the result and the report).
+#[derive(Debug, thiserror::Error)]
+enum PolicyEpisodeError {
+    #[error("preparing town {town}: {source}")]
+    Town {
+        town: String,
+        #[source]
+        source: mvdata_traffic::TrafficError,
+    },
+    #[error(transparent)]
+    Physics(#[from] mvdata_schemas::ProfileError),
+    #[error(transparent)]
+    Policy(#[from] PolicyError),
+    #[error("JPEG encoder: {0}")]
+    Jpeg(#[from] turbojpeg::Error),
+    #[error("starting the episode file: {0}")]
+    StartFile(#[source] crate::record::RecordError),
+    #[error("finishing the episode file: {0}")]
+    FinishFile(#[source] crate::record::writer::WriteError),
+    #[error("at {time_s:.2} s: {source}")]
+    Driver {
+        time_s: f64,
+        source: mvdata_sim::expert::DriveError,
+    },
+    #[error(transparent)]
+    Episode(#[from] EpisodeError),
 }
 
 fn episode(
     settings: &PolicySettings,
     policy_job: &PolicyJob,
     process: &mut PolicyProcess,
-) -> Result<PolicyResult, String> {
+) -> Result<PolicyResult, PolicyEpisodeError> {
     let job = &policy_job.job;
-    let net_file = job
-        .town
-        .net_file(&settings.town_cache)
-        .map_err(|e| format!("preparing town {}: {e}", job.town.name()))?;
-    let physics = PhysicsInputs::of(&job.profile, settings.layout, &settings.bounds)
-        .map_err(|e| e.to_string())?;
-    process
-        .send(&EpisodeStart {
-            kind: "episode".into(),
-            episode: job.episode.clone(),
-            vehicle: job.profile.id.clone(),
-            seed: job.seed,
-            route_index: job.route_index,
-        })
-        .map_err(|e| e.to_string())?;
+    let net_file =
+        job.town
+            .net_file(&settings.town_cache)
+            .map_err(|source| PolicyEpisodeError::Town {
+                town: job.town.name(),
+                source,
+            })?;
+    let physics = PhysicsInputs::of(&job.profile, settings.layout, &settings.bounds)?;
+    process.send(&EpisodeStart {
+        kind: "episode".into(),
+        episode: job.episode.clone(),
+        vehicle: job.profile.id.clone(),
+        seed: job.seed,
+        route_index: job.route_index,
+    })?;
     let config = job.episode_config(&net_file);
     let mut recorder = match &settings.record {
         Some(dir) => Some(
@@ -225,7 +253,7 @@ fn episode(
                 job.rig_config(),
                 settings.layout,
             )
-            .map_err(|e| format!("starting the episode file: {e}"))?,
+            .map_err(PolicyEpisodeError::StartFile)?,
         ),
         None => None,
     };
@@ -237,7 +265,7 @@ fn episode(
         every_steps: settings.every_steps(),
         timeout: Duration::from_secs_f64(settings.timeout_s),
     };
-    let jpeg = JpegEncoder::new().map_err(|e| e.to_string())?;
+    let jpeg = JpegEncoder::new()?;
     let mut slot = Some((process, driver_episode, jpeg));
     let outcome = run_episode(
         &config,
@@ -256,19 +284,14 @@ fn episode(
     let summary = match outcome {
         Ok((summary, _)) => summary,
         Err(EpisodeError::Driver { time_s, source }) => {
-            return Err(match source.downcast::<PolicyError>() {
-                Ok(e) => format!("at {time_s:.2} s: {e}"),
-                Err(e) => format!("at {time_s:.2} s: {e}"),
-            });
+            return Err(PolicyEpisodeError::Driver { time_s, source });
         }
-        Err(e) => return Err(e.to_string()),
+        Err(e) => return Err(e.into()),
     };
     let recorded = match recorder {
         Some(r) => {
             let frames = r.frames();
-            let written = r
-                .finish(&summary)
-                .map_err(|e| format!("finishing the episode file: {e}"))?;
+            let written = r.finish(&summary).map_err(PolicyEpisodeError::FinishFile)?;
             Some(Recorded {
                 path: job.relative_path().to_string_lossy().into_owned(),
                 sha256: written.sha256,

@@ -15,7 +15,7 @@ use mvdata_sim::sensors::camera::{CameraConfig, CameraImage, CameraShift};
 use mvdata_sim::sensors::lidar::LidarPoint;
 use mvdata_sim::sensors::world::vehicle_color;
 
-use super::topics::{FRAME_CAMERA, FRAME_CAMERA_AUG, FRAME_EGO, FRAME_LIDAR, FRAME_WORLD};
+use mvdata_schemas::topics::{FRAME_CAMERA, FRAME_CAMERA_AUG, FRAME_EGO, FRAME_LIDAR, FRAME_WORLD};
 
 /// Simulation time as a Foxglove timestamp.
 pub fn timestamp(time_ns: u64) -> fg::Timestamp {

@@ -8,5 +8,28 @@ pub mod messages;
 pub mod recorder;
 pub mod stop_lines;
 pub mod targets;
-pub mod topics;
 pub mod writer;
+
+use std::path::PathBuf;
+
+/// Why an episode file could not be written.
+#[derive(Debug, thiserror::Error)]
+pub enum RecordError {
+    #[error(transparent)]
+    Write(#[from] writer::WriteError),
+    #[error("reading {}: {source}", path.display())]
+    Net {
+        path: PathBuf,
+        #[source]
+        source: std::io::Error,
+    },
+    /// Reading the scene (the traffic lights) for a sensor frame.
+    #[error(transparent)]
+    Traffic(#[from] mvdata_traffic::TrafficError),
+    #[error(transparent)]
+    Profile(#[from] mvdata_schemas::ProfileError),
+    #[error("JPEG encoding: {0}")]
+    Jpeg(#[from] turbojpeg::Error),
+    #[error("the sensor settings do not serialise: {0}")]
+    Json(#[from] serde_json::Error),
+}

@@ -27,7 +27,9 @@ use super::jpeg::JpegEncoder;
 use super::messages::{self as m, mv_vec2, to_ego};
 use super::stop_lines::stop_lines_near;
 use super::targets::TargetPlanner;
-use super::topics::*;
+use mvdata_schemas::topics::*;
+
+use super::RecordError;
 use super::writer::{EpisodeWriter, WriteError, WrittenFile};
 
 /// What identifies an episode in its file.
@@ -105,10 +107,14 @@ impl Recorder {
         meta: EpisodeMeta,
         rig_config: RigConfig,
         layout: PhysicsLayout,
-    ) -> Result<Recorder, Box<dyn std::error::Error + Send + Sync>> {
+    ) -> Result<Recorder, RecordError> {
         let mut writer = EpisodeWriter::create(path)?;
-        let net = mvdata_traffic::net_check::read_net_xml(&meta.net_file)
-            .map_err(|e| format!("reading {}: {e}", meta.net_file.display()))?;
+        let net = mvdata_traffic::net_check::read_net_xml(&meta.net_file).map_err(|source| {
+            RecordError::Net {
+                path: meta.net_file.clone(),
+                source,
+            }
+        })?;
         let fields: BTreeMap<String, String> = [
             ("episode", meta.episode.clone()),
             ("vehicle", profile.id.clone()),
@@ -158,7 +164,7 @@ impl Recorder {
         &mut self,
         view: &StepView<'_>,
         scene: &mut TrafficScene,
-    ) -> Result<(), Box<dyn std::error::Error + Send + Sync>> {
+    ) -> Result<(), RecordError> {
         let t = ns(view.time_s);
         let s = view.state;
         let ego = Pose2 {
@@ -331,7 +337,7 @@ impl Recorder {
         shift: Option<CameraShift>,
         view: &StepView<'_>,
         scene: &mut TrafficScene,
-    ) -> Result<(), Box<dyn std::error::Error + Send + Sync>> {
+    ) -> Result<(), RecordError> {
         let rig_config = self.rig_config;
         let seed = self.meta.seed;
         let rig = self.rig.get_or_insert_with(|| SensorRig {

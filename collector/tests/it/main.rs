@@ -3,5 +3,6 @@
 mod infractions;
 mod render;
 mod signature;
+mod snapshots;
 mod town_cache;
 mod vehicles_check;

@@ -87,8 +87,8 @@ pub fn log_episode(path: &Path, sink: &Sink) -> Result<EpisodeRecording, Inspect
         what,
     };
     let bytes = std::fs::read(path).map_err(|e| err(format!("cannot read: {e}")))?;
-    check_magic(&bytes[..]).map_err(err)?;
-    precheck_chunks(&bytes).map_err(err)?;
+    check_magic(&bytes[..]).map_err(|e| err(e.0))?;
+    precheck_chunks(&bytes).map_err(|e| err(e.0))?;
     let summary = mcap::Summary::read(&bytes)
         .map_err(|e| err(format!("corrupt MCAP summary: {e}")))?
         .ok_or_else(|| err("no MCAP summary (an unfinished file?)".into()))?;
@@ -100,7 +100,7 @@ pub fn log_episode(path: &Path, sink: &Sink) -> Result<EpisodeRecording, Inspect
     let net = attached_net(&bytes, &summary)
         .map(|xml| super::road_lines(&xml))
         .transpose()
-        .map_err(err)?;
+        .map_err(|e| err(e.to_string()))?;
     super::record(sink, &name, blueprint(), |rec| {
         log_statics(rec)?;
         if let Some(lines) = &net {
@@ -115,7 +115,7 @@ pub fn log_episode(path: &Path, sink: &Sink) -> Result<EpisodeRecording, Inspect
         };
         let mut handle = |t: u64, message: Message| logger.message(t, message);
         decode::for_each(&bytes, &mut handle).map_err(|e| match e {
-            ReadError::Mcap(what) => InspectError::from(err(what)),
+            ReadError::Mcap(e) => InspectError::from(err(e.0)),
             ReadError::Decode(e) => InspectError::from(err(e.to_string())),
             ReadError::Handler(e) => e,
         })?;

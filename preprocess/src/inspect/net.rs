@@ -13,8 +13,21 @@ pub struct RoadLines {
     pub junctions: Vec<Vec<[f32; 2]>>,
 }
 
+/// Why an episode's attached network cannot be drawn.
+#[derive(Debug, thiserror::Error)]
+pub enum NetError {
+    #[error("the attached network at byte {position}: {source}")]
+    Xml {
+        position: u64,
+        #[source]
+        source: quick_xml::Error,
+    },
+    #[error("the attached network has a bad shape point {0:?}")]
+    ShapePoint(String),
+}
+
 /// Reads lane and junction shapes from a `.net.xml` document.
-pub fn road_lines(xml: &[u8]) -> Result<RoadLines, String> {
+pub fn road_lines(xml: &[u8]) -> Result<RoadLines, NetError> {
     let mut reader = Reader::from_reader(xml);
     let mut lines = RoadLines::default();
     let mut buf = Vec::new();
@@ -23,7 +36,7 @@ pub fn road_lines(xml: &[u8]) -> Result<RoadLines, String> {
         let position = reader.buffer_position();
         let event = reader
             .read_event_into(&mut buf)
-            .map_err(|e| format!("the attached network at byte {position}: {e}"))?;
+            .map_err(|source| NetError::Xml { position, source })?;
         match &event {
             Event::Start(e) | Event::Empty(e) => {
                 let attr = |name: &[u8]| -> Option<String> {
@@ -63,16 +76,14 @@ pub fn road_lines(xml: &[u8]) -> Result<RoadLines, String> {
 }
 
 /// SUMO's `x,y[,z] x,y[,z] ...`.
-fn parse_shape(shape: &str) -> Result<Vec<[f32; 2]>, String> {
+fn parse_shape(shape: &str) -> Result<Vec<[f32; 2]>, NetError> {
     shape
         .split_whitespace()
         .map(|point| {
             let mut xy = point.split(',').map(str::parse::<f32>);
             match (xy.next(), xy.next()) {
                 (Some(Ok(x)), Some(Ok(y))) => Ok([x, y]),
-                _ => Err(format!(
-                    "the attached network has a bad shape point {point:?}"
-                )),
+                _ => Err(NetError::ShapePoint(point.to_owned())),
             }
         })
         .collect()
@@ -108,6 +119,10 @@ mod tests {
     #[test]
     fn a_bad_shape_is_an_error() {
         let err = road_lines(br#"<net><edge id="E"><lane shape="1,x"/></edge></net>"#).unwrap_err();
-        assert!(err.contains("\"1,x\""), "{err}");
+        assert!(
+            matches!(&err, NetError::ShapePoint(p) if p == "1,x"),
+            "{err:?}"
+        );
+        assert!(err.to_string().contains("\"1,x\""), "{err}");
     }
 }

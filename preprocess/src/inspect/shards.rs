@@ -6,6 +6,7 @@ use std::path::{Path, PathBuf};
 
 use super::style::{self, TARGET_COLOR, WAYPOINT_COLOR};
 use super::{InspectError, Sink};
+use crate::index::DatasetIndex;
 use crate::sample::Sample;
 use crate::shard;
 
@@ -60,17 +61,25 @@ pub fn log_samples(
         path: dataset.join("index.json"),
         source: e,
     })?;
-    let index: serde_json::Value =
-        serde_json::from_slice(&index_bytes).map_err(|e| input(format!("not JSON: {e}")))?;
-    let shards = shard_entries(dataset, &index, &range.split).map_err(input)?;
-    let names: Vec<String> = index["physics"]["dimension_names"]
-        .as_array()
-        .map(|a| {
-            a.iter()
-                .map(|n| n.as_str().unwrap_or("?").to_owned())
-                .collect()
+    let index: DatasetIndex = serde_json::from_slice(&index_bytes)
+        .map_err(|e| input(format!("not an mvprep dataset index: {e}")))?;
+    let split = index.splits.get(&range.split).ok_or_else(|| {
+        let known: Vec<&String> = index.splits.keys().collect();
+        input(format!(
+            "no split {:?} (the dataset has {known:?})",
+            range.split
+        ))
+    })?;
+    let shards: Vec<ShardEntry> = split
+        .shards
+        .iter()
+        .map(|s| ShardEntry {
+            path: dataset.join(&s.path),
+            index_path: dataset.join(&s.index_path),
+            samples: s.samples as usize,
         })
-        .unwrap_or_default();
+        .collect();
+    let names = &index.physics.dimension_names;
     let total: usize = shards.iter().map(|s| s.samples).sum();
     if range.first >= total || range.count == 0 {
         return Err(input(format!(
@@ -100,47 +109,13 @@ pub fn log_samples(
                             what: format!("sample {local}: {e}"),
                         })?;
                     rec.set_time_sequence("sample", k as i64);
-                    log_sample(rec, &sample, &names)?;
+                    log_sample(rec, &sample, names)?;
                 }
                 k += 1;
             }
         }
         Ok(last - range.first)
     })
-}
-
-fn shard_entries(
-    dataset: &Path,
-    index: &serde_json::Value,
-    split: &str,
-) -> Result<Vec<ShardEntry>, String> {
-    let splits = index["splits"]
-        .as_object()
-        .ok_or("no \"splits\" object (not an mvprep dataset?)")?;
-    let shards = splits.get(split).ok_or_else(|| {
-        let known: Vec<&String> = splits.keys().collect();
-        format!("no split {split:?} (the dataset has {known:?})")
-    })?["shards"]
-        .as_array()
-        .ok_or_else(|| format!("split {split:?} has no \"shards\" list"))?;
-    shards
-        .iter()
-        .map(|s| {
-            let field = |name: &str| {
-                s[name]
-                    .as_str()
-                    .ok_or_else(|| format!("a shard of split {split:?} has no {name:?}"))
-            };
-            Ok(ShardEntry {
-                path: dataset.join(field("path")?),
-                index_path: dataset.join(field("index_path")?),
-                samples: s["samples"]
-                    .as_u64()
-                    .ok_or_else(|| format!("a shard of split {split:?} has no \"samples\""))?
-                    as usize,
-            })
-        })
-        .collect()
 }
 
 fn blueprint() -> rerun::blueprint::Blueprint {

@@ -30,7 +30,7 @@ use mvdata_schemas::topics::Topic;
 
 use crate::decode;
 
-use crate::prep::{Skipped, pool};
+use crate::batch::{Skipped, pool};
 use crate::select::{Filter, Selected, partial_dir, select};
 
 /// What to export.

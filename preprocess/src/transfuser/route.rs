@@ -18,7 +18,7 @@ use mvdata_schemas::topics::Topic;
 use super::carla;
 use super::files::{write_gray_png, write_json_gz, write_laz};
 use crate::decode::{self, DecodeError, Message, Missing, ReadError, require, require_at};
-use crate::mcap_io::FileSource;
+use crate::mcap_io::{FileSource, McapError};
 
 /// Why an episode cannot be exported.
 #[derive(Debug, thiserror::Error)]
@@ -32,8 +32,8 @@ pub enum ExportError {
         source: std::io::Error,
     },
     /// The MCAP container is corrupt, truncated or not MCAP.
-    #[error("{0}")]
-    Mcap(String),
+    #[error(transparent)]
+    Mcap(#[from] McapError),
     #[error(transparent)]
     Decode(#[from] DecodeError),
     #[error(transparent)]
@@ -46,7 +46,7 @@ pub enum ExportError {
 impl From<ReadError<ExportError>> for ExportError {
     fn from(e: ReadError<ExportError>) -> ExportError {
         match e {
-            ReadError::Mcap(what) => ExportError::Mcap(what),
+            ReadError::Mcap(e) => ExportError::Mcap(e),
             ReadError::Decode(e) => ExportError::Decode(e),
             ReadError::Handler(e) => e,
         }

@@ -3,17 +3,10 @@
 //! independent readers (tests/python/check_rrd.py). Built with the `rerun` feature only.
 
 use std::path::Path;
-use std::process::{Command, Output};
+use std::process::Command;
 
-use mvdata_tests::{binary, collect_short, manifest, python, workspace_root};
+use mvdata_tests::{collect_short, manifest, mvprep, python, workspace_root};
 use serde_json::Value;
-
-fn mvprep(args: &[&std::ffi::OsStr]) -> Output {
-    Command::new(binary("mvdata-preprocess", "mvprep"))
-        .args(args)
-        .output()
-        .unwrap()
-}
 
 fn check_rrd(args: &[&std::ffi::OsStr]) -> Value {
     let out = Command::new(python())

@@ -7,7 +7,7 @@ use std::process::Command;
 
 use mvdata_preprocess::shard::read_sample;
 use mvdata_schemas::{PhysicsLayout, catalogue};
-use mvdata_tests::{binary, mvcollect, python, workspace_root};
+use mvdata_tests::{mvcollect, mvprep, python, stderr_of, workspace_root};
 use serde_json::Value;
 
 fn collect(dir: &Path) -> std::path::PathBuf {
@@ -44,15 +44,10 @@ fn collect(dir: &Path) -> std::path::PathBuf {
     out
 }
 
-fn mvprep(args: &[&str]) -> (Option<i32>, String) {
-    let out = Command::new(binary("mvdata-preprocess", "mvprep"))
-        .args(args)
-        .output()
-        .unwrap();
-    (
-        out.status.code(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
+/// `mvprep`'s exit code and stderr.
+fn mvprep_code(args: &[&str]) -> (Option<i32>, String) {
+    let out = mvprep(args);
+    (out.status.code(), stderr_of(&out))
 }
 
 #[test]
@@ -60,7 +55,7 @@ fn shards_from_a_collection_read_the_same_in_python_and_rust() {
     let dir = tempfile::tempdir().unwrap();
     let data = collect(dir.path());
     let ds = dir.path().join("ds");
-    let (code, stderr) = mvprep(&[
+    let (code, stderr) = mvprep_code(&[
         "shards",
         data.to_str().unwrap(),
         "-o",
@@ -203,7 +198,7 @@ fn shards_from_a_collection_read_the_same_in_python_and_rust() {
 
     // Same bytes with one thread.
     let ds1 = dir.path().join("ds1");
-    let (code, stderr) = mvprep(&[
+    let (code, stderr) = mvprep_code(&[
         "shards",
         data.to_str().unwrap(),
         "-o",
@@ -223,7 +218,7 @@ fn shards_from_a_collection_read_the_same_in_python_and_rust() {
 
     // --max-frames caps every vehicle.
     let few = dir.path().join("few");
-    let (code, _) = mvprep(&[
+    let (code, _) = mvprep_code(&[
         "shards",
         data.to_str().unwrap(),
         "-o",
@@ -247,7 +242,7 @@ fn shards_from_a_collection_read_the_same_in_python_and_rust() {
             .unwrap();
         assert!((0.0..=1.0).contains(&share), "{split}: {share}");
     }
-    let (code, stderr) = mvprep(&[
+    let (code, stderr) = mvprep_code(&[
         "shards",
         data.to_str().unwrap(),
         "-o",

@@ -5,17 +5,10 @@
 
 use std::collections::BTreeMap;
 use std::path::Path;
-use std::process::{Command, Output};
+use std::process::Command;
 
-use mvdata_tests::{binary, collect_short_with, manifest, python, sha256_file, workspace_root};
+use mvdata_tests::{collect_short_with, manifest, mvprep, python, sha256_file, workspace_root};
 use serde_json::Value;
-
-fn mvprep(args: &[&str]) -> Output {
-    Command::new(binary("mvdata-preprocess", "mvprep"))
-        .args(args)
-        .output()
-        .unwrap()
-}
 
 fn collect(dir: &Path, extra: &[&str]) -> std::path::PathBuf {
     collect_short_with(

@@ -13,7 +13,7 @@ use crate::{MKZ, grid_net, sumo_lock};
 
 /// A net of SUMO's package (its `tools/game` scenarios).
 fn shipped_net(relative: &str) -> PathBuf {
-    let path = mvdata_traffic::town::sumo_home()
+    let path = mvdata_traffic::tools::sumo_home()
         .join("tools/game")
         .join(relative);
     assert!(

@@ -1,0 +1,52 @@
+//! `mvprep shards`: training shards from recorded episodes.
+
+use std::process::ExitCode;
+
+use anyhow::Result;
+
+use mvdata_preprocess::episode::Wanted;
+use mvdata_preprocess::labels::LabelConfig;
+use mvdata_preprocess::prep::{self, PrepConfig};
+use mvdata_schemas::PhysicsLayout;
+
+use crate::cli::ShardsArgs;
+use crate::report::finish;
+
+pub fn run(a: ShardsArgs) -> Result<ExitCode> {
+    let c = a.common;
+    let config = PrepConfig {
+        filter: c.filter(),
+        jobs: c.jobs(),
+        inputs: c.inputs,
+        out: c.out,
+        max_frames: a.max_frames,
+        max_standing_share: a.max_standing_share,
+        val_fraction: a.val_fraction,
+        holdout: a.holdout,
+        labels: LabelConfig {
+            pred_len: a.pred_len,
+            wp_interval_s: a.wp_interval_s,
+            skip_first_s: a.skip_first_s,
+        },
+        layout: PhysicsLayout {
+            torque_points: a.torque_points,
+            gears: a.gears,
+            extended: a.extended_physics,
+        },
+        bounds_file: a.bounds,
+        shard_size_mb: a.shard_size_mb,
+        strict: c.strict,
+        wanted: Wanted {
+            depth: a.depth,
+            semantic: a.semantics,
+        },
+    };
+    let report = prep::run(&config)?;
+    let counts = format!(
+        "samples: train {}, val {}, holdout {}",
+        report.samples.get("train").unwrap_or(&0),
+        report.samples.get("val").unwrap_or(&0),
+        report.samples.get("holdout").unwrap_or(&0),
+    );
+    finish(c.json, &report, &report.out, &report.skipped, &counts)
+}
