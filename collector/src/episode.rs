@@ -9,7 +9,6 @@ use serde::{Deserialize, Serialize};
 use crate::record::RecordError;
 use mvdata_schemas::VehicleProfile;
 use mvdata_sim::STEP_LENGTH_S;
-use mvdata_sim::geometry::Vec2;
 use mvdata_sim::road_map::RoadMap;
 use mvdata_sim::route::EgoRoute;
 use mvdata_sim::scene::{EgoShape, NearbyVehicle, RouteSignalState};
@@ -137,7 +136,7 @@ pub fn run_episode(
     }
     let route = scene.route.clone();
     let start = scene.start_pose();
-    let mut vehicle = Vehicle::new(profile, [start.position.x, start.position.y], start.yaw_rad);
+    let mut vehicle = Vehicle::new(profile, start.position, start.yaw_rad);
     let mut driver = make_driver(&route, &scene.road_map);
     let mut tracker = RouteTracker::new();
     let mut monitor = InfractionMonitor::new(&route, e.length_m, e.width_m, config.limits);
@@ -147,7 +146,7 @@ pub fn run_episode(
         let readout_started = std::time::Instant::now();
         let time_s = step as f64 * STEP_LENGTH_S;
         let state = vehicle.state();
-        let position = Vec2::new(state.position_m[0], state.position_m[1]);
+        let position = state.position_m;
         let nearby = scene.nearby_vehicles(position, PERCEPTION_RADIUS_M)?;
         let signals = scene.route_signal_states()?;
         let lights = if driver.wants_lights(step) {
@@ -203,7 +202,7 @@ pub fn run_episode(
         let step_started = std::time::Instant::now();
         scene.step(
             Pose2 {
-                position: Vec2::new(next.position_m[0], next.position_m[1]),
+                position: next.position_m,
                 yaw_rad: next.yaw_rad,
             },
             next.speed_mps(),

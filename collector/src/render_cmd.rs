@@ -5,7 +5,6 @@ use std::path::Path;
 use anyhow::{Context, Result, bail};
 
 use mvdata_sim::Pose2;
-use mvdata_sim::geometry::Vec2;
 
 use crate::cli::RenderArgs;
 use crate::episode::{EpisodeConfig, Flow, run_episode};
@@ -46,7 +45,7 @@ pub fn render(args: &RenderArgs) -> Result<Vec<std::path::PathBuf>> {
                 return Ok(Flow::Continue);
             }
             let ego = Pose2 {
-                position: Vec2::new(view.state.position_m[0], view.state.position_m[1]),
+                position: view.state.position_m,
                 yaw_rad: view.state.yaw_rad,
             };
             let lights = scene.traffic_light_states()?;

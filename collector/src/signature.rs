@@ -74,7 +74,7 @@ impl SignatureTrace {
     pub fn on_step(&mut self, view: &StepView<'_>) {
         self.observe(
             view.state.speed_mps(),
-            view.state.accel_body_mps2[0],
+            view.state.accel_body_mps2.x,
             view.state.yaw_rate_rad_per_s,
             view.control.throttle,
             view.control.brake,

@@ -63,7 +63,7 @@ const STEP_S: f64 = 0.05;
 /// The best 1 s mean acceleration from rest at the throttle cap over windows that begin below
 /// `LAUNCH_BELOW_MPS` (as `signature.rs` measures launches), m/s².
 fn open_loop_launch_mps2(profile: &VehicleProfile) -> f64 {
-    let mut vehicle = Vehicle::new(profile, [0.0, 0.0], 0.0);
+    let mut vehicle = Vehicle::new(profile, crate::geometry::Vec2::new(0.0, 0.0), 0.0);
     let control = Control {
         throttle: THROTTLE_CAP,
         steer: 0.0,

@@ -86,14 +86,14 @@ impl Control {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct VehicleState {
     /// Box centre in the world (network) frame, m.
-    pub position_m: [f64; 2],
+    pub position_m: Vec2,
     /// Heading, radians counter-clockwise from +x.
     pub yaw_rad: f64,
     /// Velocity of the centre of mass in the body frame (x forward, y left), m/s.
-    pub velocity_body_mps: [f64; 2],
+    pub velocity_body_mps: Vec2,
     pub yaw_rate_rad_per_s: f64,
     /// Acceleration of the centre of mass in the body frame over the last step, m/s².
-    pub accel_body_mps2: [f64; 2],
+    pub accel_body_mps2: Vec2,
     /// Road-wheel angle of the front axle, rad.
     pub steer_angle_rad: f64,
     /// Current forward gear, 1-based.
@@ -104,7 +104,7 @@ pub struct VehicleState {
 impl VehicleState {
     /// Forward speed, m/s.
     pub fn speed_mps(&self) -> f64 {
-        self.velocity_body_mps[0]
+        self.velocity_body_mps.x
     }
 }
 
@@ -121,7 +121,7 @@ pub struct VehicleParams {
     pub max_road_wheel_angle_rad: f64,
     pub wheel_radius_m: f64,
     /// Centre of mass offset from the box centre, body frame, m.
-    pub cg_offset_m: [f64; 2],
+    pub cg_offset_m: Vec2,
     /// Four wheels at max brake torque as a force at the road, N.
     pub max_brake_force_n: f64,
     pub com_height_m: f64,
@@ -145,7 +145,7 @@ impl VehicleParams {
                 * ROAD_WHEEL_PER_STEER_SETTING)
                 .min(MAX_ROAD_WHEEL_ANGLE_RAD),
             wheel_radius_m: p.wheel_radius_m,
-            cg_offset_m: [cg_x, p.center_of_mass_m[1]],
+            cg_offset_m: Vec2::new(cg_x, p.center_of_mass_m[1]),
             max_brake_force_n: p.max_brake_force_n(),
             com_height_m: com_height_m(p),
             track_width_m: p.track_width_m,
@@ -174,15 +174,14 @@ pub struct Vehicle {
     shift_remaining_s: f64,
     since_upshift_s: f64,
     engine_rpm: f64,
-    accel_body: [f64; 2],
+    accel_body: Vec2,
 }
 
 impl Vehicle {
     /// A vehicle at rest at a box-centre pose, in first gear.
-    pub fn new(profile: &VehicleProfile, position_m: [f64; 2], yaw_rad: f64) -> Vehicle {
+    pub fn new(profile: &VehicleProfile, position_m: Vec2, yaw_rad: f64) -> Vehicle {
         let params = VehicleParams::from_profile(profile);
-        let cg =
-            Vec2::new(position_m[0], position_m[1]) + offset(params.cg_offset_m).rotated(yaw_rad);
+        let cg = position_m + params.cg_offset_m.rotated(yaw_rad);
         Vehicle {
             profile: profile.clone(),
             params,
@@ -196,7 +195,7 @@ impl Vehicle {
             shift_remaining_s: 0.0,
             since_upshift_s: SHIFT_HOLD_S,
             engine_rpm: IDLE_RPM,
-            accel_body: [0.0, 0.0],
+            accel_body: Vec2::new(0.0, 0.0),
         }
     }
 
@@ -220,11 +219,11 @@ impl Vehicle {
 
     /// Current state (box-centre pose).
     pub fn state(&self) -> VehicleState {
-        let centre = self.cg - offset(self.params.cg_offset_m).rotated(self.yaw);
+        let centre = self.cg - self.params.cg_offset_m.rotated(self.yaw);
         VehicleState {
-            position_m: [centre.x, centre.y],
+            position_m: centre,
             yaw_rad: self.yaw,
-            velocity_body_mps: [self.vx, self.vy],
+            velocity_body_mps: Vec2::new(self.vx, self.vy),
             yaw_rate_rad_per_s: self.yaw_rate,
             accel_body_mps2: self.accel_body,
             steer_angle_rad: self.steer_angle,
@@ -292,7 +291,7 @@ impl Vehicle {
         for _ in 0..substeps {
             self.substep(control, dt);
         }
-        self.accel_body = [(self.vx - vx0) / dt_s, (self.vy - vy0) / dt_s];
+        self.accel_body = Vec2::new((self.vx - vx0) / dt_s, (self.vy - vy0) / dt_s);
     }
 
     fn substep(&mut self, control: Control, dt: f64) {
@@ -378,9 +377,4 @@ impl Vehicle {
         self.cg = self.cg + velocity_world * dt;
         self.yaw = crate::geometry::wrap_angle(self.yaw + self.yaw_rate * dt);
     }
-}
-
-/// A body-frame offset `[forward, left]`, m, as a vector.
-fn offset(body_m: [f64; 2]) -> Vec2 {
-    Vec2::new(body_m[0], body_m[1])
 }

@@ -270,7 +270,7 @@ impl Expert {
     /// Pure pursuit from the rear axle: steer in [-1, 1] and the aim point.
     fn steer(&self, obs: &Observation<'_>) -> (f64, Vec2) {
         let s = obs.state;
-        let position = Vec2::new(s.position_m[0], s.position_m[1]);
+        let position = s.position_m;
         let (steer, aim, _) = self.pursuit(
             obs.route,
             position,
@@ -327,7 +327,7 @@ impl Expert {
     /// vehicle's wider swing included, not the lane's centre-line.
     fn pose_rollout(&self, obs: &Observation<'_>, rollout_s: &[f64]) -> Vec<Pose2> {
         let wheelbase = self.params.wheelbase_m;
-        let mut position = Vec2::new(obs.state.position_m[0], obs.state.position_m[1]);
+        let mut position = obs.state.position_m;
         let mut yaw = obs.state.yaw_rad;
         let mut index = obs.progress.index;
         let mut s_before = obs.progress.s_m;
@@ -520,7 +520,7 @@ impl Expert {
             return None;
         }
         let v = obs.state.speed_mps().max(0.0);
-        let ego_pos = Vec2::new(obs.state.position_m[0], obs.state.position_m[1]);
+        let ego_pos = obs.state.position_m;
         let heading = Vec2::from_heading(obs.state.yaw_rad);
         let length = self.profile.extent.length_m;
         let blocked = obs.nearby.iter().filter(|o| o.lane_id == target).any(|o| {
@@ -562,7 +562,7 @@ impl Expert {
         let side = offset(points[end].position).signum();
         let ego = OrientedBox::new(
             Pose2 {
-                position: Vec2::new(obs.state.position_m[0], obs.state.position_m[1]),
+                position: obs.state.position_m,
                 yaw_rad: obs.state.yaw_rad,
             },
             self.profile.extent.length_m,
@@ -632,7 +632,7 @@ impl Expert {
     /// The vehicles to forecast: within `radius_m`, and not behind the ego (vehicles behind
     /// follow it; they are theirs to avoid).
     fn forecast_others<'a>(&self, obs: &Observation<'a>, radius_m: f64) -> Vec<&'a NearbyVehicle> {
-        let ego_pos = Vec2::new(obs.state.position_m[0], obs.state.position_m[1]);
+        let ego_pos = obs.state.position_m;
         let heading = Vec2::from_heading(obs.state.yaw_rad);
         let length = self.profile.extent.length_m;
         obs.nearby
@@ -668,7 +668,7 @@ impl Expert {
         let rollout = self.ego_rollout(obs, steps, cruise);
         // Now: the ego where it is, with a margin ahead of its front bumper; then where its own
         // steering takes it.
-        let ego_pos = Vec2::new(obs.state.position_m[0], obs.state.position_m[1]);
+        let ego_pos = obs.state.position_m;
         let heading = Vec2::from_heading(obs.state.yaw_rad);
         let now = OrientedBox::new(
             Pose2 {

@@ -211,7 +211,7 @@ impl InfractionMonitor {
         if self.end.is_some() {
             return &self.events[first_new..];
         }
-        let position = Vec2::new(state.position_m[0], state.position_m[1]);
+        let position = state.position_m;
         let add = |events: &mut Vec<Infraction>, kind, other: Option<String>| {
             events.push(Infraction {
                 kind,
@@ -379,11 +379,11 @@ mod tests {
 
     fn ego_at(x_m: f64) -> (VehicleState, RouteProgress) {
         let state = VehicleState {
-            position_m: [x_m, 0.0],
+            position_m: Vec2::new(x_m, 0.0),
             yaw_rad: 0.0,
-            velocity_body_mps: [0.0, 0.0],
+            velocity_body_mps: Vec2::new(0.0, 0.0),
             yaw_rate_rad_per_s: 0.0,
-            accel_body_mps2: [0.0, 0.0],
+            accel_body_mps2: Vec2::new(0.0, 0.0),
             steer_angle_rad: 0.0,
             gear: 1,
             engine_rpm: 800.0,

@@ -168,7 +168,7 @@ impl Driver for PolicyDriver<'_> {
     fn drive(&mut self, obs: &Observation<'_>) -> Result<(Control, Plan), DriveError> {
         let s = obs.state;
         let ego = Pose2 {
-            position: Vec2::new(s.position_m[0], s.position_m[1]),
+            position: s.position_m,
             yaw_rad: s.yaw_rad,
         };
         // Updated every step, as the recorder's (it pops the points passed).

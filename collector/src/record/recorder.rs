@@ -168,7 +168,7 @@ impl Recorder {
         let t = ns(view.time_s);
         let s = view.state;
         let ego = Pose2 {
-            position: Vec2::new(s.position_m[0], s.position_m[1]),
+            position: s.position_m,
             yaw_rad: s.yaw_rad,
         };
         let route = view.route;
@@ -184,13 +184,13 @@ impl Recorder {
                 yaw_rad: s.yaw_rad,
                 speed_mps: s.speed_mps(),
                 velocity_ego_mps: Some(mv::Vec2 {
-                    x: s.velocity_body_mps[0],
-                    y: s.velocity_body_mps[1],
+                    x: s.velocity_body_mps.x,
+                    y: s.velocity_body_mps.y,
                 }),
                 yaw_rate_rad_per_s: s.yaw_rate_rad_per_s,
                 accel_ego_mps2: Some(mv::Vec2 {
-                    x: s.accel_body_mps2[0],
-                    y: s.accel_body_mps2[1],
+                    x: s.accel_body_mps2.x,
+                    y: s.accel_body_mps2.y,
                 }),
                 steer_angle_rad: s.steer_angle_rad,
                 gear: s.gear as u32,

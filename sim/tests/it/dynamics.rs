@@ -4,6 +4,7 @@
 
 use mvdata_schemas::{VehicleProfile, catalogue};
 use mvdata_sim::dynamics::{Control, Vehicle};
+use mvdata_sim::geometry::Vec2;
 
 const DT: f64 = 0.05;
 const FULL_THROTTLE: Control = Control {
@@ -18,7 +19,7 @@ fn profile(id: &str) -> &'static VehicleProfile {
 
 /// Seconds from rest to a speed at full throttle (None if not reached in 120 s).
 fn time_to(p: &VehicleProfile, speed_mps: f64) -> Option<f64> {
-    let mut v = Vehicle::new(p, [0.0, 0.0], 0.0);
+    let mut v = Vehicle::new(p, Vec2::new(0.0, 0.0), 0.0);
     (1..=2400).find_map(|i| {
         v.step(FULL_THROTTLE, DT);
         (v.state().speed_mps() >= speed_mps).then_some(i as f64 * DT)
@@ -76,7 +77,7 @@ fn predicted_top_speed(p: &VehicleProfile) -> f64 {
 #[test]
 fn top_speed_is_bounded_by_max_rpm_in_top_gear_or_by_drag() {
     for p in catalogue() {
-        let mut v = Vehicle::new(p, [0.0, 0.0], 0.0);
+        let mut v = Vehicle::new(p, Vec2::new(0.0, 0.0), 0.0);
         for _ in 0..(240.0 / DT) as usize {
             v.step(FULL_THROTTLE, DT);
         }
@@ -102,9 +103,9 @@ fn top_speed_is_bounded_by_max_rpm_in_top_gear_or_by_drag() {
 }
 
 fn braking_distance(p: &VehicleProfile, from_mps: f64) -> f64 {
-    let mut v = Vehicle::new(p, [0.0, 0.0], 0.0);
+    let mut v = Vehicle::new(p, Vec2::new(0.0, 0.0), 0.0);
     v.set_speed(from_mps);
-    let x0 = v.state().position_m[0];
+    let x0 = v.state().position_m.x;
     for _ in 0..4000 {
         if v.state().speed_mps() <= 0.0 {
             break;
@@ -119,7 +120,7 @@ fn braking_distance(p: &VehicleProfile, from_mps: f64) -> f64 {
         );
     }
     assert_eq!(v.state().speed_mps(), 0.0, "{} never stopped", p.id);
-    v.state().position_m[0] - x0
+    v.state().position_m.x - x0
 }
 
 #[test]
@@ -127,7 +128,7 @@ fn braking_distance_grows_with_mass_over_brake_torque() {
     let from = 50.0 / 3.6;
     for p in catalogue() {
         let d = braking_distance(p, from);
-        let decel = Vehicle::new(p, [0.0, 0.0], 0.0)
+        let decel = Vehicle::new(p, Vec2::new(0.0, 0.0), 0.0)
             .params
             .max_brake_decel_mps2();
         let ideal = from * from / (2.0 * decel);
@@ -147,7 +148,7 @@ fn braking_distance_grows_with_mass_over_brake_torque() {
 #[test]
 fn low_speed_turning_radius_matches_wheelbase_and_steer_angle() {
     for p in catalogue() {
-        let mut v = Vehicle::new(p, [0.0, 0.0], 0.0);
+        let mut v = Vehicle::new(p, Vec2::new(0.0, 0.0), 0.0);
         v.set_speed(2.0);
         let (mut min, mut max) = ([f64::MAX; 2], [f64::MIN; 2]);
         for i in 0..1600 {
@@ -164,10 +165,10 @@ fn low_speed_turning_radius_matches_wheelbase_and_steer_angle() {
             if i > 200 {
                 // The rear axle's centre runs on a circle of radius wheelbase / tan(delta).
                 let s = v.state();
-                let back = v.params.cg_to_rear_m - v.params.cg_offset_m[0];
+                let back = v.params.cg_to_rear_m - v.params.cg_offset_m.x;
                 let rear = [
-                    s.position_m[0] - back * s.yaw_rad.cos(),
-                    s.position_m[1] - back * s.yaw_rad.sin(),
+                    s.position_m.x - back * s.yaw_rad.cos(),
+                    s.position_m.y - back * s.yaw_rad.sin(),
                 ];
                 for k in 0..2 {
                     min[k] = f64::min(min[k], rear[k]);
@@ -193,7 +194,7 @@ fn low_speed_turning_radius_matches_wheelbase_and_steer_angle() {
 fn same_inputs_same_states_and_bad_inputs_are_safe() {
     let p = profile("vehicle.audi.tt");
     let run = |control: Control| {
-        let mut v = Vehicle::new(p, [10.0, -3.0], 0.7);
+        let mut v = Vehicle::new(p, Vec2::new(10.0, -3.0), 0.7);
         for i in 0..400 {
             let steer = (i as f64 * 0.05).sin() * control.steer;
             v.step(Control { steer, ..control }, DT);
@@ -218,7 +219,7 @@ fn same_inputs_same_states_and_bad_inputs_are_safe() {
         steer: f64::INFINITY,
         brake: -3.0,
     });
-    assert!(bad.position_m.iter().all(|x| x.is_finite()));
+    assert!(bad.position_m.x.is_finite() && bad.position_m.y.is_finite());
     assert_eq!(
         bad.speed_mps(),
         0.0,
@@ -229,7 +230,7 @@ fn same_inputs_same_states_and_bad_inputs_are_safe() {
 #[test]
 fn gearbox_shifts_up_through_the_gears() {
     let p = profile("vehicle.mercedes.coupe");
-    let mut v = Vehicle::new(p, [0.0, 0.0], 0.0);
+    let mut v = Vehicle::new(p, Vec2::new(0.0, 0.0), 0.0);
     let mut gears = vec![v.state().gear];
     for _ in 0..1200 {
         v.step(FULL_THROTTLE, DT);

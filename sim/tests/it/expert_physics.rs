@@ -85,14 +85,14 @@ fn drive(
     seconds: f64,
 ) -> Vec<Step> {
     let start = &route.points[0];
-    let mut vehicle = Vehicle::new(profile, [start.position.x, start.position.y], start.yaw_rad);
+    let mut vehicle = Vehicle::new(profile, start.position, start.yaw_rad);
     vehicle.set_speed(speed_mps);
     let mut expert = Expert::new(profile, route, ExpertRules::default());
     let mut tracker = RouteTracker::new();
     let mut steps = Vec::new();
     for _ in 0..(seconds / DT_S) as usize {
         let state = vehicle.state();
-        let position = Vec2::new(state.position_m[0], state.position_m[1]);
+        let position = state.position_m;
         let progress = tracker.update(route, position);
         if progress.s_m > route.length_m() - 2.0 {
             break;
@@ -125,7 +125,7 @@ fn drive(
 fn the_same_throttle_accelerates_different_profiles_differently() {
     let speed_after = |id: &str, seconds: f64| {
         let p = profile(id);
-        let mut v = Vehicle::new(&p, [0.0, 0.0], 0.0);
+        let mut v = Vehicle::new(&p, Vec2::new(0.0, 0.0), 0.0);
         let half = Control {
             throttle: 0.5,
             steer: 0.0,
@@ -342,14 +342,14 @@ fn lane_change_with_company(seconds: f64) -> (f64, f64) {
     let route = lane_change_route();
     let p = profile("vehicle.lincoln.mkz_2017");
     let start = &route.points[0];
-    let mut vehicle = Vehicle::new(&p, [start.position.x, start.position.y], start.yaw_rad);
+    let mut vehicle = Vehicle::new(&p, start.position, start.yaw_rad);
     vehicle.set_speed(8.0);
     let mut expert = Expert::new(&p, &route, ExpertRules::default());
     let mut tracker = RouteTracker::new();
     let (mut y_with_company, mut y_last) = (0.0_f64, 0.0);
     for step in 0..(60.0 / DT_S) as usize {
         let state = vehicle.state();
-        let position = Vec2::new(state.position_m[0], state.position_m[1]);
+        let position = state.position_m;
         let progress = tracker.update(&route, position);
         if progress.s_m > route.length_m() - 2.0 {
             break;
@@ -421,14 +421,14 @@ fn clearance_from_car_inside_turn(id: &str, radius_m: f64, inside_m: f64) -> (bo
     let other = car("other_0", other_pose, 0.0);
     let other_box = OrientedBox::new(other_pose, other.length_m, other.width_m);
     let start = &route.points[0];
-    let mut vehicle = Vehicle::new(&p, [start.position.x, start.position.y], start.yaw_rad);
+    let mut vehicle = Vehicle::new(&p, start.position, start.yaw_rad);
     vehicle.set_speed(5.0);
     let mut expert = Expert::new(&p, &route, ExpertRules::default());
     let mut tracker = RouteTracker::new();
     let (mut touched, mut finished) = (false, false);
     for _ in 0..(60.0 / DT_S) as usize {
         let state = vehicle.state();
-        let position = Vec2::new(state.position_m[0], state.position_m[1]);
+        let position = state.position_m;
         let progress = tracker.update(&route, position);
         if progress.s_m > route.length_m() - 2.0 {
             finished = true;
