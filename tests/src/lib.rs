@@ -1,5 +1,5 @@
-//! Helpers shared by the end-to-end tests (the tests live in `tests/it/`): locating and
-//! building the workspace's binaries.
+//! Helpers shared by the end-to-end tests (the tests live in `tests/it/`): finding the
+//! workspace's binaries, running `mvcollect` and `mvprep`, short collections.
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -25,39 +25,74 @@ pub fn without_test_process_env(command: &mut Command) -> &mut Command {
     command
 }
 
-/// Path to a workspace binary of the same profile as this test, built first if needed.
+/// Path to a workspace binary of the same profile as this test.
 ///
-/// The workspace's binaries are built once per test process, as `cargo build --workspace
-/// --bins` with this build's features (`--all-features` when the Rerun tests are on, as
-/// scripts/test.sh builds): the same dependency builds as the test build, so nothing is
-/// compiled again, and never a stale binary.
+/// `cargo test --workspace` (scripts/test.sh) builds every binary first, with the test build's
+/// features, because the collector's and preprocess's own integration tests need theirs; this
+/// only finds it. A binary older than the sources it is built from is refused with the command
+/// that rebuilds it, so a test never runs a stale one.
 pub fn binary(package: &str, name: &str) -> PathBuf {
-    static BUILT: std::sync::OnceLock<()> = std::sync::OnceLock::new();
     let release = !cfg!(debug_assertions);
-    BUILT.get_or_init(|| {
-        let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
-        let mut build = Command::new(cargo);
-        build
-            .current_dir(workspace_root())
-            .args(["build", "--quiet", "--workspace", "--bins"]);
-        without_test_process_env(&mut build);
-        if cfg!(feature = "rerun") {
-            build.arg("--all-features");
-        }
-        if release {
-            build.arg("--release");
-        }
-        let status = build.status().expect("running cargo build");
-        assert!(status.success(), "cargo build --workspace --bins failed");
-    });
     let target = std::env::var_os("CARGO_TARGET_DIR")
         .map(PathBuf::from)
         .unwrap_or_else(|| workspace_root().join("target"));
     let path = target
         .join(if release { "release" } else { "debug" })
         .join(name);
-    assert!(path.is_file(), "{package} has no binary {}", path.display());
+    let rebuild = format!(
+        "cargo build --workspace --bins --all-features{}",
+        if release { " --release" } else { "" }
+    );
+    let built = std::fs::metadata(&path)
+        .and_then(|m| m.modified())
+        .unwrap_or_else(|_| {
+            panic!(
+                "{package} has no binary {} (run `{rebuild}`, or the whole test suite)",
+                path.display()
+            )
+        });
+    let sources: &[&str] = match package {
+        "mvdata-preprocess" => &["publish", "schemas", "preprocess"],
+        _ => &["publish", "schemas", "sim", "traffic", "collector"],
+    };
+    let newest = newest_source(sources);
+    assert!(
+        built >= newest,
+        "{} is older than the workspace's sources: run `{rebuild}` (or the whole test suite)",
+        path.display()
+    );
     path
+}
+
+/// The newest modification time of the sources in these crates' folders.
+fn newest_source(crates: &[&str]) -> std::time::SystemTime {
+    fn walk(dir: &Path, newest: &mut std::time::SystemTime) {
+        let Ok(entries) = std::fs::read_dir(dir) else {
+            return;
+        };
+        for entry in entries.flatten() {
+            let path = entry.path();
+            if path.is_dir() {
+                if path
+                    .file_name()
+                    .is_some_and(|n| !["tests", "examples", "target"].iter().any(|x| n == *x))
+                {
+                    walk(&path, newest);
+                }
+            } else if path
+                .extension()
+                .is_some_and(|e| e == "rs" || e == "toml" || e == "proto" || e == "cpp" || e == "h")
+                && let Ok(modified) = entry.metadata().and_then(|m| m.modified())
+            {
+                *newest = (*newest).max(modified);
+            }
+        }
+    }
+    let mut newest = std::time::SystemTime::UNIX_EPOCH;
+    for krate in crates {
+        walk(&workspace_root().join(krate), &mut newest);
+    }
+    newest
 }
 
 /// Runs a command to its end and asserts that it succeeded (the assertion shows its stderr);

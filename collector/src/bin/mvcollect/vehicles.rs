@@ -1,0 +1,31 @@
+//! `mvcollect vehicles`: list a vehicle set, or check a vehicle file.
+
+use std::io::Write;
+use std::process::ExitCode;
+
+use anyhow::{Context, Result};
+
+use mvdata_collector::cli::VehiclesArgs;
+use mvdata_collector::vehicles_cmd;
+
+pub fn run(args: VehiclesArgs) -> Result<ExitCode> {
+    let layout = args.layout.into();
+    if let Some(path) = &args.check {
+        let ok = vehicles_cmd::check_file(path, layout)?;
+        return Ok(if ok {
+            ExitCode::SUCCESS
+        } else {
+            ExitCode::from(1)
+        });
+    }
+    let profiles = args.vehicle_set.resolve()?;
+    let mut stdout = std::io::stdout().lock();
+    if args.json {
+        let listing = vehicles_cmd::listing(&args.vehicle_set, &profiles, layout)?;
+        serde_json::to_writer_pretty(&mut stdout, &listing)?;
+        writeln!(stdout)?;
+    } else {
+        vehicles_cmd::write_table(&mut stdout, &profiles).context("writing the table")?;
+    }
+    Ok(ExitCode::SUCCESS)
+}
