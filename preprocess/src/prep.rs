@@ -17,7 +17,7 @@ use crate::batch::{Skipped, pool};
 use crate::decode::PhysicsError;
 use crate::index::{
     BalanceIndex, DatasetIndex, DatasetStats, FORMAT, LabelsIndex, MinMax, PhysicsIndex,
-    SampleStats, SplitIndex, SplitStats, write_json,
+    SampleStats, Split, SplitIndex, SplitStats, write_json,
 };
 
 use crate::episode::{EpisodeError, Wanted, stream_episode};
@@ -327,11 +327,11 @@ pub fn run(config: &PrepConfig) -> Result<PrepReport> {
     };
     let split_of = |s: &Selected| {
         if is_holdout(&s.vehicle) {
-            "holdout"
+            Split::Holdout
         } else if unit_hash(&s.episode) < config.val_fraction {
-            "val"
+            Split::Val
         } else {
-            "train"
+            Split::Train
         }
     };
     let names = config.layout.names();
@@ -415,7 +415,7 @@ fn write_dataset(
     config: &PrepConfig,
     root: &Path,
     episodes: &[(Selected, String)],
-    split_of: &dyn Fn(&Selected) -> &'static str,
+    split_of: &dyn Fn(&Selected) -> Split,
     vehicles: &BTreeMap<String, VehiclePhysics>,
     bounds: &Bounds,
     skipped: &mut Vec<Skipped>,
@@ -431,12 +431,12 @@ fn write_dataset(
     let mut index_splits = BTreeMap::new();
     let mut stats_splits = BTreeMap::new();
     let mut input_bytes = 0u64;
-    for split in ["train", "val", "holdout"] {
+    for split in Split::ALL {
         let of_split: Vec<&(Selected, String)> = episodes
             .iter()
             .filter(|(e, _)| split_of(e) == split)
             .collect();
-        let mut writer = ShardWriter::new(root, split, max_bytes)?;
+        let mut writer = ShardWriter::new(root, split.as_str(), max_bytes)?;
         let mut per_vehicle: BTreeMap<String, EpisodeStats> = BTreeMap::new();
         let mut frames_left: BTreeMap<&str, usize> = BTreeMap::new();
         let mut used_episodes = 0;
@@ -498,7 +498,7 @@ fn write_dataset(
             all.merge(s);
         }
         index_splits.insert(
-            split.to_owned(),
+            split.as_str().to_owned(),
             SplitIndex {
                 samples: total,
                 episodes: used_episodes,
@@ -507,7 +507,7 @@ fn write_dataset(
             },
         );
         stats_splits.insert(
-            split.to_owned(),
+            split.as_str().to_owned(),
             SplitStats {
                 all: all.summary(),
                 physics_values_outside_0_1: all.physics_outside,

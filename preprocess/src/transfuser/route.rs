@@ -106,7 +106,7 @@ const REQUIRED: [(Topic, &str); 4] = [
     (Topic::LidarPoints, "point cloud"),
     (
         Topic::BevSemantic,
-        "BEV semantic label (/bev/semantic: episodes recorded before it cannot be exported)",
+        "BEV semantic label (episodes recorded before it cannot be exported)",
     ),
 ];
 /// The augmented camera's topics (all or none per episode: without them the front camera's
@@ -271,7 +271,7 @@ pub fn export_route(path: &Path, dir: &Path) -> Result<RouteExport, ExportError>
         for (topic, what) in REQUIRED {
             if slot_of(topic).is_none_or(|slot| !done[slot]) {
                 return Err(ExportError::Content(format!(
-                    "sensor frame {k} has no {what}"
+                    "sensor frame {k} has no {what} on {topic}"
                 )));
             }
         }

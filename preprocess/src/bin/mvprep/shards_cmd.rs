@@ -5,6 +5,7 @@ use std::process::ExitCode;
 use anyhow::Result;
 
 use mvdata_preprocess::episode::Wanted;
+use mvdata_preprocess::index::Split;
 use mvdata_preprocess::labels::LabelConfig;
 use mvdata_preprocess::prep::{self, PrepConfig};
 use mvdata_schemas::PhysicsLayout;
@@ -44,9 +45,9 @@ pub fn run(a: ShardsArgs) -> Result<ExitCode> {
     let report = prep::run(&config)?;
     let counts = format!(
         "samples: train {}, val {}, holdout {}",
-        report.samples.get("train").unwrap_or(&0),
-        report.samples.get("val").unwrap_or(&0),
-        report.samples.get("holdout").unwrap_or(&0),
+        report.samples.get(Split::Train.as_str()).unwrap_or(&0),
+        report.samples.get(Split::Val.as_str()).unwrap_or(&0),
+        report.samples.get(Split::Holdout.as_str()).unwrap_or(&0),
     );
     finish(c.json, &report, &report.out, &report.skipped, &counts)
 }
