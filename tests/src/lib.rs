@@ -256,3 +256,38 @@ pub fn sumo_home() -> PathBuf {
     ));
     PathBuf::from(String::from_utf8(out.stdout).unwrap().trim())
 }
+
+/// Compares `text` with the reviewed snapshot `dir/NAME.txt`; `MVDATA_UPDATE_SNAPSHOTS=1`
+/// writes it instead. A change to what users read (a `--help`, a summary table) then shows in
+/// review as a change to the snapshot.
+pub fn check_snapshot(dir: &Path, name: &str, text: &str) {
+    let path = dir.join(format!("{name}.txt"));
+    if std::env::var_os("MVDATA_UPDATE_SNAPSHOTS").is_some() {
+        std::fs::create_dir_all(dir).expect("creating the snapshot directory");
+        std::fs::write(&path, text).expect("writing the snapshot");
+        return;
+    }
+    let expected = std::fs::read_to_string(&path).unwrap_or_else(|e| {
+        panic!(
+            "{}: {e} (MVDATA_UPDATE_SNAPSHOTS=1 writes it)",
+            path.display()
+        )
+    });
+    assert!(
+        expected == text,
+        "{} differs (MVDATA_UPDATE_SNAPSHOTS=1 rewrites it):\n--- expected\n{expected}\n--- got\n{text}",
+        path.display()
+    );
+}
+
+/// The subcommands a clap help text lists under `Commands:` (without `help`).
+pub fn subcommands(help: &str) -> Vec<String> {
+    help.lines()
+        .skip_while(|l| !l.starts_with("Commands:"))
+        .skip(1)
+        .take_while(|l| l.starts_with("  "))
+        .filter_map(|l| l.split_whitespace().next())
+        .filter(|c| *c != "help")
+        .map(str::to_owned)
+        .collect()
+}

@@ -3,34 +3,16 @@
 //! review as a change to `tests/snapshots/`; `MVDATA_UPDATE_SNAPSHOTS=1 cargo test` rewrites
 //! them.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::Command;
 
 use mvdata_collector::collect::manifest::ManifestEntry;
 use mvdata_collector::episode::EpisodeSummary;
 use mvdata_collector::policy::worker::PolicyResult;
+use mvdata_tests::{check_snapshot, subcommands};
 
-/// Compares `text` with the snapshot `name` (or writes it when updating).
-pub fn check_snapshot(dir: &str, name: &str, text: &str) {
-    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join(dir)
-        .join(format!("{name}.txt"));
-    if std::env::var_os("MVDATA_UPDATE_SNAPSHOTS").is_some() {
-        std::fs::create_dir_all(path.parent().unwrap()).unwrap();
-        std::fs::write(&path, text).unwrap();
-        return;
-    }
-    let expected = std::fs::read_to_string(&path).unwrap_or_else(|e| {
-        panic!(
-            "{}: {e} (MVDATA_UPDATE_SNAPSHOTS=1 writes it)",
-            path.display()
-        )
-    });
-    assert!(
-        expected == text,
-        "{} differs (MVDATA_UPDATE_SNAPSHOTS=1 rewrites it):\n--- expected\n{expected}\n--- got\n{text}",
-        path.display()
-    );
+fn snapshots() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/snapshots")
 }
 
 /// The help of `mvcollect ARGS --help`.
@@ -44,18 +26,6 @@ fn help(args: &[&str]) -> String {
     String::from_utf8(out.stdout).unwrap()
 }
 
-/// The subcommands a help text lists under `Commands:`.
-pub fn subcommands(help: &str) -> Vec<String> {
-    help.lines()
-        .skip_while(|l| !l.starts_with("Commands:"))
-        .skip(1)
-        .take_while(|l| l.starts_with("  "))
-        .filter_map(|l| l.split_whitespace().next())
-        .filter(|c| *c != "help")
-        .map(str::to_owned)
-        .collect()
-}
-
 #[test]
 fn every_help_text_is_as_reviewed() {
     let top = help(&[]);
@@ -64,10 +34,10 @@ fn every_help_text_is_as_reviewed() {
         commands.len() >= 7 && commands.iter().any(|c| c == "evaluate"),
         "{commands:?}"
     );
-    check_snapshot("tests/snapshots", "mvcollect", &top);
+    check_snapshot(&snapshots(), "mvcollect", &top);
     for command in &commands {
         check_snapshot(
-            "tests/snapshots",
+            &snapshots(),
             &format!("mvcollect-{command}"),
             &help(&[command]),
         );
@@ -119,7 +89,7 @@ fn the_summary_tables_are_as_reviewed() {
     let mut collected = Vec::new();
     mvdata_collector::collect::scheduler::write_table(&mut collected, &entries).unwrap();
     check_snapshot(
-        "tests/snapshots",
+        &snapshots(),
         "table-collect",
         &String::from_utf8(collected).unwrap(),
     );
@@ -137,7 +107,7 @@ fn the_summary_tables_are_as_reviewed() {
     let mut evaluated = Vec::new();
     mvdata_collector::evaluate_cmd::write_table(&mut evaluated, &summaries).unwrap();
     check_snapshot(
-        "tests/snapshots",
+        &snapshots(),
         "table-evaluate",
         &String::from_utf8(evaluated).unwrap(),
     );
@@ -169,7 +139,7 @@ fn the_summary_tables_are_as_reviewed() {
     let mut policy = Vec::new();
     mvdata_collector::policy::report::write_table(&mut policy, &results).unwrap();
     check_snapshot(
-        "tests/snapshots",
+        &snapshots(),
         "table-policy",
         &String::from_utf8(policy).unwrap(),
     );
