@@ -280,6 +280,21 @@ pub fn check_snapshot(dir: &Path, name: &str, text: &str) {
     );
 }
 
+/// What `EXE ARGS --help` prints.
+pub fn help_of(exe: &Path, args: &[&str]) -> String {
+    let out = Command::new(exe)
+        .args(args)
+        .arg("--help")
+        .output()
+        .unwrap_or_else(|e| panic!("running {}: {e}", exe.display()));
+    assert!(
+        out.status.success(),
+        "{} {args:?} --help failed",
+        exe.display()
+    );
+    String::from_utf8(out.stdout).expect("help is text")
+}
+
 /// The subcommands a clap help text lists under `Commands:` (without `help`).
 pub fn subcommands(help: &str) -> Vec<String> {
     help.lines()

@@ -4,26 +4,18 @@
 //! them.
 
 use std::path::{Path, PathBuf};
-use std::process::Command;
 
 use mvdata_collector::collect::manifest::ManifestEntry;
 use mvdata_collector::episode::EpisodeSummary;
 use mvdata_collector::policy::worker::PolicyResult;
-use mvdata_tests::{check_snapshot, subcommands};
+use mvdata_tests::{check_snapshot, help_of, subcommands};
 
 fn snapshots() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/snapshots")
 }
 
-/// The help of `mvcollect ARGS --help`.
 fn help(args: &[&str]) -> String {
-    let out = Command::new(env!("CARGO_BIN_EXE_mvcollect"))
-        .args(args)
-        .arg("--help")
-        .output()
-        .unwrap();
-    assert!(out.status.success(), "{args:?} --help failed");
-    String::from_utf8(out.stdout).unwrap()
+    help_of(Path::new(env!("CARGO_BIN_EXE_mvcollect")), args)
 }
 
 #[test]

@@ -1,19 +1,12 @@
 //! Snapshots of every `--help` of `mvprep` (`tests/snapshots/`); a change to one shows in
 //! review. `MVDATA_UPDATE_SNAPSHOTS=1 cargo test` rewrites them.
 
-use std::path::PathBuf;
-use std::process::Command;
+use std::path::{Path, PathBuf};
 
-use mvdata_tests::{check_snapshot, subcommands};
+use mvdata_tests::{check_snapshot, help_of, subcommands};
 
 fn help(args: &[&str]) -> String {
-    let out = Command::new(env!("CARGO_BIN_EXE_mvprep"))
-        .args(args)
-        .arg("--help")
-        .output()
-        .unwrap();
-    assert!(out.status.success(), "{args:?} --help failed");
-    String::from_utf8(out.stdout).unwrap()
+    help_of(Path::new(env!("CARGO_BIN_EXE_mvprep")), args)
 }
 
 #[test]
