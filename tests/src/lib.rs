@@ -43,56 +43,40 @@ pub fn binary(package: &str, name: &str) -> PathBuf {
         "cargo build --workspace --bins --all-features{}",
         if release { " --release" } else { "" }
     );
-    let built = std::fs::metadata(&path)
-        .and_then(|m| m.modified())
-        .unwrap_or_else(|_| {
-            panic!(
-                "{package} has no binary {} (run `{rebuild}`, or the whole test suite)",
-                path.display()
-            )
-        });
-    let sources: &[&str] = match package {
-        "mvdata-preprocess" => &["publish", "schemas", "preprocess"],
-        _ => &["publish", "schemas", "sim", "traffic", "collector"],
-    };
-    let newest = newest_source(sources);
     assert!(
-        built >= newest,
-        "{} is older than the workspace's sources: run `{rebuild}` (or the whole test suite)",
+        path.is_file(),
+        "{package} has no binary {} (run `{rebuild}`, or the whole test suite)",
         path.display()
     );
+    if let Some(newer) = newer_source(&path) {
+        panic!(
+            "{} is older than {} (the sources cargo built it from): run `{rebuild}` (or the whole test suite)",
+            path.display(),
+            newer.display()
+        );
+    }
     path
 }
 
-/// The newest modification time of the sources in these crates' folders.
-fn newest_source(crates: &[&str]) -> std::time::SystemTime {
-    fn walk(dir: &Path, newest: &mut std::time::SystemTime) {
-        let Ok(entries) = std::fs::read_dir(dir) else {
-            return;
-        };
-        for entry in entries.flatten() {
-            let path = entry.path();
-            if path.is_dir() {
-                if path
-                    .file_name()
-                    .is_some_and(|n| !["tests", "examples", "target"].iter().any(|x| n == *x))
-                {
-                    walk(&path, newest);
-                }
-            } else if path
-                .extension()
-                .is_some_and(|e| e == "rs" || e == "toml" || e == "proto" || e == "cpp" || e == "h")
-                && let Ok(modified) = entry.metadata().and_then(|m| m.modified())
-            {
-                *newest = (*newest).max(modified);
-            }
-        }
-    }
-    let mut newest = std::time::SystemTime::UNIX_EPOCH;
-    for krate in crates {
-        walk(&workspace_root().join(krate), &mut newest);
-    }
-    newest
+/// A source file newer than the binary at `path`, from the dep-info file cargo writes next to
+/// it (`NAME.d`: every file the binary was built from, as cargo's own freshness check uses).
+fn newer_source(path: &Path) -> Option<PathBuf> {
+    let built = std::fs::metadata(path).and_then(|m| m.modified()).ok()?;
+    let mut dep_info = path.as_os_str().to_owned();
+    dep_info.push(".d");
+    let text = std::fs::read_to_string(&dep_info)
+        .unwrap_or_else(|e| panic!("{}: {e}", Path::new(&dep_info).display()));
+    let (_, sources) = text.split_once(": ")?;
+    // Spaces inside a path are escaped as `\ `.
+    let sources = sources.replace("\\ ", "\u{0}");
+    sources
+        .split_whitespace()
+        .map(|s| PathBuf::from(s.replace('\u{0}', " ")))
+        .find(|source| {
+            std::fs::metadata(source)
+                .and_then(|m| m.modified())
+                .is_ok_and(|modified| modified > built)
+        })
 }
 
 /// Runs a command to its end and asserts that it succeeded (the assertion shows its stderr);
