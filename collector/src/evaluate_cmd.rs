@@ -63,7 +63,9 @@ pub fn evaluate_traced(
     let mut trace = SignatureTrace::default();
     let (summary, _) = run_episode(
         &config,
-        &mut |r, _| Box::new(Expert::new(profile, r, ExpertRules::default())),
+        &mut |r, map| {
+            Box::new(Expert::new(profile, r, ExpertRules::default()).with_road_map(r, map))
+        },
         None,
         &mut |view, _| {
             trace.on_step(view);

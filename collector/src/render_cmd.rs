@@ -34,7 +34,9 @@ pub fn render(args: &RenderArgs) -> Result<Vec<std::path::PathBuf>> {
     let capture_step = (args.after_s / mvdata_sim::STEP_LENGTH_S).round() as u64;
     run_episode(
         &config,
-        &mut |route, _| Box::new(Expert::new(&profile, route, ExpertRules::default())),
+        &mut |route, map| {
+            Box::new(Expert::new(&profile, route, ExpertRules::default()).with_road_map(route, map))
+        },
         None,
         &mut |view, scene| {
             let rig = rig.get_or_insert_with(|| SensorRig {

@@ -16,12 +16,13 @@
 //! - Lane changes: the route's changes wait for a gap in the lane they go into.
 //! - The target speed goes to `controller::SpeedController` (throttle capped at 0.75).
 
-use std::collections::BTreeMap;
+use std::collections::{BTreeMap, BTreeSet};
 
 use serde::{Deserialize, Serialize};
 
 use crate::Pose2;
 use crate::geometry::{Vec2, wrap_angle};
+use crate::road_map::RoadMap;
 use crate::route::{EgoRoute, LANE_CHANGE_BLEND_START, RoadOption, RoutePoint};
 use crate::scene::{LightState, NearbyVehicle, RouteSignalState};
 use mvdata_schemas::VehicleProfile;
@@ -37,6 +38,12 @@ use crate::route_tracker::{RouteProgress, project};
 const LANE_CHANGE_MIN_GAP_M: f64 = 3.0;
 const LANE_CHANGE_HEADWAY_S: f64 = 1.0;
 const LANE_CHANGE_CLOSING_S: f64 = 2.0;
+/// How far upstream of a lane change's target lane the vehicles behind are watched (through
+/// the lanes and junction lanes that lead into it), m: a highway's cars behind a ramp that
+/// merges into it are still on the edge before.
+const UPSTREAM_WATCH_M: f64 = 150.0;
+/// ... and heading within this of the ego's heading, rad.
+const UPSTREAM_HEADING_RAD: f64 = 0.6;
 /// A lane change is committed once a corner of the ego is within this of the boundary of its
 /// lane (toward the lane it changes into), m.
 const LANE_CHANGE_COMMIT_MARGIN_M: f64 = 0.1;
@@ -207,6 +214,9 @@ pub struct Expert {
     /// near the line and run the red).
     stopping: Vec<f64>,
     controller: SpeedController,
+    /// The lanes leading into each lane change's target lane, within `UPSTREAM_WATCH_M`
+    /// (from the road map; empty without one).
+    upstream: BTreeMap<String, BTreeSet<String>>,
 }
 
 /// The deceleration a vehicle brakes with for ordinary stops, m/s²: a fixed share of its
@@ -239,7 +249,16 @@ impl Expert {
             committed: Vec::new(),
             stopping: Vec::new(),
             controller: SpeedController::new(),
+            upstream: BTreeMap::new(),
         }
+    }
+
+    /// The expert with the road map's lanes upstream of its route's lane changes: it then
+    /// waits for vehicles coming from behind in them too, not only for those already in the
+    /// target lane.
+    pub fn with_road_map(mut self, route: &EgoRoute, map: &RoadMap) -> Expert {
+        self.upstream = upstream_of_lane_changes(route, map, UPSTREAM_WATCH_M);
+        self
     }
 
     /// The lateral-acceleration limit the expert plans turns with, m/s².
@@ -523,7 +542,18 @@ impl Expert {
         let ego_pos = obs.state.position_m;
         let heading = Vec2::from_heading(obs.state.yaw_rad);
         let length = self.profile.extent.length_m;
-        let blocked = obs.nearby.iter().filter(|o| o.lane_id == target).any(|o| {
+        let upstream = self.upstream.get(target);
+        // A vehicle on a lane into the target lane counts when it comes from behind the way the
+        // ego goes (not one waiting at a side road into a roundabout's lane).
+        let in_target_lane = |o: &&NearbyVehicle| {
+            let rel = o.pose.position - ego_pos;
+            let behind = rel.x * heading.x + rel.y * heading.y < 0.0;
+            o.lane_id == target
+                || (behind
+                    && wrap_angle(o.pose.yaw_rad - obs.state.yaw_rad).abs() < UPSTREAM_HEADING_RAD
+                    && upstream.is_some_and(|u| u.contains(&o.lane_id)))
+        };
+        let blocked = obs.nearby.iter().filter(in_target_lane).any(|o| {
             let rel = o.pose.position - ego_pos;
             let along = rel.x * heading.x + rel.y * heading.y;
             let clear = along.abs() - (length + o.length_m) / 2.0;
@@ -816,5 +846,155 @@ impl Driver for Expert {
             policy: None,
         };
         Ok((control, plan))
+    }
+}
+
+/// The target lane of each of the route's lane changes, with the lanes (and junction lanes)
+/// that lead into it within `within_m` of its start.
+fn upstream_of_lane_changes(
+    route: &EgoRoute,
+    map: &RoadMap,
+    within_m: f64,
+) -> BTreeMap<String, BTreeSet<String>> {
+    // Lane -> the lanes that lead into it (a connection's junction lane in between).
+    let mut into: BTreeMap<&str, Vec<&str>> = BTreeMap::new();
+    for lane in &map.lanes {
+        for link in &lane.links {
+            if link.via_lane.is_empty() {
+                into.entry(link.to_lane.as_str())
+                    .or_default()
+                    .push(&lane.id);
+            } else {
+                into.entry(link.to_lane.as_str())
+                    .or_default()
+                    .push(&link.via_lane);
+                into.entry(link.via_lane.as_str())
+                    .or_default()
+                    .push(&lane.id);
+            }
+        }
+    }
+    let is_change = |p: &RoutePoint| {
+        matches!(
+            p.option,
+            RoadOption::ChangeLaneLeft | RoadOption::ChangeLaneRight
+        )
+    };
+    let points = &route.points;
+    // The route's own lanes are not watched: who follows the ego there is behind it already.
+    let own: BTreeSet<&str> = points.iter().map(|p| p.lane_id.as_str()).collect();
+    let mut targets = BTreeSet::new();
+    for (i, p) in points.iter().enumerate() {
+        let last_of_change = is_change(p) && points.get(i + 1).is_none_or(|n| !is_change(n));
+        if last_of_change {
+            targets.insert(p.lane_id.clone());
+        }
+    }
+    targets
+        .into_iter()
+        .map(|target| {
+            // Walk upstream, each lane entered at the distance of its end from the target's start.
+            let mut found = BTreeSet::new();
+            let mut queue = std::collections::VecDeque::from([(target.as_str(), 0.0)]);
+            while let Some((lane, end_m)) = queue.pop_front() {
+                for &from in into.get(lane).map_or(&[][..], Vec::as_slice) {
+                    let length_m = map.lane(from).map_or(0.0, |l| l.length_m);
+                    if own.contains(from) || end_m >= within_m {
+                        continue;
+                    }
+                    if found.insert(from.to_owned()) {
+                        queue.push_back((from, end_m + length_m));
+                    }
+                }
+            }
+            (target, found)
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::road_map::{Lane, LaneLink, RoadParts, Turn};
+
+    fn lane(id: &str, length_m: f64, to: &[(&str, &str)]) -> Lane {
+        Lane {
+            id: id.into(),
+            edge_id: id.split('_').next().unwrap_or(id).into(),
+            index: 0,
+            internal: id.starts_with(':'),
+            shape: vec![Vec2::new(0.0, 0.0), Vec2::new(length_m, 0.0)],
+            width_m: 3.5,
+            length_m,
+            speed_limit_mps: 30.0,
+            allowed: vec![],
+            disallowed: vec![],
+            links: to
+                .iter()
+                .map(|(to_lane, via_lane)| LaneLink {
+                    to_lane: to_lane.to_string(),
+                    via_lane: via_lane.to_string(),
+                    turn: Turn::Straight,
+                    signal: None,
+                })
+                .collect(),
+        }
+    }
+
+    fn point(lane_id: &str, s_m: f64, option: RoadOption) -> RoutePoint {
+        RoutePoint {
+            position: Vec2::new(s_m, 0.0),
+            yaw_rad: 0.0,
+            s_m,
+            lane_id: lane_id.into(),
+            lane_width_m: 3.5,
+            speed_limit_mps: 30.0,
+            option,
+            in_junction: false,
+        }
+    }
+
+    /// A ramp (`ramp_0`) joins a highway's edge `m` (its lanes `m_0`, `m_1`); the route changes
+    /// from `m_0` into `m_1`. Upstream of `m_1`: its junction lane and the highway's edges
+    /// before it, up to the watched distance; never the route's own lanes.
+    #[test]
+    fn the_lanes_leading_into_a_lane_changes_target_are_watched_upstream() {
+        let mut lanes = vec![
+            lane("far_0", 200.0, &[("h_0", ":j1_0_0")]),
+            lane("h_0", 120.0, &[("m_1", ":j_0_0")]),
+            lane(":j_0_0", 10.0, &[]),
+            lane(":j1_0_0", 5.0, &[]),
+            lane("ramp_0", 80.0, &[("m_0", ":j_1_0")]),
+            lane(":j_1_0", 10.0, &[]),
+            lane("m_0", 100.0, &[]),
+            lane("m_1", 100.0, &[]),
+        ];
+        lanes.sort_by(|a, b| a.id.cmp(&b.id));
+        let map = RoadMap::build(RoadParts {
+            lanes,
+            ..RoadParts::default()
+        });
+        let route = EgoRoute {
+            edges: vec!["ramp".into(), "m".into()],
+            points: vec![
+                point("ramp_0", 0.0, RoadOption::LaneFollow),
+                point(":j_1_0", 80.0, RoadOption::LaneFollow),
+                point("m_0", 90.0, RoadOption::ChangeLaneLeft),
+                point("m_1", 150.0, RoadOption::ChangeLaneLeft),
+                point("m_1", 190.0, RoadOption::LaneFollow),
+            ],
+            signals: vec![],
+            left_turns: 0,
+            right_turns: 0,
+        };
+        let watched = upstream_of_lane_changes(&route, &map, 150.0);
+        let m1: Vec<&str> = watched["m_1"].iter().map(String::as_str).collect();
+        // `far_0` ends 130 m before m_1 (10 + 120), within 150 m; its own junction lane too.
+        assert_eq!(m1, [":j1_0_0", ":j_0_0", "far_0", "h_0"]);
+        assert_eq!(watched.len(), 1);
+        // A shorter watch stops at the first edge.
+        let near = upstream_of_lane_changes(&route, &map, 100.0);
+        let m1: Vec<&str> = near["m_1"].iter().map(String::as_str).collect();
+        assert_eq!(m1, [":j_0_0", "h_0"]);
     }
 }

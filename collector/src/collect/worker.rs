@@ -74,7 +74,9 @@ pub fn run_job(job: &EpisodeJob, out: &Path, town_cache: &Path) -> Result<Worker
     let profile = job.profile.clone();
     let (summary, loop_timings) = run_episode(
         &config,
-        &mut |route, _| Box::new(Expert::new(&profile, route, ExpertRules::default())),
+        &mut |route, map| {
+            Box::new(Expert::new(&profile, route, ExpertRules::default()).with_road_map(route, map))
+        },
         None,
         &mut |view, scene| {
             recorder.on_step(view, scene)?;
