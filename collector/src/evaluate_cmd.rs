@@ -63,9 +63,7 @@ pub fn evaluate_traced(
     let mut trace = SignatureTrace::default();
     let (summary, _) = run_episode(
         &config,
-        &mut |r, map| {
-            Box::new(Expert::new(profile, r, ExpertRules::default()).with_road_map(r, map))
-        },
+        &mut |r, map| Box::new(Expert::on_road_map(profile, r, map, ExpertRules::default())),
         None,
         &mut |view, _| {
             trace.on_step(view);

@@ -35,7 +35,12 @@ pub fn render(args: &RenderArgs) -> Result<Vec<std::path::PathBuf>> {
     run_episode(
         &config,
         &mut |route, map| {
-            Box::new(Expert::new(&profile, route, ExpertRules::default()).with_road_map(route, map))
+            Box::new(Expert::on_road_map(
+                &profile,
+                route,
+                map,
+                ExpertRules::default(),
+            ))
         },
         None,
         &mut |view, scene| {

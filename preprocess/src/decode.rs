@@ -337,11 +337,11 @@ pub fn read_vehicle(path: &Path) -> Result<EpisodeVehicle, PhysicsError> {
         Err(ReadError::Decode(e)) => return Err(episode(e.to_string())),
     }
     let Some(Message::VehiclePhysics(message)) = found else {
-        return Err(episode(
-            require(None::<()>, Topic::VehiclePhysics)
-                .unwrap_err()
-                .to_string(),
-        ));
+        let missing = Missing {
+            topic: Topic::VehiclePhysics,
+            at_ns: None,
+        };
+        return Err(episode(missing.to_string()));
     };
     EpisodeVehicle::from_message(message, path)
 }

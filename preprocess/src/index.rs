@@ -129,8 +129,7 @@ pub struct SampleStats {
 }
 
 /// Writes `value` as pretty JSON with sorted keys.
-pub fn write_json(path: &Path, value: &impl Serialize) -> anyhow::Result<()> {
+pub fn write_json(path: &Path, value: &impl Serialize) -> std::io::Result<()> {
     let sorted = serde_json::to_value(value)?;
-    fs_err::write(path, serde_json::to_vec_pretty(&sorted)?)?;
-    Ok(())
+    fs_err::write(path, serde_json::to_vec_pretty(&sorted)?)
 }

@@ -16,8 +16,8 @@ use mvdata_schemas::{PhysicsLayout, Role};
 use crate::batch::{Skipped, pool};
 use crate::decode::PhysicsError;
 use crate::index::{
-    BalanceIndex, DatasetIndex, DatasetStats, FORMAT, LabelsIndex, MinMax, PhysicsIndex,
-    SampleStats, Split, SplitIndex, SplitStats, write_json,
+    BalanceIndex, DatasetIndex, DatasetStats, FORMAT, FORMAT_VERSION, LabelsIndex, MinMax,
+    PhysicsIndex, SampleStats, Split, SplitIndex, SplitStats, write_json,
 };
 
 use crate::episode::{EpisodeError, Wanted, stream_episode};
@@ -28,8 +28,6 @@ use crate::physics::Bounds;
 use crate::sample::{Array, Sample};
 use crate::select::{Filter, Selected, partial_dir, select};
 use crate::shard::{ShardInfo, ShardWriter, compress};
-
-pub use crate::index::FORMAT_VERSION;
 
 /// What to build.
 #[derive(Debug, Clone)]

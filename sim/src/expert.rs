@@ -253,12 +253,19 @@ impl Expert {
         }
     }
 
-    /// The expert with the road map's lanes upstream of its route's lane changes: it then
-    /// waits for vehicles coming from behind in them too, not only for those already in the
-    /// target lane.
-    pub fn with_road_map(mut self, route: &EgoRoute, map: &RoadMap) -> Expert {
-        self.upstream = upstream_of_lane_changes(route, map, UPSTREAM_WATCH_M);
-        self
+    /// The expert on the road map its route was planned on: its lane changes then also wait
+    /// for vehicles coming from behind on the lanes that lead into their target lanes, not
+    /// only for those already in them.
+    pub fn on_road_map(
+        profile: &VehicleProfile,
+        route: &EgoRoute,
+        map: &RoadMap,
+        rules: ExpertRules,
+    ) -> Expert {
+        Expert {
+            upstream: upstream_of_lane_changes(route, map, UPSTREAM_WATCH_M),
+            ..Expert::new(profile, route, rules)
+        }
     }
 
     /// The lateral-acceleration limit the expert plans turns with, m/s².

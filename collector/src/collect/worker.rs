@@ -75,7 +75,12 @@ pub fn run_job(job: &EpisodeJob, out: &Path, town_cache: &Path) -> Result<Worker
     let (summary, loop_timings) = run_episode(
         &config,
         &mut |route, map| {
-            Box::new(Expert::new(&profile, route, ExpertRules::default()).with_road_map(route, map))
+            Box::new(Expert::on_road_map(
+                &profile,
+                route,
+                map,
+                ExpertRules::default(),
+            ))
         },
         None,
         &mut |view, scene| {

@@ -44,9 +44,7 @@ fn config(seed: u64, limits: EpisodeLimits) -> EpisodeConfig {
 
 fn expert(rules: ExpertRules) -> impl FnMut(&EgoRoute, &RoadMap) -> Box<dyn Driver> {
     let profile = mkz();
-    move |route, map| {
-        Box::new(Expert::new(&profile, route, rules).with_road_map(route, map)) as Box<dyn Driver>
-    }
+    move |route, map| Box::new(Expert::on_road_map(&profile, route, map, rules)) as Box<dyn Driver>
 }
 
 fn run(

@@ -114,7 +114,7 @@ pub fn log_episode(path: &Path, sink: &Sink) -> Result<EpisodeRecording, Inspect
             counts: EpisodeRecording::default(),
         };
         let mut handle = |t: u64, message: Message| logger.message(t, message);
-        decode::for_each(&bytes, &mut handle).map_err(|e| match e {
+        decode::for_each_of(&bytes[..], &LOGGED, &mut handle).map_err(|e| match e {
             ReadError::Mcap(e) => InspectError::from(err(e.0)),
             ReadError::Decode(e) => InspectError::from(err(e.to_string())),
             ReadError::Handler(e) => e,
@@ -289,6 +289,25 @@ fn log_road(rec: &rerun::RecordingStream, lines: &super::RoadLines) -> Result<()
     )
     .map_err(InspectError::rerun)
 }
+
+/// The topics the recording shows (the others are not decoded).
+const LOGGED: [Topic; 15] = [
+    Topic::EgoState,
+    Topic::EgoControl,
+    Topic::ExpertPlan,
+    Topic::PolicyAction,
+    Topic::RouteTarget,
+    Topic::VehiclePhysics,
+    Topic::Infractions,
+    Topic::EpisodeSummary,
+    Topic::CameraRgb,
+    Topic::CameraDepth,
+    Topic::CameraSemantic,
+    Topic::LidarPoints,
+    Topic::LidarBev,
+    Topic::BevSemantic,
+    Topic::SceneActors,
+];
 
 /// Logs each message as it comes.
 struct Logger<'a> {
