@@ -25,6 +25,9 @@ CLIPPY_ARGS="-D__CLIPPY_HACKERY__warnings__CLIPPY_HACKERY__"
 export RUSTC_WORKSPACE_WRAPPER CLIPPY_ARGS
 say "== cargo clippy -D warnings and the test build (all targets, all features)"
 cargo test --workspace --all-features --locked --no-run
+# Builds nothing (the test build made these binaries); it writes cargo's dep-info beside
+# them, which the tests read to refuse a stale binary (tests/src/lib.rs).
+cargo build --workspace --bins --all-features --locked
 say "   built after $((SECONDS - started)) s"
 say "== cargo doc -D warnings (the workspace's own crates)"
 RUSTDOCFLAGS="-D warnings" cargo doc --workspace --no-deps --all-features --locked

@@ -58,24 +58,64 @@ pub fn binary(package: &str, name: &str) -> PathBuf {
     path
 }
 
-/// A source file newer than the binary at `path`, from the dep-info file cargo writes next to
-/// it (`NAME.d`: every file the binary was built from, as cargo's own freshness check uses).
+/// A source file newer than the binary at `path`, from the dep-info cargo wrote for it.
+///
+/// `cargo build` writes `NAME.d` next to the binary: every file it was built from, the
+/// libraries' sources included (scripts/test.sh runs it after the test build; it builds
+/// nothing then). A binary only `cargo test` built has just rustc's dep-info in `deps/`, found
+/// as the file the binary is a hard link of: the binary's own sources, not its libraries'.
 fn newer_source(path: &Path) -> Option<PathBuf> {
     let built = std::fs::metadata(path).and_then(|m| m.modified()).ok()?;
-    let mut dep_info = path.as_os_str().to_owned();
-    dep_info.push(".d");
+    let dep_info = dep_info_of(path).unwrap_or_else(|| {
+        panic!(
+            "{} has no dep-info (no {}.d, and no file in deps/ it is a link of): run `cargo build --workspace --bins --all-features`",
+            path.display(),
+            path.display()
+        )
+    });
     let text = std::fs::read_to_string(&dep_info)
-        .unwrap_or_else(|e| panic!("{}: {e}", Path::new(&dep_info).display()));
-    let (_, sources) = text.split_once(": ")?;
-    // Spaces inside a path are escaped as `\ `.
+        .unwrap_or_else(|e| panic!("{}: {e}", dep_info.display()));
+    // The first rule's targets end at `: `; rustc's dep-info names sources relative to the
+    // workspace root. Spaces inside a path are escaped as `\ `.
+    let (_, sources) = text.lines().next()?.split_once(": ")?;
     let sources = sources.replace("\\ ", "\u{0}");
     sources
         .split_whitespace()
-        .map(|s| PathBuf::from(s.replace('\u{0}', " ")))
+        .map(|s| workspace_root().join(s.replace('\u{0}', " ")))
         .find(|source| {
             std::fs::metadata(source)
                 .and_then(|m| m.modified())
                 .is_ok_and(|modified| modified > built)
+        })
+}
+
+/// The dep-info file of the binary at `path`: cargo's `NAME.d` beside it, or else rustc's
+/// `deps/NAME-HASH.d` of the `deps/NAME-HASH` it is a hard link of.
+fn dep_info_of(path: &Path) -> Option<PathBuf> {
+    use std::os::unix::fs::MetadataExt;
+    let mut cargo_dep_info = path.as_os_str().to_owned();
+    cargo_dep_info.push(".d");
+    let cargo_dep_info = PathBuf::from(cargo_dep_info);
+    if cargo_dep_info.is_file() {
+        return Some(cargo_dep_info);
+    }
+    let inode = std::fs::metadata(path).ok()?.ino();
+    let name = path.file_name()?.to_str()?;
+    let deps = path.parent()?.join("deps");
+    std::fs::read_dir(&deps)
+        .ok()?
+        .filter_map(Result::ok)
+        .find(|entry| {
+            let file = entry.file_name();
+            let file = file.to_string_lossy();
+            file.strip_prefix(name)
+                .is_some_and(|rest| rest.starts_with('-') && !rest.contains('.'))
+                && entry.metadata().is_ok_and(|m| m.ino() == inode)
+        })
+        .map(|entry| {
+            let mut dep_info = entry.path().into_os_string();
+            dep_info.push(".d");
+            PathBuf::from(dep_info)
         })
 }
 
