@@ -21,7 +21,7 @@ use std::collections::{BTreeMap, BTreeSet};
 use serde::{Deserialize, Serialize};
 
 use crate::Pose2;
-use crate::geometry::{Vec2, wrap_angle};
+use crate::geometry::{Vec2, signed_offset_from_polyline, wrap_angle};
 use crate::road_map::RoadMap;
 use crate::route::{EgoRoute, LANE_CHANGE_BLEND_START, RoadOption, RoutePoint};
 use crate::scene::{LightState, NearbyVehicle, RouteSignalState};
@@ -38,13 +38,23 @@ use crate::route_tracker::{RouteProgress, project};
 const LANE_CHANGE_MIN_GAP_M: f64 = 3.0;
 const LANE_CHANGE_HEADWAY_S: f64 = 1.0;
 const LANE_CHANGE_CLOSING_S: f64 = 2.0;
+/// A vehicle behind that stands (slower than `STANDING_MPS`) this far or more from the ego's
+/// rear needs no more gap: it waits for the ego, which would otherwise wait for it (a queue on
+/// a roundabout's ring). SUMO's drivers stand 2.5 m (their minGap) behind what they wait for.
+const LANE_CHANGE_MIN_GAP_STANDING_M: f64 = 2.0;
+const STANDING_MPS: f64 = 0.5;
 /// How far upstream of a lane change's target lane the vehicles behind are watched (through
 /// the lanes and junction lanes that lead into it), m: a highway's cars behind a ramp that
 /// merges into it are still on the edge before.
 const UPSTREAM_WATCH_M: f64 = 150.0;
-/// ... and heading within this of the ego's heading, rad.
+/// ... and heading within this of the ego's heading, rad (a vehicle that waits at a side road
+/// into a roundabout's lane is not coming) ...
 const UPSTREAM_HEADING_RAD: f64 = 0.6;
-/// A lane change is committed once a corner of the ego is within this of the boundary of its
+/// ... or within this while it moves at `UPSTREAM_MOVING_MPS` or more: on a roundabout the
+/// vehicle 20 m behind comes round the curve, 0.8 rad off the ego's heading.
+const UPSTREAM_MOVING_HEADING_RAD: f64 = 1.2;
+const UPSTREAM_MOVING_MPS: f64 = 2.0;
+/// A lane change is committed once the ego's side is within this of the boundary of its
 /// lane (toward the lane it changes into), m.
 const LANE_CHANGE_COMMIT_MARGIN_M: f64 = 0.1;
 /// What the speed plan stops for.
@@ -214,9 +224,12 @@ pub struct Expert {
     /// near the line and run the red).
     stopping: Vec<f64>,
     controller: SpeedController,
-    /// The lanes leading into each lane change's target lane, within `UPSTREAM_WATCH_M`
-    /// (from the road map; empty without one).
-    upstream: BTreeMap<String, BTreeSet<String>>,
+    /// What each lane change watches, by its target lane (from the road map; empty without
+    /// one).
+    watch: BTreeMap<String, LaneChangeWatch>,
+    /// The centre-line of the lane each lane change leaves, by lane id (from the road map;
+    /// empty without one).
+    entry_lanes: BTreeMap<String, Vec<Vec2>>,
 }
 
 /// The deceleration a vehicle brakes with for ordinary stops, m/s²: a fixed share of its
@@ -249,7 +262,8 @@ impl Expert {
             committed: Vec::new(),
             stopping: Vec::new(),
             controller: SpeedController::new(),
-            upstream: BTreeMap::new(),
+            watch: BTreeMap::new(),
+            entry_lanes: BTreeMap::new(),
         }
     }
 
@@ -262,8 +276,16 @@ impl Expert {
         map: &RoadMap,
         rules: ExpertRules,
     ) -> Expert {
+        let entry_lanes = lane_changes(route)
+            .into_iter()
+            .filter_map(|(lane_id, _)| {
+                map.lane(lane_id)
+                    .map(|lane| (lane_id.to_owned(), lane.shape.clone()))
+            })
+            .collect();
         Expert {
-            upstream: upstream_of_lane_changes(route, map, UPSTREAM_WATCH_M),
+            watch: watch_of_lane_changes(route, map, UPSTREAM_WATCH_M),
+            entry_lanes,
             ..Expert::new(profile, route, rules)
         }
     }
@@ -549,22 +571,29 @@ impl Expert {
         let ego_pos = obs.state.position_m;
         let heading = Vec2::from_heading(obs.state.yaw_rad);
         let length = self.profile.extent.length_m;
-        let upstream = self.upstream.get(target);
+        let watch = self.watch.get(target);
         // A vehicle on a lane into the target lane counts when it comes from behind the way the
         // ego goes (not one waiting at a side road into a roundabout's lane).
         let in_target_lane = |o: &&NearbyVehicle| {
             let rel = o.pose.position - ego_pos;
             let behind = rel.x * heading.x + rel.y * heading.y < 0.0;
+            let off_heading = wrap_angle(o.pose.yaw_rad - obs.state.yaw_rad).abs();
+            let coming = off_heading < UPSTREAM_HEADING_RAD
+                || (o.speed_mps >= UPSTREAM_MOVING_MPS
+                    && off_heading < UPSTREAM_MOVING_HEADING_RAD);
             o.lane_id == target
-                || (behind
-                    && wrap_angle(o.pose.yaw_rad - obs.state.yaw_rad).abs() < UPSTREAM_HEADING_RAD
-                    && upstream.is_some_and(|u| u.contains(&o.lane_id)))
+                || watch.is_some_and(|w| {
+                    w.crossed.contains(&o.lane_id)
+                        || (behind && coming && w.upstream.contains(&o.lane_id))
+                })
         };
         let blocked = obs.nearby.iter().filter(in_target_lane).any(|o| {
             let rel = o.pose.position - ego_pos;
             let along = rel.x * heading.x + rel.y * heading.y;
             let clear = along.abs() - (length + o.length_m) / 2.0;
-            if along < 0.0 {
+            if along < 0.0 && o.speed_mps < STANDING_MPS {
+                clear < LANE_CHANGE_MIN_GAP_STANDING_M
+            } else if along < 0.0 {
                 // Behind: it must not close on the ego before it has merged.
                 clear
                     < LANE_CHANGE_MIN_GAP_M
@@ -577,9 +606,14 @@ impl Expert {
         blocked.then_some(hold_s)
     }
 
-    /// Whether a corner of the ego's box is past the boundary of the lane it is leaving, toward
-    /// the lane of the change whose route points run `start..=end` (the entry lane's centre is
-    /// taken as the straight line from the change's start to where its path departs).
+    /// Whether the ego, on the lane change whose route points run `start..=end`, has moved
+    /// over far enough that its side is at the boundary of the lane it leaves, toward the lane
+    /// it changes into: its centre's offset from the entry lane plus half its width. The entry
+    /// lane's centre is its centre-line from the road map; without one, the straight line from
+    /// the change's start to where its path departs. Not its corners: coming out of a junction
+    /// onto a roundabout's ring, a car's front corner reaches over the lane line while it
+    /// turns, and the change counted as committed before it had begun, so its gap was never
+    /// checked.
     fn reaches_into_target_lane(
         &self,
         obs: &Observation<'_>,
@@ -588,6 +622,9 @@ impl Expert {
         end: usize,
     ) -> bool {
         let points = &obs.route.points;
+        if obs.progress.s_m < points[start].s_m {
+            return false;
+        }
         let a = points[start].position;
         let departure = points[points.partition_point(|p| p.s_m < departure_s).min(end)].position;
         let along = if departure.distance(a) > 1.0 {
@@ -595,21 +632,13 @@ impl Expert {
         } else {
             Vec2::from_heading(points[start].yaw_rad)
         };
-        let offset = |p: Vec2| along.x * (p.y - a.y) - along.y * (p.x - a.x);
+        let entry_lane = self.entry_lanes.get(&points[start].lane_id);
+        let offset = |p: Vec2| match entry_lane {
+            Some(shape) => signed_offset_from_polyline(shape, p).unwrap_or(0.0),
+            None => along.x * (p.y - a.y) - along.y * (p.x - a.x),
+        };
         let side = offset(points[end].position).signum();
-        let ego = OrientedBox::new(
-            Pose2 {
-                position: obs.state.position_m,
-                yaw_rad: obs.state.yaw_rad,
-            },
-            self.profile.extent.length_m,
-            self.profile.extent.width_m,
-        );
-        let reach = ego
-            .corners()
-            .iter()
-            .map(|&c| side * offset(c))
-            .fold(f64::NEG_INFINITY, f64::max);
+        let reach = side * offset(obs.state.position_m) + self.profile.extent.width_m / 2.0;
         reach > points[start].lane_width_m / 2.0 - LANE_CHANGE_COMMIT_MARGIN_M
     }
 
@@ -856,13 +885,50 @@ impl Driver for Expert {
     }
 }
 
-/// The target lane of each of the route's lane changes, with the lanes (and junction lanes)
-/// that lead into it within `within_m` of its start.
-fn upstream_of_lane_changes(
+/// The route's lane changes, as the lane each leaves and the lane it goes into (its first and
+/// last points' lanes).
+fn lane_changes(route: &EgoRoute) -> Vec<(&str, &str)> {
+    let is_change = |p: &RoutePoint| {
+        matches!(
+            p.option,
+            RoadOption::ChangeLaneLeft | RoadOption::ChangeLaneRight
+        )
+    };
+    let points = &route.points;
+    let mut changes = Vec::new();
+    let mut entry: Option<&str> = None;
+    for (i, p) in points.iter().enumerate() {
+        if !is_change(p) {
+            continue;
+        }
+        let first = *entry.get_or_insert(p.lane_id.as_str());
+        if points.get(i + 1).is_none_or(|n| !is_change(n)) {
+            changes.push((first, p.lane_id.as_str()));
+            entry = None;
+        }
+    }
+    changes
+}
+
+/// The lanes a lane change must find clear: those it moves into and across, and those that
+/// lead into them.
+#[derive(Debug, Clone, Default, PartialEq)]
+struct LaneChangeWatch {
+    /// The lanes of the edge it moves over after leaving its own: the target lane, and those
+    /// between (a change two lanes over crosses one).
+    crossed: BTreeSet<String>,
+    /// The lanes and junction lanes that lead into a crossed lane, within the watched
+    /// distance of its start (never the route's own lanes).
+    upstream: BTreeSet<String>,
+}
+
+/// What each of the route's lane changes watches, by its target lane: the lanes it crosses,
+/// and the lanes (and junction lanes) that lead into them within `within_m` of their start.
+fn watch_of_lane_changes(
     route: &EgoRoute,
     map: &RoadMap,
     within_m: f64,
-) -> BTreeMap<String, BTreeSet<String>> {
+) -> BTreeMap<String, LaneChangeWatch> {
     // Lane -> the lanes that lead into it (a connection's junction lane in between).
     let mut into: BTreeMap<&str, Vec<&str>> = BTreeMap::new();
     for lane in &map.lanes {
@@ -881,42 +947,43 @@ fn upstream_of_lane_changes(
             }
         }
     }
-    let is_change = |p: &RoutePoint| {
-        matches!(
-            p.option,
-            RoadOption::ChangeLaneLeft | RoadOption::ChangeLaneRight
-        )
-    };
     let points = &route.points;
     // The route's own lanes are not watched: who follows the ego there is behind it already.
     let own: BTreeSet<&str> = points.iter().map(|p| p.lane_id.as_str()).collect();
-    let mut targets = BTreeSet::new();
-    for (i, p) in points.iter().enumerate() {
-        let last_of_change = is_change(p) && points.get(i + 1).is_none_or(|n| !is_change(n));
-        if last_of_change {
-            targets.insert(p.lane_id.clone());
-        }
-    }
-    targets
-        .into_iter()
-        .map(|target| {
-            // Walk upstream, each lane entered at the distance of its end from the target's start.
-            let mut found = BTreeSet::new();
-            let mut queue = std::collections::VecDeque::from([(target.as_str(), 0.0)]);
-            while let Some((lane, end_m)) = queue.pop_front() {
-                for &from in into.get(lane).map_or(&[][..], Vec::as_slice) {
-                    let length_m = map.lane(from).map_or(0.0, |l| l.length_m);
-                    if own.contains(from) || end_m >= within_m {
-                        continue;
-                    }
-                    if found.insert(from.to_owned()) {
-                        queue.push_back((from, end_m + length_m));
-                    }
+    let mut watches: BTreeMap<String, LaneChangeWatch> = BTreeMap::new();
+    for (entry, target) in lane_changes(route) {
+        let watch = watches.entry(target.to_owned()).or_default();
+        watch.crossed.insert(target.to_owned());
+        if let (Some(from), Some(to)) = (map.lane(entry), map.lane(target)) {
+            let (low, high) = (from.index.min(to.index), from.index.max(to.index));
+            for lane in map.edge_lanes(&to.edge_id) {
+                if low < lane.index && lane.index < high {
+                    watch.crossed.insert(lane.id.clone());
                 }
             }
-            (target, found)
-        })
-        .collect()
+        }
+        // Walk upstream, each lane entered at the distance of its end from the crossed lane's
+        // start.
+        let mut queue: std::collections::VecDeque<(&str, f64)> = watch
+            .crossed
+            .iter()
+            .map(|lane| (lane.as_str(), 0.0))
+            .collect();
+        let mut found = BTreeSet::new();
+        while let Some((lane, end_m)) = queue.pop_front() {
+            for &from in into.get(lane).map_or(&[][..], Vec::as_slice) {
+                let length_m = map.lane(from).map_or(0.0, |l| l.length_m);
+                if own.contains(from) || end_m >= within_m || watch.crossed.contains(from) {
+                    continue;
+                }
+                if found.insert(from.to_owned()) {
+                    queue.push_back((from, end_m + length_m));
+                }
+            }
+        }
+        watch.upstream.extend(found);
+    }
+    watches
 }
 
 #[cfg(test)]
@@ -927,8 +994,10 @@ mod tests {
     fn lane(id: &str, length_m: f64, to: &[(&str, &str)]) -> Lane {
         Lane {
             id: id.into(),
-            edge_id: id.split('_').next().unwrap_or(id).into(),
-            index: 0,
+            edge_id: id.rsplit_once('_').map_or(id, |(edge, _)| edge).into(),
+            index: id
+                .rsplit_once('_')
+                .map_or(0, |(_, i)| i.parse().unwrap_or(0)),
             internal: id.starts_with(':'),
             shape: vec![Vec2::new(0.0, 0.0), Vec2::new(length_m, 0.0)],
             width_m: 3.5,
@@ -943,6 +1012,7 @@ mod tests {
                     via_lane: via_lane.to_string(),
                     turn: Turn::Straight,
                     signal: None,
+                    longest_red_s: 0.0,
                 })
                 .collect(),
         }
@@ -994,14 +1064,57 @@ mod tests {
             left_turns: 0,
             right_turns: 0,
         };
-        let watched = upstream_of_lane_changes(&route, &map, 150.0);
-        let m1: Vec<&str> = watched["m_1"].iter().map(String::as_str).collect();
+        let watched = watch_of_lane_changes(&route, &map, 150.0);
+        let m1: Vec<&str> = watched["m_1"].upstream.iter().map(String::as_str).collect();
         // `far_0` ends 130 m before m_1 (10 + 120), within 150 m; its own junction lane too.
         assert_eq!(m1, [":j1_0_0", ":j_0_0", "far_0", "h_0"]);
         assert_eq!(watched.len(), 1);
+        assert_eq!(watched["m_1"].crossed, BTreeSet::from(["m_1".to_owned()]));
         // A shorter watch stops at the first edge.
-        let near = upstream_of_lane_changes(&route, &map, 100.0);
-        let m1: Vec<&str> = near["m_1"].iter().map(String::as_str).collect();
+        let near = watch_of_lane_changes(&route, &map, 100.0);
+        let m1: Vec<&str> = near["m_1"].upstream.iter().map(String::as_str).collect();
         assert_eq!(m1, [":j_0_0", "h_0"]);
+    }
+
+    /// A change two lanes over (`m_0` to `m_2`, on a ramp's merge) crosses `m_1`: a car there
+    /// or coming into it from the highway's `h_1` is in its way as much as one in `m_2` (a
+    /// slow van merging across the middle lane was hit there).
+    #[test]
+    fn a_change_across_two_lanes_watches_the_lane_between() {
+        let mut lanes = vec![
+            lane("h_1", 120.0, &[("m_1", ":j_0_1")]),
+            lane("h_2", 120.0, &[("m_2", ":j_0_2")]),
+            lane(":j_0_1", 10.0, &[]),
+            lane(":j_0_2", 10.0, &[]),
+            lane("ramp_0", 80.0, &[("m_0", ":j_1_0")]),
+            lane(":j_1_0", 10.0, &[]),
+            lane("m_0", 100.0, &[]),
+            lane("m_1", 100.0, &[]),
+            lane("m_2", 100.0, &[]),
+        ];
+        lanes.sort_by(|a, b| a.id.cmp(&b.id));
+        let map = RoadMap::build(RoadParts {
+            lanes,
+            ..RoadParts::default()
+        });
+        let route = EgoRoute {
+            edges: vec!["ramp".into(), "m".into()],
+            points: vec![
+                point("ramp_0", 0.0, RoadOption::LaneFollow),
+                point(":j_1_0", 80.0, RoadOption::LaneFollow),
+                point("m_0", 90.0, RoadOption::ChangeLaneLeft),
+                point("m_2", 150.0, RoadOption::ChangeLaneLeft),
+                point("m_2", 190.0, RoadOption::LaneFollow),
+            ],
+            signals: vec![],
+            left_turns: 0,
+            right_turns: 0,
+        };
+        assert_eq!(lane_changes(&route), [("m_0", "m_2")]);
+        let watched = watch_of_lane_changes(&route, &map, 150.0);
+        let crossed: Vec<&str> = watched["m_2"].crossed.iter().map(String::as_str).collect();
+        assert_eq!(crossed, ["m_1", "m_2"]);
+        let upstream: Vec<&str> = watched["m_2"].upstream.iter().map(String::as_str).collect();
+        assert_eq!(upstream, [":j_0_1", ":j_0_2", "h_1", "h_2"]);
     }
 }

@@ -164,6 +164,37 @@ pub fn distance_to_polyline(shape: &[Vec2], p: Vec2) -> f64 {
         .fold(f64::INFINITY, f64::min)
 }
 
+/// The segment of a polyline nearest to a point, as its two ends (None for a polyline without
+/// a segment of non-zero length).
+fn nearest_segment(shape: &[Vec2], p: Vec2) -> Option<(Vec2, Vec2)> {
+    shape
+        .windows(2)
+        .filter(|w| w[1] != w[0])
+        .map(|w| {
+            let d = w[1] - w[0];
+            let len2 = d.x * d.x + d.y * d.y;
+            let t = (((p.x - w[0].x) * d.x + (p.y - w[0].y) * d.y) / len2).clamp(0.0, 1.0);
+            (w[0].lerp(w[1], t).distance(p), (w[0], w[1]))
+        })
+        .min_by(|a, b| a.0.total_cmp(&b.0))
+        .map(|(_, segment)| segment)
+}
+
+/// The heading of a polyline's segment nearest to a point, radians counter-clockwise from +x.
+pub fn heading_of_nearest_segment(shape: &[Vec2], p: Vec2) -> Option<f64> {
+    nearest_segment(shape, p).map(|(a, b)| (b - a).heading())
+}
+
+/// How far a point is to the left (positive) or right of a polyline: its offset from the line
+/// through the nearest segment (so a point before the first vertex is measured square to the
+/// first segment), m.
+pub fn signed_offset_from_polyline(shape: &[Vec2], p: Vec2) -> Option<f64> {
+    nearest_segment(shape, p).map(|(a, b)| {
+        let d = b - a;
+        (d.x * (p.y - a.y) - d.y * (p.x - a.x)) / d.norm()
+    })
+}
+
 /// Wraps an angle to (-pi, pi].
 pub fn wrap_angle(a: f64) -> f64 {
     let mut x = a % std::f64::consts::TAU;
@@ -208,5 +239,24 @@ mod tests {
         assert_eq!(point_at(&line, &cumulative, 99.0).0, Vec2::new(10.0, 10.0));
         assert!((wrap_angle(3.0 * std::f64::consts::PI) - std::f64::consts::PI).abs() < 1e-12);
         assert!((wrap_angle(-0.5) + 0.5).abs() < 1e-12);
+        // Nearest to the second leg (north), then to the first (east).
+        let north = heading_of_nearest_segment(&line, Vec2::new(11.0, 6.0)).unwrap();
+        assert!((north - std::f64::consts::FRAC_PI_2).abs() < 1e-12);
+        assert_eq!(
+            heading_of_nearest_segment(&line, Vec2::new(3.0, -1.0)),
+            Some(0.0)
+        );
+        assert_eq!(
+            heading_of_nearest_segment(&line[..1], Vec2::new(0.0, 0.0)),
+            None
+        );
+        // Left of the east leg is +y; right of the north leg is +x; before the start, square
+        // to the first leg.
+        let left = signed_offset_from_polyline(&line, Vec2::new(4.0, 1.5)).unwrap();
+        assert!((left - 1.5).abs() < 1e-12);
+        let right = signed_offset_from_polyline(&line, Vec2::new(12.0, 7.0)).unwrap();
+        assert!((right + 2.0).abs() < 1e-12);
+        let before = signed_offset_from_polyline(&line, Vec2::new(-3.0, -0.5)).unwrap();
+        assert!((before + 0.5).abs() < 1e-12);
     }
 }

@@ -43,6 +43,10 @@ pub struct LaneLink {
     pub turn: Turn,
     /// The traffic light and signal index controlling the connection, if any.
     pub signal: Option<SignalRef>,
+    /// The longest the signal keeps the connection closed at a time in its light's program,
+    /// s (0 without a signal; infinite when it never opens).
+    #[serde(default)]
+    pub longest_red_s: f64,
 }
 
 /// A traffic light's signal: the light's id and the index into its state string.

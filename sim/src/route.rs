@@ -174,6 +174,11 @@ pub fn plan_route(map: &RoadMap, request: RouteRequest) -> Result<EgoRoute> {
     build(map, start, &steps, request.length_m)
 }
 
+/// A connection whose signal stays red longer than this at a time is not a route: a game
+/// scenario's net (SUMO's bs3d) has programs with 1000 s phases, and an ego at such a light
+/// waited out its route's time, s.
+pub const ROUTE_LONGEST_RED_S: f64 = 120.0;
+
 struct Walker<'a> {
     map: &'a RoadMap,
     vclass: &'static str,
@@ -252,7 +257,7 @@ impl<'a> Walker<'a> {
         let mut out = Vec::new();
         for lane in self.map.edge_lanes_for(edge, self.vclass) {
             for link in &lane.links {
-                if link.turn == Turn::TurnAround {
+                if link.turn == Turn::TurnAround || link.longest_red_s > ROUTE_LONGEST_RED_S {
                     continue;
                 }
                 let Some(to) = self

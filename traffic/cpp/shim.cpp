@@ -56,6 +56,7 @@ void vtype_set_shape(rust::Str id, double length, double width, double height, d
     libsumo::VehicleType::setHeight(t, height);
     libsumo::VehicleType::setMinGap(t, min_gap);
 }
+void vtype_set_width(rust::Str id, double width) { libsumo::VehicleType::setWidth(s(id), width); }
 void vtype_set_vclass(rust::Str id, rust::Str vclass) {
     libsumo::VehicleType::setVehicleClass(s(id), s(vclass));
 }
@@ -160,6 +161,18 @@ rust::Vec<TlsLink> tls_links(rust::Str id) {
         for (const auto& l : links[index]) {
             out.push_back(TlsLink{static_cast<int32_t>(index), rust::String(l.fromLane),
                                   rust::String(l.viaLane), rust::String(l.toLane)});
+        }
+    }
+    return out;
+}
+rust::Vec<TlsPhase> tls_phases(rust::Str id) {
+    const std::string t = s(id);
+    const std::string program = libsumo::TrafficLight::getProgram(t);
+    rust::Vec<TlsPhase> out;
+    for (const auto& logic : libsumo::TrafficLight::getAllProgramLogics(t)) {
+        if (logic.programID != program) continue;
+        for (const auto& phase : logic.phases) {
+            out.push_back(TlsPhase{phase->duration, rust::String(phase->state)});
         }
     }
     return out;

@@ -9,6 +9,7 @@ struct XY;
 struct VehicleReadout;
 struct LinkInfo;
 struct TlsLink;
+struct TlsPhase;
 
 void sim_load(const rust::Vec<rust::String>& args);
 void sim_close();
@@ -22,6 +23,7 @@ void route_add(rust::Str id, const rust::Vec<rust::String>& edges);
 
 void vtype_copy(rust::Str from, rust::Str to);
 void vtype_set_shape(rust::Str id, double length, double width, double height, double min_gap);
+void vtype_set_width(rust::Str id, double width);
 void vtype_set_vclass(rust::Str id, rust::Str vclass);
 void vtype_set_color(rust::Str id, uint8_t r, uint8_t g, uint8_t b);
 
@@ -61,4 +63,5 @@ rust::Vec<rust::String> tls_ids();
 rust::String tls_state(rust::Str id);
 void tls_set_state(rust::Str id, rust::Str state);
 rust::Vec<TlsLink> tls_links(rust::Str id);
+rust::Vec<TlsPhase> tls_phases(rust::Str id);
 }  // namespace mvshim

@@ -54,6 +54,12 @@ pub(crate) mod bridge {
         to_lane: String,
     }
 
+    /// One phase of a traffic light's program.
+    struct TlsPhase {
+        duration_s: f64,
+        state: String,
+    }
+
     unsafe extern "C++" {
         include!("mvdata-traffic/cpp/shim.h");
 
@@ -75,6 +81,7 @@ pub(crate) mod bridge {
             height: f64,
             min_gap: f64,
         ) -> Result<()>;
+        fn vtype_set_width(id: &str, width: f64) -> Result<()>;
         fn vtype_set_vclass(id: &str, vclass: &str) -> Result<()>;
         fn vtype_set_color(id: &str, r: u8, g: u8, b: u8) -> Result<()>;
 
@@ -128,5 +135,6 @@ pub(crate) mod bridge {
         fn tls_state(id: &str) -> Result<String>;
         fn tls_set_state(id: &str, state: &str) -> Result<()>;
         fn tls_links(id: &str) -> Result<Vec<TlsLink>>;
+        fn tls_phases(id: &str) -> Result<Vec<TlsPhase>>;
     }
 }

@@ -6,9 +6,11 @@ use std::collections::BTreeMap;
 use std::path::PathBuf;
 
 use mvdata_sim::geometry::Vec2;
-use mvdata_sim::pose::{Pose2, center_pose_from_sumo, sumo_front_pose};
+use mvdata_sim::geometry::heading_of_nearest_segment;
+use mvdata_sim::pose::{Pose2, center_pose_from_sumo, lane_aligned_box, sumo_front_pose};
 use mvdata_sim::road_map::RoadMap;
 use mvdata_sim::route::{EgoRoute, RouteRequest, plan_route};
+use mvdata_sim::route_tracker::RouteTracker;
 use mvdata_sim::scene::{EgoShape, LightState, NearbyVehicle, RouteSignalState};
 
 use crate::background::{BACKGROUND_PREFIX, BackgroundTraffic};
@@ -23,6 +25,15 @@ const EGO_TYPE_ID: &str = "ego.type";
 const BACKGROUND_UPKEEP_STEPS: u64 = 10;
 /// How far from the ego SUMO looks for the lane it is on (it is placed exactly regardless).
 const EGO_LANE_MATCH_RADIUS_M: f64 = 10.0;
+/// Farther than this from its route, the ego's lane is not known from the route, and SUMO gets
+/// the ego's own box (a policy that left the road), m.
+const EGO_OFF_ROUTE_M: f64 = 3.0;
+/// The ego's width in SUMO is changed when it changed by more than this, m.
+const EGO_WIDTH_RESIZE_M: f64 = 0.05;
+/// ... and is at most this many times the ego's width (28 degrees off its lane, a car is 1.8
+/// times as wide to the lane beside it). Inside junctions it is the ego's own: SUMO's junction
+/// logic, not its lanes, keeps crossing traffic apart there.
+const EGO_BOX_MAX_WIDTHS: f64 = 2.0;
 
 /// What one episode's traffic is made of.
 #[derive(Debug, Clone, PartialEq)]
@@ -47,6 +58,10 @@ pub struct TrafficScene {
     pub route: EgoRoute,
     background: BackgroundTraffic,
     ego: EgoShape,
+    /// Where the ego is along its route (for its lane's direction).
+    tracker: RouteTracker,
+    /// The width SUMO has for the ego now, m.
+    ego_width_m: f64,
     steps: u64,
     parked: u64,
 }
@@ -102,6 +117,8 @@ impl TrafficScene {
             road_map,
             route,
             ego,
+            tracker: RouteTracker::new(),
+            ego_width_m: ego.width_m,
             steps: 0,
             parked: 0,
         };
@@ -130,7 +147,42 @@ impl TrafficScene {
         }
     }
 
+    /// The width SUMO is given for the ego at `pose`: that of the lane-aligned box covering
+    /// it ([`lane_aligned_box`]). SUMO's sublane model keeps every vehicle as a box along its
+    /// lane; at an angle to its lane (mid lane change, at the kink of a polygonal roundabout,
+    /// 28 degrees off in one traced collision) our ego's corners reach into the next lane,
+    /// where SUMO had nothing, and the vehicles in that lane drove into them. At most twice
+    /// the ego's width; the ego's own inside junctions and off its route.
+    fn covering_width_m(&mut self, pose: Pose2) -> f64 {
+        let progress = self.tracker.update(&self.route, pose.position);
+        let lane_yaw_rad = (progress.lateral_m.abs() <= EGO_OFF_ROUTE_M)
+            .then(|| self.route.points.get(progress.index))
+            .flatten()
+            .filter(|p| !p.in_junction)
+            .and_then(|p| self.road_map.lane(&p.lane_id))
+            .and_then(|lane| heading_of_nearest_segment(&lane.shape, pose.position));
+        lane_yaw_rad.map_or(self.ego.width_m, |yaw| {
+            lane_aligned_box(pose, self.ego.length_m, self.ego.width_m, yaw)
+                .width_m
+                .min(EGO_BOX_MAX_WIDTHS * self.ego.width_m)
+        })
+    }
+
+    /// The width SUMO has for the ego now, m (see [`TrafficScene::step`]).
+    pub fn ego_width_in_sumo_m(&self) -> f64 {
+        self.ego_width_m
+    }
+
+    /// Places the ego in SUMO at its own pose, as wide as the lane-aligned box that covers it.
+    /// Its own pose, not that box's: given the box's lane-aligned front and angle as well,
+    /// SUMO's step crashed now and then (a segfault, in 1 of 28 evaluation runs on the
+    /// two-lane roundabout, and on SUMO's fokr_bs junction).
     fn move_ego(&mut self, pose: Pose2, speed_mps: f64) -> Result<()> {
+        let width_m = self.covering_width_m(pose);
+        if (width_m - self.ego_width_m).abs() > EGO_WIDTH_RESIZE_M {
+            self.sumo.set_vehicle_type_width(EGO_TYPE_ID, width_m)?;
+            self.ego_width_m = width_m;
+        }
         let (front, angle_deg) = sumo_front_pose(pose, self.ego.length_m);
         self.sumo.move_to_xy_exact(
             EGO_ID,

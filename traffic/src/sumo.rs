@@ -9,7 +9,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use crate::error::{Result, TrafficError};
 use crate::ffi::bridge as ffi;
 
-pub(crate) use crate::ffi::bridge::{LinkInfo, TlsLink, VehicleReadout, XY};
+pub(crate) use crate::ffi::bridge::{LinkInfo, TlsLink, TlsPhase, VehicleReadout, XY};
 
 /// Whether a simulation is loaded in this process.
 static LOADED: AtomicBool = AtomicBool::new(false);
@@ -188,6 +188,11 @@ impl Sumo {
         ffi::vtype_set_color(id, r, g, b).map_err(sumo_err("set vehicle colour"))
     }
 
+    /// Changes a vehicle type's width (every vehicle of the type at once).
+    pub fn set_vehicle_type_width(&mut self, id: &str, width_m: f64) -> Result<()> {
+        ffi::vtype_set_width(id, width_m).map_err(sumo_err("set vehicle type width"))
+    }
+
     pub fn add_vehicle(&mut self, v: &NewVehicle<'_>) -> Result<()> {
         ffi::vehicle_add(
             v.id,
@@ -330,6 +335,11 @@ impl Sumo {
 
     pub(crate) fn traffic_light_links(&mut self, id: &str) -> Result<Vec<TlsLink>> {
         ffi::tls_links(id).map_err(sumo_err("traffic light links"))
+    }
+
+    /// The phases of the program a traffic light runs.
+    pub(crate) fn traffic_light_phases(&mut self, id: &str) -> Result<Vec<TlsPhase>> {
+        ffi::tls_phases(id).map_err(sumo_err("traffic light phases"))
     }
 }
 

@@ -24,11 +24,16 @@ pub struct RigConfig {
 }
 
 impl RigConfig {
-    /// The TransFuser++ rig at a vehicle's mounts.
+    /// The TransFuser++ rig at a vehicle's mounts, its LiDAR's rays hitting the vehicle's own
+    /// box.
     pub fn transfuser(profile: &VehicleProfile) -> RigConfig {
         let mounts = profile.sensor_mounts();
+        let e = &profile.extent;
         RigConfig {
-            lidar: LidarConfig::transfuser(mounts.lidar_m),
+            lidar: LidarConfig {
+                own_body_m: Some([e.length_m, e.width_m, e.height_m]),
+                ..LidarConfig::transfuser(mounts.lidar_m)
+            },
             camera: CameraConfig::transfuser(mounts.camera_m),
             augmented_camera: true,
         }
@@ -57,7 +62,7 @@ impl SensorRig {
         ego: Pose2,
         vehicles: &[NearbyVehicle],
         light_states: &BTreeMap<String, String>,
-        dropout_seed: u64,
+        lidar_seed: u64,
     ) -> SensorFrame {
         let light = |tls: &str, index: usize| {
             light_states
@@ -66,7 +71,7 @@ impl SensorRig {
                 .map_or(LightState::Off, LightState::from_sumo)
         };
         let prisms = self.world.frame_prisms(vehicles, &light);
-        let points = lidar::scan(&self.config.lidar, &prisms, ego, dropout_seed);
+        let points = lidar::scan(&self.config.lidar, &prisms, ego, lidar_seed);
         let bev = bev::histogram(&points);
         let c = &self.config.camera;
         let mut image = CameraImage::new(c.width, c.height);

@@ -10,7 +10,7 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
 use crate::Pose2;
-use crate::geometry::{Vec2, arc_lengths, offset_polyline};
+use crate::geometry::{Vec2, arc_lengths, offset_polyline, wrap_angle};
 use crate::road_map::{Lane, LaneKind, MarkingColor, MarkingKind, RoadMap, SignalRef};
 use crate::scene::{LightState, NearbyVehicle};
 
@@ -244,6 +244,9 @@ pub struct SignalPost {
     pub tls_id: String,
     pub link_index: usize,
     pub position: Vec2,
+    /// Where the lamp's lit face looks: toward the traffic that comes to its stop line
+    /// (radians counter-clockwise from +x). Its other faces are the dark housing.
+    pub facing_yaw_rad: f64,
 }
 
 /// A signalised lane's stop line: its ends across the lane (left and right seen in the
@@ -282,6 +285,14 @@ pub struct StaticWorld {
 
 const POLE_HEIGHT_M: f64 = 3.5;
 const LAMP_HEIGHT_M: f64 = 1.0;
+/// The lamp's housing (square, on the pole) and the lit lens set into its face toward the
+/// approach, m: the lens stands out of the housing by 1 cm, so only that face shows the colour.
+const LAMP_SIDE_M: f64 = 0.4;
+const LENS_WIDTH_M: f64 = 0.3;
+const LENS_DEPTH_M: f64 = 0.05;
+const LENS_PROUD_M: f64 = 0.01;
+const LENS_MARGIN_M: f64 = 0.1;
+const HOUSING_COLOR: [u8; 3] = [35, 35, 35];
 
 impl StaticWorld {
     /// A world of plain ground with nothing on it (for tests and calibration scenes).
@@ -415,7 +426,8 @@ impl StaticWorld {
         }
     }
 
-    /// The prisms of a frame: buildings, posts with lamps in their current colours, vehicles.
+    /// The prisms of a frame: buildings, posts with lamps (the colour each shows now, lit on
+    /// the face toward its approach only), vehicles.
     pub fn frame_prisms(
         &self,
         vehicles: &[NearbyVehicle],
@@ -441,11 +453,32 @@ impl StaticWorld {
                 LightState::Green => [20, 210, 60],
                 LightState::Off => [40, 40, 40],
             };
+            let housing = Pose2 {
+                position: post.position,
+                yaw_rad: post.facing_yaw_rad,
+            };
             prisms.push(Prism::new(
-                pose,
-                0.4,
-                0.4,
+                housing,
+                LAMP_SIDE_M,
+                LAMP_SIDE_M,
                 (POLE_HEIGHT_M, POLE_HEIGHT_M + LAMP_HEIGHT_M),
+                class::TRAFFIC_LIGHT,
+                HOUSING_COLOR,
+            ));
+            let lens = Pose2 {
+                position: post.position
+                    + Vec2::from_heading(post.facing_yaw_rad)
+                        * ((LAMP_SIDE_M - LENS_DEPTH_M) / 2.0 + LENS_PROUD_M),
+                yaw_rad: post.facing_yaw_rad,
+            };
+            prisms.push(Prism::new(
+                lens,
+                LENS_DEPTH_M,
+                LENS_WIDTH_M,
+                (
+                    POLE_HEIGHT_M + LENS_MARGIN_M,
+                    POLE_HEIGHT_M + LAMP_HEIGHT_M - LENS_MARGIN_M,
+                ),
                 class::TRAFFIC_LIGHT,
                 color,
             ));
@@ -573,10 +606,14 @@ fn signal_posts(map: &RoadMap) -> Vec<SignalPost> {
         }
         let outward = stop.right - stop.left;
         let outward = outward * (1.0 / outward.norm().max(1e-9));
+        // Left to right turned 90 degrees counter-clockwise is the direction of travel; the
+        // lamp looks the other way, at the traffic coming.
+        let travel = Vec2::new(-outward.y, outward.x);
         out.push(SignalPost {
             tls_id: stop.signals[0].tls_id.clone(),
             link_index: stop.signals[0].link_index,
             position: stop.right + outward * 1.0,
+            facing_yaw_rad: wrap_angle(travel.heading() + std::f64::consts::PI),
         });
     }
     out

@@ -402,6 +402,67 @@ fn a_lane_change_waits_for_a_gap() {
     assert!((accompanied_end - 3.5).abs() < 0.3, "{accompanied_end}");
 }
 
+/// Whether the expert holds for a gap (a vehicle hazard) with the ego at `s_m` of the
+/// lane-change route at 8 m/s, `y_m` to the left of its entry lane and `yaw_rad` off it, and a
+/// car `behind_m` behind it (centre to centre) in the lane it changes into, at `other_mps`.
+fn holds_for_a_car(s_m: f64, y_m: f64, yaw_rad: f64, behind_m: f64, other_mps: f64) -> bool {
+    let route = lane_change_route();
+    let p = profile("vehicle.lincoln.mkz_2017");
+    let mut vehicle = Vehicle::new(&p, Vec2::new(s_m, y_m), yaw_rad);
+    vehicle.set_speed(8.0);
+    let state = vehicle.state();
+    let progress = RouteTracker::new().update(&route, state.position_m);
+    let other = car(
+        "L_1",
+        mvdata_sim::Pose2 {
+            position: Vec2::new(s_m - behind_m, 3.5),
+            yaw_rad: 0.0,
+        },
+        other_mps,
+    );
+    let (_, plan) = Expert::new(&p, &route, ExpertRules::default())
+        .drive(&Observation {
+            step: 0,
+            time_s: 0.0,
+            lights: None,
+            state: &state,
+            route: &route,
+            progress,
+            nearby: &[other],
+            signals: &[],
+        })
+        .unwrap();
+    plan.vehicle_hazard
+}
+
+/// A lane change is committed (the gap no longer checked) when the ego's side has moved over
+/// to its lane's boundary, not when a corner reaches over it because the ego is turning: out
+/// of a junction onto a roundabout's ring, the change counted as begun while the car still
+/// turned in, and the car coming behind in the target lane hit it.
+#[test]
+fn a_lane_change_is_committed_by_where_the_ego_is_not_by_its_turning_corner() {
+    // In its lane and along it: it waits.
+    assert!(holds_for_a_car(30.0, 0.0, 0.0, 6.0, 8.0));
+    // Turned 0.5 rad toward the other lane (its front corner 2 m over, past the line at
+    // 1.75 m), its centre still on its lane's: it still waits.
+    assert!(holds_for_a_car(30.0, 0.0, 0.5, 6.0, 8.0));
+    // Its centre 1 m over, its side past the line: committed, it goes on.
+    assert!(!holds_for_a_car(30.0, 1.0, 0.1, 6.0, 8.0));
+}
+
+/// A car that stands behind in the target lane, 2.3 m clear of the ego's rear, is waiting
+/// for the ego: the ego goes (it waited for it for two minutes on a roundabout's ring, while
+/// the car waited for the ego). Moving, or standing right behind its rear, it still waits.
+#[test]
+fn a_lane_change_goes_ahead_of_a_car_that_stands_behind() {
+    // 7 m centre to centre: the MKZ (4.9 m) and the other (4.5 m) are 2.3 m apart.
+    let behind =
+        |other_mps: f64, behind_m: f64| holds_for_a_car(30.0, 0.0, 0.0, behind_m, other_mps);
+    assert!(!behind(0.0, 7.0));
+    assert!(behind(2.0, 7.0));
+    assert!(behind(0.0, 6.0));
+}
+
 /// A car stopped inside a tight left turn (radius `radius_m`) along the arc, its outer corners
 /// `inside_m` inside the ego's box (1.1 x its width) on the centre-line: the route's own boxes
 /// are clear of it, the body of a vehicle cutting the corner may not be. Whether the ego's body

@@ -47,7 +47,7 @@ fn car_ahead(x: f64) -> Prism {
 
 #[test]
 fn flat_ground_rays_land_on_their_rings_and_nothing_beyond_range() {
-    let config = LidarConfig::transfuser(MOUNT_LIDAR);
+    let config = LidarConfig::transfuser(MOUNT_LIDAR).without_dropoff();
     assert_eq!(config.columns(), 938);
     let points = lidar::scan(&config, &[], ego(), 0);
     let elevations = config.elevations_rad();
@@ -96,7 +96,7 @@ fn flat_ground_rays_land_on_their_rings_and_nothing_beyond_range() {
 
 #[test]
 fn a_box_lands_in_the_expected_bev_cells() {
-    let config = LidarConfig::transfuser(MOUNT_LIDAR);
+    let config = LidarConfig::transfuser(MOUNT_LIDAR).without_dropoff();
     let points = lidar::scan(&config, &[car_ahead(10.0)], ego(), 0);
     let grid = bev::histogram(&points);
     let above = &grid[BEV_CELLS * BEV_CELLS..];
@@ -370,7 +370,8 @@ fn sensors_give_identical_bytes_with_any_number_of_threads() {
         })
         .collect();
     let config = LidarConfig {
-        dropout: 0.2,
+        dropoff_general_rate: 0.2,
+        dropoff_zero_intensity: 0.0,
         ..LidarConfig::transfuser(MOUNT_LIDAR)
     };
     let run = |threads: usize| {
@@ -389,17 +390,239 @@ fn sensors_give_identical_bytes_with_any_number_of_threads() {
     let (points_3, image_3) = run(3);
     assert_eq!(points_1, points_3);
     assert_eq!(image_1, image_3);
-    // Drop-out is seeded: another seed drops other points, about 20 % of them.
-    let full = lidar::scan(
-        &LidarConfig {
-            dropout: 0.0,
-            ..config
-        },
-        &prisms,
-        ego(),
-        7,
-    )
-    .len() as f64;
+    // The drop-off is seeded: another seed drops other points, about 20 % of them.
+    let full = lidar::scan(&config.without_dropoff(), &prisms, ego(), 7).len() as f64;
     assert!(((1.0 - points_1.len() as f64 / full) - 0.2).abs() < 0.01);
     assert_ne!(lidar::scan(&config, &prisms, ego(), 8), points_1);
+}
+
+/// The pixels of a lit green lamp (class traffic light, green well above red and blue) in the
+/// camera of an ego at `ego`: how many, and in how many image columns.
+fn green_lamp_pixels(world: &StaticWorld, ego: Pose2) -> (usize, usize) {
+    use mvdata_sim::scene::LightState;
+    let prisms = world.frame_prisms(&[], &|_, _| LightState::Green);
+    let config = CameraConfig::transfuser(MOUNT_CAMERA);
+    let mut image = CameraImage::new(config.width, config.height);
+    camera::render(&config, world, &prisms, ego, &mut image);
+    let lit: Vec<usize> = (0..image.width * image.height)
+        .filter(|&i| {
+            let [r, g, b] = [image.rgb[3 * i], image.rgb[3 * i + 1], image.rgb[3 * i + 2]];
+            image.semantic[i] == class::TRAFFIC_LIGHT && g > 2 * r.max(b) && g > 60
+        })
+        .collect();
+    let columns: std::collections::BTreeSet<usize> = lit.iter().map(|i| i % image.width).collect();
+    (lit.len(), columns.len())
+}
+
+/// A lamp shows its colour only to the traffic it is for: seen 20 m from its approach it is
+/// lit; from behind it is its dark housing; from the cross street (the side) at most one
+/// pixel column, the lens's edge standing 1 cm out of the housing. (Every face used to be lit,
+/// so the cross street's red showed next to the ego's green.)
+#[test]
+fn a_lamp_is_lit_only_toward_its_approach() {
+    use mvdata_sim::sensors::world::SignalPost;
+    let facing_yaw_rad = 0.3;
+    let post = Vec2::new(50.0, 20.0);
+    let mut world = StaticWorld::empty();
+    world.posts.push(SignalPost {
+        tls_id: "tls".into(),
+        link_index: 0,
+        position: post,
+        facing_yaw_rad,
+    });
+    // An ego 20 m from the lamp in the direction `yaw` from it, looking at it.
+    let from = |yaw: f64| Pose2 {
+        position: post + Vec2::from_heading(facing_yaw_rad + yaw) * 20.0,
+        yaw_rad: facing_yaw_rad + yaw + std::f64::consts::PI,
+    };
+    let (approach, approach_columns) = green_lamp_pixels(&world, from(0.0));
+    let (behind, _) = green_lamp_pixels(&world, from(std::f64::consts::PI));
+    let (side, side_columns) = green_lamp_pixels(&world, from(std::f64::consts::FRAC_PI_2));
+    let (slant, _) = green_lamp_pixels(&world, from(0.6));
+    println!(
+        "green pixels: approach {approach} in {approach_columns} columns, 0.6 rad off {slant}, side {side} in {side_columns}, behind {behind}"
+    );
+    assert!(approach >= 50 && approach_columns >= 4, "{approach}");
+    assert!(slant > 0 && slant < approach, "{slant}");
+    assert_eq!(behind, 0);
+    assert!(side_columns <= 1, "side {side} in {side_columns} columns");
+}
+
+/// The ground points of a flat world by ring distance from the sensor (m, rounded to cm):
+/// how many each ring has.
+fn ring_counts(
+    points: &[lidar::LidarPoint],
+    mount_z_m: f64,
+) -> std::collections::BTreeMap<i64, usize> {
+    let mut rings = std::collections::BTreeMap::new();
+    for p in points {
+        let r = (p.x as f64).hypot(p.y as f64);
+        let distance_m = (r * r + mount_z_m * mount_z_m).sqrt();
+        *rings
+            .entry((distance_m * 100.0).round() as i64)
+            .or_default() += 1;
+    }
+    rings
+}
+
+/// CARLA's drop-off, with the leaderboard's values by default: 45 % of the rays dropped at
+/// random, and of the points fainter than intensity 0.8 (farther than 55.8 m) a share that
+/// grows to 40 % at zero intensity. Near rings keep 55 % of their points, the farthest about
+/// 55 % x (1 - 0.4 x (1 - 0.71 / 0.8)) = 52.5 %.
+#[test]
+fn the_lidar_drops_points_as_carlas_leaderboard_lidar_does() {
+    let config = LidarConfig::transfuser(MOUNT_LIDAR);
+    assert_eq!(
+        (
+            config.dropoff_general_rate,
+            config.dropoff_intensity_limit,
+            config.dropoff_zero_intensity,
+            config.noise_stddev_m
+        ),
+        (0.45, 0.8, 0.4, 0.0)
+    );
+    // The keep rule itself: above the limit always, at zero intensity 60 % of draws.
+    assert!(config.keeps(0.81, 0.999));
+    assert!(config.keeps(0.0, 0.59) && !config.keeps(0.0, 0.61));
+    assert!(config.keeps(0.4, 0.79) && !config.keeps(0.4, 0.81));
+    let all = ring_counts(&lidar::scan(&config.without_dropoff(), &[], ego(), 3), 2.5);
+    // Many sweeps, for shares to within a percent.
+    let mut kept: std::collections::BTreeMap<i64, usize> = std::collections::BTreeMap::new();
+    let sweeps = 20;
+    for seed in 0..sweeps {
+        for (ring, n) in ring_counts(&lidar::scan(&config, &[], ego(), seed), 2.5) {
+            *kept.entry(ring).or_default() += n;
+        }
+    }
+    let share = |ring: &i64| {
+        kept.get(ring).copied().unwrap_or(0) as f64 / (all[ring] * sweeps as usize) as f64
+    };
+    for (ring, _) in &all {
+        let distance_m = *ring as f64 / 100.0;
+        let intensity = (-0.004 * distance_m).exp();
+        let expected = 0.55
+            * if intensity > 0.8 {
+                1.0
+            } else {
+                1.0 - 0.4 * (1.0 - intensity / 0.8)
+            };
+        let got = share(ring);
+        assert!(
+            (got - expected).abs() < 0.015,
+            "ring at {distance_m} m: kept {got:.3}, CARLA keeps {expected:.3}"
+        );
+    }
+    // The intensity drop-off alone: rings nearer than 55.8 m keep every point, the farthest
+    // (69.4 m, intensity 0.757) 97.8 % of them.
+    let intensity_only = LidarConfig {
+        dropoff_general_rate: 0.0,
+        ..config
+    };
+    let mut kept: std::collections::BTreeMap<i64, usize> = std::collections::BTreeMap::new();
+    for seed in 0..sweeps {
+        for (ring, n) in ring_counts(&lidar::scan(&intensity_only, &[], ego(), seed), 2.5) {
+            *kept.entry(ring).or_default() += n;
+        }
+    }
+    for (ring, n) in &all {
+        let distance_m = *ring as f64 / 100.0;
+        let got = kept.get(ring).copied().unwrap_or(0) as f64 / (n * sweeps as usize) as f64;
+        if distance_m < 55.0 {
+            assert_eq!(got, 1.0, "ring at {distance_m} m");
+        }
+    }
+    let farthest = all.keys().next_back().unwrap();
+    let got = kept[farthest] as f64 / (all[farthest] * sweeps as usize) as f64;
+    let distance_m = *farthest as f64 / 100.0;
+    let expected = 1.0 - 0.4 * (1.0 - (-0.004 * distance_m).exp() / 0.8);
+    println!("farthest ring {distance_m} m: kept {got:.4}, CARLA keeps {expected:.4}");
+    assert!(distance_m > 65.0 && (got - expected).abs() < 0.005 && got < 0.99);
+}
+
+/// Range noise moves each point along its ray by a seeded Gaussian of the set deviation.
+#[test]
+fn range_noise_moves_points_along_their_rays() {
+    let exact = LidarConfig::transfuser(MOUNT_LIDAR).without_dropoff();
+    let noisy = LidarConfig {
+        noise_stddev_m: 0.1,
+        ..exact
+    };
+    // Against a wall 20 m ahead, the rays that hit it, with and without noise.
+    let wall = Prism::new(
+        Pose2 {
+            position: world_point(20.5, 0.0),
+            yaw_rad: ego().yaw_rad,
+        },
+        1.0,
+        40.0,
+        (0.0, 30.0),
+        class::BUILDING,
+        [100, 100, 100],
+    );
+    let a = lidar::scan(&exact, std::slice::from_ref(&wall), ego(), 5);
+    let b = lidar::scan(&noisy, std::slice::from_ref(&wall), ego(), 5);
+    assert_eq!(a.len(), b.len());
+    let mut errors = Vec::new();
+    for (p, q) in a.iter().zip(&b) {
+        let (rp, rq) = (
+            (p.x as f64).hypot(p.y as f64).hypot(p.z as f64 - 2.5),
+            (q.x as f64).hypot(q.y as f64).hypot(q.z as f64 - 2.5),
+        );
+        // Along the ray: the direction from the sensor is unchanged.
+        let dot = (p.x as f64 * q.x as f64
+            + p.y as f64 * q.y as f64
+            + (p.z as f64 - 2.5) * (q.z as f64 - 2.5))
+            / (rp * rq);
+        assert!(dot > 1.0 - 1e-6, "{p:?} {q:?}");
+        errors.push(rq - rp);
+    }
+    let n = errors.len() as f64;
+    let mean = errors.iter().sum::<f64>() / n;
+    let sd = (errors.iter().map(|e| (e - mean).powi(2)).sum::<f64>() / n).sqrt();
+    println!("{n} points, range error mean {mean:.4} m, sd {sd:.4} m");
+    assert!(
+        n > 5000.0 && mean.abs() < 0.005 && (sd - 0.1).abs() < 0.005,
+        "{mean} {sd}"
+    );
+    assert_eq!(
+        lidar::scan(&noisy, std::slice::from_ref(&wall), ego(), 5),
+        b
+    );
+}
+
+/// Rays hit the ego's own box, as CARLA's do (its LiDAR ignores only the sensor): an MKZ-sized
+/// box under a LiDAR 1 m above its roof gives points on its roof ahead and behind the sensor,
+/// none with the body left out.
+#[test]
+fn rays_hit_the_egos_own_body_as_carlas_do() {
+    let (length_m, width_m, height_m) = (4.9, 2.1, 1.5);
+    let base = LidarConfig::transfuser(MOUNT_LIDAR).without_dropoff();
+    let with_body = LidarConfig {
+        own_body_m: Some([length_m, width_m, height_m]),
+        ..base
+    };
+    let on_body = |points: &[lidar::LidarPoint]| {
+        points
+            .iter()
+            .filter(|p| {
+                (p.x as f64).abs() <= length_m / 2.0 + 1e-3
+                    && (p.y as f64).abs() <= width_m / 2.0 + 1e-3
+                    && (p.z as f64 - height_m).abs() < 1e-3
+            })
+            .count()
+    };
+    let hit = lidar::scan(&with_body, &[], ego(), 0);
+    let passed = lidar::scan(&base, &[], ego(), 0);
+    println!("{} points on the roof", on_body(&hit));
+    assert!(on_body(&hit) > 100, "{}", on_body(&hit));
+    assert_eq!(on_body(&passed), 0);
+    // The roof hides the ground straight ahead that the lowest ring (4.33 m) reached.
+    let ground_ahead = |points: &[lidar::LidarPoint]| {
+        points
+            .iter()
+            .filter(|p| p.z.abs() < 1e-3 && p.x > 4.0 && p.x < 4.5 && p.y.abs() < 0.5)
+            .count()
+    };
+    assert!(ground_ahead(&passed) > 0);
+    assert_eq!(ground_ahead(&hit), 0);
 }

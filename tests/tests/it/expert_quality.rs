@@ -199,9 +199,11 @@ fn expert_drives_cleanly_on_real_city_nets() {
 
 /// A two-lane roundabout (traffic/tests/data/roundabout-2lane.*: four arms, made with
 /// `netconvert --roundabouts.guess` from its node and edge files), where the ego changes lanes
-/// on a tight ring. SUMO sees the ego in both lanes while it changes (the sublane model), so
-/// followers in either lane keep their distance: without it, 4 of these 12 episodes were
-/// clean, with 10 collisions (with it 9, and 1).
+/// on a tight ring. SUMO sees the ego in both lanes while it changes (the sublane model, and
+/// the ego as wide as the lane-aligned box that covers it at the ring's kinks), and the ego
+/// checks its gap from where it is, not from where its turning corner reaches: without the
+/// sublane model 4 of these 12 episodes were clean, with 10 collisions; with it 9, and 1;
+/// now 10, and 1 (the fire truck's two routes: a timeout and a collision).
 #[test]
 fn expert_changes_lanes_on_a_two_lane_roundabout_without_being_hit() {
     const VEHICLES: &str = "ids:vehicle.audi.tt,vehicle.chevrolet.impala,\
@@ -218,6 +220,6 @@ fn expert_changes_lanes_on_a_two_lane_roundabout_without_being_hit() {
     let clean = episodes.iter().filter(|e| is_clean(e)).count();
     let collisions: usize = episodes.iter().map(collisions).sum();
     println!("clean: {clean} of 12, collisions: {collisions}");
-    assert!(clean >= 8, "{clean} of 12 clean");
-    assert!(collisions <= 4, "{collisions} collisions");
+    assert!(clean >= 10, "{clean} of 12 clean");
+    assert!(collisions <= 2, "{collisions} collisions");
 }

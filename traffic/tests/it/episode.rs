@@ -22,6 +22,7 @@ fn ego_follows_its_route_exactly_while_background_density_holds() {
     );
     let start = scene.start_pose();
     let mut worst_error_m: f64 = 0.0;
+    let mut widest_m: f64 = 0.0;
     let mut driving = Vec::new();
     let mut light_history: BTreeMap<String, Vec<String>> = BTreeMap::new();
     let mut route_states = std::collections::BTreeSet::new();
@@ -38,6 +39,15 @@ fn ego_follows_its_route_exactly_while_background_density_holds() {
             yaw_error.abs() < 1e-6,
             "step {step}: yaw differs by {yaw_error} rad"
         );
+        // On its route the ego is at most a lane change's or a junction corner's angle off its
+        // lane: SUMO has it as much wider as the lane-aligned box that covers it.
+        let width_m = scene.ego_width_in_sumo_m();
+        assert!(
+            width_m >= crate::MKZ.width_m
+                && width_m <= crate::MKZ.width_m + crate::MKZ.length_m * 0.3,
+            "step {step}: SUMO has the ego {width_m} m wide"
+        );
+        widest_m = widest_m.max(width_m);
         if step % 50 == 0 {
             driving.push(scene.background_driving().unwrap());
             for (id, state) in scene.traffic_light_states().unwrap() {
@@ -51,6 +61,11 @@ fn ego_follows_its_route_exactly_while_background_density_holds() {
     assert!(
         worst_error_m < 0.01,
         "SUMO's ego is {worst_error_m} m from ours"
+    );
+    // The route changes lanes: SUMO had the ego wider then.
+    assert!(
+        widest_m > crate::MKZ.width_m + 0.05,
+        "SUMO never had the ego wider than it is ({widest_m} m)"
     );
     assert!(scene.pose_on_route(0.0).position.distance(start.position) < 4.0);
 

@@ -113,3 +113,82 @@ fn a_compressed_net_loads_as_it_is() {
     .unwrap();
     scene.close().unwrap();
 }
+
+/// A game scenario's net (SUMO's bs3d: Braunschweig, imported from OpenStreetMap) switches
+/// between signal programs that hold a phase for 1000 s, so some connections are red for
+/// longer than any route lasts. Their signals are read with their programs, and routes never
+/// take them (an ego stood at one for the whole of its route's time).
+#[test]
+fn routes_never_wait_at_a_signal_that_stays_red_for_minutes() {
+    use mvdata_sim::route::ROUTE_LONGEST_RED_S;
+    let _lock = sumo_lock();
+    let net = shipped_net("bs3d/bs.net.xml");
+    let mut sumo = Sumo::start(&SumoConfig::new(&net, 1)).unwrap();
+    let map = mvdata_traffic::road_map::snapshot(&mut sumo).unwrap();
+    sumo.close().unwrap();
+    let mut longest_red = std::collections::BTreeMap::new();
+    for link in map.lanes.iter().flat_map(|l| &l.links) {
+        if let Some(s) = &link.signal {
+            longest_red.insert((s.tls_id.clone(), s.link_index), link.longest_red_s);
+        }
+    }
+    let closed = longest_red
+        .values()
+        .filter(|r| **r > ROUTE_LONGEST_RED_S)
+        .count();
+    let normal = longest_red.values().filter(|r| **r <= 60.0).count();
+    println!(
+        "{} signals: {closed} red for more than {ROUTE_LONGEST_RED_S} s, {normal} for at most 60 s",
+        longest_red.len()
+    );
+    assert!(closed >= 10 && normal >= 2, "{closed} {normal}");
+    let mut passed = 0;
+    for seed in 0..200 {
+        let route = plan_route(
+            &map,
+            RouteRequest {
+                length_m: 200.0,
+                seed,
+                vclass: VehicleClass::Passenger,
+            },
+        )
+        .unwrap();
+        for s in &route.signals {
+            let red_s = longest_red[&(s.signal.tls_id.clone(), s.signal.link_index)];
+            assert!(
+                red_s <= ROUTE_LONGEST_RED_S,
+                "seed {seed}: {} #{} is red for {red_s} s",
+                s.signal.tls_id,
+                s.signal.link_index
+            );
+            passed += 1;
+        }
+    }
+    // The same walks on the net read without the programs take the closed signals.
+    let mut unread = map.clone();
+    for lane in &mut unread.lanes {
+        for link in &mut lane.links {
+            link.longest_red_s = 0.0;
+        }
+    }
+    let mut closed_passed = 0;
+    for seed in 0..200 {
+        let request = RouteRequest {
+            length_m: 200.0,
+            seed,
+            vclass: VehicleClass::Passenger,
+        };
+        for s in &plan_route(&unread, request).unwrap().signals {
+            if longest_red[&(s.signal.tls_id.clone(), s.signal.link_index)] > ROUTE_LONGEST_RED_S {
+                closed_passed += 1;
+            }
+        }
+    }
+    println!(
+        "the routes passed {passed} signals; without the programs read, {closed_passed} closed ones"
+    );
+    assert!(
+        passed >= 3 && closed_passed >= 5,
+        "{passed} {closed_passed}"
+    );
+}
