@@ -497,7 +497,7 @@ fn the_lidar_drops_points_as_carlas_leaderboard_lidar_does() {
     let share = |ring: &i64| {
         kept.get(ring).copied().unwrap_or(0) as f64 / (all[ring] * sweeps as usize) as f64
     };
-    for (ring, _) in &all {
+    for ring in all.keys() {
         let distance_m = *ring as f64 / 100.0;
         let intensity = (-0.004 * distance_m).exp();
         let expected = 0.55

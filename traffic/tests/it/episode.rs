@@ -43,8 +43,8 @@ fn ego_follows_its_route_exactly_while_background_density_holds() {
         // lane: SUMO has it as much wider as the lane-aligned box that covers it.
         let width_m = scene.ego_width_in_sumo_m();
         assert!(
-            width_m >= crate::MKZ.width_m
-                && width_m <= crate::MKZ.width_m + crate::MKZ.length_m * 0.3,
+            (crate::MKZ.width_m..=crate::MKZ.width_m + crate::MKZ.length_m * 0.3)
+                .contains(&width_m),
             "step {step}: SUMO has the ego {width_m} m wide"
         );
         widest_m = widest_m.max(width_m);
