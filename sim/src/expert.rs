@@ -1031,21 +1031,9 @@ mod tests {
         }
     }
 
-    /// A ramp (`ramp_0`) joins a highway's edge `m` (its lanes `m_0`, `m_1`); the route changes
-    /// from `m_0` into `m_1`. Upstream of `m_1`: its junction lane and the highway's edges
-    /// before it, up to the watched distance; never the route's own lanes.
-    #[test]
-    fn the_lanes_leading_into_a_lane_changes_target_are_watched_upstream() {
-        let mut lanes = vec![
-            lane("far_0", 200.0, &[("h_0", ":j1_0_0")]),
-            lane("h_0", 120.0, &[("m_1", ":j_0_0")]),
-            lane(":j_0_0", 10.0, &[]),
-            lane(":j1_0_0", 5.0, &[]),
-            lane("ramp_0", 80.0, &[("m_0", ":j_1_0")]),
-            lane(":j_1_0", 10.0, &[]),
-            lane("m_0", 100.0, &[]),
-            lane("m_1", 100.0, &[]),
-        ];
+    /// The map of `lanes`, and a route from a ramp (`ramp_0`) onto a highway's edge `m` that
+    /// changes from `m_0` into `target`.
+    fn ramp_merge(mut lanes: Vec<Lane>, target: &str) -> (RoadMap, EgoRoute) {
         lanes.sort_by(|a, b| a.id.cmp(&b.id));
         let map = RoadMap::build(RoadParts {
             lanes,
@@ -1057,13 +1045,32 @@ mod tests {
                 point("ramp_0", 0.0, RoadOption::LaneFollow),
                 point(":j_1_0", 80.0, RoadOption::LaneFollow),
                 point("m_0", 90.0, RoadOption::ChangeLaneLeft),
-                point("m_1", 150.0, RoadOption::ChangeLaneLeft),
-                point("m_1", 190.0, RoadOption::LaneFollow),
+                point(target, 150.0, RoadOption::ChangeLaneLeft),
+                point(target, 190.0, RoadOption::LaneFollow),
             ],
             signals: vec![],
             left_turns: 0,
             right_turns: 0,
         };
+        (map, route)
+    }
+
+    /// A ramp (`ramp_0`) joins a highway's edge `m` (its lanes `m_0`, `m_1`); the route changes
+    /// from `m_0` into `m_1`. Upstream of `m_1`: its junction lane and the highway's edges
+    /// before it, up to the watched distance; never the route's own lanes.
+    #[test]
+    fn the_lanes_leading_into_a_lane_changes_target_are_watched_upstream() {
+        let lanes = vec![
+            lane("far_0", 200.0, &[("h_0", ":j1_0_0")]),
+            lane("h_0", 120.0, &[("m_1", ":j_0_0")]),
+            lane(":j_0_0", 10.0, &[]),
+            lane(":j1_0_0", 5.0, &[]),
+            lane("ramp_0", 80.0, &[("m_0", ":j_1_0")]),
+            lane(":j_1_0", 10.0, &[]),
+            lane("m_0", 100.0, &[]),
+            lane("m_1", 100.0, &[]),
+        ];
+        let (map, route) = ramp_merge(lanes, "m_1");
         let watched = watch_of_lane_changes(&route, &map, 150.0);
         let m1: Vec<&str> = watched["m_1"].upstream.iter().map(String::as_str).collect();
         // `far_0` ends 130 m before m_1 (10 + 120), within 150 m; its own junction lane too.
@@ -1081,7 +1088,7 @@ mod tests {
     /// slow van merging across the middle lane was hit there).
     #[test]
     fn a_change_across_two_lanes_watches_the_lane_between() {
-        let mut lanes = vec![
+        let lanes = vec![
             lane("h_1", 120.0, &[("m_1", ":j_0_1")]),
             lane("h_2", 120.0, &[("m_2", ":j_0_2")]),
             lane(":j_0_1", 10.0, &[]),
@@ -1092,24 +1099,7 @@ mod tests {
             lane("m_1", 100.0, &[]),
             lane("m_2", 100.0, &[]),
         ];
-        lanes.sort_by(|a, b| a.id.cmp(&b.id));
-        let map = RoadMap::build(RoadParts {
-            lanes,
-            ..RoadParts::default()
-        });
-        let route = EgoRoute {
-            edges: vec!["ramp".into(), "m".into()],
-            points: vec![
-                point("ramp_0", 0.0, RoadOption::LaneFollow),
-                point(":j_1_0", 80.0, RoadOption::LaneFollow),
-                point("m_0", 90.0, RoadOption::ChangeLaneLeft),
-                point("m_2", 150.0, RoadOption::ChangeLaneLeft),
-                point("m_2", 190.0, RoadOption::LaneFollow),
-            ],
-            signals: vec![],
-            left_turns: 0,
-            right_turns: 0,
-        };
+        let (map, route) = ramp_merge(lanes, "m_2");
         assert_eq!(lane_changes(&route), [("m_0", "m_2")]);
         let watched = watch_of_lane_changes(&route, &map, 150.0);
         let crossed: Vec<&str> = watched["m_2"].crossed.iter().map(String::as_str).collect();
