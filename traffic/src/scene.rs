@@ -7,7 +7,7 @@ use std::path::PathBuf;
 
 use mvdata_sim::geometry::Vec2;
 use mvdata_sim::geometry::heading_of_nearest_segment;
-use mvdata_sim::pose::{Pose2, center_pose_from_sumo, lane_aligned_box, sumo_front_pose};
+use mvdata_sim::pose::{Pose2, center_pose_from_sumo, covering_width_m, sumo_front_pose};
 use mvdata_sim::road_map::RoadMap;
 use mvdata_sim::route::{EgoRoute, RouteRequest, plan_route};
 use mvdata_sim::route_tracker::RouteTracker;
@@ -148,7 +148,7 @@ impl TrafficScene {
     }
 
     /// The width SUMO is given for the ego at `pose`: that of the lane-aligned box covering
-    /// it ([`lane_aligned_box`]). SUMO's sublane model keeps every vehicle as a box along its
+    /// it ([`covering_width_m`]). SUMO's sublane model keeps every vehicle as a box along its
     /// lane; at an angle to its lane (mid lane change, at the kink of a polygonal roundabout,
     /// 28 degrees off in one traced collision) our ego's corners reach into the next lane,
     /// where SUMO had nothing, and the vehicles in that lane drove into them. At most twice
@@ -162,8 +162,7 @@ impl TrafficScene {
             .and_then(|p| self.road_map.lane(&p.lane_id))
             .and_then(|lane| heading_of_nearest_segment(&lane.shape, pose.position));
         lane_yaw_rad.map_or(self.ego.width_m, |yaw| {
-            lane_aligned_box(pose, self.ego.length_m, self.ego.width_m, yaw)
-                .width_m
+            covering_width_m(pose.yaw_rad, self.ego.length_m, self.ego.width_m, yaw)
                 .min(EGO_BOX_MAX_WIDTHS * self.ego.width_m)
         })
     }
