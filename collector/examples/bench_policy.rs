@@ -34,6 +34,7 @@ fn main() {
         bounds,
         record: None,
         town_cache: std::env::temp_dir(),
+        creep: true,
     };
     let mut process = PolicyProcess::start(
         &command,

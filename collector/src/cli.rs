@@ -176,6 +176,10 @@ pub struct PolicyArgs {
     /// Evaluation workers, each with its own policy process (default: 1).
     #[arg(long, requires = "policy")]
     pub jobs: Option<usize>,
+    /// Never restart a vehicle that has stood for 55 s (TransFuser++'s agent creeps forward
+    /// then, unless its LiDAR sees something just ahead: docs/evaluation.md).
+    #[arg(long, requires = "policy")]
+    pub no_creep: bool,
 }
 
 /// A `--policy-hz` that is not a divisor of the simulation's rate.

@@ -21,6 +21,7 @@ use std::collections::{BTreeMap, BTreeSet};
 use serde::{Deserialize, Serialize};
 
 use crate::Pose2;
+use crate::creep::CreepState;
 use crate::geometry::{Vec2, signed_offset_from_polyline, wrap_angle};
 use crate::road_map::RoadMap;
 use crate::route::{EgoRoute, LANE_CHANGE_BLEND_START, RoadOption, RoutePoint};
@@ -188,6 +189,8 @@ pub struct PolicyStep {
     pub control: Option<Control>,
     pub desired_speed_mps: f64,
     pub aim_ego_m: Vec2,
+    /// What TransFuser++'s restart after standing did ([`crate::creep`]).
+    pub creep: CreepState,
 }
 
 /// Why a driver could not choose a control (a learned policy that failed).

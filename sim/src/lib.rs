@@ -10,6 +10,7 @@
 pub mod boxes;
 pub mod capability;
 pub mod controller;
+pub mod creep;
 pub mod dynamics;
 pub mod error;
 pub mod expert;

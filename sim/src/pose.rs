@@ -38,6 +38,12 @@ pub fn covering_width_m(yaw_rad: f64, length_m: f64, width_m: f64, lane_yaw_rad:
     length_m * off.sin().abs() + width_m * off.cos().abs()
 }
 
+/// The length of that box, along the lane: `L |cos a| + W |sin a|`.
+pub fn covering_length_m(yaw_rad: f64, length_m: f64, width_m: f64, lane_yaw_rad: f64) -> f64 {
+    let off = wrap_angle(yaw_rad - lane_yaw_rad);
+    length_m * off.cos().abs() + width_m * off.sin().abs()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -50,7 +56,7 @@ mod tests {
     }
 
     #[test]
-    fn the_covering_width_reaches_the_vehicles_farthest_corner_across_its_lane() {
+    fn the_covering_box_reaches_the_vehicles_farthest_corners_across_and_along_its_lane() {
         let lane_yaw_rad = 0.4;
         for off_deg in [0.0_f64, 10.0, 28.0, -45.0, 90.0, 170.0, -135.0] {
             let pose = Pose2 {
@@ -58,14 +64,26 @@ mod tests {
                 yaw_rad: lane_yaw_rad + off_deg.to_radians(),
             };
             let width_m = covering_width_m(pose.yaw_rad, 4.6, 1.9, lane_yaw_rad);
-            // The corners' farthest reach across the lane, either side of the centre.
-            let reach_m = corners(pose, 4.6, 1.9)
-                .iter()
-                .map(|&c| (c - pose.position).rotated(-lane_yaw_rad).y.abs())
-                .fold(0.0, f64::max);
+            let length_m = covering_length_m(pose.yaw_rad, 4.6, 1.9, lane_yaw_rad);
+            // The corners' farthest reach across and along the lane, either side of the centre.
+            let reach = |along: bool| {
+                corners(pose, 4.6, 1.9)
+                    .iter()
+                    .map(|&c| {
+                        let v = (c - pose.position).rotated(-lane_yaw_rad);
+                        if along { v.x.abs() } else { v.y.abs() }
+                    })
+                    .fold(0.0, f64::max)
+            };
             assert!(
-                (reach_m - width_m / 2.0).abs() < 1e-9,
-                "{off_deg}: {reach_m} {width_m}"
+                (reach(false) - width_m / 2.0).abs() < 1e-9,
+                "{off_deg}: {} {width_m}",
+                reach(false)
+            );
+            assert!(
+                (reach(true) - length_m / 2.0).abs() < 1e-9,
+                "{off_deg}: {} {length_m}",
+                reach(true)
             );
         }
         // Along the lane it is the vehicle's width; a car 28 degrees off its lane at a

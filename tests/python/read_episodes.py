@@ -2,7 +2,9 @@
 """Independent reader of mvcollect output: opens every episode of OUT/manifest.jsonl with the
 official Python `mcap` and `mcap-protobuf-support` packages (no mvdata code) and prints, as JSON,
 what it found: message counts per topic, schema names, the physics message, the summary, and
-checks of the sensor payloads (JPEG magic, image and grid sizes, point stride, class ids).
+checks of the sensor payloads (JPEG magic, image and grid sizes, point stride, class ids); the
+ego's route position at the first and last step; for a policy's episode, its restarts after
+standing (`creep`).
 
     python read_episodes.py OUT
 """
@@ -61,6 +63,15 @@ def read_episode(path):
                 out["physics"] = MessageToDict(decoded, preserving_proto_field_name=True)
             elif topic == "/episode/summary":
                 out["summary"] = MessageToDict(decoded, preserving_proto_field_name=True)
+            elif topic == "/policy/action":
+                creep = out.setdefault("creep", {"creeping_steps": 0, "held_steps": 0, "first_s": None})
+                if decoded.creeping:
+                    creep["creeping_steps"] += 1
+                    if creep["first_s"] is None:
+                        creep["first_s"] = decoded.time_s
+                creep["held_steps"] += int(decoded.creep_held)
+            elif topic == "/ego/state":
+                out.setdefault("route_s_m", [decoded.route_s_m, decoded.route_s_m])[1] = decoded.route_s_m
             elif topic == "/tf" and counts[topic] == 1:
                 out["tf_frames"] = [(t.parent_frame_id, t.child_frame_id) for t in decoded.transforms]
     out["counts"] = dict(counts)

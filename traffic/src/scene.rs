@@ -7,7 +7,9 @@ use std::path::PathBuf;
 
 use mvdata_sim::geometry::Vec2;
 use mvdata_sim::geometry::heading_of_nearest_segment;
-use mvdata_sim::pose::{Pose2, center_pose_from_sumo, covering_width_m, sumo_front_pose};
+use mvdata_sim::pose::{
+    Pose2, center_pose_from_sumo, covering_length_m, covering_width_m, sumo_front_pose,
+};
 use mvdata_sim::road_map::RoadMap;
 use mvdata_sim::route::{EgoRoute, RouteRequest, plan_route};
 use mvdata_sim::route_tracker::RouteTracker;
@@ -15,7 +17,7 @@ use mvdata_sim::scene::{EgoShape, LightState, NearbyVehicle, RouteSignalState};
 
 use crate::background::{BACKGROUND_PREFIX, BackgroundTraffic};
 use crate::error::{Result, TrafficError};
-use crate::sumo::{NewVehicle, Sumo, SumoConfig, VehicleShape};
+use crate::sumo::{NewVehicle, Sumo, SumoConfig, VehicleShape, XyMapping};
 
 /// The ego's SUMO id.
 pub const EGO_ID: &str = "ego";
@@ -147,24 +149,21 @@ impl TrafficScene {
         }
     }
 
-    /// The width SUMO is given for the ego at `pose`: that of the lane-aligned box covering
-    /// it ([`covering_width_m`]). SUMO's sublane model keeps every vehicle as a box along its
-    /// lane; at an angle to its lane (mid lane change, at the kink of a polygonal roundabout,
-    /// 28 degrees off in one traced collision) our ego's corners reach into the next lane,
-    /// where SUMO had nothing, and the vehicles in that lane drove into them. At most twice
-    /// the ego's width; the ego's own inside junctions and off its route.
-    fn covering_width_m(&mut self, pose: Pose2) -> f64 {
-        let progress = self.tracker.update(&self.route, pose.position);
-        let lane_yaw_rad = (progress.lateral_m.abs() <= EGO_OFF_ROUTE_M)
-            .then(|| self.route.points.get(progress.index))
-            .flatten()
+    /// The heading of the lane the ego is on at `pose`, where it is on its route and not inside
+    /// a junction.
+    fn lane_yaw_rad(&self, pose: Pose2, on_route: Option<usize>) -> Option<f64> {
+        on_route
+            .and_then(|i| self.route.points.get(i))
             .filter(|p| !p.in_junction)
             .and_then(|p| self.road_map.lane(&p.lane_id))
-            .and_then(|lane| heading_of_nearest_segment(&lane.shape, pose.position));
-        lane_yaw_rad.map_or(self.ego.width_m, |yaw| {
-            covering_width_m(pose.yaw_rad, self.ego.length_m, self.ego.width_m, yaw)
-                .min(EGO_BOX_MAX_WIDTHS * self.ego.width_m)
-        })
+            .and_then(|lane| heading_of_nearest_segment(&lane.shape, pose.position))
+    }
+
+    /// The index of the route point the ego is at, or None when it is more than
+    /// [`EGO_OFF_ROUTE_M`] off its route.
+    fn on_route_index(&mut self, pose: Pose2) -> Option<usize> {
+        let progress = self.tracker.update(&self.route, pose.position);
+        (progress.lateral_m.abs() <= EGO_OFF_ROUTE_M).then_some(progress.index)
     }
 
     /// The width SUMO has for the ego now, m (see [`TrafficScene::step`]).
@@ -172,27 +171,63 @@ impl TrafficScene {
         self.ego_width_m
     }
 
-    /// Places the ego in SUMO at its own pose, as wide as the lane-aligned box that covers it.
-    /// Its own pose, not that box's: given the box's lane-aligned front and angle as well,
-    /// SUMO's step crashed now and then (a segfault, in 1 of 28 evaluation runs on the
-    /// two-lane roundabout, and on SUMO's fokr_bs junction).
+    /// Places the ego in SUMO. On its route's edges, as the lane-aligned box that covers it
+    /// ([`covering_width_m`], [`covering_length_m`]): SUMO's sublane model keeps every vehicle
+    /// as a box along its lane; at an angle to its lane (mid lane change, at the kink of a
+    /// polygonal roundabout, 28 degrees off in one traced collision) our ego's corners reach
+    /// into the next lane, where SUMO had nothing, and the vehicles there drove into them. The
+    /// box is at most twice the ego's width; SUMO has it as wide, its front where the box's
+    /// front is, at the lane's heading. Inside junctions and off its route, the ego's own box
+    /// and pose.
+    ///
+    /// Either goes onto the nearest lane ([`XyMapping::NearestLane`]); exactly where it is,
+    /// off the network, only when no lane is within the match radius (a policy that left the
+    /// road). Placed exactly (keepRoute 2), SUMO left the ego on no lane where it cut a corner
+    /// across a junction at an angle to every lane there (SUMO's DRT net, behind a 0.2 m edge),
+    /// and now and then with the lane-aligned box; its sublane model then crashed in the next
+    /// step (a segfault: 3 of 28 vehicles' runs on DRT, 1 of 28 on the two-lane roundabout).
     fn move_ego(&mut self, pose: Pose2, speed_mps: f64) -> Result<()> {
-        let width_m = self.covering_width_m(pose);
-        if (width_m - self.ego_width_m).abs() > EGO_WIDTH_RESIZE_M {
-            self.sumo.set_vehicle_type_width(EGO_TYPE_ID, width_m)?;
-            self.ego_width_m = width_m;
+        let on_route = self.on_route_index(pose);
+        let (length_m, width_m) = (self.ego.length_m, self.ego.width_m);
+        let (placed, box_width_m) = match self.lane_yaw_rad(pose, on_route) {
+            Some(lane_yaw_rad) => {
+                let along = Pose2 {
+                    position: pose.position,
+                    yaw_rad: lane_yaw_rad,
+                };
+                let covering_length_m =
+                    covering_length_m(pose.yaw_rad, length_m, width_m, lane_yaw_rad);
+                let covering_width_m =
+                    covering_width_m(pose.yaw_rad, length_m, width_m, lane_yaw_rad)
+                        .min(EGO_BOX_MAX_WIDTHS * width_m);
+                (sumo_front_pose(along, covering_length_m), covering_width_m)
+            }
+            None => (sumo_front_pose(pose, length_m), width_m),
+        };
+        if (box_width_m - self.ego_width_m).abs() > EGO_WIDTH_RESIZE_M {
+            self.sumo.set_vehicle_type_width(EGO_TYPE_ID, box_width_m)?;
+            self.ego_width_m = box_width_m;
         }
-        let (front, angle_deg) = sumo_front_pose(pose, self.ego.length_m);
-        self.sumo.move_to_xy_exact(
-            EGO_ID,
-            ("", 0),
-            crate::sumo::XY {
-                x: front.x,
-                y: front.y,
-            },
-            angle_deg,
-            EGO_LANE_MATCH_RADIUS_M,
-        )?;
+        let (front, angle_deg) = placed;
+        let front = crate::sumo::XY {
+            x: front.x,
+            y: front.y,
+        };
+        let mut place = |mapping| {
+            self.sumo.move_to_xy(
+                EGO_ID,
+                ("", 0),
+                front,
+                angle_deg,
+                EGO_LANE_MATCH_RADIUS_M,
+                mapping,
+            )
+        };
+        match place(XyMapping::NearestLane) {
+            // No lane within the radius.
+            Err(TrafficError::Sumo { .. }) => place(XyMapping::Anywhere)?,
+            placed => placed?,
+        }
         self.sumo.set_speed(EGO_ID, speed_mps.max(0.0))
     }
 

@@ -74,6 +74,26 @@ impl SumoConfig {
     }
 }
 
+/// How [`Sumo::move_to_xy`] maps a position to the network (libsumo's `keepRoute`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum XyMapping {
+    /// Onto the nearest lane of any edge within the match radius, at the given lateral
+    /// offset in the sublane model (keepRoute 0; SUMO replaces the route when that edge is
+    /// not on it). Fails when no lane is that near.
+    NearestLane,
+    /// Exactly where given, even off the road network (keepRoute 2).
+    Anywhere,
+}
+
+impl XyMapping {
+    fn keep_route(self) -> i32 {
+        match self {
+            XyMapping::NearestLane => 0,
+            XyMapping::Anywhere => 2,
+        }
+    }
+}
+
 /// The loaded simulation. Not `Sync`: one thread at a time.
 #[derive(Debug)]
 pub struct Sumo {
@@ -215,17 +235,18 @@ impl Sumo {
             .map_err(sumo_err("vehicle count"))
     }
 
-    /// Places a vehicle exactly at a front-bumper position and SUMO angle (keepRoute 2).
-    /// SUMO still maps the position to a lane for its own bookkeeping: `edge` and `lane`
-    /// are hints, and lanes are searched only within `match_radius_m` (SUMO's default of
-    /// 100 m makes this call cost a quarter of a step).
-    pub fn move_to_xy_exact(
+    /// Places a vehicle at a front-bumper position and SUMO angle, mapped to the network as
+    /// `mapping` says (libsumo's `moveToXY` and its `keepRoute`). `edge` and `lane` are hints,
+    /// and lanes are searched only within `match_radius_m` (SUMO's default of 100 m makes this
+    /// call cost a quarter of a step).
+    pub fn move_to_xy(
         &mut self,
         id: &str,
         hint: (&str, i32),
         front: XY,
         angle_deg: f64,
         match_radius_m: f64,
+        mapping: XyMapping,
     ) -> Result<()> {
         ffi::vehicle_move_to_xy(
             id,
@@ -234,7 +255,7 @@ impl Sumo {
             front.x,
             front.y,
             angle_deg,
-            2,
+            mapping.keep_route(),
             match_radius_m,
         )
         .map_err(vehicle_err("move vehicle", id))

@@ -15,6 +15,7 @@ use mvdata_sim::route::EgoRoute;
 use crate::record::jpeg::JpegEncoder;
 use crate::record::messages::to_ego;
 use crate::record::targets::TargetPlanner;
+use mvdata_sim::creep::{Creep, CreepState, SafetyBox};
 use mvdata_sim::dynamics::Control;
 use mvdata_sim::expert::{DriveError, Driver, Observation, Plan, PlanPoint, PolicyStep};
 use mvdata_sim::sensors::rig::{RigConfig, SensorRig};
@@ -65,6 +66,9 @@ pub struct PolicyEpisode {
     /// The policy is asked every this many 20 Hz steps.
     pub every_steps: u64,
     pub timeout: Duration,
+    /// Restart the vehicle after 55 s of standing, as TransFuser++'s agent does
+    /// ([`mvdata_sim::creep`]); applies to waypoint answers (the fixed controller's controls).
+    pub creep: bool,
 }
 
 /// The policy's last answer, held until the next.
@@ -87,6 +91,10 @@ pub struct PolicyDriver<'p> {
     targets: TargetPlanner,
     controller: WaypointController,
     held: Option<Held>,
+    creep: Creep,
+    safety_box: SafetyBox,
+    /// Whether the latest LiDAR sweep has a point in the safety box.
+    safety_box_occupied: bool,
 }
 
 impl<'p> PolicyDriver<'p> {
@@ -111,6 +119,12 @@ impl<'p> PolicyDriver<'p> {
             targets: TargetPlanner::new(route),
             controller: WaypointController::new(),
             held: None,
+            creep: Creep::new(),
+            safety_box: SafetyBox::for_vehicle(
+                episode.profile.extent.length_m,
+                episode.profile.extent.width_m,
+            ),
+            safety_box_occupied: false,
             episode,
         }
     }
@@ -128,6 +142,7 @@ impl<'p> PolicyDriver<'p> {
         let frame = self
             .rig
             .capture(ego, obs.nearby, lights, self.episode.seed ^ obs.step);
+        self.safety_box_occupied = frame.points.iter().any(|p| self.safety_box.contains(p));
         let route: Vec<f32> = obs.route.points[obs.progress.index..]
             .iter()
             .take(ROUTE_POINTS)
@@ -207,6 +222,12 @@ impl Driver for PolicyDriver<'_> {
                 let (control, readout) =
                     self.controller
                         .control(&ego_points, *target_speed_mps, speed_mps);
+                let (control, creep) = if self.episode.creep {
+                    let occupied = self.safety_box_occupied;
+                    self.creep.step(control, speed_mps, || occupied)
+                } else {
+                    (control, CreepState::Off)
+                };
                 (
                     control,
                     PolicyStep {
@@ -216,6 +237,7 @@ impl Driver for PolicyDriver<'_> {
                         control: None,
                         desired_speed_mps: readout.desired_speed_mps,
                         aim_ego_m: readout.aim_ego_m,
+                        creep,
                     },
                 )
             }
@@ -228,6 +250,7 @@ impl Driver for PolicyDriver<'_> {
                     control: Some(*c),
                     desired_speed_mps: 0.0,
                     aim_ego_m: Vec2::default(),
+                    creep: CreepState::Off,
                 },
             ),
         };

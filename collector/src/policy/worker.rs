@@ -41,6 +41,8 @@ pub struct PolicySettings {
     /// Record each episode under this directory, as collection does.
     pub record: Option<PathBuf>,
     pub town_cache: PathBuf,
+    /// TransFuser++'s restart after 55 s of standing ([`mvdata_sim::creep`]).
+    pub creep: bool,
 }
 
 impl PolicySettings {
@@ -264,6 +266,7 @@ fn episode(
         physics,
         every_steps: settings.every_steps(),
         timeout: Duration::from_secs_f64(settings.timeout_s),
+        creep: settings.creep,
     };
     let jpeg = JpegEncoder::new()?;
     let mut slot = Some((process, driver_episode, jpeg));

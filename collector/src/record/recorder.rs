@@ -12,6 +12,7 @@ use mvdata_schemas::proto::foxglove_messages as fg;
 use mvdata_schemas::proto::mv;
 use mvdata_schemas::{PhysicsLayout, VehicleProfile};
 use mvdata_sim::Pose2;
+use mvdata_sim::creep::CreepState;
 use mvdata_sim::geometry::Vec2;
 use mvdata_sim::scene::LightState;
 use mvdata_traffic::TrafficScene;
@@ -254,6 +255,8 @@ impl Recorder {
                     }),
                     desired_speed_mps: policy.desired_speed_mps,
                     aim_ego_m: Some(mv_vec2(policy.aim_ego_m)),
+                    creeping: policy.creep == CreepState::Creeping,
+                    creep_held: policy.creep == CreepState::Blocked,
                 },
             )?;
         }

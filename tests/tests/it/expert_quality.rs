@@ -37,7 +37,8 @@ fn evaluate_in_parallel(exe: &Path, town_cache: &Path, runs: &[Vec<OsString>]) -
         let out = child.wait_with_output().unwrap();
         assert!(
             out.status.success(),
-            "{}",
+            "mvcollect evaluate: {}\n{}",
+            out.status,
             String::from_utf8_lossy(&out.stderr)
         );
         let part: Vec<Value> = serde_json::from_slice(&out.stdout).unwrap();
@@ -197,13 +198,49 @@ fn expert_drives_cleanly_on_real_city_nets() {
     );
 }
 
+/// SUMO's DRT scenario (Berlin-Adlershof, imported from OpenStreetMap), with the three
+/// vehicles whose runs crashed SUMO's step (a segfault) when the ego was placed exactly where
+/// it is: cutting a corner across a junction next to a 0.2 m edge, at an angle to every lane
+/// there, it was left on no lane, and the sublane model crashed on it. Placed on the nearest
+/// lane inside junctions, every episode runs to its end, and completes its route.
+#[test]
+fn sumo_runs_on_where_the_ego_cuts_a_junction_corner_at_an_angle() {
+    let exe = binary("mvdata-collector", "mvcollect");
+    let net = sumo_home().join("tools/game/DRT/osm.net.xml");
+    assert!(net.is_file(), "{} is not in SUMO's package", net.display());
+    let dir = tempfile::tempdir().unwrap();
+    let runs: Vec<Vec<OsString>> = [
+        "vehicle.audi.etron",
+        "vehicle.dodge.charger_police",
+        "vehicle.ford.mustang",
+    ]
+    .iter()
+    .map(|vehicle| {
+        let mut args = os_args(&["--routes", "3", "--seed", "1"]);
+        args.extend([
+            OsString::from("--vehicle-set"),
+            format!("ids:{vehicle}").into(),
+        ]);
+        args.extend([OsString::from("--net"), net.clone().into()]);
+        args
+    })
+    .collect();
+    let episodes = evaluate_in_parallel(&exe, dir.path(), &runs);
+    print_episodes(&episodes);
+    assert_eq!(episodes.len(), 3 * 3);
+    for e in &episodes {
+        assert_eq!(e["end"], "completed", "{} seed {}", e["vehicle"], e["seed"]);
+    }
+}
+
 /// A two-lane roundabout (traffic/tests/data/roundabout-2lane.*: four arms, made with
 /// `netconvert --roundabouts.guess` from its node and edge files), where the ego changes lanes
 /// on a tight ring. SUMO sees the ego in both lanes while it changes (the sublane model, and
-/// the ego as wide as the lane-aligned box that covers it at the ring's kinks), and the ego
-/// checks its gap from where it is, not from where its turning corner reaches: without the
-/// sublane model 4 of these 12 episodes were clean, with 10 collisions; with it 9, and 1;
-/// now 10, and 1 (the fire truck's two routes: a timeout and a collision).
+/// the ego as the lane-aligned box that covers it at the ring's kinks), and the ego checks its
+/// gap from where it is, not from where its turning corner reaches: without the sublane model
+/// 4 of these 12 episodes were clean, with 10 collisions; with it 9, and 1; with the covering
+/// width 10, and 1; with the whole covering box on the nearest lane 11, and none (the fire
+/// truck's one route timeout is left).
 #[test]
 fn expert_changes_lanes_on_a_two_lane_roundabout_without_being_hit() {
     const VEHICLES: &str = "ids:vehicle.audi.tt,vehicle.chevrolet.impala,\
@@ -220,6 +257,6 @@ fn expert_changes_lanes_on_a_two_lane_roundabout_without_being_hit() {
     let clean = episodes.iter().filter(|e| is_clean(e)).count();
     let collisions: usize = episodes.iter().map(collisions).sum();
     println!("clean: {clean} of 12, collisions: {collisions}");
-    assert!(clean >= 10, "{clean} of 12 clean");
-    assert!(collisions <= 2, "{collisions} collisions");
+    assert!(clean >= 11, "{clean} of 12 clean");
+    assert!(collisions <= 1, "{collisions} collisions");
 }

@@ -37,6 +37,22 @@ const WORLD: [&str; 8] = [
     "3",
 ];
 
+/// What `tests/python/read_episodes.py` (the official MCAP readers) finds in a recorded
+/// evaluation's episodes, by episode.
+fn read_episodes(recorded: &Path) -> serde_json::Value {
+    let out = Command::new(python())
+        .arg(workspace_root().join("tests/python/read_episodes.py"))
+        .arg(recorded)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    serde_json::from_slice(&out.stdout).unwrap()
+}
+
 fn evaluate(
     vehicles: &str,
     cache: &Path,
@@ -156,17 +172,7 @@ fn a_route_following_policy_completes_its_routes_and_sees_what_the_shards_hold()
 
     // The policy's answers are recorded on their own topic, one per step, read back with the
     // official MCAP readers; nothing else is amiss in the files.
-    let out = Command::new(python())
-        .arg(workspace_root().join("tests/python/read_episodes.py"))
-        .arg(&second)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let report: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let report = read_episodes(&second);
     for (episode, e) in report.as_object().unwrap() {
         assert_eq!(e["problems"], serde_json::json!([]), "{episode}: {e}");
         let counts = &e["counts"];
@@ -181,6 +187,52 @@ fn a_route_following_policy_completes_its_routes_and_sees_what_the_shards_hold()
     }
     #[cfg(feature = "rerun")]
     policy_waypoints_show_in_rerun(&second, dir.path());
+}
+
+/// A policy that always answers "stand still" (every waypoint at the ego): TransFuser++'s
+/// agent restarts a car that has stood for 55 s (1100 steps at 20 Hz) by creeping for 20 steps,
+/// and so does the evaluation; with `--no-creep` the car stays where it is. The 80 m route's
+/// time limit (69 s) leaves room for one restart.
+#[test]
+fn a_vehicle_that_stands_for_55_s_is_restarted_as_transfusers_agent_does() {
+    let dir = tempfile::tempdir().unwrap();
+    let cache = dir.path().join("towns");
+    let stand = format!(
+        "'{}' -c \"import sys; sys.path.insert(0, '{}'); import mvdata_policy as p; p.serve(lambda obs: {{'waypoints': [[0.0, 0.0]] * 8}})\"",
+        python().display(),
+        workspace_root().join("python").display()
+    );
+    for creeps in [true, false] {
+        let record = dir.path().join(if creeps { "creep" } else { "no-creep" });
+        let record_arg = record.to_string_lossy().into_owned();
+        let mut extra = vec!["--policy-hz", "5", "--no-augmented-camera", "--record"];
+        extra.push(&record_arg);
+        if !creeps {
+            extra.push("--no-creep");
+        }
+        let (code, _, stderr) = evaluate("ids:vehicle.lincoln.mkz_2017", &cache, &stand, &extra);
+        assert_eq!(code, Some(0), "{stderr}");
+        let report = read_episodes(&record);
+        let (_, e) = report.as_object().unwrap().iter().next().unwrap();
+        let creep = &e["creep"];
+        let moved_m = e["route_s_m"][1].as_f64().unwrap() - e["route_s_m"][0].as_f64().unwrap();
+        if creeps {
+            assert_eq!(creep["creeping_steps"], 20, "{e}");
+            assert_eq!(
+                creep["held_steps"], 0,
+                "nothing is ahead on this route: {e}"
+            );
+            let first_s = creep["first_s"].as_f64().unwrap();
+            assert!(
+                (54.9..55.2).contains(&first_s),
+                "the first creep at {first_s} s"
+            );
+            assert!(moved_m > 0.3, "the creep moved the car {moved_m} m");
+        } else {
+            assert_eq!(creep["creeping_steps"], 0, "{e}");
+            assert!(moved_m.abs() < 0.05, "standing, the car moved {moved_m} m");
+        }
+    }
 }
 
 #[test]

@@ -32,13 +32,21 @@ fn ego_follows_its_route_exactly_while_background_density_holds() {
         scene
             .step(pose, EGO_SPEED_MPS)
             .unwrap_or_else(|e| panic!("step {step}: {e}"));
+        // SUMO has the ego as the lane-aligned box that covers it: at its lane's heading, `a`
+        // off ours while the route changes lanes, with the box's front, so SUMO's centre (its
+        // front less half the ego's length) is (L (cos a - 1) + W sin a) / 2 ahead of ours
+        // along the lane. Aligned with its lane, SUMO's ego is ours exactly.
         let in_sumo = scene.ego_in_sumo().unwrap();
-        worst_error_m = worst_error_m.max(in_sumo.position.distance(pose.position));
-        let yaw_error = mvdata_sim::geometry::wrap_angle(in_sumo.yaw_rad - pose.yaw_rad);
+        let a = mvdata_sim::geometry::wrap_angle(in_sumo.yaw_rad - pose.yaw_rad).abs();
+        let (length_m, width_m) = (crate::MKZ.length_m, crate::MKZ.width_m);
+        let ahead_m = (length_m * (a.cos() - 1.0) + width_m * a.sin()) / 2.0;
+        let error_m = in_sumo.position.distance(pose.position);
         assert!(
-            yaw_error.abs() < 1e-6,
-            "step {step}: yaw differs by {yaw_error} rad"
+            (error_m - ahead_m.abs()).abs() < 0.005,
+            "step {step}: SUMO's ego is {error_m} m from ours at {a} rad, not {ahead_m} m"
         );
+        assert!(a < 0.2, "step {step}: SUMO's ego is {a} rad off ours");
+        worst_error_m = worst_error_m.max(error_m - ahead_m.abs());
         // On its route the ego is at most a lane change's or a junction corner's angle off its
         // lane: SUMO has it as much wider as the lane-aligned box that covers it.
         let width_m = scene.ego_width_in_sumo_m();
@@ -59,8 +67,8 @@ fn ego_follows_its_route_exactly_while_background_density_holds() {
         }
     }
     assert!(
-        worst_error_m < 0.01,
-        "SUMO's ego is {worst_error_m} m from ours"
+        worst_error_m < 0.005,
+        "SUMO's ego is {worst_error_m} m from the covering box's place"
     );
     // The route changes lanes: SUMO had the ego wider then.
     assert!(

@@ -93,6 +93,7 @@ fn with_policy(args: EvaluateArgs) -> Result<ExitCode> {
         bounds,
         record: p.record.clone(),
         town_cache,
+        creep: !p.no_creep,
     };
     let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
     let parallel = p.jobs.unwrap_or(1).max(1);
