@@ -216,6 +216,9 @@ def train_models(args, s: Settings, splits: dict, key) -> dict:
         def make(name=name, path=path, config=config, train_config=train_config, vehicles=vehicles):
             data = splits["train"].of_vehicles(vehicles) if vehicles else splits["train"]
             log(f"training {name} ({config.physics}) on {len(data)} samples, {train_config.steps} steps")
+            # The initial weights from the seed: this torch seeds its generator at random when
+            # it starts, so the first model built in a process was not reproducible.
+            torch.manual_seed(train_config.seed)
             model = config.build()
             history = train_model(model, data, train_config, lambda m: log(f"{name}: {m}"))
             save(model, config, path)

@@ -157,6 +157,7 @@ def main():
         data = data.subset(range(min(args.max_frames, len(data))))
     if not args.init:
         config = ModelConfig(physics=args.physics, physics_dim=data.tensors["physics"].shape[1], camera=camera)
+        torch.manual_seed(args.seed)  # the initial weights from the seed (torch starts at random)
         model = config.build()
     train = TrainConfig(args.steps, args.batch_size, args.lr, seed=args.seed, device=args.device)
     log(f"{config.physics}: {len(data)} samples, {args.steps} steps of {args.batch_size}")

@@ -171,4 +171,37 @@ fn the_quick_baselines_study_trains_scores_and_reports_every_model() {
     // A second run finds every stage done and writes the same results.
     let again = run_quick(&work);
     assert_eq!(again, r);
+
+    // Training is reproducible from its seed in a new process, the initial weights included
+    // (this torch seeds its generator at random when it starts).
+    let open_loop_of_a_training = |out: &str| -> Value {
+        let done = Command::new("/usr/bin/python3")
+            .arg(workspace_root().join("baselines/train.py"))
+            .arg("--shards")
+            .arg(work.join("shards"))
+            .args([
+                "--physics",
+                "none",
+                "--steps",
+                "3",
+                "--batch-size",
+                "8",
+                "--threads",
+                "1",
+            ])
+            .arg("--out")
+            .arg(dir.path().join(out))
+            .output()
+            .unwrap();
+        assert!(
+            done.status.success(),
+            "{}",
+            String::from_utf8_lossy(&done.stderr)
+        );
+        let printed: Value = serde_json::from_slice(&done.stdout).unwrap();
+        printed["open_loop"].clone()
+    };
+    let first = open_loop_of_a_training("first.pt");
+    assert!(f(&first["val"]["l1_m"]) > 0.0, "{first}");
+    assert_eq!(open_loop_of_a_training("second.pt"), first);
 }
