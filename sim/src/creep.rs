@@ -84,13 +84,12 @@ impl Creep {
     }
 
     /// The controls to apply at one 20 Hz step, given the controller's, the vehicle's speed and
-    /// whether the safety box holds a point of the latest LiDAR sweep (asked only when a creep
-    /// is due).
+    /// whether the safety box holds a point of the latest LiDAR sweep.
     pub fn step(
         &mut self,
         control: Control,
         speed_mps: f64,
-        box_occupied: impl FnOnce() -> bool,
+        box_occupied: bool,
     ) -> (Control, CreepState) {
         if speed_mps < STUCK_SPEED_MPS {
             self.standing_steps += 1;
@@ -103,7 +102,7 @@ impl Creep {
         if self.creep_left == 0 {
             return (control, CreepState::Off);
         }
-        if box_occupied() {
+        if box_occupied {
             self.creep_left = CREEP_STEPS;
             let stop = Control {
                 throttle: 0.0,
@@ -145,18 +144,18 @@ mod tests {
     fn a_vehicle_standing_for_55_s_creeps_for_one_second_then_drives_on_its_own() {
         let mut creep = Creep::new();
         for _ in 0..STUCK_THRESHOLD_STEPS {
-            assert_eq!(creep.step(BRAKE, 0.0, || false), (BRAKE, CreepState::Off));
+            assert_eq!(creep.step(BRAKE, 0.0, false), (BRAKE, CreepState::Off));
         }
         // Step 1101 of standing: the creep begins, throttle 0.4 and no brake.
-        let (control, state) = creep.step(BRAKE, 0.0, || false);
+        let (control, state) = creep.step(BRAKE, 0.0, false);
         assert_eq!(state, CreepState::Creeping);
         assert_eq!((control.throttle, control.brake), (CREEP_THROTTLE, 0.0));
         // It lasts 20 steps in all once the vehicle moves (the standing count resets) ...
         for _ in 1..CREEP_STEPS {
-            assert_eq!(creep.step(BRAKE, 0.5, || false).1, CreepState::Creeping);
+            assert_eq!(creep.step(BRAKE, 0.5, false).1, CreepState::Creeping);
         }
         // ... and then the controller's controls apply again.
-        assert_eq!(creep.step(BRAKE, 0.5, || false), (BRAKE, CreepState::Off));
+        assert_eq!(creep.step(BRAKE, 0.5, false), (BRAKE, CreepState::Off));
         // A larger throttle of the controller is kept while creeping.
         let mut creep = Creep {
             standing_steps: STUCK_THRESHOLD_STEPS,
@@ -167,27 +166,24 @@ mod tests {
             steer: 0.1,
             brake: 0.0,
         };
-        assert_eq!(creep.step(go, 0.0, || false), (go, CreepState::Creeping));
+        assert_eq!(creep.step(go, 0.0, false), (go, CreepState::Creeping));
     }
 
     #[test]
     fn moving_resets_the_count_and_a_point_in_the_safety_box_holds_the_creep() {
         let mut creep = Creep::new();
         for _ in 0..STUCK_THRESHOLD_STEPS {
-            creep.step(BRAKE, 0.0, || false);
+            creep.step(BRAKE, 0.0, false);
         }
-        creep.step(BRAKE, STUCK_SPEED_MPS, || false);
+        creep.step(BRAKE, STUCK_SPEED_MPS, false);
         for _ in 0..STUCK_THRESHOLD_STEPS {
-            assert_eq!(creep.step(BRAKE, 0.0, || false).1, CreepState::Off);
+            assert_eq!(creep.step(BRAKE, 0.0, false).1, CreepState::Off);
         }
         // Due now, but blocked: full brake, and the creep stays due for as long as it is.
         for _ in 0..100 {
-            assert_eq!(
-                creep.step(BRAKE, 0.0, || true),
-                (BRAKE, CreepState::Blocked)
-            );
+            assert_eq!(creep.step(BRAKE, 0.0, true), (BRAKE, CreepState::Blocked));
         }
-        assert_eq!(creep.step(BRAKE, 0.0, || false).1, CreepState::Creeping);
+        assert_eq!(creep.step(BRAKE, 0.0, false).1, CreepState::Creeping);
     }
 
     #[test]

@@ -29,19 +29,37 @@ pub fn center_pose_from_sumo(front: Vec2, angle_deg: f64, length_m: f64) -> Pose
     }
 }
 
-/// The width of the smallest lane-aligned box that covers a `length_m` by `width_m` vehicle
-/// heading `yaw_rad` on a lane heading `lane_yaw_rad`: `L |sin a| + W |cos a|` for the angle `a`
-/// between them. SUMO keeps every vehicle as a box along its lane; a vehicle mid lane change,
-/// or at a polyline lane's kink, reaches that far across it.
-pub fn covering_width_m(yaw_rad: f64, length_m: f64, width_m: f64, lane_yaw_rad: f64) -> f64 {
-    let off = wrap_angle(yaw_rad - lane_yaw_rad);
-    length_m * off.sin().abs() + width_m * off.cos().abs()
+/// A box along a lane, as SUMO keeps every vehicle: the smallest lane-aligned box that covers
+/// a vehicle's footprint when the vehicle is at an angle to its lane.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LaneBox {
+    /// The box's centre (the vehicle's) and the lane's direction, turned to the vehicle's way
+    /// when the vehicle faces against the lane.
+    pub pose: Pose2,
+    /// `L |cos a| + W |sin a|` for the angle `a` between the vehicle and its lane.
+    pub length_m: f64,
+    /// `L |sin a| + W |cos a|`: how far across the lane a vehicle mid lane change, or at a
+    /// polyline lane's kink, reaches.
+    pub width_m: f64,
 }
 
-/// The length of that box, along the lane: `L |cos a| + W |sin a|`.
-pub fn covering_length_m(yaw_rad: f64, length_m: f64, width_m: f64, lane_yaw_rad: f64) -> f64 {
-    let off = wrap_angle(yaw_rad - lane_yaw_rad);
-    length_m * off.cos().abs() + width_m * off.sin().abs()
+/// The lane-aligned box covering a `length_m` by `width_m` vehicle at `pose` on a lane heading
+/// `lane_yaw_rad`.
+pub fn lane_aligned_box(pose: Pose2, length_m: f64, width_m: f64, lane_yaw_rad: f64) -> LaneBox {
+    let mut yaw_rad = lane_yaw_rad;
+    if wrap_angle(pose.yaw_rad - lane_yaw_rad).abs() > std::f64::consts::FRAC_PI_2 {
+        yaw_rad = wrap_angle(lane_yaw_rad + std::f64::consts::PI);
+    }
+    let off = wrap_angle(pose.yaw_rad - yaw_rad);
+    let (sin, cos) = (off.sin().abs(), off.cos().abs());
+    LaneBox {
+        pose: Pose2 {
+            position: pose.position,
+            yaw_rad,
+        },
+        length_m: length_m * cos + width_m * sin,
+        width_m: length_m * sin + width_m * cos,
+    }
 }
 
 #[cfg(test)]
@@ -56,41 +74,51 @@ mod tests {
     }
 
     #[test]
-    fn the_covering_box_reaches_the_vehicles_farthest_corners_across_and_along_its_lane() {
+    fn a_lane_aligned_box_covers_the_vehicle_and_no_more_than_needed() {
         let lane_yaw_rad = 0.4;
         for off_deg in [0.0_f64, 10.0, 28.0, -45.0, 90.0, 170.0, -135.0] {
             let pose = Pose2 {
                 position: Vec2::new(3.0, -2.0),
                 yaw_rad: lane_yaw_rad + off_deg.to_radians(),
             };
-            let width_m = covering_width_m(pose.yaw_rad, 4.6, 1.9, lane_yaw_rad);
-            let length_m = covering_length_m(pose.yaw_rad, 4.6, 1.9, lane_yaw_rad);
-            // The corners' farthest reach across and along the lane, either side of the centre.
-            let reach = |along: bool| {
-                corners(pose, 4.6, 1.9)
-                    .iter()
-                    .map(|&c| {
-                        let v = (c - pose.position).rotated(-lane_yaw_rad);
-                        if along { v.x.abs() } else { v.y.abs() }
-                    })
-                    .fold(0.0, f64::max)
-            };
+            let b = lane_aligned_box(pose, 4.6, 1.9, lane_yaw_rad);
+            // It faces the vehicle's way and lies along the lane.
+            let turn = wrap_angle(b.pose.yaw_rad - pose.yaw_rad).abs();
             assert!(
-                (reach(false) - width_m / 2.0).abs() < 1e-9,
-                "{off_deg}: {} {width_m}",
-                reach(false)
+                turn <= std::f64::consts::FRAC_PI_2 + 1e-12,
+                "{off_deg}: {turn}"
+            );
+            assert!(wrap_angle(2.0 * (b.pose.yaw_rad - lane_yaw_rad)).abs() < 1e-12);
+            // Every corner of the vehicle is inside the box, and one touches each side.
+            let local: Vec<Vec2> = corners(pose, 4.6, 1.9)
+                .iter()
+                .map(|&c| (c - b.pose.position).rotated(-b.pose.yaw_rad))
+                .collect();
+            let max_x = local.iter().map(|c| c.x.abs()).fold(0.0, f64::max);
+            let max_y = local.iter().map(|c| c.y.abs()).fold(0.0, f64::max);
+            assert!(
+                (max_x - b.length_m / 2.0).abs() < 1e-9,
+                "{off_deg}: {max_x} {b:?}"
             );
             assert!(
-                (reach(true) - length_m / 2.0).abs() < 1e-9,
-                "{off_deg}: {} {length_m}",
-                reach(true)
+                (max_y - b.width_m / 2.0).abs() < 1e-9,
+                "{off_deg}: {max_y} {b:?}"
             );
         }
-        // Along the lane it is the vehicle's width; a car 28 degrees off its lane at a
+        // Along the lane it is the vehicle itself; a car 28 degrees off its lane at a
         // roundabout's kink is 3.3 m wide to the lanes beside it.
-        assert!((covering_width_m(1.0, 3.7, 1.8, 1.0) - 1.8).abs() < 1e-12);
-        let angled = covering_width_m(1.0 + 28f64.to_radians(), 3.7, 1.8, 1.0);
-        assert!((angled - 3.33).abs() < 0.01, "{angled}");
+        let along = Pose2 {
+            position: Vec2::new(0.0, 0.0),
+            yaw_rad: 1.0,
+        };
+        let b = lane_aligned_box(along, 3.7, 1.8, 1.0);
+        assert!((b.length_m - 3.7).abs() < 1e-12 && (b.width_m - 1.8).abs() < 1e-12);
+        let angled = Pose2 {
+            yaw_rad: 1.0 + 28f64.to_radians(),
+            ..along
+        };
+        let b = lane_aligned_box(angled, 3.7, 1.8, 1.0);
+        assert!((b.width_m - 3.33).abs() < 0.01, "{b:?}");
     }
 
     #[test]

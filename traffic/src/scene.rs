@@ -7,9 +7,7 @@ use std::path::PathBuf;
 
 use mvdata_sim::geometry::Vec2;
 use mvdata_sim::geometry::heading_of_nearest_segment;
-use mvdata_sim::pose::{
-    Pose2, center_pose_from_sumo, covering_length_m, covering_width_m, sumo_front_pose,
-};
+use mvdata_sim::pose::{Pose2, center_pose_from_sumo, lane_aligned_box, sumo_front_pose};
 use mvdata_sim::road_map::RoadMap;
 use mvdata_sim::route::{EgoRoute, RouteRequest, plan_route};
 use mvdata_sim::route_tracker::RouteTracker;
@@ -172,7 +170,7 @@ impl TrafficScene {
     }
 
     /// Places the ego in SUMO. On its route's edges, as the lane-aligned box that covers it
-    /// ([`covering_width_m`], [`covering_length_m`]): SUMO's sublane model keeps every vehicle
+    /// ([`lane_aligned_box`]): SUMO's sublane model keeps every vehicle
     /// as a box along its lane; at an angle to its lane (mid lane change, at the kink of a
     /// polygonal roundabout, 28 degrees off in one traced collision) our ego's corners reach
     /// into the next lane, where SUMO had nothing, and the vehicles there drove into them. The
@@ -191,16 +189,11 @@ impl TrafficScene {
         let (length_m, width_m) = (self.ego.length_m, self.ego.width_m);
         let (placed, box_width_m) = match self.lane_yaw_rad(pose, on_route) {
             Some(lane_yaw_rad) => {
-                let along = Pose2 {
-                    position: pose.position,
-                    yaw_rad: lane_yaw_rad,
-                };
-                let covering_length_m =
-                    covering_length_m(pose.yaw_rad, length_m, width_m, lane_yaw_rad);
-                let covering_width_m =
-                    covering_width_m(pose.yaw_rad, length_m, width_m, lane_yaw_rad)
-                        .min(EGO_BOX_MAX_WIDTHS * width_m);
-                (sumo_front_pose(along, covering_length_m), covering_width_m)
+                let b = lane_aligned_box(pose, length_m, width_m, lane_yaw_rad);
+                (
+                    sumo_front_pose(b.pose, b.length_m),
+                    b.width_m.min(EGO_BOX_MAX_WIDTHS * width_m),
+                )
             }
             None => (sumo_front_pose(pose, length_m), width_m),
         };

@@ -142,7 +142,9 @@ impl<'p> PolicyDriver<'p> {
         let frame = self
             .rig
             .capture(ego, obs.nearby, lights, self.episode.seed ^ obs.step);
-        self.safety_box_occupied = frame.points.iter().any(|p| self.safety_box.contains(p));
+        if self.episode.creep {
+            self.safety_box_occupied = frame.points.iter().any(|p| self.safety_box.contains(p));
+        }
         let route: Vec<f32> = obs.route.points[obs.progress.index..]
             .iter()
             .take(ROUTE_POINTS)
@@ -223,8 +225,8 @@ impl Driver for PolicyDriver<'_> {
                     self.controller
                         .control(&ego_points, *target_speed_mps, speed_mps);
                 let (control, creep) = if self.episode.creep {
-                    let occupied = self.safety_box_occupied;
-                    self.creep.step(control, speed_mps, || occupied)
+                    self.creep
+                        .step(control, speed_mps, self.safety_box_occupied)
                 } else {
                     (control, CreepState::Off)
                 };
