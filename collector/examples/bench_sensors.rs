@@ -19,6 +19,7 @@ fn main() {
             .unwrap(),
         seed: 42,
         background_vehicles: 150,
+        pedestrians: 60,
         route_length_m: 400.0,
         ego: EgoShape {
             length_m: 4.9,

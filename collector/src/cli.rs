@@ -117,6 +117,9 @@ pub struct WorldArgs {
     /// Background vehicles in the town.
     #[arg(long, default_value_t = 80)]
     pub traffic: usize,
+    /// Pedestrians on the town's sidewalks (a network without sidewalks has none).
+    #[arg(long, default_value_t = 60)]
+    pub pedestrians: usize,
     /// Base seed: route i of every vehicle uses seed + i (the same routes and traffic for all).
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
@@ -235,6 +238,10 @@ pub struct SensorArgs {
     /// then use the front camera in its place, unshifted.
     #[arg(long)]
     pub no_augmented_camera: bool,
+    /// Record the cameras' RGB with the episode's exposure (0.75-1.25) and sensor noise (up to
+    /// 6 levels), drawn from its seed: an augmentation. Depth and semantics are unchanged.
+    #[arg(long)]
+    pub camera_noise: bool,
 }
 
 /// How a collection runs and where it writes.
@@ -424,8 +431,10 @@ impl WorldArgs {
             seed: self.seed,
             route_length_m: self.route_length_m,
             traffic: self.traffic,
+            pedestrians: self.pedestrians,
             blocked_after_s: self.blocked_after_s,
             augmented_camera: !sensors.no_augmented_camera,
+            camera_noise: sensors.camera_noise,
         }
     }
 

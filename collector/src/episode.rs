@@ -11,7 +11,7 @@ use mvdata_schemas::VehicleProfile;
 use mvdata_sim::STEP_LENGTH_S;
 use mvdata_sim::road_map::RoadMap;
 use mvdata_sim::route::EgoRoute;
-use mvdata_sim::scene::{EgoShape, NearbyVehicle, RouteSignalState};
+use mvdata_sim::scene::{EgoShape, NearbyActor, RouteSignalState};
 use mvdata_sim::{Pose2, VehicleClass};
 use mvdata_traffic::{SceneConfig, TrafficScene};
 
@@ -30,6 +30,7 @@ pub struct EpisodeConfig {
     pub net_file: PathBuf,
     pub seed: u64,
     pub background_vehicles: usize,
+    pub pedestrians: usize,
     pub route_length_m: f64,
     pub limits: EpisodeLimits,
 }
@@ -44,7 +45,7 @@ pub struct StepView<'a> {
     pub plan: &'a Plan,
     pub progress: RouteProgress,
     pub route: &'a EgoRoute,
-    pub nearby: &'a [NearbyVehicle],
+    pub nearby: &'a [NearbyActor],
     pub signals: &'a [RouteSignalState],
     /// Infractions detected at this step.
     pub events: &'a [Infraction],
@@ -123,6 +124,7 @@ pub fn run_episode(
         net_file: config.net_file.clone(),
         seed: config.seed,
         background_vehicles: config.background_vehicles,
+        pedestrians: config.pedestrians,
         route_length_m: config.route_length_m,
         ego: EgoShape {
             length_m: e.length_m,
@@ -147,7 +149,7 @@ pub fn run_episode(
         let time_s = step as f64 * STEP_LENGTH_S;
         let state = vehicle.state();
         let position = state.position_m;
-        let nearby = scene.nearby_vehicles(position, PERCEPTION_RADIUS_M)?;
+        let nearby = scene.nearby_actors(position, PERCEPTION_RADIUS_M)?;
         let signals = scene.route_signal_states()?;
         let lights = if driver.wants_lights(step) {
             Some(scene.traffic_light_states()?)

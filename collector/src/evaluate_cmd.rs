@@ -57,6 +57,7 @@ pub fn evaluate_traced(
     // The same episode as collection's job for this vehicle and route.
     let spec = world.plan_spec(SensorArgs {
         no_augmented_camera: true,
+        camera_noise: false,
     });
     let jobs = crate::collect::plan::build_plan(std::slice::from_ref(profile), &spec);
     let config = jobs[route].episode_config(net_file);

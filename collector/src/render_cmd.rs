@@ -26,6 +26,7 @@ pub fn render(args: &RenderArgs) -> Result<Vec<std::path::PathBuf>> {
         net_file: args.world.net_file()?,
         seed: args.world.seed,
         background_vehicles: args.world.traffic,
+        pedestrians: args.world.pedestrians,
         route_length_m: args.world.route_length_m,
         limits: args.world.limits(),
     };

@@ -10,9 +10,10 @@
 //!   of its brakes, within its tyres), starting no earlier than needed, so weak brakes brake
 //!   earlier.
 //! - Leaders: IDM with the vehicle's acceleration at its speed and its normal deceleration.
-//! - Hazards: nearby vehicles forecast a few seconds ahead (as the TransFuser++ expert) against
-//!   the ego rolled out with its own acceleration and steering, so a slow vehicle waits for
-//!   longer gaps and the forecast sweeps where its body goes.
+//! - Hazards: nearby vehicles and pedestrians (with a berth around them) forecast a few
+//!   seconds ahead (as the TransFuser++ expert) against the ego rolled out with its own
+//!   acceleration and steering, so a slow vehicle waits for longer gaps and the forecast sweeps
+//!   where its body goes.
 //! - Lane changes: the route's changes wait for a gap in the lane they go into.
 //! - The target speed goes to `controller::SpeedController` (throttle capped at 0.75).
 
@@ -25,7 +26,7 @@ use crate::creep::CreepState;
 use crate::geometry::{Vec2, signed_offset_from_polyline, wrap_angle};
 use crate::road_map::RoadMap;
 use crate::route::{EgoRoute, LANE_CHANGE_BLEND_START, RoadOption, RoutePoint};
-use crate::scene::{LightState, NearbyVehicle, RouteSignalState};
+use crate::scene::{ActorKind, LightState, NearbyActor, RouteSignalState};
 use mvdata_schemas::VehicleProfile;
 
 use crate::boxes::OrientedBox;
@@ -96,6 +97,9 @@ const FORECAST_RADIUS_M: f64 = 30.0;
 const FORECAST_JUNCTION_RADIUS_M: f64 = 60.0;
 /// The forecast's ego box is this much wider than the body.
 const FORECAST_WIDTH_FACTOR: f64 = 1.1;
+/// A pedestrian is forecast with this berth on every side, m: a person may turn or step
+/// aside at any moment, and a driver passes them wide.
+const FORECAST_PEDESTRIAN_MARGIN_M: f64 = 0.75;
 /// Margin ahead of the ego's front bumper in the forecast's first (current) box, m.
 const FORECAST_FRONT_MARGIN_M: f64 = 1.0;
 /// Other vehicles are forecast accelerating up to this speed (a 50 km/h street's; one already
@@ -146,7 +150,7 @@ pub struct Observation<'a> {
     pub state: &'a VehicleState,
     pub route: &'a EgoRoute,
     pub progress: RouteProgress,
-    pub nearby: &'a [NearbyVehicle],
+    pub nearby: &'a [NearbyActor],
     pub signals: &'a [RouteSignalState],
     /// Every traffic light's SUMO state string by id, when the driver asked for them
     /// ([`Driver::wants_lights`]; sensors draw the lamps).
@@ -577,7 +581,7 @@ impl Expert {
         let watch = self.watch.get(target);
         // A vehicle on a lane into the target lane counts when it comes from behind the way the
         // ego goes (not one waiting at a side road into a roundabout's lane).
-        let in_target_lane = |o: &&NearbyVehicle| {
+        let in_target_lane = |o: &&NearbyActor| {
             let rel = o.pose.position - ego_pos;
             let behind = rel.x * heading.x + rel.y * heading.y < 0.0;
             let off_heading = wrap_angle(o.pose.yaw_rad - obs.state.yaw_rad).abs();
@@ -650,7 +654,7 @@ impl Expert {
         let v = obs.state.speed_mps();
         let route = obs.route;
         let half_length = self.profile.extent.length_m / 2.0;
-        let mut best: Option<(f64, &NearbyVehicle)> = None;
+        let mut best: Option<(f64, &NearbyActor)> = None;
         for other in obs.nearby {
             let on_path = project(route, other.pose.position, obs.progress.index, 0.0, 80.0);
             let ahead = on_path.s_m - obs.progress.s_m;
@@ -700,7 +704,7 @@ impl Expert {
 
     /// The vehicles to forecast: within `radius_m`, and not behind the ego (vehicles behind
     /// follow it; they are theirs to avoid).
-    fn forecast_others<'a>(&self, obs: &Observation<'a>, radius_m: f64) -> Vec<&'a NearbyVehicle> {
+    fn forecast_others<'a>(&self, obs: &Observation<'a>, radius_m: f64) -> Vec<&'a NearbyActor> {
         let ego_pos = obs.state.position_m;
         let heading = Vec2::from_heading(obs.state.yaw_rad);
         let length = self.profile.extent.length_m;
@@ -780,7 +784,7 @@ impl Expert {
 /// How far a vehicle travels in `t_s` at its current acceleration (as the TransFuser++ expert
 /// rolls others out with their current controls), never backwards and never faster than
 /// `FORECAST_MAX_SPEED_MPS` (or its current speed, if faster), m.
-fn forecast_distance_m(other: &NearbyVehicle, t_s: f64) -> f64 {
+fn forecast_distance_m(other: &NearbyActor, t_s: f64) -> f64 {
     let (v, a) = (other.speed_mps.max(0.0), other.accel_mps2);
     let top = v.max(FORECAST_MAX_SPEED_MPS);
     if a > 0.0 {
@@ -801,19 +805,23 @@ fn forecast_distance_m(other: &NearbyVehicle, t_s: f64) -> f64 {
 
 /// Whether the ego, in `ego_boxes[k]` at step k of the forecast, overlaps any of `others`
 /// rolled out along their headings.
-fn overlaps_any(ego_boxes: &[OrientedBox], others: &[&NearbyVehicle]) -> bool {
+fn overlaps_any(ego_boxes: &[OrientedBox], others: &[&NearbyActor]) -> bool {
     ego_boxes.iter().enumerate().any(|(k, ego_box)| {
         let t = k as f64 * FORECAST_STEP_S;
         others.iter().any(|other| {
             let moved = other.pose.position
                 + Vec2::from_heading(other.pose.yaw_rad) * forecast_distance_m(other, t);
+            let margin = match other.kind {
+                ActorKind::Vehicle => 0.0,
+                ActorKind::Pedestrian => 2.0 * FORECAST_PEDESTRIAN_MARGIN_M,
+            };
             ego_box.intersects(&OrientedBox::new(
                 Pose2 {
                     position: moved,
                     yaw_rad: other.pose.yaw_rad,
                 },
-                other.length_m,
-                other.width_m,
+                other.length_m + margin,
+                other.width_m + margin,
             ))
         })
     })

@@ -12,7 +12,7 @@ use mvdata_schemas::EpisodeStatus;
 use crate::Pose2;
 use crate::geometry::Vec2;
 use crate::route::EgoRoute;
-use crate::scene::{LightState, NearbyVehicle, RouteSignalState};
+use crate::scene::{ActorKind, LightState, NearbyActor, RouteSignalState};
 
 use crate::boxes::OrientedBox;
 use crate::dynamics::VehicleState;
@@ -204,7 +204,7 @@ impl InfractionMonitor {
         state: &VehicleState,
         progress: RouteProgress,
         route: &EgoRoute,
-        nearby: &[NearbyVehicle],
+        nearby: &[NearbyActor],
         signals: &[RouteSignalState],
     ) -> &[Infraction] {
         let first_new = self.events.len();
@@ -252,7 +252,9 @@ impl InfractionMonitor {
                 .any(|p| p.distance(position) <= COLLISION_AREA_M);
             if !recent && !same_place {
                 self.collision_places.push(position);
-                let kind = if other.id.starts_with("parked.") {
+                let kind = if other.kind == ActorKind::Pedestrian {
+                    InfractionKind::CollisionPedestrian
+                } else if other.id.starts_with("parked.") {
                     InfractionKind::CollisionStatic
                 } else {
                     InfractionKind::CollisionVehicle
@@ -397,8 +399,9 @@ mod tests {
     }
 
     /// A car whose box overlaps the rear of an ego standing at `x_m`.
-    fn car_behind(id: &str, x_m: f64) -> NearbyVehicle {
-        NearbyVehicle {
+    fn car_behind(id: &str, x_m: f64) -> NearbyActor {
+        NearbyActor {
+            kind: ActorKind::Vehicle,
             id: id.into(),
             type_id: "car".into(),
             lane_id: "a_0".into(),
@@ -423,6 +426,40 @@ mod tests {
             .iter()
             .filter(|e| e.kind == InfractionKind::CollisionVehicle)
             .count()
+    }
+
+    /// A pedestrian walking into the ego is the leaderboard's pedestrian collision: penalty
+    /// 0.5, the largest of its collisions.
+    #[test]
+    fn a_pedestrian_hit_is_a_pedestrian_collision_at_half_the_score() {
+        let route = straight_route();
+        let mut monitor = InfractionMonitor::new(&route, 4.9, 2.1, EpisodeLimits::default());
+        let (state, progress) = ego_at(50.0);
+        let walker = NearbyActor {
+            kind: ActorKind::Pedestrian,
+            id: "ped.4".into(),
+            length_m: 0.215,
+            width_m: 0.478,
+            height_m: 1.72,
+            pose: Pose2 {
+                position: Vec2::new(52.3, 0.5),
+                yaw_rad: 1.5,
+            },
+            ..car_behind("unused", 0.0)
+        };
+        monitor.update(
+            0.0,
+            &state,
+            progress,
+            &route,
+            std::slice::from_ref(&walker),
+            &[],
+        );
+        let events = monitor.events();
+        assert_eq!(events.len(), 1);
+        assert_eq!(events[0].kind, InfractionKind::CollisionPedestrian);
+        assert_eq!(events[0].other.as_deref(), Some("ped.4"));
+        assert_eq!(monitor.scores().infraction_penalty, 0.5);
     }
 
     /// The leaderboard's rules: a standing ego that one car after another drives into, for a

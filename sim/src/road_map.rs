@@ -324,7 +324,7 @@ fn markings(lanes: &[Lane], edges: &BTreeMap<String, (String, String)>) -> Vec<L
     out
 }
 
-/// A stop line across the end of every lane whose connections are signalised.
+/// A stop line across the end of every vehicle lane whose connections are signalised.
 fn stop_lines(
     lanes: &[Lane],
     signals: &BTreeMap<(String, String), Vec<SignalRef>>,
@@ -342,6 +342,10 @@ fn stop_lines(
             continue;
         };
         let lane = &lanes[i];
+        // A crossing's or walking area's signal is the pedestrians' (their stop is the kerb).
+        if matches!(lane.kind(), LaneKind::Sidewalk | LaneKind::Closed) {
+            continue;
+        }
         let [.., a, b] = lane.shape.as_slice() else {
             continue;
         };

@@ -19,9 +19,22 @@ pub struct EgoShape {
     pub vclass: VehicleClass,
 }
 
-/// A vehicle near the ego, in our conventions (box centre, yaw counter-clockwise from +x).
+/// What a road user near the ego is.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ActorKind {
+    #[default]
+    Vehicle,
+    Pedestrian,
+}
+
+/// A road user near the ego (a vehicle or a pedestrian), in our conventions (box centre, yaw
+/// counter-clockwise from +x). A pedestrian's box is its SUMO type's footprint, and it has no
+/// acceleration or lights.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct NearbyVehicle {
+pub struct NearbyActor {
+    #[serde(default)]
+    pub kind: ActorKind,
     pub id: String,
     pub type_id: String,
     pub lane_id: String,

@@ -4,16 +4,19 @@ official Python `mcap` and `mcap-protobuf-support` packages (no mvdata code) and
 what it found: message counts per topic, schema names, the physics message, the summary, and
 checks of the sensor payloads (JPEG magic, image and grid sizes, point stride, class ids); the
 ego's route position at the first and last step; for a policy's episode, its restarts after
-standing (`creep`).
+standing (`creep`); the pedestrians of `/scene/actors` and the LiDAR points on them (read from
+the points' ego frame into the world with `/ego/state`).
 
     python read_episodes.py OUT
 """
 import json
+import math
 import struct
 import sys
 from collections import Counter
 from pathlib import Path
 
+import numpy
 from mcap.reader import make_reader
 from mcap_protobuf.decoder import DecoderFactory
 from google.protobuf.json_format import MessageToDict
@@ -26,6 +29,7 @@ def read_episode(path):
     problems = out["problems"]
     semantic_classes = set()
     last_time = {}
+    ego_poses, pedestrian_cubes, pedestrian_ids, kinds = {}, {}, set(), Counter()
     with open(path, "rb") as f:
         reader = make_reader(f, decoder_factories=[DecoderFactory()])
         summary = reader.get_summary()
@@ -72,12 +76,55 @@ def read_episode(path):
                 creep["held_steps"] += int(decoded.creep_held)
             elif topic == "/ego/state":
                 out.setdefault("route_s_m", [decoded.route_s_m, decoded.route_s_m])[1] = decoded.route_s_m
+                ego_poses[message.log_time] = (decoded.position_world_m.x, decoded.position_world_m.y, decoded.yaw_rad)
+            elif topic == "/scene/actors":
+                cubes = []
+                for entity in decoded.entities:
+                    meta = {kv.key: kv.value for kv in entity.metadata}
+                    kinds[meta.get("kind", "other" if "state" in meta else "untagged")] += 1
+                    if meta.get("kind") == "pedestrian":
+                        pedestrian_ids.add(entity.id)
+                        cubes.extend(entity.cubes)
+                if cubes:
+                    pedestrian_cubes[message.log_time] = cubes
             elif topic == "/tf" and counts[topic] == 1:
                 out["tf_frames"] = [(t.parent_frame_id, t.child_frame_id) for t in decoded.transforms]
+        out["actor_kinds"] = dict(kinds)
+        out["pedestrians"] = len(pedestrian_ids)
+        out["lidar_points_on_pedestrians"] = points_on_cubes(reader, ego_poses, pedestrian_cubes)
     out["counts"] = dict(counts)
     out["schemas"] = schemas
     out["semantic_classes"] = sorted(semantic_classes)
     return out
+
+
+def points_on_cubes(reader, ego_poses, cubes_by_time):
+    """LiDAR points (ego frame: box centre, z up from the ground) inside any of the cubes
+    (world frame) recorded at the same time."""
+    inside = 0
+    for _, _, message, decoded in reader.iter_decoded_messages(topics=["/lidar/points"], log_time_order=False):
+        cubes = cubes_by_time.get(message.log_time)
+        pose = ego_poses.get(message.log_time)
+        if not cubes or pose is None:
+            continue
+        ex, ey, yaw = pose
+        c, s = math.cos(yaw), math.sin(yaw)
+        xyz = numpy.frombuffer(decoded.data, dtype="<f4").reshape(-1, 4)[:, :3].astype(numpy.float64)
+        wx = ex + c * xyz[:, 0] - s * xyz[:, 1]
+        wy = ey + s * xyz[:, 0] + c * xyz[:, 1]
+        hit = numpy.zeros(len(xyz), dtype=bool)
+        for cube in cubes:
+            q = cube.pose.orientation
+            cube_yaw = 2.0 * math.atan2(q.z, q.w)
+            bc, bs = math.cos(cube_yaw), math.sin(cube_yaw)
+            dx, dy = wx - cube.pose.position.x, wy - cube.pose.position.y
+            hit |= (
+                (numpy.abs(bc * dx + bs * dy) <= cube.size.x / 2 + 0.05)
+                & (numpy.abs(-bs * dx + bc * dy) <= cube.size.y / 2 + 0.05)
+                & (numpy.abs(xyz[:, 2] - cube.pose.position.z) <= cube.size.z / 2 + 0.05)
+            )
+        inside += int(hit.sum())
+    return inside
 
 
 def main(root):

@@ -122,6 +122,50 @@ rust::Vec<VehicleReadout> vehicles_near(double x, double y, double radius) {
     return out;
 }
 
+rust::Vec<rust::String> sim_find_walk(rust::Str from_edge, rust::Str to_edge) {
+    std::vector<std::string> edges;
+    for (const auto& stage : libsumo::Simulation::findIntermodalRoute(s(from_edge), s(to_edge))) {
+        if (stage.type != libsumo::STAGE_WALKING) return rust::Vec<rust::String>();
+        for (const auto& e : stage.edges) {
+            if (edges.empty() || edges.back() != e) edges.push_back(e);
+        }
+    }
+    return strings(edges);
+}
+
+void person_add_walk(rust::Str id, rust::Str vtype, const rust::Vec<rust::String>& edges,
+                     double depart_pos, double arrival_pos) {
+    const std::string p = s(id);
+    const auto route = strings(edges);
+    libsumo::Person::add(p, route.front(), depart_pos, libsumo::DEPARTFLAG_NOW, s(vtype));
+    libsumo::Person::appendWalkingStage(p, route, arrival_pos);
+}
+
+rust::Vec<rust::String> person_ids() { return strings(libsumo::Person::getIDList()); }
+
+rust::Vec<VehicleReadout> persons_near(double x, double y, double radius) {
+    rust::Vec<VehicleReadout> out;
+    for (const auto& id : libsumo::Person::getIDList()) {
+        const auto p = libsumo::Person::getPosition(id);
+        if (std::hypot(p.x - x, p.y - y) > radius + 1.0) continue;
+        VehicleReadout r;
+        r.id = rust::String(id);
+        r.type_id = rust::String(libsumo::Person::getTypeID(id));
+        r.lane_id = rust::String(libsumo::Person::getLaneID(id));
+        r.front_x = p.x;
+        r.front_y = p.y;
+        r.angle_deg = libsumo::Person::getAngle(id);
+        r.speed_mps = libsumo::Person::getSpeed(id);
+        r.accel_mps2 = 0.0;
+        r.signals = 0;
+        r.length_m = libsumo::Person::getLength(id);
+        r.width_m = libsumo::Person::getWidth(id);
+        r.height_m = libsumo::Person::getHeight(id);
+        out.push_back(r);
+    }
+    return out;
+}
+
 rust::Vec<rust::String> lane_ids() { return strings(libsumo::Lane::getIDList()); }
 rust::Vec<XY> lane_shape(rust::Str id) { return points(libsumo::Lane::getShape(s(id))); }
 double lane_width(rust::Str id) { return libsumo::Lane::getWidth(s(id)); }

@@ -41,6 +41,12 @@ VehicleReadout vehicle_readout(rust::Str id);
 XY vehicle_front(rust::Str id);
 rust::Vec<VehicleReadout> vehicles_near(double x, double y, double radius);
 
+rust::Vec<rust::String> sim_find_walk(rust::Str from_edge, rust::Str to_edge);
+void person_add_walk(rust::Str id, rust::Str vtype, const rust::Vec<rust::String>& edges,
+                     double depart_pos, double arrival_pos);
+rust::Vec<rust::String> person_ids();
+rust::Vec<VehicleReadout> persons_near(double x, double y, double radius);
+
 rust::Vec<rust::String> lane_ids();
 rust::Vec<XY> lane_shape(rust::Str id);
 double lane_width(rust::Str id);

@@ -19,6 +19,7 @@ fn config() -> SceneConfig {
             .unwrap(),
         seed: 42,
         background_vehicles: BACKGROUND,
+        pedestrians: 60,
         route_length_m: STEPS as f64 * 0.05 * 8.0 + 20.0,
         ego: EgoShape {
             length_m: 4.9,

@@ -113,6 +113,17 @@ pub(crate) mod bridge {
         fn vehicle_front(id: &str) -> Result<XY>;
         fn vehicles_near(x: f64, y: f64, radius: f64) -> Result<Vec<VehicleReadout>>;
 
+        fn sim_find_walk(from_edge: &str, to_edge: &str) -> Result<Vec<String>>;
+        fn person_add_walk(
+            id: &str,
+            vtype: &str,
+            edges: &Vec<String>,
+            depart_pos: f64,
+            arrival_pos: f64,
+        ) -> Result<()>;
+        fn person_ids() -> Result<Vec<String>>;
+        fn persons_near(x: f64, y: f64, radius: f64) -> Result<Vec<VehicleReadout>>;
+
         fn lane_ids() -> Result<Vec<String>>;
         fn lane_shape(id: &str) -> Result<Vec<XY>>;
         fn lane_width(id: &str) -> Result<f64>;

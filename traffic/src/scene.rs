@@ -11,10 +11,11 @@ use mvdata_sim::pose::{Pose2, center_pose_from_sumo, lane_aligned_box, sumo_fron
 use mvdata_sim::road_map::RoadMap;
 use mvdata_sim::route::{EgoRoute, RouteRequest, plan_route};
 use mvdata_sim::route_tracker::RouteTracker;
-use mvdata_sim::scene::{EgoShape, LightState, NearbyVehicle, RouteSignalState};
+use mvdata_sim::scene::{ActorKind, EgoShape, LightState, NearbyActor, RouteSignalState};
 
 use crate::background::{BACKGROUND_PREFIX, BackgroundTraffic};
 use crate::error::{Result, TrafficError};
+use crate::pedestrians::{PEDESTRIAN_PREFIX, Pedestrians};
 use crate::sumo::{NewVehicle, Sumo, SumoConfig, VehicleShape, XyMapping};
 
 /// The ego's SUMO id.
@@ -41,6 +42,8 @@ pub struct SceneConfig {
     pub net_file: PathBuf,
     pub seed: u64,
     pub background_vehicles: usize,
+    /// Pedestrians walking the network's sidewalks (none on a network without).
+    pub pedestrians: usize,
     pub route_length_m: f64,
     pub ego: EgoShape,
 }
@@ -57,6 +60,7 @@ pub struct TrafficScene {
     pub road_map: RoadMap,
     pub route: EgoRoute,
     background: BackgroundTraffic,
+    pedestrians: Pedestrians,
     ego: EgoShape,
     /// Where the ego is along its route (for its lane's direction).
     tracker: RouteTracker,
@@ -113,6 +117,7 @@ impl TrafficScene {
                 config.background_vehicles,
                 config.seed,
             )?,
+            pedestrians: Pedestrians::new(&road_map, config.pedestrians, config.seed),
             sumo,
             road_map,
             route,
@@ -127,6 +132,9 @@ impl TrafficScene {
         scene.sumo.step()?;
         scene.check_ego()?;
         scene.background.maintain(&mut scene.sumo, start.position)?;
+        scene
+            .pedestrians
+            .maintain(&mut scene.sumo, start.position)?;
         Ok(scene)
     }
 
@@ -252,6 +260,7 @@ impl TrafficScene {
         self.check_ego()?;
         if self.steps.is_multiple_of(BACKGROUND_UPKEEP_STEPS) {
             self.background.maintain(&mut self.sumo, ego.position)?;
+            self.pedestrians.maintain(&mut self.sumo, ego.position)?;
         }
         Ok(in_step_s)
     }
@@ -282,14 +291,64 @@ impl TrafficScene {
         self.background.spawned()
     }
 
+    /// Pedestrians walking now (counted at the last upkeep).
+    pub fn pedestrians_walking(&self) -> usize {
+        self.pedestrians.alive()
+    }
+
+    /// Pedestrians added since the start.
+    pub fn pedestrians_spawned(&self) -> u64 {
+        self.pedestrians.spawned()
+    }
+
     /// Background vehicles driving on the network now.
     pub fn background_driving(&mut self) -> Result<usize> {
         Ok(self.sumo.vehicle_count()?.saturating_sub(1))
     }
 
+    /// Every other road user (vehicles, then pedestrians) whose centre lies within `radius_m`
+    /// of `center`, each kind sorted by id.
+    pub fn nearby_actors(&mut self, center: Vec2, radius_m: f64) -> Result<Vec<NearbyActor>> {
+        let mut out = self.nearby_vehicles(center, radius_m)?;
+        out.extend(self.nearby_pedestrians(center, radius_m)?);
+        Ok(out)
+    }
+
+    /// Every pedestrian within `radius_m` of `center`, sorted by id (SUMO's person position is
+    /// its front, as a vehicle's).
+    pub fn nearby_pedestrians(&mut self, center: Vec2, radius_m: f64) -> Result<Vec<NearbyActor>> {
+        let mut out: Vec<NearbyActor> = self
+            .sumo
+            .persons_near(center.x, center.y, radius_m)?
+            .into_iter()
+            .filter_map(|r| {
+                let pose =
+                    center_pose_from_sumo(Vec2::new(r.front_x, r.front_y), r.angle_deg, r.length_m);
+                (pose.position.distance(center) <= radius_m).then_some(NearbyActor {
+                    kind: ActorKind::Pedestrian,
+                    type_id: r.type_id,
+                    lane_id: r.lane_id,
+                    pose,
+                    speed_mps: r.speed_mps,
+                    accel_mps2: 0.0,
+                    length_m: r.length_m,
+                    width_m: r.width_m,
+                    height_m: r.height_m,
+                    braking: false,
+                    blinker_left: false,
+                    blinker_right: false,
+                    id: r.id,
+                })
+            })
+            .filter(|a| a.id.starts_with(PEDESTRIAN_PREFIX))
+            .collect();
+        out.sort_by(|a, b| a.id.cmp(&b.id));
+        Ok(out)
+    }
+
     /// Every other vehicle whose centre lies within `radius_m` of `center`, sorted by id.
-    pub fn nearby_vehicles(&mut self, center: Vec2, radius_m: f64) -> Result<Vec<NearbyVehicle>> {
-        let mut out: Vec<NearbyVehicle> = self
+    pub fn nearby_vehicles(&mut self, center: Vec2, radius_m: f64) -> Result<Vec<NearbyActor>> {
+        let mut out: Vec<NearbyActor> = self
             .sumo
             .vehicles_near(center.x, center.y, radius_m)?
             .into_iter()
@@ -297,7 +356,8 @@ impl TrafficScene {
             .filter_map(|r| {
                 let pose =
                     center_pose_from_sumo(Vec2::new(r.front_x, r.front_y), r.angle_deg, r.length_m);
-                (pose.position.distance(center) <= radius_m).then(|| NearbyVehicle {
+                (pose.position.distance(center) <= radius_m).then(|| NearbyActor {
+                    kind: ActorKind::Vehicle,
                     type_id: r.type_id.trim_start_matches(BACKGROUND_PREFIX).to_owned(),
                     id: r.id,
                     lane_id: r.lane_id,

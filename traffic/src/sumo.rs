@@ -294,6 +294,41 @@ impl Sumo {
         ffi::vehicles_near(x, y, radius_m).map_err(sumo_err("vehicles near"))
     }
 
+    /// The edges of a walk from one edge to another (sidewalks, crossings and walking areas),
+    /// empty when there is none on foot.
+    pub fn find_walk(&mut self, from_edge: &str, to_edge: &str) -> Result<Vec<String>> {
+        ffi::sim_find_walk(from_edge, to_edge).map_err(sumo_err("find walk"))
+    }
+
+    /// A person of a SUMO type (e.g. `DEFAULT_PEDTYPE`) that walks `edges` from `depart_pos_m`
+    /// on the first to `arrival_pos_m` on the last, from now on.
+    pub fn add_walking_person(
+        &mut self,
+        id: &str,
+        vtype: &str,
+        edges: &[String],
+        depart_pos_m: f64,
+        arrival_pos_m: f64,
+    ) -> Result<()> {
+        ffi::person_add_walk(id, vtype, &edges.to_vec(), depart_pos_m, arrival_pos_m)
+            .map_err(sumo_err("add person"))
+    }
+
+    /// The persons in the simulation.
+    pub fn person_ids(&mut self) -> Result<Vec<String>> {
+        ffi::person_ids().map_err(sumo_err("person ids"))
+    }
+
+    /// Every person within `radius + 1 m` of a point (`front_x/y` is the person's position).
+    pub(crate) fn persons_near(
+        &mut self,
+        x: f64,
+        y: f64,
+        radius_m: f64,
+    ) -> Result<Vec<VehicleReadout>> {
+        ffi::persons_near(x, y, radius_m).map_err(sumo_err("persons near"))
+    }
+
     pub fn lane_ids(&mut self) -> Result<Vec<String>> {
         ffi::lane_ids().map_err(sumo_err("lane ids"))
     }

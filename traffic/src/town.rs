@@ -56,9 +56,10 @@ impl TownSpec {
     /// A short, stable name of the parameters, used as the cache file name and as the town's
     /// name in episode metadata (and as the seed of its street speed limits).
     pub fn name(&self) -> String {
-        // The suffix names the lane width and the street speed limits (`speed_limits`), so a
-        // cache of towns made before either is not taken for these.
-        format!("{}-w3.5-limits30-80-tls40", self.layout_name())
+        // The suffix names the lane width, the street speed limits (`speed_limits`), the
+        // signal cycle and the sidewalks with crossings, so a cache of towns made before any
+        // of them is not taken for these.
+        format!("{}-w3.5-limits30-80-tls40-walk", self.layout_name())
     }
 
     fn layout_name(&self) -> String {
@@ -125,8 +126,12 @@ impl TownSpec {
         // 3.5 m lanes (CARLA's towns' and an urban arterial's; netgenerate's 3.2 m leaves a
         // 2.9 m wide truck 15 cm a side) and traffic lights where netgenerate would place them;
         // the speed limits are the streets' own, set after generation (`speed_limits`).
+        // Sidewalks (SUMO's 2 m) along every street and crossings at every junction, with
+        // walking areas joining them: the town's pedestrians walk there (`pedestrians`).
         args.extend(
             [
+                "--sidewalks.guess",
+                "--crossings.guess",
                 "--default.lanewidth=3.5",
                 "--default.speed=13.89",
                 "--tls.guess",

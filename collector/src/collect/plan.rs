@@ -26,10 +26,16 @@ pub struct EpisodeJob {
     pub seed: u64,
     pub route_length_m: f64,
     pub traffic: usize,
+    /// Pedestrians (absent in plans written before them: none).
+    #[serde(default)]
+    pub pedestrians: usize,
     pub blocked_after_s: f64,
     /// Record TransFuser++'s augmented camera (absent in plans written before it: yes).
     #[serde(default = "yes")]
     pub augmented_camera: bool,
+    /// The camera's exposure and noise augmentation (absent in plans written before it: no).
+    #[serde(default)]
+    pub camera_noise: bool,
 }
 
 fn yes() -> bool {
@@ -50,6 +56,7 @@ impl EpisodeJob {
             net_file: net_file.to_owned(),
             seed: self.seed,
             background_vehicles: self.traffic,
+            pedestrians: self.pedestrians,
             route_length_m: self.route_length_m,
             limits: EpisodeLimits {
                 blocked_after_s: self.blocked_after_s,
@@ -75,6 +82,7 @@ impl EpisodeJob {
     pub fn rig_config(&self) -> RigConfig {
         RigConfig {
             augmented_camera: self.augmented_camera,
+            camera_noise: self.camera_noise,
             ..RigConfig::transfuser(&self.profile)
         }
     }
@@ -156,8 +164,11 @@ pub struct PlanSpec {
     pub route_length_m: f64,
     /// Background vehicles.
     pub traffic: usize,
+    /// Pedestrians.
+    pub pedestrians: usize,
     pub blocked_after_s: f64,
     pub augmented_camera: bool,
+    pub camera_noise: bool,
 }
 
 /// The jobs of a set of vehicles: every vehicle drives routes 0..routes, route r with seed
@@ -180,8 +191,10 @@ pub fn build_plan(profiles: &[VehicleProfile], spec: &PlanSpec) -> Vec<EpisodeJo
                 seed,
                 route_length_m: spec.route_length_m,
                 traffic: spec.traffic,
+                pedestrians: spec.pedestrians,
                 blocked_after_s: spec.blocked_after_s,
                 augmented_camera: spec.augmented_camera,
+                camera_noise: spec.camera_noise,
             });
         }
     }

@@ -8,12 +8,12 @@ use mvdata_schemas::proto::mv;
 use mvdata_schemas::{PhysicsLayout, VehicleProfile};
 use mvdata_sim::Pose2;
 use mvdata_sim::geometry::Vec2;
-use mvdata_sim::scene::{LightState, NearbyVehicle};
+use mvdata_sim::scene::{ActorKind, LightState, NearbyActor};
 
 use mvdata_schemas::bev::{BEV_CELLS, BEV_CELLS_PER_M, BEV_HALF_EXTENT_M};
 use mvdata_sim::sensors::camera::{CameraConfig, CameraImage, CameraShift};
 use mvdata_sim::sensors::lidar::LidarPoint;
-use mvdata_sim::sensors::world::vehicle_color;
+use mvdata_sim::sensors::shapes::vehicle_color;
 
 use mvdata_schemas::topics::{FRAME_CAMERA, FRAME_CAMERA_AUG, FRAME_EGO, FRAME_LIDAR, FRAME_WORLD};
 
@@ -332,9 +332,11 @@ pub struct StopLineEntity {
 /// Stop-line entities are this deep along the lane, m (TransFuser++'s stop lines: 1.5 m).
 pub const STOP_LINE_ENTITY_DEPTH_M: f64 = 1.5;
 
+/// The road users (each a cube of its extent, in its colour of the episode's `palette`), the
+/// lamps and the stop lines of a frame.
 pub fn scene_update(
     time_ns: u64,
-    vehicles: &[NearbyVehicle],
+    (vehicles, palette): (&[NearbyActor], u32),
     lamps: &[(String, Vec2, LightState)],
     stop_lines: &[StopLineEntity],
 ) -> fg::SceneUpdate {
@@ -358,6 +360,14 @@ pub fn scene_update(
             frame_locked: false,
             metadata: vec![
                 fg::KeyValuePair {
+                    key: "kind".into(),
+                    value: match v.kind {
+                        ActorKind::Vehicle => "vehicle",
+                        ActorKind::Pedestrian => "pedestrian",
+                    }
+                    .into(),
+                },
+                fg::KeyValuePair {
                     key: "type".into(),
                     value: v.type_id.clone(),
                 },
@@ -374,7 +384,7 @@ pub fn scene_update(
                 v.pose,
                 v.height_m / 2.0,
                 v3(v.length_m, v.width_m, v.height_m),
-                vehicle_color(&v.id),
+                vehicle_color(&v.id, palette),
             )],
             ..Default::default()
         });

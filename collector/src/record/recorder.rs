@@ -133,6 +133,11 @@ impl Recorder {
             ("sensor_every_steps", SENSOR_EVERY_STEPS.to_string()),
             ("lidar", serde_json::to_string(&rig_config.lidar)?),
             ("camera", serde_json::to_string(&rig_config.camera)?),
+            ("camera_noise", rig_config.camera_noise.to_string()),
+            (
+                "look",
+                serde_json::to_string(&mvdata_sim::sensors::look::Look::draw(meta.seed))?,
+            ),
         ]
         .into_iter()
         .map(|(k, v)| (k.to_owned(), v))
@@ -361,6 +366,9 @@ impl Recorder {
             .image
             .get_or_insert_with(|| CameraImage::new(c.width, c.height));
         mvdata_sim::sensors::camera::render(c, &rig.world, &prisms, ego, image);
+        if rig.config.camera_noise {
+            rig.world.look.expose(&mut image.rgb, seed, 2 * view.step);
+        }
         // The BEV label, and TransFuser++'s augmented camera with the BEV label around it.
         let front_s = view.progress.s_m + self.profile.extent.length_m / 2.0;
         let stop_lines = stop_lines_near(&rig.world, ego, view.signals, front_s, &light);
@@ -371,6 +379,11 @@ impl Recorder {
                 .augmented
                 .get_or_insert_with(|| CameraImage::new(c.width, c.height));
             mvdata_sim::sensors::camera::render_shifted(c, &rig.world, &prisms, ego, shift, image);
+            if rig.config.camera_noise {
+                rig.world
+                    .look
+                    .expose(&mut image.rgb, seed, 2 * view.step + 1);
+            }
             let label = bev_semantic::render(&rig.world, shift.apply(ego), &governing, view.nearby);
             (shift, label)
         });
@@ -408,7 +421,8 @@ impl Recorder {
                 )
             })
             .collect();
-        let actors = m::scene_update(t, view.nearby, &lamps, &stop_lines);
+        let palette = rig.world.look.vehicle_palette;
+        let actors = m::scene_update(t, (view.nearby, palette), &lamps, &stop_lines);
         let encoded = Instant::now();
         // The light topics go with the state of the surrounding steps; depth, semantics and the
         // point cloud (most of the bytes) get a chunk of their own, which readers that need only

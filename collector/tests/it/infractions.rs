@@ -37,6 +37,7 @@ fn config(seed: u64, limits: EpisodeLimits) -> EpisodeConfig {
             .unwrap(),
         seed,
         background_vehicles: 0,
+        pedestrians: 0,
         route_length_m: 300.0,
         limits,
     }
@@ -294,6 +295,7 @@ fn leaving_the_route_ends_the_episode() {
 fn episodes_are_deterministic() {
     let cfg = EpisodeConfig {
         background_vehicles: 40,
+        pedestrians: 0,
         ..config(9, EpisodeLimits::default())
     };
     let a = run(&cfg, &mut expert(ExpertRules::default()), &mut |_| Ok(())).0;

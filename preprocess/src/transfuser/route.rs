@@ -521,8 +521,13 @@ fn frame_boxes(
             _ => {
                 let extent = [size.x / 2.0, size.y / 2.0, size.z / 2.0];
                 let inside = count_inside(points, (ex, ey), yaw_world - s.yaw_rad, extent, c.z);
+                // TransFuser++'s classes: its walkers, and its cars for every vehicle.
+                let class = match meta("kind") {
+                    Some("pedestrian") => "walker",
+                    _ => "car",
+                };
                 boxes.push(json!({
-                    "class": "car",
+                    "class": class,
                     "extent": extent,
                     "position": [px, py, c.z],
                     "yaw": rel_yaw,

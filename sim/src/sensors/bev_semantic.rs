@@ -2,17 +2,21 @@
 //! agent draws ChauffeurNet-style): the LiDAR BEV's grid (256 x 256 cells of 0.25 m around a
 //! pose, row 0 the far front, column 0 the far left; `bev::cell_of`) with one class per cell,
 //! painted in TransFuser++'s order: road, sidewalk, lane markings, broken lane markings, the
-//! stop lines of the signals that govern the ego in their light's colour, vehicles. The ego
+//! stop lines of the signals that govern the ego in their light's colour, vehicles, walkers. The ego
 //! itself is not drawn (neither is it in TransFuser++'s classes).
 
 use crate::Pose2;
 use crate::geometry::Vec2;
-use crate::scene::{LightState, NearbyVehicle};
+use crate::scene::{ActorKind, LightState, NearbyActor};
 
 use super::world::{StaticWorld, Surface};
 use mvdata_schemas::bev::{BEV_CELLS, BEV_CELLS_PER_M, BEV_HALF_EXTENT_M};
 
 pub use mvdata_schemas::carla::bev_class;
+
+/// A pedestrian is drawn at least this wide and long, m (SUMO's is 0.2 m x 0.5 m, less than
+/// the 0.25 m cells sample reliably).
+const WALKER_MIN_SIDE_M: f64 = 0.6;
 
 /// TransFuser++ draws a stop line 6 pixels (1.5 m) thick over 0.8 of its lane's width.
 pub const STOP_LINE_DEPTH_M: f64 = 1.5;
@@ -41,7 +45,8 @@ fn light_class(state: LightState) -> Option<u8> {
 fn surface_class(s: Surface) -> u8 {
     match s {
         Surface::Ground | Surface::Rail => bev_class::UNLABELED,
-        Surface::Road | Surface::BikeLane => bev_class::ROAD,
+        // TransFuser++'s map has no crossings: they are road.
+        Surface::Road | Surface::BikeLane | Surface::Crosswalk => bev_class::ROAD,
         Surface::Sidewalk => bev_class::SIDEWALK,
         s if s.is_dashed_line() => bev_class::LANE_MARKING_BROKEN,
         _ => bev_class::LANE_MARKING,
@@ -49,12 +54,12 @@ fn surface_class(s: Surface) -> u8 {
 }
 
 /// The label grid around `pose` (row-major, `BEV_CELLS` x `BEV_CELLS`). `stop_lines` are the
-/// ones that govern the ego; `vehicles` the others around it.
+/// ones that govern the ego; `actors` the vehicles and pedestrians around it.
 pub fn render(
     world: &StaticWorld,
     pose: Pose2,
     stop_lines: &[LitStopLine],
-    vehicles: &[NearbyVehicle],
+    actors: &[NearbyActor],
 ) -> Vec<u8> {
     let forward = Vec2::from_heading(pose.yaw_rad);
     let left = Vec2::new(-forward.y, forward.x);
@@ -80,14 +85,18 @@ pub fn render(
             fill(&mut grid, pose, &footprint, class);
         }
     }
-    for v in vehicles {
-        let footprint = Footprint {
-            centre: v.pose.position,
-            heading_rad: v.pose.yaw_rad,
-            half_length_m: v.length_m / 2.0,
-            half_width_m: v.width_m / 2.0,
+    for a in actors {
+        let (class, min_side_m) = match a.kind {
+            ActorKind::Vehicle => (bev_class::VEHICLE, 0.0),
+            ActorKind::Pedestrian => (bev_class::WALKER, WALKER_MIN_SIDE_M),
         };
-        fill(&mut grid, pose, &footprint, bev_class::VEHICLE);
+        let footprint = Footprint {
+            centre: a.pose.position,
+            heading_rad: a.pose.yaw_rad,
+            half_length_m: a.length_m.max(min_side_m) / 2.0,
+            half_width_m: a.width_m.max(min_side_m) / 2.0,
+        };
+        fill(&mut grid, pose, &footprint, class);
     }
     grid
 }
@@ -139,8 +148,9 @@ mod tests {
     use super::*;
     use crate::sensors::bev::cell_of;
 
-    fn car(id: &str, x: f64, y: f64, yaw_rad: f64) -> NearbyVehicle {
-        NearbyVehicle {
+    fn car(id: &str, x: f64, y: f64, yaw_rad: f64) -> NearbyActor {
+        NearbyActor {
+            kind: ActorKind::Vehicle,
             id: id.into(),
             type_id: "car".into(),
             lane_id: "a_0".into(),

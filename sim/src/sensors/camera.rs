@@ -1,6 +1,6 @@
 //! A level pinhole camera (TransFuser++: 1024 x 256, 110 degree horizontal field of view,
-//! no rotation) rendered in one pass: RGB (flat class colours, side faces shaded by a fixed
-//! sun, a sky gradient), depth (metres along the optical axis, as CARLA's depth camera; 1000 m
+//! no rotation) rendered in one pass: RGB (flat colours of the episode's look, faces shaded by
+//! its sun, its sky's gradient), depth (metres along the optical axis, as CARLA's depth camera; 1000 m
 //! for sky) and semantic labels (CARLA 0.9.12 class ids).
 //!
 //! Because the camera is level, every image column is a vertical fan of rays with one
@@ -14,6 +14,7 @@ use crate::Pose2;
 use crate::geometry::Vec2;
 
 use super::cast::{AzimuthBins, Hit, Span, column_spans, first_hit};
+use super::look::Look;
 use super::world::{Prism, StaticWorld, Surface};
 use mvdata_schemas::carla::class;
 
@@ -129,26 +130,17 @@ impl CameraImage {
     }
 }
 
-fn surface_color(s: Surface) -> [u8; 3] {
+fn surface_color(look: &Look, s: Surface) -> [u8; 3] {
     match s {
-        Surface::Road => [72, 72, 78],
-        Surface::BikeLane => [120, 66, 62],
-        Surface::Rail => [112, 98, 86],
-        Surface::LineWhite | Surface::LineWhiteDashed => [235, 235, 235],
-        Surface::LineYellow | Surface::LineYellowDashed => [235, 200, 40],
-        Surface::Sidewalk => [160, 158, 150],
-        Surface::Ground => [96, 116, 70],
+        Surface::Road => look.road,
+        Surface::BikeLane => look.bike_lane,
+        Surface::Rail => look.rail,
+        Surface::LineWhite | Surface::LineWhiteDashed | Surface::Crosswalk => look.line_white,
+        Surface::LineYellow | Surface::LineYellowDashed => look.line_yellow,
+        Surface::Sidewalk => look.sidewalk,
+        Surface::Ground => look.ground,
     }
 }
-
-fn sky_color(row: usize, horizon: f64) -> [u8; 3] {
-    let t = (1.0 - row as f64 / horizon.max(1.0)).clamp(0.0, 1.0);
-    let mix = |a: f64, b: f64| (a + (b - a) * t) as u8;
-    [mix(170.0, 70.0), mix(200.0, 120.0), mix(235.0, 205.0)]
-}
-
-/// The sun's horizontal direction for shading side faces (world frame).
-const SUN: Vec2 = Vec2::new(0.6, 0.8);
 
 /// Renders a frame from the ego pose into `out` (which must have the configured size).
 pub fn render(
@@ -186,6 +178,7 @@ pub fn render_shifted(
     let forward = Vec2::from_heading(ego.yaw_rad + shift.yaw_rad);
     let left = Vec2::new(-forward.y, forward.x);
     let bins = AzimuthBins::new(origin, prisms, DRAW_DISTANCE_M, 2048);
+    let look = &world.look;
 
     // Per column: the horizontal direction, its stretch (horizontal distance per unit of
     // depth) and the spans of the prisms it passes.
@@ -216,18 +209,14 @@ pub fn render_shifted(
         .enumerate()
         .for_each(|(v, ((rgb, depth), semantic))| {
             let k = -(v as f64 + 0.5 - cy) / f;
-            let sky = sky_color(v, horizon);
+            let sky = look.sky(1.0 - v as f64 / horizon.max(1.0));
             for (u, (dir, stretch, spans)) in columns.iter().enumerate() {
                 let max_t = f64::from(SKY_DEPTH_M) * stretch;
                 let (color, d, c) = match first_hit(spans, prisms, mz, k / stretch, max_t) {
                     Hit::Prism { t, prism, normal } => {
                         let p = &prisms[prism as usize];
-                        let light = if normal == Vec2::default() {
-                            1.0
-                        } else {
-                            0.55 + 0.45 * (normal.x * SUN.x + normal.y * SUN.y).max(0.0)
-                        };
-                        let shade = |x: u8| (x as f64 * light) as u8;
+                        let light = look.light((normal != Vec2::default()).then_some(normal));
+                        let shade = |x: u8| (x as f64 * light).min(255.0) as u8;
                         (
                             [shade(p.color[0]), shade(p.color[1]), shade(p.color[2])],
                             (t / stretch) as f32,
@@ -236,7 +225,7 @@ pub fn render_shifted(
                     }
                     Hit::Ground { t } => {
                         let s = world.ground.surface(origin + *dir * t);
-                        (surface_color(s), (t / stretch) as f32, s.class())
+                        (surface_color(look, s), (t / stretch) as f32, s.class())
                     }
                     Hit::Nothing => (sky, SKY_DEPTH_M, class::SKY),
                 };

@@ -6,7 +6,7 @@ use std::collections::BTreeMap;
 use serde::{Deserialize, Serialize};
 
 use crate::Pose2;
-use crate::scene::{LightState, NearbyVehicle};
+use crate::scene::{LightState, NearbyActor};
 use mvdata_schemas::VehicleProfile;
 
 use super::bev;
@@ -21,6 +21,10 @@ pub struct RigConfig {
     pub camera: CameraConfig,
     /// Also TransFuser++'s augmented camera (the front camera shifted and turned per frame).
     pub augmented_camera: bool,
+    /// The camera's RGB with the episode's exposure and noise (`Look::expose`), an
+    /// augmentation; depth and semantics are never touched.
+    #[serde(default)]
+    pub camera_noise: bool,
 }
 
 impl RigConfig {
@@ -36,6 +40,7 @@ impl RigConfig {
             },
             camera: CameraConfig::transfuser(mounts.camera_m),
             augmented_camera: true,
+            camera_noise: false,
         }
     }
 }
@@ -60,7 +65,7 @@ impl SensorRig {
     pub fn capture(
         &self,
         ego: Pose2,
-        vehicles: &[NearbyVehicle],
+        vehicles: &[NearbyActor],
         light_states: &BTreeMap<String, String>,
         lidar_seed: u64,
     ) -> SensorFrame {

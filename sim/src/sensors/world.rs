@@ -3,7 +3,7 @@
 //! deterministically off the road from the net and the seed, traffic-light poles with lamps, and
 //! each frame's vehicles as prisms.
 
-use std::collections::BTreeSet;
+use std::collections::{BTreeMap, BTreeSet};
 
 use rand::Rng;
 use rand::SeedableRng;
@@ -12,7 +12,10 @@ use rand_chacha::ChaCha8Rng;
 use crate::Pose2;
 use crate::geometry::{Vec2, arc_lengths, offset_polyline, wrap_angle};
 use crate::road_map::{Lane, LaneKind, MarkingColor, MarkingKind, RoadMap, SignalRef};
-use crate::scene::{LightState, NearbyVehicle};
+use crate::scene::{LightState, NearbyActor};
+
+use super::look::Look;
+use super::shapes;
 
 use mvdata_schemas::carla::class;
 
@@ -26,6 +29,11 @@ pub const SIDEWALK_WIDTH_M: f64 = 2.5;
 const LINE_WIDTH_M: f64 = 0.15;
 const DASH_ON_M: f64 = 3.0;
 const DASH_OFF_M: f64 = 6.0;
+/// A signalised lane's stop line: a bar this deep across the lane's end, m.
+const STOP_BAR_M: f64 = 0.3;
+/// A crossing's zebra stripes along its walk, m.
+const ZEBRA_ON_M: f64 = 0.5;
+const ZEBRA_OFF_M: f64 = 0.5;
 /// Buildings keep this far from road and sidewalk, m.
 const BUILDING_SETBACK_M: f64 = 2.0;
 
@@ -44,6 +52,8 @@ pub enum Surface {
     BikeLane = 7,
     /// A rail-only lane: tram or railway track.
     Rail = 8,
+    /// A pedestrian crossing's stripes (CARLA's class: road line).
+    Crosswalk = 9,
 }
 
 impl Surface {
@@ -57,6 +67,7 @@ impl Surface {
             6 => Surface::LineYellowDashed,
             7 => Surface::BikeLane,
             8 => Surface::Rail,
+            9 => Surface::Crosswalk,
             _ => Surface::Ground,
         }
     }
@@ -71,7 +82,8 @@ impl Surface {
             Surface::LineWhite
             | Surface::LineYellow
             | Surface::LineWhiteDashed
-            | Surface::LineYellowDashed => class::ROAD_LINE,
+            | Surface::LineYellowDashed
+            | Surface::Crosswalk => class::ROAD_LINE,
         }
     }
 
@@ -277,8 +289,12 @@ impl SignalStopLine {
 /// The static part of the scene, built once per episode.
 #[derive(Debug, Clone)]
 pub struct StaticWorld {
+    /// The episode's sun, sky and palettes.
+    pub look: Look,
     pub ground: GroundMap,
     pub buildings: Vec<Prism>,
+    /// Trees, poles, bins and bus stops along the sidewalks (`props`).
+    pub props: Vec<Prism>,
     pub posts: Vec<SignalPost>,
     pub stop_lines: Vec<SignalStopLine>,
 }
@@ -298,15 +314,19 @@ impl StaticWorld {
     /// A world of plain ground with nothing on it (for tests and calibration scenes).
     pub fn empty() -> StaticWorld {
         StaticWorld {
+            look: Look::default(),
             ground: GroundMap::new(Vec2::new(0.0, 0.0), Vec2::new(1.0, 1.0)),
             buildings: Vec::new(),
+            props: Vec::new(),
             posts: Vec::new(),
             stop_lines: Vec::new(),
         }
     }
 
-    /// Rasterises the road map and places buildings (seeded) and signal posts.
+    /// Rasterises the road map and places buildings (seeded) and signal posts, in the look
+    /// drawn from the seed.
     pub fn build(map: &RoadMap, seed: u64) -> StaticWorld {
+        let look = Look::draw(seed);
         let margin = 40.0;
         let min = map.boundary_min - Vec2::new(margin, margin);
         let max = map.boundary_max + Vec2::new(margin, margin);
@@ -388,7 +408,7 @@ impl StaticWorld {
                     None,
                 ),
                 MarkingKind::Dashed => {
-                    for dash in dashes(&marking.points) {
+                    for dash in dashes(&marking.points, DASH_ON_M, DASH_OFF_M) {
                         ground.fill_band(
                             &dash,
                             LINE_WIDTH_M / 2.0,
@@ -400,7 +420,29 @@ impl StaticWorld {
                 }
             }
         }
-        let buildings = place_buildings(&ground, min, max, seed);
+        // Stop bars across the ends of signalised lanes, and zebra stripes over crossings.
+        for stop in &map.stop_lines {
+            ground.fill_band(
+                &[stop.left, stop.right],
+                0.0,
+                -STOP_BAR_M,
+                Surface::LineWhite,
+                None,
+            );
+        }
+        for lane in map.lanes.iter().filter(|l| l.is_crossing()) {
+            for stripe in dashes(&lane.shape, ZEBRA_ON_M, ZEBRA_OFF_M) {
+                ground.fill_band(
+                    &stripe,
+                    lane.width_m / 2.0,
+                    -lane.width_m / 2.0,
+                    Surface::Crosswalk,
+                    Some(Surface::Road),
+                );
+            }
+        }
+        let buildings = place_buildings(&ground, min, max, seed, look.building);
+        let props = super::props::place(map, &ground, seed);
         let posts = signal_posts(map);
         let stop_lines = map
             .stop_lines
@@ -419,21 +461,24 @@ impl StaticWorld {
             })
             .collect();
         StaticWorld {
+            look,
             ground,
             buildings,
+            props,
             posts,
             stop_lines,
         }
     }
 
-    /// The prisms of a frame: buildings, posts with lamps (the colour each shows now, lit on
-    /// the face toward its approach only), vehicles.
+    /// The prisms of a frame: buildings, props, posts with lamps (the colour each shows now, lit on
+    /// the face toward its approach only), and the road users in their shapes (`shapes`).
     pub fn frame_prisms(
         &self,
-        vehicles: &[NearbyVehicle],
+        actors: &[NearbyActor],
         light: &dyn Fn(&str, usize) -> LightState,
     ) -> Vec<Prism> {
         let mut prisms = self.buildings.clone();
+        prisms.extend_from_slice(&self.props);
         for post in &self.posts {
             let pose = Pose2 {
                 position: post.position,
@@ -483,31 +528,11 @@ impl StaticWorld {
                 color,
             ));
         }
-        for v in vehicles {
-            prisms.push(Prism::new(
-                v.pose,
-                v.length_m,
-                v.width_m,
-                (0.0, v.height_m),
-                class::VEHICLE,
-                vehicle_color(&v.id),
-            ));
+        for actor in actors {
+            shapes::push_actor(&mut prisms, actor, self.look.vehicle_palette);
         }
         prisms
     }
-}
-
-/// A stable colour per vehicle id.
-pub fn vehicle_color(id: &str) -> [u8; 3] {
-    let mut h: u32 = 2_166_136_261;
-    for b in id.bytes() {
-        h = (h ^ b as u32).wrapping_mul(16_777_619);
-    }
-    [
-        (h & 0xff) as u8 / 2 + 60,
-        ((h >> 8) & 0xff) as u8 / 2 + 60,
-        ((h >> 16) & 0xff) as u8 / 2 + 60,
-    ]
 }
 
 /// Fills a (possibly non-convex, star-shaped) junction outline as a fan of triangles from its
@@ -524,14 +549,14 @@ fn fill_polygon_fan(ground: &mut GroundMap, shape: &[Vec2]) {
     }
 }
 
-/// The "on" pieces of a dashed line.
-fn dashes(line: &[Vec2]) -> Vec<Vec<Vec2>> {
+/// The "on" pieces of a dashed line, `on_m` long with `off_m` between.
+fn dashes(line: &[Vec2], on_m: f64, off_m: f64) -> Vec<Vec<Vec2>> {
     let s = arc_lengths(line);
     let total = *s.last().unwrap_or(&0.0);
     let mut out = Vec::new();
     let mut start = 0.0;
     while start < total {
-        let end = (start + DASH_ON_M).min(total);
+        let end = (start + on_m).min(total);
         let at = |d: f64| {
             let i = s
                 .partition_point(|&c| c <= d)
@@ -543,14 +568,20 @@ fn dashes(line: &[Vec2]) -> Vec<Vec<Vec2>> {
         if line.len() >= 2 {
             out.push(vec![at(start), at(end)]);
         }
-        start += DASH_ON_M + DASH_OFF_M;
+        start += on_m + off_m;
     }
     out
 }
 
 /// Buildings on a jittered 16 m lattice, kept where the whole footprint plus a setback is plain
-/// ground; heights 6-30 m. Deterministic for a road map and seed.
-fn place_buildings(ground: &GroundMap, min: Vec2, max: Vec2, seed: u64) -> Vec<Prism> {
+/// ground; heights 6-30 m, shades around `base_color`. Deterministic for a road map and seed.
+fn place_buildings(
+    ground: &GroundMap,
+    min: Vec2,
+    max: Vec2,
+    seed: u64,
+    base_color: [u8; 3],
+) -> Vec<Prism> {
     let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0x6275_696c_6469_6e67);
     let spacing = 16.0;
     let mut out = Vec::new();
@@ -574,7 +605,7 @@ fn place_buildings(ground: &GroundMap, min: Vec2, max: Vec2, seed: u64) -> Vec<P
                 })
             });
             if free {
-                let shade = rng.random_range(110..200u8);
+                let shade: f64 = rng.random_range(0.7..1.15);
                 out.push(Prism::new(
                     Pose2 {
                         position: center,
@@ -584,7 +615,7 @@ fn place_buildings(ground: &GroundMap, min: Vec2, max: Vec2, seed: u64) -> Vec<P
                     width,
                     (0.0, height),
                     class::BUILDING,
-                    [shade, shade - 20, shade - 40],
+                    base_color.map(|c| (c as f64 * shade).min(255.0) as u8),
                 ));
             }
             x += spacing;
@@ -594,16 +625,26 @@ fn place_buildings(ground: &GroundMap, min: Vec2, max: Vec2, seed: u64) -> Vec<P
     out
 }
 
-/// One post per signalised approach edge, 1 m outside the right end of its rightmost stop line.
+/// One post per signalised approach edge, 1 m outside the right end of its rightmost stop line
+/// (the lowest lane index with one: a sidewalk, when the edge has one, is index 0).
 fn signal_posts(map: &RoadMap) -> Vec<SignalPost> {
-    let mut out: Vec<SignalPost> = Vec::new();
+    let mut rightmost: BTreeMap<&str, (usize, &crate::road_map::StopLine)> = BTreeMap::new();
     for stop in &map.stop_lines {
         let Some(lane) = map.lane(&stop.lane_id) else {
             continue;
         };
-        if lane.index != 0 || stop.signals.is_empty() {
+        if stop.signals.is_empty() {
             continue;
         }
+        let entry = rightmost
+            .entry(lane.edge_id.as_str())
+            .or_insert((lane.index, stop));
+        if lane.index < entry.0 {
+            *entry = (lane.index, stop);
+        }
+    }
+    let mut out: Vec<SignalPost> = Vec::new();
+    for (_, stop) in rightmost.into_values() {
         let outward = stop.right - stop.left;
         let outward = outward * (1.0 / outward.norm().max(1e-9));
         // Left to right turned 90 degrees counter-clockwise is the direction of travel; the

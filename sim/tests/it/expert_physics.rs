@@ -298,8 +298,9 @@ fn each_road_limit_is_followed() {
 }
 
 /// Another car, 4.5 m x 1.8 m, in `lane_id` at `pose`, at a steady `speed_mps`.
-fn car(lane_id: &str, pose: mvdata_sim::Pose2, speed_mps: f64) -> mvdata_sim::NearbyVehicle {
-    mvdata_sim::NearbyVehicle {
+fn car(lane_id: &str, pose: mvdata_sim::Pose2, speed_mps: f64) -> mvdata_sim::NearbyActor {
+    mvdata_sim::NearbyActor {
+        kind: mvdata_sim::ActorKind::Vehicle,
         id: "other".into(),
         type_id: "car".into(),
         lane_id: lane_id.into(),
@@ -530,5 +531,170 @@ fn the_forecast_sees_a_car_inside_a_turn_the_body_would_cut() {
         let (touched, finished) = clearance_from_car_inside_turn(id, 8.0, 0.1);
         println!("{id}: touched {touched}, finished {finished}");
         assert!(!touched, "{id} cut into the car inside the turn");
+    }
+}
+
+/// A pedestrian (SUMO's 0.215 m x 0.478 m x 1.72 m) at `position` walking along `yaw_rad`.
+fn pedestrian(position: Vec2, yaw_rad: f64, speed_mps: f64) -> mvdata_sim::NearbyActor {
+    mvdata_sim::NearbyActor {
+        kind: mvdata_sim::ActorKind::Pedestrian,
+        id: "ped.0".into(),
+        type_id: "DEFAULT_PEDTYPE".into(),
+        lane_id: ":J_c0_0".into(),
+        pose: mvdata_sim::Pose2 { position, yaw_rad },
+        speed_mps,
+        accel_mps2: 0.0,
+        length_m: 0.215,
+        width_m: 0.478,
+        height_m: 1.72,
+        braking: false,
+        blinker_left: false,
+        blinker_right: false,
+    }
+}
+
+/// What happened as the expert drove `id` from 8 m/s down a straight road while a pedestrian
+/// walked at 1.3 m/s from `from` along `yaw_rad`, from when the ego's front came within 3 s
+/// of `from.x`.
+struct PedestrianPass {
+    touched: bool,
+    /// Whether the ego's body came within [`PEDESTRIAN_CLEARANCE_M`] of the pedestrian's.
+    came_close: bool,
+    /// The ego's lowest speed, m/s, and its front's farthest x while the pedestrian was in its
+    /// path (within half the ego's width and 0.5 m of the lane's centre), m.
+    min_speed_mps: f64,
+    front_x_while_in_path_m: f64,
+    /// When the ego reached 150 m, s.
+    reached_150_m_s: Option<f64>,
+}
+
+/// The least gap the expert leaves to a pedestrian, m.
+const PEDESTRIAN_CLEARANCE_M: f64 = 0.3;
+
+fn pass_a_pedestrian(id: &str, from: Vec2, yaw_rad: f64) -> PedestrianPass {
+    use mvdata_sim::boxes::OrientedBox;
+    let route = straight(300);
+    let p = profile(id);
+    let mut vehicle = Vehicle::new(&p, route.points[0].position, 0.0);
+    vehicle.set_speed(8.0);
+    let mut expert = Expert::new(&p, &route, ExpertRules::default());
+    let mut tracker = RouteTracker::new();
+    let mut out = PedestrianPass {
+        touched: false,
+        came_close: false,
+        min_speed_mps: f64::MAX,
+        front_x_while_in_path_m: f64::MIN,
+        reached_150_m_s: None,
+    };
+    let mut walked_s: Option<f64> = None;
+    for step in 0..(90.0 / DT_S) as usize {
+        let time_s = step as f64 * DT_S;
+        let state = vehicle.state();
+        // It starts walking when the ego's front is 3 s short of its path's x, as a
+        // leaderboard scenario's trigger (a slow truck meets it as a fast car does).
+        let front_x = state.position_m.x + p.extent.length_m / 2.0;
+        if walked_s.is_none() && front_x >= from.x - 3.0 * state.speed_mps() {
+            walked_s = Some(time_s);
+        }
+        let walked_m = walked_s.map_or(0.0, |t0| 1.3 * (time_s - t0));
+        let walker = pedestrian(
+            from + Vec2::from_heading(yaw_rad) * walked_m,
+            yaw_rad,
+            if walked_s.is_some() { 1.3 } else { 0.0 },
+        );
+        let progress = tracker.update(&route, state.position_m);
+        if progress.s_m >= 150.0 {
+            out.reached_150_m_s = Some(time_s);
+            break;
+        }
+        let body = OrientedBox::new(
+            mvdata_sim::Pose2 {
+                position: state.position_m,
+                yaw_rad: state.yaw_rad,
+            },
+            p.extent.length_m,
+            p.extent.width_m,
+        );
+        out.touched |= body.intersects(&OrientedBox::new(
+            walker.pose,
+            walker.length_m,
+            walker.width_m,
+        ));
+        out.came_close |= body.intersects(&OrientedBox::new(
+            walker.pose,
+            walker.length_m + 2.0 * PEDESTRIAN_CLEARANCE_M,
+            walker.width_m + 2.0 * PEDESTRIAN_CLEARANCE_M,
+        ));
+        out.min_speed_mps = out.min_speed_mps.min(state.speed_mps());
+        if walker.pose.position.y.abs() < p.extent.width_m / 2.0 + 0.5 {
+            out.front_x_while_in_path_m = out
+                .front_x_while_in_path_m
+                .max(state.position_m.x + p.extent.length_m / 2.0);
+        }
+        let (control, _plan) = expert
+            .drive(&Observation {
+                step: step as u64,
+                time_s,
+                lights: None,
+                state: &state,
+                route: &route,
+                progress,
+                nearby: std::slice::from_ref(&walker),
+                signals: &[],
+            })
+            .unwrap();
+        vehicle.step(control, DT_S);
+    }
+    out
+}
+
+/// The expert yields to a pedestrian who steps out to cross its road 3 s ahead of it: it
+/// slows short of where they walk, lets them cross its path, and drives on. A pedestrian
+/// walking along the sidewalk beside the road (2.5 m outside the lane) slows it not at all.
+#[test]
+fn the_expert_yields_to_a_crossing_pedestrian() {
+    for id in ["vehicle.lincoln.mkz_2017", "vehicle.carlamotors.firetruck"] {
+        // From the kerb, 1.25 m right of the lane, walking left across the road.
+        let crossing = pass_a_pedestrian(id, Vec2::new(60.0, -3.0), std::f64::consts::FRAC_PI_2);
+        println!(
+            "{id}: crossing: min speed {:.2} m/s, front at {:.1} m while in its path, 150 m at {:?} s",
+            crossing.min_speed_mps, crossing.front_x_while_in_path_m, crossing.reached_150_m_s
+        );
+        assert!(!crossing.touched, "{id} hit the crossing pedestrian");
+        assert!(
+            !crossing.came_close,
+            "{id} came within {PEDESTRIAN_CLEARANCE_M} m of the crossing pedestrian"
+        );
+        assert!(
+            crossing.front_x_while_in_path_m < 60.0,
+            "{id}'s front reached {:.1} m while the pedestrian crossed its path at 60 m",
+            crossing.front_x_while_in_path_m
+        );
+        // Alone on the road (the pedestrian a kilometre away), for comparison.
+        let alone = pass_a_pedestrian(id, Vec2::new(0.0, -1000.0), 0.0);
+        // It slowed for them: it reached 150 m later than alone.
+        let alone_s = alone.reached_150_m_s.unwrap();
+        assert!(
+            crossing.reached_150_m_s.is_some_and(|t| t > alone_s + 0.5),
+            "{id} did not slow: 150 m at {:?} s, alone at {alone_s:.2} s",
+            crossing.reached_150_m_s
+        );
+        let after_s = crossing.reached_150_m_s.expect("it never drove on");
+        // The pedestrian is out of its path 3.6 s after stepping out.
+        assert!(
+            after_s < alone_s + 15.0,
+            "{id} reached 150 m only at {after_s:.1} s"
+        );
+
+        let along = pass_a_pedestrian(id, Vec2::new(50.0, -4.3), 0.0);
+        println!(
+            "{id}: along the sidewalk: min speed {:.2} m/s",
+            along.min_speed_mps
+        );
+        assert!(!along.touched);
+        assert_eq!(
+            along.reached_150_m_s, alone.reached_150_m_s,
+            "{id} was slowed by a pedestrian on the sidewalk"
+        );
     }
 }

@@ -4,3 +4,4 @@
 mod dynamics;
 mod expert_physics;
 mod sensors;
+mod world;

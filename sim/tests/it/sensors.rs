@@ -354,8 +354,22 @@ fn lanes_are_painted_by_what_they_are_for() {
     // The street has its own sidewalk, so none is drawn beyond it; the track gets none.
     assert_eq!(at(20.0, -7.5), Surface::Ground);
     assert_eq!(at(20.0, 14.5), Surface::Ground);
-    // The crossing is not painted as a sidewalk over the road.
-    assert_eq!(at(60.0, 1.5), Surface::Road);
+    // The crossing is not painted as a sidewalk over the road: it is road in zebra stripes,
+    // 0.5 m on and 0.5 m off along the walk (over the road only: bike lane and tram track
+    // stay as they are).
+    let along: Vec<Surface> = (0..58).map(|i| at(60.0, 0.1 + i as f64 * 0.1)).collect();
+    assert!(
+        along
+            .iter()
+            .all(|s| matches!(s, Surface::Road | Surface::Crosswalk))
+    );
+    let striped = along.iter().filter(|&&s| s == Surface::Crosswalk).count();
+    assert!(
+        (23..=35).contains(&striped),
+        "{striped} of 58 cells striped"
+    );
+    assert_eq!(Surface::Crosswalk.class(), class::ROAD_LINE);
+    assert_eq!(at(60.0, 12.0), Surface::Rail);
 }
 
 #[test]

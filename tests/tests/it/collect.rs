@@ -154,7 +154,7 @@ fn a_short_catalogue_run_reads_back_with_the_python_mcap_readers() {
         );
         assert_eq!(
             episode["attachments"],
-            serde_json::json!(["grid4x4-b100-l2-w3.5-limits30-80-tls40.net.xml"])
+            serde_json::json!(["grid4x4-b100-l2-w3.5-limits30-80-tls40-walk.net.xml"])
         );
         let meta = &episode["metadata"]["mvdata.episode"];
         assert_eq!(meta["vehicle"], entry["vehicle"]);
@@ -194,6 +194,24 @@ fn a_short_catalogue_run_reads_back_with_the_python_mcap_readers() {
         assert_eq!(
             summary["frames"].as_str().unwrap().parse::<u64>().unwrap(),
             frames
+        );
+        // The town's pedestrians (60 by default) walk past every route: the scene has them,
+        // tagged, the LiDAR hits them, and the camera labels them CARLA's class 4.
+        let kinds = &episode["actor_kinds"];
+        assert!(kinds["vehicle"].as_u64().unwrap() > 0, "{kinds}");
+        assert!(episode["pedestrians"].as_u64().unwrap() > 0, "{kinds}");
+        assert!(
+            episode["lidar_points_on_pedestrians"].as_u64().unwrap() > 0,
+            "{}",
+            entry["episode"]
+        );
+        assert!(
+            episode["semantic_classes"]
+                .as_array()
+                .unwrap()
+                .contains(&Value::from(4)),
+            "{}",
+            entry["episode"]
         );
     }
 }

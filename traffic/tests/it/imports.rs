@@ -40,6 +40,7 @@ fn drive(net: &Path) {
             net_file: net.to_owned(),
             seed,
             background_vehicles: 15,
+            pedestrians: 0,
             route_length_m: 300.0,
             ego: MKZ,
         })

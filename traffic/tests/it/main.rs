@@ -46,6 +46,7 @@ pub fn scene_config(seed: u64, background: usize, route_length_m: f64) -> SceneC
         net_file: grid_net(),
         seed,
         background_vehicles: background,
+        pedestrians: 0,
         route_length_m,
         ego: MKZ,
     }

@@ -65,6 +65,7 @@ fn ego_routes_on_an_osm_city_use_only_lanes_for_its_class() {
             net_file: net.clone(),
             seed,
             background_vehicles: 20,
+            pedestrians: 0,
             route_length_m: 300.0,
             ego: MKZ,
         })
@@ -107,6 +108,7 @@ fn a_compressed_net_loads_as_it_is() {
         net_file: shipped_net("fkk_in/ingolstadt.net.xml.gz"),
         seed: 0,
         background_vehicles: 20,
+        pedestrians: 0,
         route_length_m: 300.0,
         ego: MKZ,
     })

@@ -66,6 +66,7 @@ fn with_policy(args: EvaluateArgs) -> Result<ExitCode> {
     let net = args.world.net_file_in(&town_cache)?;
     let sensors = SensorArgs {
         no_augmented_camera: p.no_augmented_camera,
+        camera_noise: false,
     };
     let jobs = plan::build_plan(&profiles, &args.world.plan_spec(sensors));
     plan::check_routes(&jobs, &net)?;
