@@ -20,6 +20,7 @@ fn main() {
         seed: 42,
         background_vehicles: 150,
         pedestrians: 60,
+        scenarios: mvdata_traffic::scenarios::ScenarioSettings { rate_per_min: 0.0 },
         route_length_m: 400.0,
         ego: EgoShape {
             length_m: 4.9,

@@ -120,6 +120,10 @@ pub struct WorldArgs {
     /// Pedestrians on the town's sidewalks (a network without sidewalks has none).
     #[arg(long, default_value_t = 60)]
     pub pedestrians: usize,
+    /// Scenario events per minute of driving (a leader braking hard, a cut-in, a red-light
+    /// runner, a pedestrian stepping out; seeded, recorded on /scenario/events); 0: none.
+    #[arg(long, default_value_t = 2.0)]
+    pub scenario_rate: f64,
     /// Base seed: route i of every vehicle uses seed + i (the same routes and traffic for all).
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
@@ -432,6 +436,7 @@ impl WorldArgs {
             route_length_m: self.route_length_m,
             traffic: self.traffic,
             pedestrians: self.pedestrians,
+            scenario_rate_per_min: self.scenario_rate,
             blocked_after_s: self.blocked_after_s,
             augmented_camera: !sensors.no_augmented_camera,
             camera_noise: sensors.camera_noise,

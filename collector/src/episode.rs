@@ -11,8 +11,9 @@ use mvdata_schemas::VehicleProfile;
 use mvdata_sim::STEP_LENGTH_S;
 use mvdata_sim::road_map::RoadMap;
 use mvdata_sim::route::EgoRoute;
-use mvdata_sim::scene::{EgoShape, NearbyActor, RouteSignalState};
+use mvdata_sim::scene::{EgoShape, NearbyActor, RouteSignalState, ScenarioEvent};
 use mvdata_sim::{Pose2, VehicleClass};
+use mvdata_traffic::scenarios::ScenarioSettings;
 use mvdata_traffic::{SceneConfig, TrafficScene};
 
 use mvdata_sim::dynamics::{Control, Vehicle, VehicleState};
@@ -31,6 +32,7 @@ pub struct EpisodeConfig {
     pub seed: u64,
     pub background_vehicles: usize,
     pub pedestrians: usize,
+    pub scenarios: ScenarioSettings,
     pub route_length_m: f64,
     pub limits: EpisodeLimits,
 }
@@ -49,6 +51,8 @@ pub struct StepView<'a> {
     pub signals: &'a [RouteSignalState],
     /// Infractions detected at this step.
     pub events: &'a [Infraction],
+    /// Scenario events that started in the step before this one.
+    pub scenario_events: &'a [ScenarioEvent],
 }
 
 /// The result of an episode.
@@ -65,6 +69,9 @@ pub struct EpisodeSummary {
     pub right_turns: usize,
     pub scores: Scores,
     pub infractions: Vec<Infraction>,
+    /// The scenario events, as they started.
+    #[serde(default)]
+    pub scenarios: Vec<ScenarioEvent>,
 }
 
 /// Wall-clock seconds of the loop's own stages (for benchmarks; never recorded).
@@ -125,6 +132,7 @@ pub fn run_episode(
         seed: config.seed,
         background_vehicles: config.background_vehicles,
         pedestrians: config.pedestrians,
+        scenarios: config.scenarios,
         route_length_m: config.route_length_m,
         ego: EgoShape {
             length_m: e.length_m,
@@ -144,6 +152,7 @@ pub fn run_episode(
     let mut monitor = InfractionMonitor::new(&route, e.length_m, e.width_m, config.limits);
     let mut step: u64 = 0;
     let mut timings = LoopTimings::default();
+    let mut scenarios = Vec::new();
     let end = loop {
         let readout_started = std::time::Instant::now();
         let time_s = step as f64 * STEP_LENGTH_S;
@@ -151,6 +160,7 @@ pub fn run_episode(
         let position = state.position_m;
         let nearby = scene.nearby_actors(position, PERCEPTION_RADIUS_M)?;
         let signals = scene.route_signal_states()?;
+        let scenario_events = scene.take_scenario_events();
         let lights = if driver.wants_lights(step) {
             Some(scene.traffic_light_states()?)
         } else {
@@ -187,10 +197,12 @@ pub fn run_episode(
                 nearby: &nearby,
                 signals: &signals,
                 events: &events,
+                scenario_events: &scenario_events,
             },
             &mut scene,
         )
         .map_err(EpisodeError::Observer)?;
+        scenarios.extend(scenario_events);
         if let Some(end) = monitor.end() {
             break Some(end);
         }
@@ -224,6 +236,7 @@ pub fn run_episode(
         right_turns: route.right_turns,
         scores: monitor.scores(),
         infractions: monitor.events().to_vec(),
+        scenarios,
     };
     Ok((summary, timings))
 }

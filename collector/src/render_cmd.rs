@@ -27,6 +27,9 @@ pub fn render(args: &RenderArgs) -> Result<Vec<std::path::PathBuf>> {
         seed: args.world.seed,
         background_vehicles: args.world.traffic,
         pedestrians: args.world.pedestrians,
+        scenarios: mvdata_traffic::scenarios::ScenarioSettings {
+            rate_per_min: args.world.scenario_rate,
+        },
         route_length_m: args.world.route_length_m,
         limits: args.world.limits(),
     };

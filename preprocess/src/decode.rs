@@ -43,6 +43,7 @@ pub enum Message {
     VehiclePhysics(mv::VehiclePhysics),
     TrafficLights(mv::TrafficLights),
     Infraction(mv::Infraction),
+    ScenarioEvent(mv::ScenarioEvent),
     EpisodeSummary(mv::EpisodeSummary),
 }
 
@@ -72,6 +73,7 @@ impl Message {
             Message::VehiclePhysics(_) => Topic::VehiclePhysics,
             Message::TrafficLights(_) => Topic::TrafficLights,
             Message::Infraction(_) => Topic::Infractions,
+            Message::ScenarioEvent(_) => Topic::ScenarioEvents,
             Message::EpisodeSummary(_) => Topic::EpisodeSummary,
         }
     }
@@ -146,6 +148,7 @@ pub fn decode(topic: Topic, log_time_ns: u64, data: &[u8]) -> Result<Message, De
         Topic::VehiclePhysics => mv::VehiclePhysics::decode(data).map(Message::VehiclePhysics),
         Topic::TrafficLights => mv::TrafficLights::decode(data).map(Message::TrafficLights),
         Topic::Infractions => mv::Infraction::decode(data).map(Message::Infraction),
+        Topic::ScenarioEvents => mv::ScenarioEvent::decode(data).map(Message::ScenarioEvent),
         Topic::EpisodeSummary => mv::EpisodeSummary::decode(data).map(Message::EpisodeSummary),
     };
     decoded.map_err(|source| DecodeError {

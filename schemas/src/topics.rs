@@ -24,6 +24,7 @@ pub const ROUTE_TARGET: &str = "/route/target";
 pub const VEHICLE_PHYSICS: &str = "/vehicle/physics";
 pub const TRAFFIC_LIGHTS: &str = "/traffic_lights";
 pub const INFRACTIONS: &str = "/infractions";
+pub const SCENARIO_EVENTS: &str = "/scenario/events";
 pub const EPISODE_SUMMARY: &str = "/episode/summary";
 
 /// Frame ids of the transform tree world -> ego -> sensors.
@@ -66,11 +67,12 @@ pub enum Topic {
     VehiclePhysics,
     TrafficLights,
     Infractions,
+    ScenarioEvents,
     EpisodeSummary,
 }
 
 impl Topic {
-    pub const ALL: [Topic; 23] = [
+    pub const ALL: [Topic; 24] = [
         Topic::CameraRgb,
         Topic::CameraDepth,
         Topic::CameraSemantic,
@@ -93,6 +95,7 @@ impl Topic {
         Topic::VehiclePhysics,
         Topic::TrafficLights,
         Topic::Infractions,
+        Topic::ScenarioEvents,
         Topic::EpisodeSummary,
     ];
 
@@ -121,6 +124,7 @@ impl Topic {
             Topic::VehiclePhysics => VEHICLE_PHYSICS,
             Topic::TrafficLights => TRAFFIC_LIGHTS,
             Topic::Infractions => INFRACTIONS,
+            Topic::ScenarioEvents => SCENARIO_EVENTS,
             Topic::EpisodeSummary => EPISODE_SUMMARY,
         }
     }

@@ -100,6 +100,8 @@ const FORECAST_WIDTH_FACTOR: f64 = 1.1;
 /// A pedestrian is forecast with this berth on every side, m: a person may turn or step
 /// aside at any moment, and a driver passes them wide.
 const FORECAST_PEDESTRIAN_MARGIN_M: f64 = 0.75;
+/// A pedestrian in the ego's path is a hazard this far beyond its stopping distance, m.
+const PATH_PEDESTRIAN_AHEAD_M: f64 = 6.0;
 /// Margin ahead of the ego's front bumper in the forecast's first (current) box, m.
 const FORECAST_FRONT_MARGIN_M: f64 = 1.0;
 /// Other vehicles are forecast accelerating up to this speed (a 50 km/h street's; one already
@@ -175,6 +177,9 @@ pub struct Plan {
     pub in_junction: bool,
     pub vehicle_hazard: bool,
     pub light_hazard: bool,
+    /// A pedestrian stands or walks in the ego's path ahead: it stops short of them.
+    #[serde(default)]
+    pub walker_hazard: bool,
     /// Id of the leader the gap is kept to, if any.
     pub leader: Option<String>,
     /// What a learned policy answered, when one drives (`/policy/action`).
@@ -684,6 +689,32 @@ impl Expert {
         Some((accel, leader.id.clone()))
     }
 
+    /// Whether a pedestrian is in the ego's path within its stopping distance and
+    /// [`PATH_PEDESTRIAN_AHEAD_M`] more: on the route ahead of its front (or beside it), and
+    /// nearer the route's centre-line than the ego's half width, the pedestrian's and the
+    /// forecast's berth. A pedestrian who turns back in the road is not forecast where they
+    /// go; while they are on the ego's path, it waits.
+    fn pedestrian_in_path(&self, obs: &Observation<'_>) -> bool {
+        let v = obs.state.speed_mps().max(0.0);
+        let reach_m = v * v / (2.0 * self.stop_decel_mps2)
+            + PATH_PEDESTRIAN_AHEAD_M
+            + v * crate::STEP_LENGTH_S * 2.0;
+        let front_s = obs.progress.s_m + self.profile.extent.length_m / 2.0;
+        obs.nearby
+            .iter()
+            .filter(|o| o.kind == ActorKind::Pedestrian)
+            .filter(|o| o.pose.position.distance(obs.state.position_m) <= reach_m + 10.0)
+            .any(|o| {
+                let at = project(obs.route, o.pose.position, obs.progress.index, 0.0, 80.0);
+                let band = self.profile.extent.width_m / 2.0
+                    + FORECAST_PEDESTRIAN_MARGIN_M
+                    + o.width_m.max(o.length_m) / 2.0;
+                at.lateral_m.abs() < band
+                    && at.s_m > front_s - self.profile.extent.length_m
+                    && at.s_m < front_s + reach_m
+            })
+    }
+
     /// Arc lengths the ego reaches at each forecast step, rolled out from its speed (taken as
     /// at least 2 m/s, so a waiting ego sees what it would meet on moving off) with its own
     /// acceleration up to `cruise`.
@@ -875,6 +906,10 @@ impl Driver for Expert {
                 target_speed = 0.0;
             }
         }
+        let walker_hazard = self.rules.avoid_vehicles && self.pedestrian_in_path(obs);
+        if walker_hazard {
+            target_speed = 0.0;
+        }
         let pedals = self.controller.control(target_speed, v, DT_S);
         let control = Control {
             throttle: pedals.throttle,
@@ -889,6 +924,7 @@ impl Driver for Expert {
             in_junction: point.in_junction,
             vehicle_hazard,
             light_hazard,
+            walker_hazard,
             leader,
             policy: None,
         };

@@ -29,7 +29,9 @@ pub use geometry::Vec2;
 pub use pose::Pose2;
 pub use road_map::RoadMap;
 pub use route::{EgoRoute, RouteRequest, VehicleClass, plan_route};
-pub use scene::{ActorKind, EgoShape, LightState, NearbyActor, RouteSignalState};
+pub use scene::{
+    ActorKind, EgoShape, LightState, NearbyActor, RouteSignalState, ScenarioEvent, ScenarioKind,
+};
 
 /// Step length of the whole pipeline (20 Hz, as TransFuser++ and the CARLA leaderboard).
 pub const STEP_LENGTH_S: f64 = 0.05;

@@ -5,6 +5,7 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::geometry::Vec2;
 use crate::pose::Pose2;
 use crate::road_map::SignalRef;
 use crate::route::VehicleClass;
@@ -78,4 +79,47 @@ pub struct RouteSignalState {
     pub signal: SignalRef,
     pub stop_s_m: f64,
     pub state: LightState,
+}
+
+/// The kinds of scenario event (`mvdata_traffic::scenarios`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ScenarioKind {
+    /// The ego's leader brakes hard to a stop.
+    HardBraking,
+    /// A vehicle from the lane beside changes into the ego's just ahead of it.
+    CutIn,
+    /// A vehicle runs its red light into the junction the ego crosses on green.
+    RedLightRunner,
+    /// A pedestrian steps into the road from the kerb ahead of the ego.
+    PedestrianSteppingOut,
+}
+
+impl ScenarioKind {
+    pub const ALL: [ScenarioKind; 4] = [
+        ScenarioKind::HardBraking,
+        ScenarioKind::CutIn,
+        ScenarioKind::RedLightRunner,
+        ScenarioKind::PedestrianSteppingOut,
+    ];
+
+    /// The snake-case name (as in JSON and the episode files).
+    pub fn name(self) -> &'static str {
+        match self {
+            ScenarioKind::HardBraking => "hard_braking",
+            ScenarioKind::CutIn => "cut_in",
+            ScenarioKind::RedLightRunner => "red_light_runner",
+            ScenarioKind::PedestrianSteppingOut => "pedestrian_stepping_out",
+        }
+    }
+}
+
+/// A scenario event as it started: when, which kind, the road user it is made of and where
+/// that one was.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ScenarioEvent {
+    pub time_s: f64,
+    pub kind: ScenarioKind,
+    pub actor_id: String,
+    pub position: Vec2,
 }

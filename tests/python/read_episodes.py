@@ -4,7 +4,7 @@ official Python `mcap` and `mcap-protobuf-support` packages (no mvdata code) and
 what it found: message counts per topic, schema names, the physics message, the summary, and
 checks of the sensor payloads (JPEG magic, image and grid sizes, point stride, class ids); the
 ego's route position at the first and last step; for a policy's episode, its restarts after
-standing (`creep`); the pedestrians of `/scene/actors` and the LiDAR points on them (read from
+standing (`creep`); the scenario events; the pedestrians of `/scene/actors` and the LiDAR points on them (read from
 the points' ego frame into the world with `/ego/state`).
 
     python read_episodes.py OUT
@@ -77,6 +77,9 @@ def read_episode(path):
             elif topic == "/ego/state":
                 out.setdefault("route_s_m", [decoded.route_s_m, decoded.route_s_m])[1] = decoded.route_s_m
                 ego_poses[message.log_time] = (decoded.position_world_m.x, decoded.position_world_m.y, decoded.yaw_rad)
+            elif topic == "/scenario/events":
+                out.setdefault("scenario_events", []).append(
+                    {"time_s": decoded.time_s, "kind": decoded.kind, "actor": decoded.actor})
             elif topic == "/scene/actors":
                 cubes = []
                 for entity in decoded.entities:
@@ -91,6 +94,7 @@ def read_episode(path):
                 out["tf_frames"] = [(t.parent_frame_id, t.child_frame_id) for t in decoded.transforms]
         out["actor_kinds"] = dict(kinds)
         out["pedestrians"] = len(pedestrian_ids)
+        out["pedestrian_ids"] = sorted(pedestrian_ids)
         out["lidar_points_on_pedestrians"] = points_on_cubes(reader, ego_poses, pedestrian_cubes)
     out["counts"] = dict(counts)
     out["schemas"] = schemas

@@ -122,6 +122,13 @@ rust::Vec<VehicleReadout> vehicles_near(double x, double y, double radius) {
     return out;
 }
 
+void vehicle_change_lane(rust::Str id, int32_t lane_index, double duration) {
+    libsumo::Vehicle::changeLane(s(id), lane_index, duration);
+}
+void vehicle_slow_down(rust::Str id, double speed, double duration) {
+    libsumo::Vehicle::slowDown(s(id), speed, duration);
+}
+
 rust::Vec<rust::String> sim_find_walk(rust::Str from_edge, rust::Str to_edge) {
     std::vector<std::string> edges;
     for (const auto& stage : libsumo::Simulation::findIntermodalRoute(s(from_edge), s(to_edge))) {

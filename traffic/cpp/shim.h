@@ -37,6 +37,8 @@ void vehicle_set_speed_mode(rust::Str id, int32_t mode);
 void vehicle_set_lane_change_mode(rust::Str id, int32_t mode);
 void vehicle_set_speed(rust::Str id, double speed);
 void vehicle_remove(rust::Str id);
+void vehicle_change_lane(rust::Str id, int32_t lane_index, double duration);
+void vehicle_slow_down(rust::Str id, double speed, double duration);
 VehicleReadout vehicle_readout(rust::Str id);
 XY vehicle_front(rust::Str id);
 rust::Vec<VehicleReadout> vehicles_near(double x, double y, double radius);

@@ -20,6 +20,7 @@ fn config() -> SceneConfig {
         seed: 42,
         background_vehicles: BACKGROUND,
         pedestrians: 60,
+        scenarios: mvdata_traffic::scenarios::ScenarioSettings { rate_per_min: 0.0 },
         route_length_m: STEPS as f64 * 0.05 * 8.0 + 20.0,
         ego: EgoShape {
             length_m: 4.9,

@@ -109,6 +109,8 @@ pub(crate) mod bridge {
         fn vehicle_set_lane_change_mode(id: &str, mode: i32) -> Result<()>;
         fn vehicle_set_speed(id: &str, speed: f64) -> Result<()>;
         fn vehicle_remove(id: &str) -> Result<()>;
+        fn vehicle_change_lane(id: &str, lane_index: i32, duration: f64) -> Result<()>;
+        fn vehicle_slow_down(id: &str, speed: f64, duration: f64) -> Result<()>;
         fn vehicle_readout(id: &str) -> Result<VehicleReadout>;
         fn vehicle_front(id: &str) -> Result<XY>;
         fn vehicles_near(x: f64, y: f64, radius: f64) -> Result<Vec<VehicleReadout>>;

@@ -25,5 +25,6 @@ pub mod background;
 pub mod net_check;
 pub mod pedestrians;
 pub mod road_map;
+pub mod scenarios;
 pub mod scene;
 pub use scene::{SceneConfig, TrafficScene};

@@ -20,7 +20,7 @@ const PEDESTRIAN_TYPE: &str = "DEFAULT_PEDTYPE";
 const ROUTE_TRIES: usize = 20;
 /// Replacements start on sidewalks no nearer the ego than this, m (a person does not appear
 /// out of nothing in front of its sensors); the first fill may start anywhere.
-const SPAWN_CLEAR_OF_EGO_M: f64 = 40.0;
+pub const SPAWN_CLEAR_OF_EGO_M: f64 = 40.0;
 /// Sidewalks shorter than this are no origin or destination, m.
 const MIN_SIDEWALK_M: f64 = 10.0;
 

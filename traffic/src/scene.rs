@@ -16,7 +16,10 @@ use mvdata_sim::scene::{ActorKind, EgoShape, LightState, NearbyActor, RouteSigna
 use crate::background::{BACKGROUND_PREFIX, BackgroundTraffic};
 use crate::error::{Result, TrafficError};
 use crate::pedestrians::{PEDESTRIAN_PREFIX, Pedestrians};
+use crate::scenarios::{EgoNow, ScenarioSettings, Scenarios};
 use crate::sumo::{NewVehicle, Sumo, SumoConfig, VehicleShape, XyMapping};
+use mvdata_sim::route_tracker::RouteProgress;
+use mvdata_sim::scene::ScenarioEvent;
 
 /// The ego's SUMO id.
 pub const EGO_ID: &str = "ego";
@@ -44,6 +47,8 @@ pub struct SceneConfig {
     pub background_vehicles: usize,
     /// Pedestrians walking the network's sidewalks (none on a network without).
     pub pedestrians: usize,
+    /// How often scenario events happen (`scenarios`).
+    pub scenarios: ScenarioSettings,
     pub route_length_m: f64,
     pub ego: EgoShape,
 }
@@ -61,9 +66,12 @@ pub struct TrafficScene {
     pub route: EgoRoute,
     background: BackgroundTraffic,
     pedestrians: Pedestrians,
+    scenarios: Scenarios,
     ego: EgoShape,
     /// Where the ego is along its route (for its lane's direction).
     tracker: RouteTracker,
+    /// ... as of the last move.
+    progress: Option<RouteProgress>,
     /// The width SUMO has for the ego now, m.
     ego_width_m: f64,
     steps: u64,
@@ -118,11 +126,13 @@ impl TrafficScene {
                 config.seed,
             )?,
             pedestrians: Pedestrians::new(&road_map, config.pedestrians, config.seed),
+            scenarios: Scenarios::new(config.scenarios, config.seed),
             sumo,
             road_map,
             route,
             ego,
             tracker: RouteTracker::new(),
+            progress: None,
             ego_width_m: ego.width_m,
             steps: 0,
             parked: 0,
@@ -169,6 +179,7 @@ impl TrafficScene {
     /// [`EGO_OFF_ROUTE_M`] off its route.
     fn on_route_index(&mut self, pose: Pose2) -> Option<usize> {
         let progress = self.tracker.update(&self.route, pose.position);
+        self.progress = Some(progress);
         (progress.lateral_m.abs() <= EGO_OFF_ROUTE_M).then_some(progress.index)
     }
 
@@ -258,6 +269,18 @@ impl TrafficScene {
         let in_step_s = started.elapsed().as_secs_f64();
         self.steps += 1;
         self.check_ego()?;
+        if let Some(progress) = self.progress {
+            let now = EgoNow {
+                time_s: self.steps as f64 * mvdata_sim::STEP_LENGTH_S,
+                pose: ego,
+                speed_mps,
+                front_s_m: progress.s_m + self.ego.length_m / 2.0,
+                route_index: progress.index,
+                length_m: self.ego.length_m,
+            };
+            self.scenarios
+                .step(&mut self.sumo, &self.road_map, &self.route, now, self.steps)?;
+        }
         if self.steps.is_multiple_of(BACKGROUND_UPKEEP_STEPS) {
             self.background.maintain(&mut self.sumo, ego.position)?;
             self.pedestrians.maintain(&mut self.sumo, ego.position)?;
@@ -306,12 +329,18 @@ impl TrafficScene {
         Ok(self.sumo.vehicle_count()?.saturating_sub(1))
     }
 
-    /// Every other road user (vehicles, then pedestrians) whose centre lies within `radius_m`
-    /// of `center`, each kind sorted by id.
+    /// Every other road user (vehicles, then SUMO's pedestrians, then a scenario's
+    /// pedestrian) whose centre lies within `radius_m` of `center`, each kind sorted by id.
     pub fn nearby_actors(&mut self, center: Vec2, radius_m: f64) -> Result<Vec<NearbyActor>> {
         let mut out = self.nearby_vehicles(center, radius_m)?;
         out.extend(self.nearby_pedestrians(center, radius_m)?);
+        out.extend(self.scenarios.actors(center, radius_m));
         Ok(out)
+    }
+
+    /// The scenario events that started since the last call.
+    pub fn take_scenario_events(&mut self) -> Vec<ScenarioEvent> {
+        self.scenarios.take_events()
     }
 
     /// Every pedestrian within `radius_m` of `center`, sorted by id (SUMO's person position is

@@ -271,6 +271,28 @@ impl Sumo {
         ffi::vehicle_set_speed(id, speed_mps).map_err(vehicle_err("set speed", id))
     }
 
+    /// SUMO's speed mode of a vehicle (TraCI's bits: 31 checks everything).
+    pub fn set_speed_mode(&mut self, id: &str, mode: i32) -> Result<()> {
+        ffi::vehicle_set_speed_mode(id, mode).map_err(vehicle_err("set speed mode", id))
+    }
+
+    /// SUMO's lane-change mode of a vehicle (TraCI's bits: 1621 is its default).
+    pub fn set_lane_change_mode(&mut self, id: &str, mode: i32) -> Result<()> {
+        ffi::vehicle_set_lane_change_mode(id, mode).map_err(vehicle_err("set lane change mode", id))
+    }
+
+    /// Makes a vehicle change to the lane of `lane_index` on its edge within `duration_s`.
+    pub fn change_lane(&mut self, id: &str, lane_index: usize, duration_s: f64) -> Result<()> {
+        ffi::vehicle_change_lane(id, lane_index as i32, duration_s)
+            .map_err(vehicle_err("change lane", id))
+    }
+
+    /// Slows a vehicle to `speed_mps` over `duration_s` (within its deceleration limits
+    /// where its speed mode regards them).
+    pub fn slow_down(&mut self, id: &str, speed_mps: f64, duration_s: f64) -> Result<()> {
+        ffi::vehicle_slow_down(id, speed_mps, duration_s).map_err(vehicle_err("slow down", id))
+    }
+
     pub fn remove_vehicle(&mut self, id: &str) -> Result<()> {
         ffi::vehicle_remove(id).map_err(vehicle_err("remove vehicle", id))
     }

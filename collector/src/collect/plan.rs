@@ -7,6 +7,7 @@ use serde::{Deserialize, Serialize};
 
 use mvdata_schemas::VehicleProfile;
 use mvdata_sim::{RouteError, RouteRequest, plan_route};
+use mvdata_traffic::scenarios::ScenarioSettings;
 use mvdata_traffic::{Sumo, SumoConfig, Town, TrafficError};
 
 use crate::episode::{EpisodeConfig, ego_class};
@@ -29,6 +30,9 @@ pub struct EpisodeJob {
     /// Pedestrians (absent in plans written before them: none).
     #[serde(default)]
     pub pedestrians: usize,
+    /// Scenario events per minute (absent in plans written before them: none).
+    #[serde(default)]
+    pub scenario_rate_per_min: f64,
     pub blocked_after_s: f64,
     /// Record TransFuser++'s augmented camera (absent in plans written before it: yes).
     #[serde(default = "yes")]
@@ -57,6 +61,9 @@ impl EpisodeJob {
             seed: self.seed,
             background_vehicles: self.traffic,
             pedestrians: self.pedestrians,
+            scenarios: ScenarioSettings {
+                rate_per_min: self.scenario_rate_per_min,
+            },
             route_length_m: self.route_length_m,
             limits: EpisodeLimits {
                 blocked_after_s: self.blocked_after_s,
@@ -166,6 +173,8 @@ pub struct PlanSpec {
     pub traffic: usize,
     /// Pedestrians.
     pub pedestrians: usize,
+    /// Scenario events per minute.
+    pub scenario_rate_per_min: f64,
     pub blocked_after_s: f64,
     pub augmented_camera: bool,
     pub camera_noise: bool,
@@ -192,6 +201,7 @@ pub fn build_plan(profiles: &[VehicleProfile], spec: &PlanSpec) -> Vec<EpisodeJo
                 route_length_m: spec.route_length_m,
                 traffic: spec.traffic,
                 pedestrians: spec.pedestrians,
+                scenario_rate_per_min: spec.scenario_rate_per_min,
                 blocked_after_s: spec.blocked_after_s,
                 augmented_camera: spec.augmented_camera,
                 camera_noise: spec.camera_noise,

@@ -271,6 +271,7 @@ impl Driver for PolicyDriver<'_> {
             command: targets.command,
             in_junction: point.in_junction,
             vehicle_hazard: false,
+            walker_hazard: false,
             light_hazard: false,
             leader: None,
             policy: Some(step),

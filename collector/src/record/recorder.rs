@@ -237,6 +237,7 @@ impl Recorder {
                 command: plan.command as u32,
                 in_junction: plan.in_junction,
                 vehicle_hazard: plan.vehicle_hazard,
+                walker_hazard: plan.walker_hazard,
                 light_hazard: plan.light_hazard,
                 leader_id: plan.leader.clone().unwrap_or_default(),
             },
@@ -317,6 +318,18 @@ impl Recorder {
                 .push(m::augmented_camera_transform(t, mounts.0, shift));
         }
         self.writer.write_foxglove(TF, t, &tf)?;
+        for event in view.scenario_events {
+            self.writer.write_mv(
+                SCENARIO_EVENTS,
+                t,
+                &mv::ScenarioEvent {
+                    time_s: event.time_s,
+                    kind: event.kind.name().into(),
+                    actor: event.actor_id.clone(),
+                    position_world_m: Some(mv_vec2(event.position)),
+                },
+            )?;
+        }
         for event in view.events {
             self.writer.write_mv(
                 INFRACTIONS,

@@ -38,6 +38,7 @@ fn config(seed: u64, limits: EpisodeLimits) -> EpisodeConfig {
         seed,
         background_vehicles: 0,
         pedestrians: 0,
+        scenarios: mvdata_traffic::scenarios::ScenarioSettings { rate_per_min: 0.0 },
         route_length_m: 300.0,
         limits,
     }
@@ -240,6 +241,7 @@ fn empty_plan() -> Plan {
         command: mvdata_sim::route::RoadOption::LaneFollow,
         in_junction: false,
         vehicle_hazard: false,
+        walker_hazard: false,
         light_hazard: false,
         leader: None,
         policy: None,
@@ -296,6 +298,7 @@ fn episodes_are_deterministic() {
     let cfg = EpisodeConfig {
         background_vehicles: 40,
         pedestrians: 0,
+        scenarios: mvdata_traffic::scenarios::ScenarioSettings { rate_per_min: 0.0 },
         ..config(9, EpisodeLimits::default())
     };
     let a = run(&cfg, &mut expert(ExpertRules::default()), &mut |_| Ok(())).0;

@@ -419,7 +419,7 @@ fn measurement(
         "junction": plan.in_junction || s.in_junction,
         "vehicle_hazard": plan.vehicle_hazard,
         "light_hazard": plan.light_hazard,
-        "walker_hazard": false,
+        "walker_hazard": plan.walker_hazard,
         "stop_sign_hazard": false,
         "stop_sign_close": false,
         "walker_close": false,

@@ -8,6 +8,7 @@ mod faults;
 #[cfg(feature = "rerun")]
 mod inspect;
 mod policy;
+mod scenarios;
 mod shards;
 mod slurm;
 mod transfuser;

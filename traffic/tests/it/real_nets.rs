@@ -66,6 +66,7 @@ fn ego_routes_on_an_osm_city_use_only_lanes_for_its_class() {
             seed,
             background_vehicles: 20,
             pedestrians: 0,
+            scenarios: mvdata_traffic::scenarios::ScenarioSettings { rate_per_min: 0.0 },
             route_length_m: 300.0,
             ego: MKZ,
         })
@@ -109,6 +110,7 @@ fn a_compressed_net_loads_as_it_is() {
         seed: 0,
         background_vehicles: 20,
         pedestrians: 0,
+        scenarios: mvdata_traffic::scenarios::ScenarioSettings { rate_per_min: 0.0 },
         route_length_m: 300.0,
         ego: MKZ,
     })

@@ -1,0 +1,125 @@
+//! Scenario events: every kind occurs across a seeded run of the expert, and a recorded
+//! episode carries its events on `/scenario/events` (read with the official MCAP readers),
+//! the same as evaluation drives them, with the stepping-out pedestrian in `/scene/actors`.
+
+use std::collections::BTreeSet;
+use std::process::Command;
+
+use mvdata_tests::{binary, python, workspace_root};
+use serde_json::Value;
+
+const KINDS: [&str; 4] = [
+    "hard_braking",
+    "cut_in",
+    "red_light_runner",
+    "pedestrian_stepping_out",
+];
+
+fn mvcollect(args: &[&str]) -> Vec<u8> {
+    let out = Command::new(binary("mvdata-collector", "mvcollect"))
+        .args(args)
+        .env("MVDATA_SKIP_MVPREP", "1")
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "mvcollect {args:?}: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    out.stdout
+}
+
+#[test]
+fn every_scenario_kind_occurs_across_a_seeded_run_and_is_recorded() {
+    let dir = tempfile::tempdir().unwrap();
+    let cache = dir.path().join("towns");
+    let cache = cache.to_str().unwrap();
+    // Six routes of a car at 6 events a minute.
+    let episodes: Vec<Value> = serde_json::from_slice(&mvcollect(&[
+        "evaluate",
+        "--json",
+        "--vehicle-set",
+        "ids:vehicle.mini.cooper_s",
+        "--routes",
+        "6",
+        "--scenario-rate",
+        "6",
+        "--town-cache",
+        cache,
+    ]))
+    .unwrap();
+    let mut kinds = BTreeSet::new();
+    for e in &episodes {
+        for s in e["scenarios"].as_array().unwrap() {
+            println!("seed {}: {s}", e["seed"]);
+            kinds.insert(s["kind"].as_str().unwrap().to_owned());
+            let actor = s["actor_id"].as_str().unwrap();
+            if s["kind"] == "pedestrian_stepping_out" {
+                assert!(actor.starts_with("scenario.ped."), "{actor}");
+            } else {
+                assert!(actor.starts_with("bg."), "{actor}");
+            }
+        }
+    }
+    assert_eq!(kinds, KINDS.iter().map(|k| k.to_string()).collect());
+
+    // Route 1 recorded: the same events at the same times, on their own topic.
+    let expected: Vec<(String, f64)> =
+        episodes.iter().find(|e| e["seed"] == 1).unwrap()["scenarios"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|s| {
+                (
+                    s["kind"].as_str().unwrap().to_owned(),
+                    s["time_s"].as_f64().unwrap(),
+                )
+            })
+            .collect();
+    assert!(!expected.is_empty());
+    let out = dir.path().join("data");
+    mvcollect(&[
+        "--vehicle-set",
+        "ids:vehicle.mini.cooper_s",
+        "--routes",
+        "1",
+        "--seed",
+        "1",
+        "--scenario-rate",
+        "6",
+        "--no-augmented-camera",
+        "--quiet",
+        "--town-cache",
+        cache,
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let report = Command::new(python())
+        .arg(workspace_root().join("tests/python/read_episodes.py"))
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(
+        report.status.success(),
+        "{}",
+        String::from_utf8_lossy(&report.stderr)
+    );
+    let report: Value = serde_json::from_slice(&report.stdout).unwrap();
+    let (_, episode) = report.as_object().unwrap().iter().next().unwrap();
+    let recorded: Vec<(String, f64)> = episode["scenario_events"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|s| {
+            (
+                s["kind"].as_str().unwrap().to_owned(),
+                s["time_s"].as_f64().unwrap(),
+            )
+        })
+        .collect();
+    assert_eq!(recorded, expected);
+    if recorded.iter().any(|(k, _)| k == "pedestrian_stepping_out") {
+        let ids = episode["pedestrian_ids"].as_array().unwrap();
+        assert!(ids.contains(&Value::from("scenario.ped.0")), "{ids:?}");
+    }
+}
