@@ -2,7 +2,7 @@
 //! (train, val, holdout), builds samples with waypoint labels and normalised physics, and writes
 //! shards, `index.json` and `stats.json` into a temporary directory renamed at the end.
 
-use std::collections::BTreeMap;
+use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result, bail};
@@ -323,10 +323,30 @@ pub fn run(config: &PrepConfig) -> Result<PrepReport> {
         Some(ids) => ids.iter().any(|i| i == v),
         None => vehicles.get(v).is_some_and(|p| p.role == Role::Holdout),
     };
+    // A train vehicle whose episodes would all go to val keeps the one least like val (the
+    // highest hash) in train: every train vehicle has training data.
+    let mut least_val: BTreeMap<&str, (&str, f64, bool)> = BTreeMap::new();
+    for (s, _) in &usable {
+        let hash = unit_hash(&s.episode);
+        let entry =
+            least_val
+                .entry(s.vehicle.as_str())
+                .or_insert((s.episode.as_str(), hash, false));
+        entry.2 |= hash >= config.val_fraction;
+        if hash > entry.1 {
+            (entry.0, entry.1) = (s.episode.as_str(), hash);
+        }
+    }
+    let kept_in_train: BTreeSet<String> = least_val
+        .values()
+        .filter(|(_, _, has_train)| !has_train)
+        .map(|(episode, ..)| episode.to_string())
+        .collect();
     let split_of = |s: &Selected| {
         if is_holdout(&s.vehicle) {
             Split::Holdout
-        } else if unit_hash(&s.episode) < config.val_fraction {
+        } else if unit_hash(&s.episode) < config.val_fraction && !kept_in_train.contains(&s.episode)
+        {
             Split::Val
         } else {
             Split::Train

@@ -24,7 +24,7 @@ use serde::{Deserialize, Serialize};
 use crate::Pose2;
 use crate::creep::CreepState;
 use crate::geometry::{Vec2, signed_offset_from_polyline, wrap_angle};
-use crate::road_map::RoadMap;
+use crate::road_map::{LaneKind, RoadMap};
 use crate::route::{EgoRoute, LANE_CHANGE_BLEND_START, RoadOption, RoutePoint};
 use crate::scene::{ActorKind, LightState, NearbyActor, RouteSignalState};
 use mvdata_schemas::VehicleProfile;
@@ -391,8 +391,12 @@ impl Expert {
         let mut yaw = obs.state.yaw_rad;
         let mut index = obs.progress.index;
         let mut s_before = obs.progress.s_m;
+        // Not past the route's end: there the episode ends, and pure pursuit, its aim point
+        // behind it, would roll the ego round in circles.
+        let end_s = obs.route.length_m();
         rollout_s
             .iter()
+            .take_while(|&&s| s <= end_s)
             .map(|&s| {
                 let ds = (s - s_before).max(0.0);
                 s_before = s;
@@ -753,7 +757,7 @@ impl Expert {
     /// when a collision is predicted within the horizon. Near a junction a predicted collision that the
     /// ego cannot avoid by stopping (stopped where its brakes leave it, it would be hit, as
     /// when a turn has already taken it into crossing traffic's lane) is no reason to stop: it
-    /// drives on and clears the junction.
+    /// drives on and clears the junction, unless its way on runs into a road user that stands.
     fn forecast_collision(&self, obs: &Observation<'_>, in_junction: bool, cruise: f64) -> bool {
         let (horizon, radius) = if in_junction {
             (FORECAST_JUNCTION_S, FORECAST_JUNCTION_RADIUS_M)
@@ -808,6 +812,16 @@ impl Expert {
             self.profile.extent.length_m,
             self.profile.extent.width_m * FORECAST_WIDTH_FACTOR,
         );
+        // Driving on never drives into a road user that stands: that would not clear the
+        // junction either.
+        let standing: Vec<&NearbyActor> = others
+            .iter()
+            .copied()
+            .filter(|o| o.speed_mps < STANDING_MPS)
+            .collect();
+        if overlaps_any(&moving, &standing) {
+            return true;
+        }
         !overlaps_any(&vec![stopped; moving.len()], &others)
     }
 }
@@ -1020,7 +1034,15 @@ fn watch_of_lane_changes(
         while let Some((lane, end_m)) = queue.pop_front() {
             for &from in into.get(lane).map_or(&[][..], Vec::as_slice) {
                 let length_m = map.lane(from).map_or(0.0, |l| l.length_m);
-                if own.contains(from) || end_m >= within_m || watch.crossed.contains(from) {
+                // No one comes out of a parking lane: its cars stand.
+                let parking = map
+                    .lane(from)
+                    .is_some_and(|l| l.kind() == LaneKind::Parking);
+                if own.contains(from)
+                    || parking
+                    || end_m >= within_m
+                    || watch.crossed.contains(from)
+                {
                     continue;
                 }
                 if found.insert(from.to_owned()) {

@@ -16,6 +16,7 @@ pub mod error;
 pub mod expert;
 pub mod geometry;
 pub mod infractions;
+pub mod parked;
 pub mod pose;
 pub mod road_map;
 pub mod route;

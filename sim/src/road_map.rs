@@ -93,6 +93,9 @@ pub enum LaneKind {
     Rail,
     /// Pedestrians only: a sidewalk, footway, or a junction's walking area or crossing.
     Sidewalk,
+    /// A parking lane beside the kerb: only [`PARKING_CLASS`] may use it (our generated
+    /// towns' convention), so no road user drives there; parked cars stand in it.
+    Parking,
     /// No class may use it.
     Closed,
 }
@@ -103,6 +106,9 @@ impl LaneKind {
         matches!(self, LaneKind::Road | LaneKind::Bus | LaneKind::Bike)
     }
 }
+
+/// The only SUMO class a parking lane allows (no vehicle of ours or SUMO's has it).
+pub const PARKING_CLASS: &str = "custom1";
 
 const ROAD_CLASSES: [&str; 3] = ["passenger", "delivery", "truck"];
 const BUS_CLASSES: [&str; 3] = ["bus", "coach", "taxi"];
@@ -143,6 +149,8 @@ impl Lane {
             LaneKind::Rail
         } else if open_to("pedestrian") {
             LaneKind::Sidewalk
+        } else if self.allowed.len() == 1 && self.allowed[0] == PARKING_CLASS {
+            LaneKind::Parking
         } else {
             LaneKind::Closed
         }
@@ -343,7 +351,10 @@ fn stop_lines(
         };
         let lane = &lanes[i];
         // A crossing's or walking area's signal is the pedestrians' (their stop is the kerb).
-        if matches!(lane.kind(), LaneKind::Sidewalk | LaneKind::Closed) {
+        if matches!(
+            lane.kind(),
+            LaneKind::Sidewalk | LaneKind::Parking | LaneKind::Closed
+        ) {
             continue;
         }
         let [.., a, b] = lane.shape.as_slice() else {

@@ -165,11 +165,14 @@ def check_route(route_dir, episode_path, labels):
         check(boxes[0]["class"] == "ego_car" and boxes[0]["id"] == physics.id, "the ego box comes first")
         check(abs(boxes[0]["extent"][0] - physics.length_m / 2) < 1e-9, "ego extent = half length")
         for b in boxes[1:]:
-            check(b["class"] in ("car", "traffic_light"), f"class {b['class']}")
+            check(b["class"] in ("car", "walker", "traffic_light"), f"class {b['class']}")
             check(math.hypot(b["position"][0], b["position"][1]) <= 40.0 + 1e-6, "within 40 m")
             check(np.array(b["matrix"]).shape == (4, 4) and len(b["extent"]) == 3, "box matrix and extent")
-            if b["class"] == "car":
+            if b["class"] in ("car", "walker"):
                 check(isinstance(b["num_points"], int) and b["num_points"] >= 0, "num_points")
+            if b["class"] == "walker":
+                # A pedestrian's box: SUMO's 0.215 m x 0.478 m x 1.72 m, half extents.
+                check(b["extent"][2] < 1.0 and max(b["extent"][:2]) < 0.5, f"walker extent {b['extent']}")
     check(max_lidar_error <= 0.0005 + 1e-9, f"LiDAR off by {max_lidar_error} m")
 
     # Waypoints as their loader computes them = the shard labels, y mirrored (CARLA's y: right).

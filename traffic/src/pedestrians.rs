@@ -1,5 +1,5 @@
 //! Pedestrians: seeded SUMO persons that walk the network's sidewalks, walking areas and
-//! crossings (SUMO's own pedestrian model: they keep to walkable lanes, wait at signalised
+//! crossings (never along a road without a sidewalk) (SUMO's own pedestrian model: they keep to walkable lanes, wait at signalised
 //! crossings and take the right of way at unsignalised ones), replaced when they arrive so the
 //! count holds. A network without sidewalks has none.
 
@@ -40,11 +40,19 @@ pub struct Pedestrians {
     next_id: u64,
     alive: usize,
     sidewalks: Vec<Sidewalk>,
+    /// The edges with a sidewalk (a pedestrian-only lane).
+    walkable: std::collections::BTreeSet<String>,
 }
 
 impl Pedestrians {
     /// Prepares `target` pedestrians on the map's sidewalks (none where it has none).
     pub fn new(map: &RoadMap, target: usize, seed: u64) -> Pedestrians {
+        let walkable = map
+            .lanes
+            .iter()
+            .filter(|l| !l.internal && l.kind() == LaneKind::Sidewalk)
+            .map(|l| l.edge_id.clone())
+            .collect();
         let sidewalks = map
             .lanes
             .iter()
@@ -62,6 +70,7 @@ impl Pedestrians {
             next_id: 0,
             alive: 0,
             sidewalks,
+            walkable,
         }
     }
 
@@ -108,8 +117,10 @@ impl Pedestrians {
         if from == to || distance_to_polyline(&origin.shape, ego) < clear_m {
             return Ok(false);
         }
+        // Only a walk on sidewalks (and the crossings and walking areas between them): where
+        // a street has none, SUMO's people walk in the road, which our streets' people do not.
         let edges = sumo.find_walk(&origin.edge_id, &destination.edge_id)?;
-        if edges.is_empty() {
+        if edges.is_empty() || edges.iter().any(|e| !self.walkable.contains(e)) {
             return Ok(false);
         }
         let id = format!("{PEDESTRIAN_PREFIX}{}", self.next_id);

@@ -7,7 +7,8 @@
 //!   ego's lane within 2 s.
 //! - Red-light runner: while the ego approaches a green light, a vehicle coming to the same
 //!   junction on red drives through it.
-//! - A pedestrian steps out: from the kerb 3 s ahead of the ego (at least 15 m), a pedestrian
+//! - A pedestrian steps out: from the kerb 3 s ahead of the ego (at least 15 m; from a gap
+//!   between the parked cars where the street has a parking lane), a pedestrian
 //!   walks across the ego's side of the road to just over the centre line, waits there until
 //!   the ego has passed (20 s at most), and walks back to the kerb behind it. SUMO has no such
 //!   person (its people keep to walkable lanes): it is the scene's own, and the vehicles SUMO
@@ -82,6 +83,14 @@ const WALKER_MIN_AHEAD_M: f64 = 15.0;
 const WALKER_BEYOND_CENTRE_M: f64 = 0.5;
 const WALKER_PASSED_M: f64 = 6.0;
 const WALKER_WAIT_S: f64 = 20.0;
+
+/// What the scenarios are made in: the road map, the ego's route, the parked cars.
+#[derive(Debug, Clone, Copy)]
+pub struct World<'a> {
+    pub map: &'a RoadMap,
+    pub route: &'a EgoRoute,
+    pub parked: &'a [NearbyActor],
+}
 
 /// What the ego is doing now, for the triggers.
 #[derive(Debug, Clone, Copy)]
@@ -223,11 +232,11 @@ impl Scenarios {
     pub fn step(
         &mut self,
         sumo: &mut Sumo,
-        map: &RoadMap,
-        route: &EgoRoute,
+        world: World<'_>,
         ego: EgoNow,
         step: u64,
     ) -> Result<()> {
+        let (map, route) = (world.map, world.route);
         self.walk(ego);
         self.undo_due(sumo, ego.time_s)?;
         if self.settings.rate_per_min <= 0.0
@@ -246,7 +255,7 @@ impl Scenarios {
             ScenarioKind::HardBraking => self.hard_braking(sumo, route, ego)?,
             ScenarioKind::CutIn => self.cut_in(sumo, map, route, ego)?,
             ScenarioKind::RedLightRunner => self.red_light_runner(sumo, map, route, ego)?,
-            ScenarioKind::PedestrianSteppingOut => self.step_out(map, route, ego),
+            ScenarioKind::PedestrianSteppingOut => self.step_out(world, ego),
         };
         if let Some((actor_id, position)) = started {
             self.events.push(ScenarioEvent {
@@ -449,7 +458,8 @@ impl Scenarios {
 
     /// A pedestrian at the kerb 3 s (at least 15 m) ahead of the ego's front, on a stretch of
     /// road with no junction within 10 m.
-    fn step_out(&mut self, map: &RoadMap, route: &EgoRoute, ego: EgoNow) -> Option<(String, Vec2)> {
+    fn step_out(&mut self, world: World<'_>, ego: EgoNow) -> Option<(String, Vec2)> {
+        let (map, route) = (world.map, world.route);
         let s_m = ego.front_s_m + (WALKER_LEAD_S * ego.speed_mps).max(WALKER_MIN_AHEAD_M);
         let i = route.points.partition_point(|p| p.s_m < s_m);
         let window = route
@@ -483,7 +493,21 @@ impl Scenarios {
         if lanes.is_empty() {
             return None;
         }
-        let kerb = point.position + left * (right_edge - 0.5);
+        // From the parking lane beside the kerb where the town has one (right of the
+        // carriageway), in a gap between its parked cars: the first of the places a metre
+        // apart along the road, from here on, that no car is within 0.8 m of.
+        let forward = Vec2::from_heading(point.yaw_rad);
+        let kerb = (0..8)
+            .map(|k| point.position + left * (right_edge - 0.5) + forward * k as f64)
+            .find(|p| {
+                world.parked.iter().all(|car| {
+                    let rel = *p - car.pose.position;
+                    let f = Vec2::from_heading(car.pose.yaw_rad);
+                    let along = rel.x * f.x + rel.y * f.y;
+                    let across = -rel.x * f.y + rel.y * f.x;
+                    along.abs() > car.length_m / 2.0 + 0.8 || across.abs() > car.width_m / 2.0 + 0.8
+                })
+            })?;
         let turn = point.position + left * (left_edge + WALKER_BEYOND_CENTRE_M);
         let id = format!("scenario.ped.{}", self.walkers);
         self.walkers += 1;

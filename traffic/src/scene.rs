@@ -66,6 +66,8 @@ pub struct TrafficScene {
     pub route: EgoRoute,
     background: BackgroundTraffic,
     pedestrians: Pedestrians,
+    /// The cars parked along the town's parking lanes (`mvdata_sim::parked`).
+    parked_cars: Vec<NearbyActor>,
     scenarios: Scenarios,
     ego: EgoShape,
     /// Where the ego is along its route (for its lane's direction).
@@ -126,6 +128,7 @@ impl TrafficScene {
                 config.seed,
             )?,
             pedestrians: Pedestrians::new(&road_map, config.pedestrians, config.seed),
+            parked_cars: mvdata_sim::parked::place(&road_map, config.seed),
             scenarios: Scenarios::new(config.scenarios, config.seed),
             sumo,
             road_map,
@@ -278,8 +281,13 @@ impl TrafficScene {
                 route_index: progress.index,
                 length_m: self.ego.length_m,
             };
+            let world = crate::scenarios::World {
+                map: &self.road_map,
+                route: &self.route,
+                parked: &self.parked_cars,
+            };
             self.scenarios
-                .step(&mut self.sumo, &self.road_map, &self.route, now, self.steps)?;
+                .step(&mut self.sumo, world, now, self.steps)?;
         }
         if self.steps.is_multiple_of(BACKGROUND_UPKEEP_STEPS) {
             self.background.maintain(&mut self.sumo, ego.position)?;
@@ -329,10 +337,17 @@ impl TrafficScene {
         Ok(self.sumo.vehicle_count()?.saturating_sub(1))
     }
 
-    /// Every other road user (vehicles, then SUMO's pedestrians, then a scenario's
-    /// pedestrian) whose centre lies within `radius_m` of `center`, each kind sorted by id.
+    /// Every other road user (SUMO's vehicles, the parked cars, SUMO's pedestrians, a
+    /// scenario's pedestrian) whose centre lies within `radius_m` of `center`, each kind
+    /// sorted by id.
     pub fn nearby_actors(&mut self, center: Vec2, radius_m: f64) -> Result<Vec<NearbyActor>> {
         let mut out = self.nearby_vehicles(center, radius_m)?;
+        out.extend(
+            self.parked_cars
+                .iter()
+                .filter(|p| p.pose.position.distance(center) <= radius_m)
+                .cloned(),
+        );
         out.extend(self.nearby_pedestrians(center, radius_m)?);
         out.extend(self.scenarios.actors(center, radius_m));
         Ok(out)

@@ -13,6 +13,7 @@ use crate::import::{NetFormat, imported_net};
 use crate::tools::{io, run_tool, sumo_home, sumo_tool};
 use crate::town_cache::cached_net;
 use crate::{signal_timing, speed_limits};
+use mvdata_sim::road_map::PARKING_CLASS;
 
 /// The parameters of a generated town.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -57,9 +58,9 @@ impl TownSpec {
     /// name in episode metadata (and as the seed of its street speed limits).
     pub fn name(&self) -> String {
         // The suffix names the lane width, the street speed limits (`speed_limits`), the
-        // signal cycle and the sidewalks with crossings, so a cache of towns made before any
-        // of them is not taken for these.
-        format!("{}-w3.5-limits30-80-tls40-walk", self.layout_name())
+        // signal cycle, the sidewalks with crossings and the parking lanes, so a cache of
+        // towns made before any of them is not taken for these.
+        format!("{}-w3.5-limits30-80-tls40-walk-park", self.layout_name())
     }
 
     fn layout_name(&self) -> String {
@@ -83,6 +84,8 @@ impl TownSpec {
         }
     }
 
+    /// netgenerate's arguments: the layout, with one lane per direction more than `lanes`
+    /// (the parking lane, made so by `parking_lane_patch`).
     fn netgenerate_args(&self) -> Vec<String> {
         let mut args: Vec<String> = match self {
             TownSpec::Grid {
@@ -94,7 +97,7 @@ impl TownSpec {
                 format!("--grid.number={junctions}"),
                 format!("--grid.length={block_m}"),
                 format!("--grid.attach-length={block_m}"),
-                format!("--default.lanenumber={lanes}"),
+                format!("--default.lanenumber={}", lanes + 1),
             ],
             TownSpec::Spider {
                 arms,
@@ -107,7 +110,7 @@ impl TownSpec {
                 format!("--spider.circle-number={circles}"),
                 format!("--spider.space-radius={ring_spacing_m}"),
                 "--spider.omit-center".into(),
-                format!("--default.lanenumber={lanes}"),
+                format!("--default.lanenumber={}", lanes + 1),
             ],
             TownSpec::Random {
                 iterations,
@@ -120,28 +123,62 @@ impl TownSpec {
                 "--rand.max-distance=200".into(),
                 "--rand.min-angle=60".into(),
                 format!("--seed={seed}"),
-                format!("--default.lanenumber={lanes}"),
+                format!("--default.lanenumber={}", lanes + 1),
             ],
         };
         // 3.5 m lanes (CARLA's towns' and an urban arterial's; netgenerate's 3.2 m leaves a
-        // 2.9 m wide truck 15 cm a side) and traffic lights where netgenerate would place them;
-        // the speed limits are the streets' own, set after generation (`speed_limits`).
-        // Sidewalks (SUMO's 2 m) along every street and crossings at every junction, with
-        // walking areas joining them: the town's pedestrians walk there (`pedestrians`).
-        args.extend(
-            [
-                "--sidewalks.guess",
-                "--crossings.guess",
-                "--default.lanewidth=3.5",
-                "--default.speed=13.89",
-                "--tls.guess",
-                "--no-turnarounds.except-deadend",
-            ]
-            .map(String::from),
-        );
+        // 2.9 m wide truck 15 cm a side); the speed limits are the streets' own, set after
+        // generation (`speed_limits`).
+        args.extend(["--default.lanewidth=3.5", "--default.speed=13.89"].map(String::from));
+        args
+    }
+
+    /// netconvert's arguments when it builds the town from netgenerate's plain files with the
+    /// parking lanes: traffic lights where netgenerate would place them, SUMO's 2 m sidewalks
+    /// along every street and crossings at every junction, with walking areas joining them (the
+    /// town's pedestrians walk there, `pedestrians`). Its connections are its own, so none
+    /// leads a vehicle into a parking lane.
+    fn netconvert_args() -> Vec<String> {
+        let mut args: Vec<String> = [
+            "--sidewalks.guess",
+            "--crossings.guess",
+            "--tls.guess",
+            "--no-turnarounds.except-deadend",
+            "--default.lanewidth=3.5",
+        ]
+        .map(String::from)
+        .to_vec();
         args.extend(signal_timing::netgenerate_args());
         args
     }
+}
+
+/// Width of a generated town's parking lanes, m.
+pub const PARKING_LANE_WIDTH_M: f64 = 2.4;
+
+/// netgenerate's plain edge file with every edge's rightmost lane made a parking lane: only
+/// SUMO's `custom1` class may use it (`LaneKind::Parking`), so no vehicle drives or is routed
+/// there, and it is 2.4 m wide. Edges netgenerate wrote with lanes of their own are left as
+/// they are.
+fn parking_lane_patch(edges_xml: &str) -> String {
+    let lane =
+        format!("<lane index=\"0\" allow=\"{PARKING_CLASS}\" width=\"{PARKING_LANE_WIDTH_M}\"/>");
+    let mut out = String::with_capacity(edges_xml.len() * 2);
+    let mut rest = edges_xml;
+    while let Some(start) = rest.find("<edge ") {
+        let Some(end) = rest[start..].find('>').map(|e| start + e) else {
+            break;
+        };
+        out.push_str(&rest[..start]);
+        let tag = &rest[start..=end];
+        match tag.strip_suffix("/>") {
+            Some(open) => out.push_str(&format!("{}>{lane}</edge>", open.trim_end())),
+            None => out.push_str(tag),
+        }
+        rest = &rest[end + 1..];
+    }
+    out.push_str(rest);
+    out
 }
 
 /// A town to simulate in.
@@ -180,8 +217,10 @@ impl Town {
     }
 }
 
-/// The cached net of a generated town, made by netgenerate (and netconvert, for its streets'
-/// speed limits) if the cache does not hold a complete one.
+/// The cached net of a generated town if the cache does not hold a complete one: netgenerate
+/// lays it out as plain files, its edges get their parking lanes, netconvert builds the net
+/// (lights, sidewalks, crossings, connections), and a second netconvert gives its streets
+/// their speed limits.
 fn generate(spec: &TownSpec, cache_dir: &Path) -> Result<PathBuf> {
     let path = cache_dir.join(format!("{}.net.xml", spec.name()));
     cached_net(
@@ -189,39 +228,85 @@ fn generate(spec: &TownSpec, cache_dir: &Path) -> Result<PathBuf> {
         |_| Ok(()),
         |temporary| {
             let home = sumo_home();
-            // netgenerate writes to a temporary file of its own, netconvert gives its streets their
-            // speed limits in a second.
-            let raw = temporary()?;
-            let mut netgenerate = sumo_tool(&home, "netgenerate");
-            netgenerate
-                .args(spec.netgenerate_args())
-                .arg(format!("--output-file={}", raw.path().display()));
-            run_tool(netgenerate)?;
-            let text = std::fs::read_to_string(raw.path()).map_err(io("reading", raw.path()))?;
-            let outline = speed_limits::outline(&text).map_err(|e| TrafficError::NetInvalid {
-                path: raw.path().to_owned(),
-                reason: e.to_string(),
-            })?;
-            let limits =
-                speed_limits::street_limits_mps(&outline, speed_limits::seed_of(&spec.name()));
-            let mut patch = temporary()?;
-            patch
-                .write_all(speed_limits::edge_patch_xml(&limits).as_bytes())
-                .map_err(io("writing", patch.path()))?;
-            patch.flush().map_err(io("writing", patch.path()))?;
-            let limited = temporary()?;
-            let mut netconvert = sumo_tool(&home, "netconvert");
-            netconvert
-                .arg(format!("--sumo-net-file={}", raw.path().display()))
-                .arg(format!("--edge-files={}", patch.path().display()))
-                .arg(format!("--output-file={}", limited.path().display()));
-            run_tool(netconvert)?;
-            let text =
-                std::fs::read_to_string(limited.path()).map_err(io("reading", limited.path()))?;
-            Ok(signal_timing::stagger_offsets(
-                &text,
-                speed_limits::seed_of(&spec.name()),
-            ))
+            let plain = temporary()?;
+            let prefix = plain.path().display().to_string();
+            let plain_file = |suffix: &str| PathBuf::from(format!("{prefix}.{suffix}.xml"));
+            let result = (|| {
+                let unused = temporary()?;
+                let mut netgenerate = sumo_tool(&home, "netgenerate");
+                netgenerate
+                    .args(spec.netgenerate_args())
+                    .arg(format!("--plain-output-prefix={prefix}"))
+                    .arg(format!("--output-file={}", unused.path().display()));
+                run_tool(netgenerate)?;
+                let edges_path = plain_file("edg");
+                let edges =
+                    std::fs::read_to_string(&edges_path).map_err(io("reading", &edges_path))?;
+                std::fs::write(&edges_path, parking_lane_patch(&edges))
+                    .map_err(io("writing", &edges_path))?;
+                let raw = temporary()?;
+                let mut netconvert = sumo_tool(&home, "netconvert");
+                netconvert
+                    .arg(format!("--node-files={}", plain_file("nod").display()))
+                    .arg(format!("--edge-files={}", edges_path.display()))
+                    .args(TownSpec::netconvert_args())
+                    .arg(format!("--output-file={}", raw.path().display()));
+                run_tool(netconvert)?;
+                with_speed_limits(spec, &home, raw.path(), temporary)
+            })();
+            // netgenerate's plain files are the temporary prefix's, not temporaries themselves.
+            for suffix in ["nod", "edg", "con", "tll", "typ"] {
+                let _ = std::fs::remove_file(plain_file(suffix));
+            }
+            result
         },
     )
+}
+
+/// The net at `raw` with its streets' speed limits (`speed_limits`) and staggered signal
+/// offsets (`signal_timing`).
+fn with_speed_limits(
+    spec: &TownSpec,
+    home: &Path,
+    raw: &Path,
+    temporary: crate::town_cache::Temporary<'_>,
+) -> Result<String> {
+    let text = std::fs::read_to_string(raw).map_err(io("reading", raw))?;
+    let outline = speed_limits::outline(&text).map_err(|e| TrafficError::NetInvalid {
+        path: raw.to_owned(),
+        reason: e.to_string(),
+    })?;
+    let limits = speed_limits::street_limits_mps(&outline, speed_limits::seed_of(&spec.name()));
+    let mut patch = temporary()?;
+    patch
+        .write_all(speed_limits::edge_patch_xml(&limits).as_bytes())
+        .map_err(io("writing", patch.path()))?;
+    patch.flush().map_err(io("writing", patch.path()))?;
+    let limited = temporary()?;
+    let mut netconvert = sumo_tool(home, "netconvert");
+    netconvert
+        .arg(format!("--sumo-net-file={}", raw.display()))
+        .arg(format!("--edge-files={}", patch.path().display()))
+        .arg(format!("--output-file={}", limited.path().display()));
+    run_tool(netconvert)?;
+    let text = std::fs::read_to_string(limited.path()).map_err(io("reading", limited.path()))?;
+    Ok(signal_timing::stagger_offsets(
+        &text,
+        speed_limits::seed_of(&spec.name()),
+    ))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_plain_edge_gets_a_parking_lane_and_edges_with_lanes_are_kept() {
+        let xml = "<edges>\n    <edge id=\"a\" from=\"1\" to=\"2\" numLanes=\"3\"/>\n    <edge id=\"b\" from=\"2\" to=\"1\">\n        <lane index=\"0\"/>\n    </edge>\n</edges>\n";
+        let patched = parking_lane_patch(xml);
+        assert_eq!(
+            patched,
+            "<edges>\n    <edge id=\"a\" from=\"1\" to=\"2\" numLanes=\"3\"><lane index=\"0\" allow=\"custom1\" width=\"2.4\"/></edge>\n    <edge id=\"b\" from=\"2\" to=\"1\">\n        <lane index=\"0\"/>\n    </edge>\n</edges>\n"
+        );
+    }
 }

@@ -9,7 +9,7 @@ use rand_chacha::ChaCha8Rng;
 
 use crate::Pose2;
 use crate::geometry::{Vec2, arc_lengths, offset_polyline, point_at};
-use crate::road_map::{Lane, RoadMap};
+use crate::road_map::{Lane, LaneKind, RoadMap};
 
 use super::world::{GroundMap, Prism, Surface};
 use mvdata_schemas::carla::class;
@@ -30,13 +30,14 @@ enum Kind {
     BusStop,
 }
 
-/// The prisms of the props along every road edge's rightmost carriageway lane.
+/// The prisms of the props along every road edge's kerb: outside its rightmost carriageway or
+/// parking lane.
 pub fn place(map: &RoadMap, ground: &GroundMap, seed: u64) -> Vec<Prism> {
     let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0x7072_6f70_7300_0003);
     let mut kerbs: Vec<&Lane> = map
         .lanes
         .iter()
-        .filter(|l| !l.internal && l.kind().is_carriageway())
+        .filter(|l| !l.internal && (l.kind().is_carriageway() || l.kind() == LaneKind::Parking))
         .collect();
     kerbs.sort_by_key(|l| (l.edge_id.as_str(), l.index));
     kerbs.dedup_by_key(|l| l.edge_id.as_str());

@@ -344,7 +344,9 @@ impl StaticWorld {
         };
         for lane in &map.lanes {
             match lane.kind() {
-                LaneKind::Road | LaneKind::Bus => band(&mut ground, lane, Surface::Road, None),
+                LaneKind::Road | LaneKind::Bus | LaneKind::Parking => {
+                    band(&mut ground, lane, Surface::Road, None)
+                }
                 LaneKind::Bike => band(&mut ground, lane, Surface::BikeLane, None),
                 LaneKind::Rail | LaneKind::Sidewalk | LaneKind::Closed => {}
             }
@@ -376,7 +378,7 @@ impl StaticWorld {
         let mut rightmost: Vec<&Lane> = map
             .lanes
             .iter()
-            .filter(|l| !l.internal && l.kind().is_carriageway())
+            .filter(|l| !l.internal && (l.kind().is_carriageway() || l.kind() == LaneKind::Parking))
             .filter(|l| !has_sidewalk.contains(l.edge_id.as_str()))
             .collect();
         rightmost.sort_by_key(|l| (l.edge_id.as_str(), l.index));

@@ -34,16 +34,16 @@ fn every_scenario_kind_occurs_across_a_seeded_run_and_is_recorded() {
     let dir = tempfile::tempdir().unwrap();
     let cache = dir.path().join("towns");
     let cache = cache.to_str().unwrap();
-    // Six routes of a car at 6 events a minute.
+    // Eight routes of a car at 8 events a minute.
     let episodes: Vec<Value> = serde_json::from_slice(&mvcollect(&[
         "evaluate",
         "--json",
         "--vehicle-set",
         "ids:vehicle.mini.cooper_s",
         "--routes",
-        "6",
+        "8",
         "--scenario-rate",
-        "6",
+        "8",
         "--town-cache",
         cache,
     ]))
@@ -86,7 +86,7 @@ fn every_scenario_kind_occurs_across_a_seeded_run_and_is_recorded() {
         "--seed",
         "1",
         "--scenario-rate",
-        "6",
+        "8",
         "--no-augmented-camera",
         "--quiet",
         "--town-cache",

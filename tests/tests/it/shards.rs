@@ -234,6 +234,26 @@ fn shards_from_a_collection_read_the_same_in_python_and_rust() {
     assert_eq!(index["splits"]["train"]["samples"], 15);
     assert_eq!(index["splits"]["holdout"]["samples"], 5);
 
+    // A vehicle whose episodes would all go to val keeps one in train: with a val fraction
+    // of 1, each train vehicle's one episode trains, and val is empty.
+    let all_val = dir.path().join("all-val");
+    let (code, stderr) = mvprep_code(&[
+        "shards",
+        data.to_str().unwrap(),
+        "-o",
+        all_val.to_str().unwrap(),
+        "--val-fraction",
+        "1",
+        "--max-frames",
+        "5",
+    ]);
+    assert_eq!(code, Some(0), "{stderr}");
+    let index: Value =
+        serde_json::from_str(&std::fs::read_to_string(all_val.join("index.json")).unwrap())
+            .unwrap();
+    assert_eq!(index["splits"]["train"]["samples"], 15);
+    assert_eq!(index["splits"]["val"]["samples"].as_u64().unwrap_or(0), 0);
+
     // The share of standing samples is in stats.json (thinning is tested on the fixture, whose
     // wait is known); its bound is checked at the command line.
     for split in ["train", "val", "holdout"] {
