@@ -1,5 +1,6 @@
 //! Benchmark (not a test): LiDAR rays per second per core, camera milliseconds per frame per
-//! core and BEV milliseconds, on the default town with its buildings and 150 vehicles.
+//! core and BEV milliseconds, on the default town with its buildings, street furniture and
+//! parked cars, 150 vehicles and 60 pedestrians, every one in its shape.
 //! Run: `cargo run --release -p mvdata-collector --example bench_sensors`.
 
 use std::time::Instant;
@@ -36,7 +37,7 @@ fn main() {
         scene.step(pose, 2.0).unwrap();
     }
     let ego = scene.pose_on_route(62.5);
-    let vehicles = scene.nearby_vehicles(ego.position, 1.0e6).unwrap();
+    let vehicles = scene.nearby_actors(ego.position, 1.0e6).unwrap();
     let lights = scene.traffic_light_states().unwrap();
     let world = StaticWorld::build(&scene.road_map, 42);
     scene.close().unwrap();
@@ -52,9 +53,10 @@ fn main() {
     };
     let prisms = rig.world.frame_prisms(&vehicles, &light);
     println!(
-        "scene: {} vehicles, {} buildings, {} signal posts, {} prisms",
+        "scene: {} road users, {} buildings, {} props, {} signal posts, {} prisms",
         vehicles.len(),
         rig.world.buildings.len(),
+        rig.world.props.len(),
         rig.world.posts.len(),
         prisms.len()
     );

@@ -121,7 +121,7 @@ def bench(work, smoke):
         lidar = re.search(r"\| LiDAR \((\d+) rays, (\d+) points\) \| ([\d.]+) Mrays/s", out)
         cam = re.search(r"\| camera 1024x256 RGB\+depth\+semantic \| ([\d.]+) ms/frame", out)
         bev = re.search(r"\| BEV from (\d+) points \| ([\d.]+) ms", out)
-        row("LiDAR rays per second per core (150 vehicles, 835 buildings)", f"{lidar.group(3)} Mrays/s", ">= 20 Mrays/s",
+        row("LiDAR rays per second per core (150 vehicles, 60 pedestrians, parked cars, buildings and props in their shapes)", f"{lidar.group(3)} Mrays/s", ">= 20 Mrays/s",
             "C reference with azimuth binning: 39 Mrays/s (issue 5)", float(lidar.group(3)) >= 20)
         row("camera RGB + depth + semantics 1024 x 256, per core", f"{cam.group(1)} ms/frame", "<= 4 ms", "-", float(cam.group(1)) <= 4)
         row(f"BEV histogram from {bev.group(1)} points", f"{bev.group(2)} ms", "<= 0.5 ms", "-", float(bev.group(2)) <= 0.5)
@@ -237,8 +237,10 @@ def bench(work, smoke):
         "with its reference measured alongside. The machines are shared: compare ratios within a run.",
         "",
         f"- Machine: {os.cpu_count()} cores, {cpu}; {time.strftime('%Y-%m-%d')}.",
-        f"- Collection scene: the default town (4 x 4 grid), {traffic} background vehicles, {length} m routes, seed 0, full rig",
-        "  (camera RGB + depth + semantics at 1024 x 256, 64-channel LiDAR, BEV), 4 Hz sensors, 20 Hz state.",
+        f"- Collection scene: the default town (4 x 4 grid, with its parked cars and street furniture), {traffic} background",
+        f"  vehicles, 60 pedestrians, scenario events at 2 a minute (the defaults), {length} m routes, seed 0, full rig",
+        "  (camera RGB + depth + semantics at 1024 x 256 and the augmented camera, 64-channel LiDAR, BEV), 4 Hz sensors,",
+        "  20 Hz state.",
         "",
         "| measured | figure | target | reference (same run) | meets target |",
         "| --- | --- | --- | --- | --- |",

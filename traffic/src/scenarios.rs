@@ -3,7 +3,7 @@
 //!
 //! - Hard braking ahead: the ego's leader, 8-30 m ahead in its lane, brakes to a stop at about
 //!   7 m/s^2, stands 2 s and drives on.
-//! - Cut-in: a vehicle in the lane beside the ego's, 3-20 m ahead of its front, changes into the
+//! - Cut-in: a vehicle in the lane beside the ego's, 2-25 m ahead of its front, changes into the
 //!   ego's lane within 2 s.
 //! - Red-light runner: while the ego approaches a green light, a vehicle coming to the same
 //!   junction on red drives through it.
@@ -15,8 +15,10 @@
 //!   drives do not see it; it keeps out of the middle of their lanes.
 //!
 //! After each event (and at the start) the scenarios wait a seeded pause: 5 s and an
-//! exponential time with a mean of `60 / rate_per_min` s; then the next kind in a seeded order waits up to 20 s for
-//! its conditions (else the kind after it does).
+//! exponential time with a mean of `60 / rate_per_min` s. Then the next kind in a seeded
+//! rotation has 10 s to itself: it starts as soon as its conditions hold; after that, every
+//! half second, the kinds are tried from it on, and the first whose conditions hold starts
+//! (the rotation goes on after it).
 
 use rand::seq::SliceRandom;
 use rand::{Rng, SeedableRng};
@@ -47,10 +49,10 @@ impl Default for ScenarioSettings {
 
 /// Events are at least this far apart, and none comes in the first this many seconds, s.
 const MIN_PAUSE_S: f64 = 5.0;
+/// The next kind in the rotation has this long to itself, s.
+const OWN_TURN_S: f64 = 10.0;
 /// Triggers are looked for every this many steps (0.5 s).
 const CHECK_EVERY_STEPS: u64 = 10;
-/// A kind waits this long for its conditions before the next kind gets its turn, s.
-const WAIT_FOR_CONDITIONS_S: f64 = 20.0;
 /// Vehicles within this of the ego are candidates, m.
 const CANDIDATE_RADIUS_M: f64 = 80.0;
 /// SUMO speed modes (TraCI): all checks; and regard safe speed and the acceleration limits but
@@ -146,9 +148,8 @@ pub struct Scenarios {
     rng: ChaCha8Rng,
     order: Vec<ScenarioKind>,
     next_kind: usize,
-    /// No new event before this, s; the current kind's turn ends at `kind_until_s`.
+    /// No new event before this, s.
     idle_until_s: f64,
-    kind_until_s: f64,
     undo: Vec<Undo>,
     walker: Option<Walker>,
     walkers: u64,
@@ -166,7 +167,6 @@ impl Scenarios {
             order,
             next_kind: 0,
             idle_until_s: 0.0,
-            kind_until_s: 0.0,
             undo: Vec::new(),
             walker: None,
             walkers: 0,
@@ -186,7 +186,6 @@ impl Scenarios {
         };
         let u: f64 = self.rng.random_range(f64::EPSILON..1.0);
         self.idle_until_s = time_s + MIN_PAUSE_S - mean_s * u.ln();
-        self.kind_until_s = self.idle_until_s + WAIT_FOR_CONDITIONS_S;
     }
 
     /// The events since the last call.
@@ -246,26 +245,28 @@ impl Scenarios {
         {
             return Ok(());
         }
-        if ego.time_s > self.kind_until_s {
-            self.next_kind = (self.next_kind + 1) % self.order.len();
-            self.kind_until_s = ego.time_s + WAIT_FOR_CONDITIONS_S;
-        }
-        let kind = self.order[self.next_kind];
-        let started = match kind {
-            ScenarioKind::HardBraking => self.hard_braking(sumo, route, ego)?,
-            ScenarioKind::CutIn => self.cut_in(sumo, map, route, ego)?,
-            ScenarioKind::RedLightRunner => self.red_light_runner(sumo, map, route, ego)?,
-            ScenarioKind::PedestrianSteppingOut => self.step_out(world, ego),
-        };
-        if let Some((actor_id, position)) = started {
-            self.events.push(ScenarioEvent {
-                time_s: ego.time_s,
-                kind,
-                actor_id,
-                position,
-            });
-            self.next_kind = (self.next_kind + 1) % self.order.len();
-            self.pause(ego.time_s);
+        let own_turn = ego.time_s < self.idle_until_s + OWN_TURN_S;
+        let kinds = if own_turn { 1 } else { self.order.len() };
+        for k in 0..kinds {
+            let turn = (self.next_kind + k) % self.order.len();
+            let kind = self.order[turn];
+            let started = match kind {
+                ScenarioKind::HardBraking => self.hard_braking(sumo, route, ego)?,
+                ScenarioKind::CutIn => self.cut_in(sumo, map, route, ego)?,
+                ScenarioKind::RedLightRunner => self.red_light_runner(sumo, map, route, ego)?,
+                ScenarioKind::PedestrianSteppingOut => self.step_out(world, ego),
+            };
+            if let Some((actor_id, position)) = started {
+                self.events.push(ScenarioEvent {
+                    time_s: ego.time_s,
+                    kind,
+                    actor_id,
+                    position,
+                });
+                self.next_kind = (turn + 1) % self.order.len();
+                self.pause(ego.time_s);
+                break;
+            }
         }
         Ok(())
     }
@@ -364,7 +365,7 @@ impl Scenarios {
         Ok(Some((r.id, pose.position)))
     }
 
-    /// A vehicle in a lane beside the ego's (same edge), 3-20 m ahead of its front.
+    /// A vehicle in a lane beside the ego's (same edge), 2-25 m ahead of its front.
     fn cut_in(
         &mut self,
         sumo: &mut Sumo,
@@ -391,7 +392,7 @@ impl Scenarios {
             let forward = Vec2::from_heading(ego.pose.yaw_rad);
             let ahead =
                 rel.x * forward.x + rel.y * forward.y - ego.length_m / 2.0 - r.length_m / 2.0;
-            if !(3.0..=20.0).contains(&ahead) {
+            if !(2.0..=25.0).contains(&ahead) {
                 continue;
             }
             sumo.set_lane_change_mode(&r.id, LANE_CHANGE_MODE_NONE)?;
@@ -405,8 +406,8 @@ impl Scenarios {
         Ok(None)
     }
 
-    /// While the ego's next light, 15-50 m ahead, is green: a vehicle 15-60 m before a stop
-    /// line of the same light that shows red, moving at 4 m/s or more, runs it.
+    /// While the ego's next light, 10-60 m ahead, is green: a vehicle 10-80 m before a stop
+    /// line of the same light that shows red, moving at 3 m/s or more, runs it.
     fn red_light_runner(
         &mut self,
         sumo: &mut Sumo,
@@ -418,7 +419,7 @@ impl Scenarios {
             .signals
             .iter()
             .find(|s| s.stop_s_m > ego.front_s_m)
-            .filter(|s| (15.0..=50.0).contains(&(s.stop_s_m - ego.front_s_m)))
+            .filter(|s| (10.0..=60.0).contains(&(s.stop_s_m - ego.front_s_m)))
         else {
             return Ok(None);
         };
@@ -429,7 +430,7 @@ impl Scenarios {
             return Ok(None);
         }
         for (r, pose) in Self::candidates(sumo, ego)? {
-            if r.speed_mps < 4.0 || r.lane_id == next.from_lane {
+            if r.speed_mps < 3.0 || r.lane_id == next.from_lane {
                 continue;
             }
             let Some(stop) = map.stop_lines.iter().find(|l| l.lane_id == r.lane_id) else {
@@ -443,7 +444,7 @@ impl Scenarios {
                 continue;
             }
             let to_stop = pose.position.distance(stop.left.lerp(stop.right, 0.5));
-            if !(15.0..=60.0).contains(&to_stop) {
+            if !(10.0..=80.0).contains(&to_stop) {
                 continue;
             }
             sumo.set_speed_mode(&r.id, SPEED_MODE_RUN_RED)?;

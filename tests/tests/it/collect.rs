@@ -84,6 +84,22 @@ fn a_short_catalogue_run_reads_back_with_the_python_mcap_readers() {
         String::from_utf8_lossy(&report.stderr)
     );
     let report: Value = serde_json::from_slice(&report.stdout).unwrap();
+    // Street furniture: trees (vegetation 9), street-light poles (5) and bins or bus stops
+    // (static 19) are in the camera's view over the three routes.
+    let seen: std::collections::BTreeSet<u64> = manifest
+        .iter()
+        .flat_map(|e| {
+            report[e["episode"].as_str().unwrap()]["semantic_classes"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .map(|c| c.as_u64().unwrap())
+                .collect::<Vec<_>>()
+        })
+        .collect();
+    for class in [5, 9, 19] {
+        assert!(seen.contains(&class), "class {class} never seen: {seen:?}");
+    }
     for entry in &manifest {
         let episode = &report[entry["episode"].as_str().unwrap()];
         assert_eq!(

@@ -34,7 +34,7 @@ fn every_scenario_kind_occurs_across_a_seeded_run_and_is_recorded() {
     let dir = tempfile::tempdir().unwrap();
     let cache = dir.path().join("towns");
     let cache = cache.to_str().unwrap();
-    // Eight routes of a car at 8 events a minute.
+    // Eight routes of a car at 8 events a minute, in traffic as dense as the benchmark's.
     let episodes: Vec<Value> = serde_json::from_slice(&mvcollect(&[
         "evaluate",
         "--json",
@@ -42,6 +42,8 @@ fn every_scenario_kind_occurs_across_a_seeded_run_and_is_recorded() {
         "ids:vehicle.mini.cooper_s",
         "--routes",
         "8",
+        "--traffic",
+        "150",
         "--scenario-rate",
         "8",
         "--town-cache",
@@ -85,6 +87,8 @@ fn every_scenario_kind_occurs_across_a_seeded_run_and_is_recorded() {
         "1",
         "--seed",
         "1",
+        "--traffic",
+        "150",
         "--scenario-rate",
         "8",
         "--no-augmented-camera",
