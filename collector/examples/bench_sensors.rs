@@ -51,7 +51,7 @@ fn main() {
             mvdata_sim::scene::LightState::from_sumo,
         )
     };
-    let prisms = rig.world.frame_prisms(&vehicles, &light);
+    let prisms = rig.world.frame_prisms(&vehicles, &light, ego.position);
     println!(
         "scene: {} road users, {} buildings, {} props, {} signal posts, {} prisms",
         vehicles.len(),

@@ -368,7 +368,7 @@ impl Recorder {
         let lights = scene.traffic_light_states()?;
         let started = Instant::now();
         let light = |tls: &str, i: usize| light_state_of(&lights, tls, i);
-        let prisms = rig.world.frame_prisms(view.nearby, &light);
+        let prisms = rig.world.frame_prisms(view.nearby, &light, ego.position);
         let points =
             mvdata_sim::sensors::lidar::scan(&rig.config.lidar, &prisms, ego, seed ^ view.step);
         let bev = mvdata_sim::sensors::bev::histogram(&points);

@@ -179,6 +179,7 @@ pub fn render_shifted(
     let left = Vec2::new(-forward.y, forward.x);
     let bins = AzimuthBins::new(origin, prisms, DRAW_DISTANCE_M, 2048);
     let look = &world.look;
+    let lighting = look.lighting();
 
     // Per column: the horizontal direction, its stretch (horizontal distance per unit of
     // depth) and the spans of the prisms it passes.
@@ -215,7 +216,7 @@ pub fn render_shifted(
                 let (color, d, c) = match first_hit(spans, prisms, mz, k / stretch, max_t) {
                     Hit::Prism { t, prism, normal } => {
                         let p = &prisms[prism as usize];
-                        let light = look.light((normal != Vec2::default()).then_some(normal));
+                        let light = lighting.light((normal != Vec2::default()).then_some(normal));
                         let shade = |x: u8| (x as f64 * light).min(255.0) as u8;
                         (
                             [shade(p.color[0]), shade(p.color[1]), shade(p.color[2])],

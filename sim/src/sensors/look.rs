@@ -114,17 +114,18 @@ impl Look {
         Vec2::from_heading(self.sun_azimuth_rad)
     }
 
-    /// How lit a side face with outward normal `normal` is (a top or bottom: `None`).
-    #[inline]
-    pub fn light(&self, normal: Option<Vec2>) -> f64 {
-        match normal {
-            None => self.ambient + self.sun_strength * self.sun_elevation_rad.sin(),
-            Some(n) => {
-                let sun = self.sun();
-                let facing = (n.x * sun.x + n.y * sun.y).max(0.0) * self.sun_elevation_rad.cos();
-                self.ambient + self.sun_strength * facing
-            }
+    /// The light of faces, worked out once for a frame (`Lighting::light`).
+    pub fn lighting(&self) -> Lighting {
+        Lighting {
+            ambient: self.ambient,
+            top: self.ambient + self.sun_strength * self.sun_elevation_rad.sin(),
+            side_sun: self.sun() * (self.sun_strength * self.sun_elevation_rad.cos()),
         }
+    }
+
+    /// How lit a side face with outward normal `normal` is (a top or bottom: `None`).
+    pub fn light(&self, normal: Option<Vec2>) -> f64 {
+        self.lighting().light(normal)
     }
 
     /// The sky's colour `t` of the way from the horizon (0) to the zenith (1).
@@ -146,6 +147,27 @@ impl Look {
             *px = (*px as f64 * self.exposure + noise)
                 .round()
                 .clamp(0.0, 255.0) as u8;
+        }
+    }
+}
+
+/// A look's light on faces, precomputed (the camera asks for it per pixel).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Lighting {
+    ambient: f64,
+    /// The light on a top or bottom face.
+    top: f64,
+    /// The sun's horizontal direction scaled by its strength on a vertical face.
+    side_sun: Vec2,
+}
+
+impl Lighting {
+    /// How lit a side face with outward normal `normal` is (a top or bottom: `None`).
+    #[inline]
+    pub fn light(&self, normal: Option<Vec2>) -> f64 {
+        match normal {
+            None => self.top,
+            Some(n) => self.ambient + (n.x * self.side_sun.x + n.y * self.side_sun.y).max(0.0),
         }
     }
 }

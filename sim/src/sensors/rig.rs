@@ -75,7 +75,7 @@ impl SensorRig {
                 .and_then(|s| s.chars().nth(index))
                 .map_or(LightState::Off, LightState::from_sumo)
         };
-        let prisms = self.world.frame_prisms(vehicles, &light);
+        let prisms = self.world.frame_prisms(vehicles, &light, ego.position);
         let points = lidar::scan(&self.config.lidar, &prisms, ego, lidar_seed);
         let bev = bev::histogram(&points);
         let c = &self.config.camera;

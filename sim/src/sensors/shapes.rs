@@ -252,6 +252,22 @@ pub fn vehicle_color(id: &str, palette: u32) -> [u8; 3] {
     ]
 }
 
+/// Appends a road user as one box of its extent (far away), in its colour and class.
+pub fn push_actor_box(out: &mut Vec<Prism>, actor: &NearbyActor, palette: u32) {
+    let (class_id, color) = match actor.kind {
+        ActorKind::Vehicle => (class::VEHICLE, vehicle_color(&actor.id, palette)),
+        ActorKind::Pedestrian => (class::PEDESTRIAN, [90, 80, 110]),
+    };
+    out.push(Prism::new(
+        actor.pose,
+        actor.length_m,
+        actor.width_m,
+        (0.0, actor.height_m),
+        class_id,
+        color,
+    ));
+}
+
 /// Appends the prisms of a road user, a vehicle in its colour in `palette`.
 pub fn push_actor(out: &mut Vec<Prism>, actor: &NearbyActor, palette: u32) {
     let size = (actor.length_m, actor.width_m, actor.height_m);

@@ -299,6 +299,11 @@ pub struct StaticWorld {
     pub stop_lines: Vec<SignalStopLine>,
 }
 
+/// Road users farther from the sensors than this are drawn as plain boxes, m.
+pub const SHAPE_DETAIL_M: f64 = 50.0;
+/// Props farther than this are not drawn, m (a tree there is 3 pixels wide).
+pub const PROP_DRAW_DISTANCE_M: f64 = 150.0;
+
 const POLE_HEIGHT_M: f64 = 3.5;
 const LAMP_HEIGHT_M: f64 = 1.0;
 /// The lamp's housing (square, on the pole) and the lit lens set into its face toward the
@@ -472,15 +477,23 @@ impl StaticWorld {
         }
     }
 
-    /// The prisms of a frame: buildings, props, posts with lamps (the colour each shows now, lit on
-    /// the face toward its approach only), and the road users in their shapes (`shapes`).
+    /// The prisms of a frame seen from `viewer`: buildings, the props within
+    /// [`PROP_DRAW_DISTANCE_M`], posts with lamps (the colour each shows now, lit on the face
+    /// toward its approach only), and the road users in their shapes (`shapes`) within
+    /// [`SHAPE_DETAIL_M`], as plain boxes of their extent beyond (a car 50 m away is 14 pixels
+    /// wide; its wheels, cabin and lamps a few each).
     pub fn frame_prisms(
         &self,
         actors: &[NearbyActor],
         light: &dyn Fn(&str, usize) -> LightState,
+        viewer: Vec2,
     ) -> Vec<Prism> {
         let mut prisms = self.buildings.clone();
-        prisms.extend_from_slice(&self.props);
+        prisms.extend(
+            self.props
+                .iter()
+                .filter(|p| p.pose.position.distance(viewer) <= PROP_DRAW_DISTANCE_M),
+        );
         for post in &self.posts {
             let pose = Pose2 {
                 position: post.position,
@@ -531,7 +544,11 @@ impl StaticWorld {
             ));
         }
         for actor in actors {
-            shapes::push_actor(&mut prisms, actor, self.look.vehicle_palette);
+            if actor.pose.position.distance(viewer) <= SHAPE_DETAIL_M {
+                shapes::push_actor(&mut prisms, actor, self.look.vehicle_palette);
+            } else {
+                shapes::push_actor_box(&mut prisms, actor, self.look.vehicle_palette);
+            }
         }
         prisms
     }

@@ -414,7 +414,7 @@ fn sensors_give_identical_bytes_with_any_number_of_threads() {
 /// camera of an ego at `ego`: how many, and in how many image columns.
 fn green_lamp_pixels(world: &StaticWorld, ego: Pose2) -> (usize, usize) {
     use mvdata_sim::scene::LightState;
-    let prisms = world.frame_prisms(&[], &|_, _| LightState::Green);
+    let prisms = world.frame_prisms(&[], &|_, _| LightState::Green, ego.position);
     let config = CameraConfig::transfuser(MOUNT_CAMERA);
     let mut image = CameraImage::new(config.width, config.height);
     camera::render(&config, world, &prisms, ego, &mut image);

@@ -63,7 +63,7 @@ fn a_pedestrian_is_class_4_in_the_camera_and_hit_by_the_lidar() {
         0.0,
         (0.215, 0.478, 1.72),
     );
-    let prisms = world.frame_prisms(std::slice::from_ref(&walker), &no_lights);
+    let prisms = world.frame_prisms(std::slice::from_ref(&walker), &no_lights, ego().position);
     // A body and a head, both pedestrian.
     assert_eq!(prisms.len(), 2);
     assert!(prisms.iter().all(|p| p.class == class::PEDESTRIAN));
@@ -111,7 +111,7 @@ fn a_vehicle_has_wheels_a_cabin_and_lamps_seen_by_camera_and_lidar() {
         braking: true,
         ..actor(ActorKind::Vehicle, "bg.7", 12.0, 0.0, (4.8, 2.0, 1.5))
     };
-    let prisms = world.frame_prisms(std::slice::from_ref(&car), &no_lights);
+    let prisms = world.frame_prisms(std::slice::from_ref(&car), &no_lights, ego().position);
     assert!(prisms.len() >= 6, "{} prisms", prisms.len());
     assert!(prisms.iter().all(|p| p.class == class::VEHICLE));
     let config = CameraConfig::transfuser(MOUNT_CAMERA);

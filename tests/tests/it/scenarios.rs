@@ -29,6 +29,19 @@ fn mvcollect(args: &[&str]) -> Vec<u8> {
     out.stdout
 }
 
+/// The kind and start time of each event in a JSON list of them.
+fn kinds_and_times(events: &Value) -> Vec<(String, f64)> {
+    events
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|s| {
+            let kind = s["kind"].as_str().unwrap().to_owned();
+            (kind, s["time_s"].as_f64().unwrap())
+        })
+        .collect()
+}
+
 #[test]
 fn every_scenario_kind_occurs_across_a_seeded_run_and_is_recorded() {
     let dir = tempfile::tempdir().unwrap();
@@ -66,18 +79,7 @@ fn every_scenario_kind_occurs_across_a_seeded_run_and_is_recorded() {
     assert_eq!(kinds, KINDS.iter().map(|k| k.to_string()).collect());
 
     // Route 1 recorded: the same events at the same times, on their own topic.
-    let expected: Vec<(String, f64)> =
-        episodes.iter().find(|e| e["seed"] == 1).unwrap()["scenarios"]
-            .as_array()
-            .unwrap()
-            .iter()
-            .map(|s| {
-                (
-                    s["kind"].as_str().unwrap().to_owned(),
-                    s["time_s"].as_f64().unwrap(),
-                )
-            })
-            .collect();
+    let expected = kinds_and_times(&episodes.iter().find(|e| e["seed"] == 1).unwrap()["scenarios"]);
     assert!(!expected.is_empty());
     let out = dir.path().join("data");
     mvcollect(&[
@@ -110,17 +112,7 @@ fn every_scenario_kind_occurs_across_a_seeded_run_and_is_recorded() {
     );
     let report: Value = serde_json::from_slice(&report.stdout).unwrap();
     let (_, episode) = report.as_object().unwrap().iter().next().unwrap();
-    let recorded: Vec<(String, f64)> = episode["scenario_events"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|s| {
-            (
-                s["kind"].as_str().unwrap().to_owned(),
-                s["time_s"].as_f64().unwrap(),
-            )
-        })
-        .collect();
+    let recorded = kinds_and_times(&episode["scenario_events"]);
     assert_eq!(recorded, expected);
     if recorded.iter().any(|(k, _)| k == "pedestrian_stepping_out") {
         let ids = episode["pedestrian_ids"].as_array().unwrap();
