@@ -248,8 +248,16 @@ fn expert_changes_lanes_on_a_two_lane_roundabout_without_being_hit() {
     let exe = binary("mvdata-collector", "mvcollect");
     let net = mvdata_tests::workspace_root().join("traffic/tests/data/roundabout-2lane.net.xml");
     let dir = tempfile::tempdir().unwrap();
+    // The lane changes alone: no scenario events (a pedestrian stepping out in front of the
+    // fire truck on route 3 changed the traffic it met 30 s later into a collision; the
+    // scenarios' effect on clean rates is the catalogue gate's to measure).
     let mut args = os_args(&["--routes", "3", "--seed", "1", "--traffic", "30"]);
-    args.extend(os_args(&["--vehicle-set", VEHICLES]));
+    args.extend(os_args(&[
+        "--scenario-rate",
+        "0",
+        "--vehicle-set",
+        VEHICLES,
+    ]));
     args.extend([OsString::from("--net"), net.into()]);
     let episodes = evaluate_in_parallel(&exe, dir.path(), &[args]);
     assert_eq!(episodes.len(), 4 * 3);
