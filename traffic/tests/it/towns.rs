@@ -20,7 +20,7 @@ fn generated_streets_have_their_own_speed_limits() {
         let lanes: Vec<f64> = map
             .lanes
             .iter()
-            .filter(|l| l.edge_id == edge)
+            .filter(|l| l.edge_id == edge && l.kind().is_carriageway())
             .map(|l| (l.speed_limit_mps * 3.6 * 10.0).round() / 10.0)
             .collect();
         assert_eq!(lanes.len(), 2, "{edge}");
@@ -144,8 +144,15 @@ fn grid_road_map_is_consistent() {
             );
         }
     }
+    // Each edge: its sidewalk, its parking lane and two driving lanes.
     let normal = map.lanes.iter().filter(|l| !l.internal).count();
-    assert_eq!(normal, 160, "80 edges x 2 lanes");
+    assert_eq!(normal, 320, "80 edges x 4 lanes");
+    let driving = map
+        .lanes
+        .iter()
+        .filter(|l| !l.internal && l.kind().is_carriageway())
+        .count();
+    assert_eq!(driving, 160, "80 edges x 2 driving lanes");
     // Markings: dashed white between the two lanes of each edge, yellow centre lines.
     let dashed = map
         .markings
