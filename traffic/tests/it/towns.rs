@@ -64,10 +64,10 @@ fn generated_signals_cycle_in_40_s_out_of_step() {
     let mut sumo = Sumo::start(&SumoConfig::new(grid_net(), 1)).unwrap();
     let ids = sumo.traffic_light_ids().unwrap();
     assert_eq!(ids.len(), 16);
-    // Each second for 81 s: every light's state.
+    // Each second for 121 s: every light's state.
     let mut seconds: Vec<Vec<String>> = Vec::new();
     let steps_per_s = (1.0 / mvdata_sim::STEP_LENGTH_S).round() as usize;
-    for step in 0..=81 * steps_per_s {
+    for step in 0..=121 * steps_per_s {
         if step % steps_per_s == 0 {
             let states = ids
                 .iter()
@@ -78,21 +78,24 @@ fn generated_signals_cycle_in_40_s_out_of_step() {
         sumo.step().unwrap();
     }
     sumo.close().unwrap();
-    for t in 0..=41 {
+    // From the second cycle on (a light's first cycle starts part-way into its program, at
+    // its offset).
+    for t in 40..=81 {
         assert_eq!(
             seconds[t],
             seconds[t + 40],
             "the states repeat after 40 s (t = {t})"
         );
     }
-    // A light is green in one direction for 17 s of its 40.
-    let green_ns = |s: &str| s.starts_with("GG");
-    let green_s = (0..40).filter(|&t| green_ns(&seconds[t][0])).count();
+    // A light is green in one direction for 17 s of its 40 (12 s of them with its crossings,
+    // whose right-turning traffic yields: `g`).
+    let green_ns = |s: &str| s.starts_with(['g', 'G']);
+    let green_s = (40..80).filter(|&t| green_ns(&seconds[t][0])).count();
     assert_eq!(
         green_s,
         17,
         "{:?}",
-        (0..40).map(|t| &seconds[t][0]).collect::<Vec<_>>()
+        (40..80).map(|t| &seconds[t][0]).collect::<Vec<_>>()
     );
     // Out of step: at no second are all 16 lights in the same state, and the first light's
     // switches to green happen at different seconds for different junctions.
@@ -103,7 +106,7 @@ fn generated_signals_cycle_in_40_s_out_of_step() {
     );
     let first_green: std::collections::BTreeSet<usize> = (0..ids.len())
         .map(|j| {
-            (1..=40)
+            (41..=80)
                 .find(|&t| green_ns(&seconds[t][j]) && !green_ns(&seconds[t - 1][j]))
                 .unwrap()
         })
