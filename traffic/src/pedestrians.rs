@@ -74,16 +74,6 @@ impl Pedestrians {
         }
     }
 
-    /// Pedestrians walking now.
-    pub fn alive(&self) -> usize {
-        self.alive
-    }
-
-    /// Pedestrians added since the start (replacements included).
-    pub fn spawned(&self) -> u64 {
-        self.next_id
-    }
-
     /// Counts the walking pedestrians and adds walks up to the target. The first fill starts
     /// them anywhere; later ones at least [`SPAWN_CLEAR_OF_EGO_M`] from the ego at `ego`.
     pub fn maintain(&mut self, sumo: &mut Sumo, ego: Vec2) -> Result<()> {

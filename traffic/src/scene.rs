@@ -322,16 +322,6 @@ impl TrafficScene {
         self.background.spawned()
     }
 
-    /// Pedestrians walking now (counted at the last upkeep).
-    pub fn pedestrians_walking(&self) -> usize {
-        self.pedestrians.alive()
-    }
-
-    /// Pedestrians added since the start.
-    pub fn pedestrians_spawned(&self) -> u64 {
-        self.pedestrians.spawned()
-    }
-
     /// Background vehicles driving on the network now.
     pub fn background_driving(&mut self) -> Result<usize> {
         Ok(self.sumo.vehicle_count()?.saturating_sub(1))
