@@ -23,6 +23,7 @@ mod town_cache;
 pub use town::{Town, TownSpec};
 pub mod background;
 pub mod net_check;
+pub mod parking_links;
 pub mod pedestrians;
 pub mod road_map;
 pub mod scenarios;

@@ -12,7 +12,7 @@ use crate::error::{Result, TrafficError};
 use crate::import::{NetFormat, imported_net};
 use crate::tools::{io, run_tool, sumo_home, sumo_tool};
 use crate::town_cache::cached_net;
-use crate::{signal_timing, speed_limits};
+use crate::{parking_links, signal_timing, speed_limits};
 use mvdata_sim::road_map::PARKING_CLASS;
 
 /// The parameters of a generated town.
@@ -58,9 +58,10 @@ impl TownSpec {
     /// name in episode metadata (and as the seed of its street speed limits).
     pub fn name(&self) -> String {
         // The suffix names the lane width, the street speed limits (`speed_limits`), the
-        // signal cycle, the sidewalks with crossings and the parking lanes, so a cache of
-        // towns made before any of them is not taken for these.
-        format!("{}-w3.5-limits30-80-tls40-walk-park", self.layout_name())
+        // signal cycle, the sidewalks with crossings and the kerbside parking lanes (cut off
+        // at junctions: `parking_links`), so a cache of towns made before any of them is not
+        // taken for these.
+        format!("{}-w3.5-limits30-80-tls40-walk-kerb", self.layout_name())
     }
 
     fn layout_name(&self) -> String {
@@ -220,7 +221,7 @@ impl Town {
 /// The cached net of a generated town if the cache does not hold a complete one: netgenerate
 /// lays it out as plain files, its edges get their parking lanes, netconvert builds the net
 /// (lights, sidewalks, crossings, connections), and a second netconvert gives its streets
-/// their speed limits.
+/// their speed limits and deletes the parking lanes' connections.
 fn generate(spec: &TownSpec, cache_dir: &Path) -> Result<PathBuf> {
     let path = cache_dir.join(format!("{}.net.xml", spec.name()));
     cached_net(
@@ -263,8 +264,8 @@ fn generate(spec: &TownSpec, cache_dir: &Path) -> Result<PathBuf> {
     )
 }
 
-/// The net at `raw` with its streets' speed limits (`speed_limits`) and staggered signal
-/// offsets (`signal_timing`).
+/// The net at `raw` with its streets' speed limits (`speed_limits`), its parking lanes cut
+/// off at junctions (`parking_links`) and staggered signal offsets (`signal_timing`).
 fn with_speed_limits(
     spec: &TownSpec,
     home: &Path,
@@ -282,11 +283,22 @@ fn with_speed_limits(
         .write_all(speed_limits::edge_patch_xml(&limits).as_bytes())
         .map_err(io("writing", patch.path()))?;
     patch.flush().map_err(io("writing", patch.path()))?;
+    let (deletions_xml, _) =
+        parking_links::deletions_xml(&text).map_err(|e| TrafficError::NetInvalid {
+            path: raw.to_owned(),
+            reason: e.to_string(),
+        })?;
+    let mut deletions = temporary()?;
+    deletions
+        .write_all(deletions_xml.as_bytes())
+        .map_err(io("writing", deletions.path()))?;
+    deletions.flush().map_err(io("writing", deletions.path()))?;
     let limited = temporary()?;
     let mut netconvert = sumo_tool(home, "netconvert");
     netconvert
         .arg(format!("--sumo-net-file={}", raw.display()))
         .arg(format!("--edge-files={}", patch.path().display()))
+        .arg(format!("--connection-files={}", deletions.path().display()))
         .arg(format!("--output-file={}", limited.path().display()));
     run_tool(netconvert)?;
     let text = std::fs::read_to_string(limited.path()).map_err(io("reading", limited.path()))?;

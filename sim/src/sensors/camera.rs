@@ -4,8 +4,9 @@
 //! for sky) and semantic labels (CARLA 0.9.12 class ids).
 //!
 //! Because the camera is level, every image column is a vertical fan of rays with one
-//! horizontal direction: footprints are intersected once per column (in parallel), then rows
-//! are filled in parallel.
+//! horizontal direction: footprints are intersected once per column and all the column's rays
+//! are cast at once (`ColumnHits`), in blocks of columns in parallel; the blocks are then
+//! copied out row by row.
 
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -13,7 +14,7 @@ use serde::{Deserialize, Serialize};
 use crate::Pose2;
 use crate::geometry::Vec2;
 
-use super::cast::{AzimuthBins, Hit, Span, column_spans, first_hit};
+use super::cast::{AzimuthBins, ColumnHits, Hit, Span, column_spans};
 use super::look::Look;
 use super::world::{Prism, StaticWorld, Surface};
 use mvdata_schemas::carla::class;
@@ -180,61 +181,135 @@ pub fn render_shifted(
     let bins = AzimuthBins::new(origin, prisms, DRAW_DISTANCE_M, 2048);
     let look = &world.look;
     let lighting = look.lighting();
-
-    // Per column: the horizontal direction, its stretch (horizontal distance per unit of
-    // depth) and the spans of the prisms it passes.
-    let columns: Vec<(Vec2, f64, Vec<Span>)> = (0..w)
-        .into_par_iter()
-        .map(|u| {
-            let a = (u as f64 + 0.5 - cx) / f;
-            let stretch = (1.0 + a * a).sqrt();
-            let dir = (forward - left * a) * (1.0 / stretch);
-            let mut spans = Vec::new();
-            column_spans(
-                origin,
-                dir,
-                DRAW_DISTANCE_M,
-                bins.candidates(dir.heading()),
-                prisms,
-                &mut spans,
-            );
-            (dir, stretch, spans)
+    // Per row: its rays' rise per unit of depth, where a ray of unit rise meets the ground
+    // (infinite above the horizon) and the sky's colour.
+    let rows: Vec<(f64, f64, [u8; 3])> = (0..h)
+        .map(|v| {
+            let k = -(v as f64 + 0.5 - cy) / f;
+            let ground = if k < 0.0 { -mz / k } else { f64::INFINITY };
+            (k, ground, look.sky(1.0 - v as f64 / cy.max(1.0)))
         })
         .collect();
 
-    let horizon = cy;
+    // Blocks of columns, each cast column by column (a column's spans stay in cache while its
+    // rays are cast) into buffers laid out block by block, row-major within a block; then
+    // copied out row by row. The buffers are taken from this thread's store, not borrowed: a
+    // render this thread runs meanwhile (rayon steals work while it waits) finds it empty and
+    // allocates its own.
+    let mut blocks = BLOCKS.take();
+    blocks.rgb.resize(w * h * 3, 0);
+    blocks.depth_m.resize(w * h, 0.0);
+    blocks.semantic.resize(w * h, 0);
+    blocks
+        .rgb
+        .par_chunks_mut(BLOCK_COLUMNS * h * 3)
+        .zip(blocks.depth_m.par_chunks_mut(BLOCK_COLUMNS * h))
+        .zip(blocks.semantic.par_chunks_mut(BLOCK_COLUMNS * h))
+        .enumerate()
+        .for_each_init(
+            ColumnScratch::default,
+            |scratch, (block, ((rgb, depth), semantic))| {
+                let width = depth.len() / h;
+                for du in 0..width {
+                    let u = block * BLOCK_COLUMNS + du;
+                    let a = (u as f64 + 0.5 - cx) / f;
+                    let stretch = (1.0 + a * a).sqrt();
+                    let per_stretch = 1.0 / stretch;
+                    let dir = (forward - left * a) * per_stretch;
+                    column_spans(
+                        origin,
+                        dir,
+                        DRAW_DISTANCE_M,
+                        bins.candidates(dir.heading()),
+                        prisms,
+                        bins.axes(),
+                        &mut scratch.spans,
+                    );
+                    scratch.slopes.clear();
+                    scratch
+                        .slopes
+                        .extend(rows.iter().map(|r| r.0 * per_stretch));
+                    scratch.ground_t.clear();
+                    scratch.ground_t.extend(rows.iter().map(|r| r.1 * stretch));
+                    let max_t = f64::from(SKY_DEPTH_M) * stretch;
+                    let hits = scratch.hits.cast(
+                        &scratch.spans,
+                        prisms,
+                        mz,
+                        &scratch.slopes,
+                        &scratch.ground_t,
+                        max_t,
+                    );
+                    for (v, (hit, row)) in hits.iter().zip(&rows).enumerate() {
+                        let (color, d, c) = match *hit {
+                            Hit::Prism { t, prism, normal } => {
+                                let p = &prisms[prism as usize];
+                                let light =
+                                    lighting.light((normal != Vec2::default()).then_some(normal));
+                                let shade = |x: u8| (x as f64 * light).min(255.0) as u8;
+                                (
+                                    [shade(p.color[0]), shade(p.color[1]), shade(p.color[2])],
+                                    (t * per_stretch) as f32,
+                                    p.class,
+                                )
+                            }
+                            Hit::Ground { t } => {
+                                let s = world.ground.surface(origin + dir * t);
+                                (surface_color(look, s), (t * per_stretch) as f32, s.class())
+                            }
+                            Hit::Nothing => (row.2, SKY_DEPTH_M, class::SKY),
+                        };
+                        let i = v * width + du;
+                        rgb[3 * i..3 * i + 3].copy_from_slice(&color);
+                        depth[i] = d;
+                        semantic[i] = c;
+                    }
+                }
+            },
+        );
+
     out.rgb
         .par_chunks_mut(w * 3)
         .zip(out.depth_m.par_chunks_mut(w))
         .zip(out.semantic.par_chunks_mut(w))
         .enumerate()
         .for_each(|(v, ((rgb, depth), semantic))| {
-            let k = -(v as f64 + 0.5 - cy) / f;
-            let sky = look.sky(1.0 - v as f64 / horizon.max(1.0));
-            for (u, (dir, stretch, spans)) in columns.iter().enumerate() {
-                let max_t = f64::from(SKY_DEPTH_M) * stretch;
-                let (color, d, c) = match first_hit(spans, prisms, mz, k / stretch, max_t) {
-                    Hit::Prism { t, prism, normal } => {
-                        let p = &prisms[prism as usize];
-                        let light = lighting.light((normal != Vec2::default()).then_some(normal));
-                        let shade = |x: u8| (x as f64 * light).min(255.0) as u8;
-                        (
-                            [shade(p.color[0]), shade(p.color[1]), shade(p.color[2])],
-                            (t / stretch) as f32,
-                            p.class,
-                        )
-                    }
-                    Hit::Ground { t } => {
-                        let s = world.ground.surface(origin + *dir * t);
-                        (surface_color(look, s), (t / stretch) as f32, s.class())
-                    }
-                    Hit::Nothing => (sky, SKY_DEPTH_M, class::SKY),
-                };
-                rgb[3 * u..3 * u + 3].copy_from_slice(&color);
-                depth[u] = d;
-                semantic[u] = c;
+            for u0 in (0..w).step_by(BLOCK_COLUMNS) {
+                let width = BLOCK_COLUMNS.min(w - u0);
+                let from = u0 * h + v * width;
+                rgb[3 * u0..3 * (u0 + width)]
+                    .copy_from_slice(&blocks.rgb[3 * from..3 * (from + width)]);
+                depth[u0..u0 + width].copy_from_slice(&blocks.depth_m[from..from + width]);
+                semantic[u0..u0 + width].copy_from_slice(&blocks.semantic[from..from + width]);
             }
         });
+    BLOCKS.set(blocks);
+}
+
+/// Columns cast together into one block of the buffers (a block's rows are short runs the
+/// copy-out reads whole).
+const BLOCK_COLUMNS: usize = 16;
+
+/// The pixels of a frame, block by block of columns.
+#[derive(Default)]
+struct Blocks {
+    rgb: Vec<u8>,
+    depth_m: Vec<f32>,
+    semantic: Vec<u8>,
+}
+
+thread_local! {
+    /// The blocks of the last frame drawn on this thread (reused: no allocation per frame).
+    static BLOCKS: std::cell::Cell<Blocks> = std::cell::Cell::new(Blocks::default());
+}
+
+/// A worker's buffers for one column at a time.
+#[derive(Default)]
+struct ColumnScratch {
+    spans: Vec<Span>,
+    slopes: Vec<f64>,
+    ground_t: Vec<f64>,
+    hits: ColumnHits,
 }
 
 #[cfg(test)]

@@ -46,65 +46,106 @@ impl Hit {
 }
 
 /// Prisms sorted into azimuth bins as seen from an origin, so a column only tests the prisms
-/// whose bounding circle covers its direction.
+/// whose bounding circle covers its direction. The bins are one list (bin `b` is
+/// `items[starts[b]..starts[b + 1]]`, in prism order): a few allocations a frame, not one per
+/// bin. It also keeps the forward axis of every prism in range, worked out once for all the
+/// columns that pass it.
 #[derive(Debug, Clone)]
 pub struct AzimuthBins {
-    bins: Vec<Vec<u32>>,
+    starts: Vec<u32>,
+    items: Vec<u32>,
+    axes: Vec<Vec2>,
 }
 
 impl AzimuthBins {
     /// Bins every prism within `max_range_m` of `origin` (plus its radius).
     pub fn new(origin: Vec2, prisms: &[Prism], max_range_m: f64, bin_count: usize) -> AzimuthBins {
-        let mut bins = vec![Vec::new(); bin_count];
         let per_rad = bin_count as f64 / std::f64::consts::TAU;
-        for (i, prism) in prisms.iter().enumerate() {
-            let rel = prism.pose.position - origin;
-            let distance = rel.norm();
-            let radius = prism.radius_m();
-            if distance - radius > max_range_m {
-                continue;
-            }
-            if distance <= radius {
-                for bin in &mut bins {
-                    bin.push(i as u32);
+        // Each prism's bins, first to last (wrapping round); none when out of range.
+        let ranges: Vec<Option<(i64, i64)>> = prisms
+            .iter()
+            .map(|prism| {
+                let rel = prism.pose.position - origin;
+                let distance = rel.norm();
+                let radius = prism.radius_m();
+                if distance - radius > max_range_m {
+                    None
+                } else if distance <= radius {
+                    Some((0, bin_count as i64 - 1))
+                } else {
+                    let center = rel.heading();
+                    let half = (radius / distance).asin();
+                    Some((
+                        ((center - half) * per_rad).floor() as i64,
+                        ((center + half) * per_rad).floor() as i64,
+                    ))
                 }
-                continue;
-            }
-            let center = rel.heading();
-            let half = (radius / distance).asin();
-            let first = ((center - half) * per_rad).floor() as i64;
-            let last = ((center + half) * per_rad).floor() as i64;
-            for b in first..=last {
-                bins[b.rem_euclid(bin_count as i64) as usize].push(i as u32);
+            })
+            .collect();
+        let bins_of = |(first, last): (i64, i64)| {
+            (first..=last).map(move |b| b.rem_euclid(bin_count as i64) as usize)
+        };
+        let mut starts = vec![0u32; bin_count + 1];
+        for &range in ranges.iter().flatten() {
+            for b in bins_of(range) {
+                starts[b + 1] += 1;
             }
         }
-        AzimuthBins { bins }
+        for b in 0..bin_count {
+            starts[b + 1] += starts[b];
+        }
+        let mut next = starts.clone();
+        let mut items = vec![0u32; starts[bin_count] as usize];
+        for (i, range) in ranges.iter().enumerate() {
+            for b in range.iter().flat_map(|&r| bins_of(r)) {
+                items[next[b] as usize] = i as u32;
+                next[b] += 1;
+            }
+        }
+        let axes = prisms
+            .iter()
+            .zip(&ranges)
+            .map(|(p, range)| range.map_or(Vec2::default(), |_| Vec2::from_heading(p.pose.yaw_rad)))
+            .collect();
+        AzimuthBins {
+            starts,
+            items,
+            axes,
+        }
+    }
+
+    /// The forward axis of every prism (unit; zero for a prism out of range).
+    pub fn axes(&self) -> &[Vec2] {
+        &self.axes
     }
 
     /// The prisms that may lie in a world-frame direction (radians CCW from +x).
     #[inline]
     pub fn candidates(&self, azimuth_rad: f64) -> &[u32] {
-        let n = self.bins.len();
+        let n = self.starts.len() - 1;
         let b = (azimuth_rad.rem_euclid(std::f64::consts::TAU) / std::f64::consts::TAU * n as f64)
             as usize;
-        &self.bins[b.min(n - 1)]
+        let b = b.min(n - 1);
+        &self.items[self.starts[b] as usize..self.starts[b + 1] as usize]
     }
 }
 
-/// The spans of a column: origin and unit horizontal direction in the world frame. Spans
-/// beyond `max_t` are dropped; the result is sorted by `t_in`.
+/// The spans of a column: origin and unit horizontal direction in the world frame, the
+/// candidate prisms and every prism's forward axis (`AzimuthBins::axes`). Spans beyond
+/// `max_t` are dropped; the result is sorted by `t_in`.
 pub fn column_spans(
     origin: Vec2,
     dir: Vec2,
     max_t: f64,
     candidates: &[u32],
     prisms: &[Prism],
+    axes: &[Vec2],
     out: &mut Vec<Span>,
 ) {
     out.clear();
     for &i in candidates {
         let p = &prisms[i as usize];
-        let forward = Vec2::from_heading(p.pose.yaw_rad);
+        let forward = axes[i as usize];
         let left = Vec2::new(-forward.y, forward.x);
         let rel = origin - p.pose.position;
         // Ray in the prism's frame.
@@ -170,19 +211,7 @@ pub fn first_hit(spans: &[Span], prisms: &[Prism], z_origin: f64, slope: f64, ma
         if span.t_in >= best_t || (slope >= 0.0 && z_in > span.top_from_here_m) {
             break;
         }
-        let p = &prisms[span.prism as usize];
-        let candidate = if z_in >= p.z0_m && z_in <= p.z1_m {
-            Some((span.t_in, span.normal))
-        } else if z_in > p.z1_m && slope < 0.0 {
-            let t = (p.z1_m - z_origin) / slope;
-            (t <= span.t_out).then_some((t, Vec2::default()))
-        } else if z_in < p.z0_m && slope > 0.0 {
-            let t = (p.z0_m - z_origin) / slope;
-            (t <= span.t_out).then_some((t, Vec2::default()))
-        } else {
-            None
-        };
-        if let Some((t, normal)) = candidate
+        if let Some((t, normal)) = span_hit(span, &prisms[span.prism as usize], z_origin, slope)
             && t < best_t
         {
             best_t = t;
@@ -196,6 +225,93 @@ pub fn first_hit(spans: &[Span], prisms: &[Prism], z_origin: f64, slope: f64, ma
     best
 }
 
+/// Where a ray meets the prism of one of its column's spans, if it does: its side face at
+/// `t_in` (with the span's normal), or its top or bottom within the span (normal zero).
+#[inline]
+fn span_hit(span: &Span, p: &Prism, z_origin: f64, slope: f64) -> Option<(f64, Vec2)> {
+    let z_in = z_origin + slope * span.t_in;
+    if z_in >= p.z0_m && z_in <= p.z1_m {
+        Some((span.t_in, span.normal))
+    } else if z_in > p.z1_m && slope < 0.0 {
+        let t = (p.z1_m - z_origin) / slope;
+        (t <= span.t_out).then_some((t, Vec2::default()))
+    } else if z_in < p.z0_m && slope > 0.0 {
+        let t = (p.z0_m - z_origin) / slope;
+        (t <= span.t_out).then_some((t, Vec2::default()))
+    } else {
+        None
+    }
+}
+
+/// The first hits of all the rays of a column at once, with buffers kept between columns.
+#[derive(Debug, Default)]
+pub struct ColumnHits {
+    hits: Vec<Hit>,
+    best_t: Vec<f64>,
+}
+
+impl ColumnHits {
+    /// The hit of every ray of a column, `slopes` sorted from the top ray down (decreasing),
+    /// `ground_t` where each meets the ground (`-z_origin / slope` for a falling ray, worked
+    /// out by the caller; infinite for the others): the same as `first_hit` for each, found span
+    /// by span. Each span is tested only against the rays that can meet its prism (found by
+    /// binary search), so a ray no longer walks every span in front of the ground it meets.
+    pub fn cast(
+        &mut self,
+        spans: &[Span],
+        prisms: &[Prism],
+        z_origin: f64,
+        slopes: &[f64],
+        ground_t: &[f64],
+        max_t: f64,
+    ) -> &[Hit] {
+        debug_assert!(slopes.windows(2).all(|w| w[0] >= w[1]), "slopes decrease");
+        self.hits.clear();
+        self.hits.extend(ground_t.iter().map(|&t| {
+            if t <= max_t {
+                Hit::Ground { t }
+            } else {
+                Hit::Nothing
+            }
+        }));
+        self.best_t.clear();
+        self.best_t
+            .extend(self.hits.iter().map(|hit| hit.t().unwrap_or(max_t)));
+        for span in spans {
+            let p = &prisms[span.prism as usize];
+            // The slopes that can meet the prism between entering and leaving it (a superset:
+            // `span_hit` decides), widened by a ray on each side against rounding.
+            let rays = if span.t_in > 0.0 {
+                let (low, high) = (p.z0_m - z_origin, p.z1_m - z_origin);
+                let lo = (low / span.t_in).min(low / span.t_out);
+                let hi = (high / span.t_in).max(high / span.t_out);
+                let first = slopes.partition_point(|&s| s > hi).saturating_sub(1);
+                let last = (slopes.partition_point(|&s| s >= lo) + 1).min(slopes.len());
+                first..last
+            } else {
+                0..slopes.len()
+            };
+            for v in rays {
+                // As `first_hit`: nothing entered from here on is nearer.
+                if span.t_in >= self.best_t[v] {
+                    continue;
+                }
+                if let Some((t, normal)) = span_hit(span, p, z_origin, slopes[v])
+                    && t < self.best_t[v]
+                {
+                    self.best_t[v] = t;
+                    self.hits[v] = Hit::Prism {
+                        t,
+                        prism: span.prism,
+                        normal,
+                    };
+                }
+            }
+        }
+        &self.hits
+    }
+}
+
 #[inline]
 fn dot(a: Vec2, b: Vec2) -> f64 {
     a.x * b.x + a.y * b.y
@@ -205,6 +321,13 @@ fn dot(a: Vec2, b: Vec2) -> f64 {
 mod tests {
     use super::*;
     use crate::Pose2;
+
+    fn axes_of(prisms: &[Prism]) -> Vec<Vec2> {
+        prisms
+            .iter()
+            .map(|p| Vec2::from_heading(p.pose.yaw_rad))
+            .collect()
+    }
 
     fn cube_at(x: f64, y: f64) -> Prism {
         Prism::new(
@@ -230,6 +353,7 @@ mod tests {
             100.0,
             &[0, 1],
             &prisms,
+            &axes_of(&prisms),
             &mut spans,
         );
         assert_eq!(spans.len(), 2);
@@ -266,6 +390,76 @@ mod tests {
         assert_eq!(first_hit(&spans, &prisms, 3.0, 0.5, 100.0), Hit::Nothing);
         // Beyond range.
         assert_eq!(first_hit(&spans, &prisms, 1.0, 0.0, 5.0), Hit::Nothing);
+    }
+
+    #[test]
+    fn a_column_cast_at_once_hits_what_each_ray_hits() {
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5);
+        // Overlapping boxes of every size and height, turned every way, some around the
+        // origin; rays from 1.7 m, level camera rows of a 256-row image.
+        let prisms: Vec<Prism> = (0..400)
+            .map(|_| {
+                let z0 = if rng.random_bool(0.7) {
+                    0.0
+                } else {
+                    rng.random_range(0.0..4.0)
+                };
+                Prism::new(
+                    Pose2 {
+                        position: Vec2::new(
+                            rng.random_range(-80.0..80.0),
+                            rng.random_range(-80.0..80.0),
+                        ),
+                        yaw_rad: rng.random_range(-3.2..3.2),
+                    },
+                    rng.random_range(0.2..30.0),
+                    rng.random_range(0.2..12.0),
+                    (z0, z0 + rng.random_range(0.1..25.0)),
+                    10,
+                    [0, 0, 0],
+                )
+            })
+            .collect();
+        let all: Vec<u32> = (0..prisms.len() as u32).collect();
+        let axes = axes_of(&prisms);
+        let mut spans = Vec::new();
+        let mut column = ColumnHits::default();
+        let mut prism_hits = 0;
+        for c in 0..720 {
+            let dir = Vec2::from_heading(c as f64 * 0.5f64.to_radians());
+            let stretch = 1.0 + (c % 7) as f64 * 0.1;
+            column_spans(
+                Vec2::default(),
+                dir,
+                400.0,
+                &all,
+                &prisms,
+                &axes,
+                &mut spans,
+            );
+            let slopes: Vec<f64> = (0..256)
+                .map(|v| -(v as f64 + 0.5 - 128.0) / 358.5 / stretch)
+                .collect();
+            let ground_t: Vec<f64> = slopes
+                .iter()
+                .map(|&s| if s < 0.0 { -1.7 / s } else { f64::INFINITY })
+                .collect();
+            let hits = column.cast(&spans, &prisms, 1.7, &slopes, &ground_t, 1000.0 * stretch);
+            for (v, &slope) in slopes.iter().enumerate() {
+                assert_eq!(
+                    hits[v],
+                    first_hit(&spans, &prisms, 1.7, slope, 1000.0 * stretch),
+                    "column {c} ray {v}"
+                );
+            }
+            prism_hits += hits
+                .iter()
+                .filter(|h| matches!(h, Hit::Prism { .. }))
+                .count();
+        }
+        // Most rays meet a box, the rest the ground or the sky.
+        assert!(prism_hits > 720 * 256 / 2, "{prism_hits}");
     }
 
     #[test]

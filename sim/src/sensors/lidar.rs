@@ -200,6 +200,7 @@ fn scan_prisms(config: &LidarConfig, prisms: &[Prism], ego: Pose2, seed: u64) ->
                 config.range_m,
                 bins.candidates(azimuth_world),
                 prisms,
+                bins.axes(),
                 spans,
             );
             for (k, (&(slope, cos_e), slot)) in slopes.iter().zip(column.iter_mut()).enumerate() {

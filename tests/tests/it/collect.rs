@@ -170,7 +170,7 @@ fn a_short_catalogue_run_reads_back_with_the_python_mcap_readers() {
         );
         assert_eq!(
             episode["attachments"],
-            serde_json::json!(["grid4x4-b100-l2-w3.5-limits30-80-tls40-walk-park.net.xml"])
+            serde_json::json!(["grid4x4-b100-l2-w3.5-limits30-80-tls40-walk-kerb.net.xml"])
         );
         let meta = &episode["metadata"]["mvdata.episode"];
         assert_eq!(meta["vehicle"], entry["vehicle"]);
