@@ -11,6 +11,7 @@ use std::collections::BTreeSet;
 use quick_xml::Reader;
 use quick_xml::events::Event;
 
+use crate::speed_limits::attribute;
 use mvdata_sim::road_map::PARKING_CLASS;
 
 /// A netconvert connection file deleting every connection from or to a parking lane of the
@@ -33,12 +34,7 @@ pub fn deletions_xml(net_xml: &str) -> Result<(String, usize), quick_xml::Error>
             Event::Empty(e) => (e, false),
             _ => continue,
         };
-        let attr = |name: &[u8]| {
-            e.attributes()
-                .flatten()
-                .find(|a| a.key.as_ref() == name)
-                .map(|a| String::from_utf8_lossy(&a.value).into_owned())
-        };
+        let attr = |name: &[u8]| attribute(e, name);
         match e.name().as_ref() {
             b"edge" if opens => {
                 edge = attr(b"function").is_none().then(|| attr(b"id")).flatten();

@@ -36,12 +36,7 @@ pub fn outline(net_xml: &str) -> Result<NetOutline, quick_xml::Error> {
         match reader.read_event()? {
             Event::Eof => break,
             Event::Start(e) | Event::Empty(e) => {
-                let attr = |name: &[u8]| {
-                    e.attributes()
-                        .flatten()
-                        .find(|a| a.key.as_ref() == name)
-                        .map(|a| String::from_utf8_lossy(&a.value).into_owned())
-                };
+                let attr = |name: &[u8]| attribute(&e, name);
                 match e.name().as_ref() {
                     b"edge" if attr(b"function").is_none() => {
                         if let (Some(id), Some(from), Some(to)) =
@@ -65,6 +60,14 @@ pub fn outline(net_xml: &str) -> Result<NetOutline, quick_xml::Error> {
         }
     }
     Ok(out)
+}
+
+/// The value of an XML element's attribute, if it has it.
+pub(crate) fn attribute(e: &quick_xml::events::BytesStart<'_>, name: &[u8]) -> Option<String> {
+    e.attributes()
+        .flatten()
+        .find(|a| a.key.as_ref() == name)
+        .map(|a| String::from_utf8_lossy(&a.value).into_owned())
 }
 
 /// Union-find over edge indices.
