@@ -78,9 +78,18 @@ fn every_scenario_kind_occurs_across_a_seeded_run_and_is_recorded() {
     }
     assert_eq!(kinds, KINDS.iter().map(|k| k.to_string()).collect());
 
-    // Route 1 recorded: the same events at the same times, on their own topic.
-    let expected = kinds_and_times(&episodes.iter().find(|e| e["seed"] == 1).unwrap()["scenarios"]);
-    assert!(!expected.is_empty());
+    // The first route with a stepping-out pedestrian recorded: the same events at the same
+    // times, on their own topic, and that pedestrian in the scene.
+    let route = episodes
+        .iter()
+        .find(|e| {
+            kinds_and_times(&e["scenarios"])
+                .iter()
+                .any(|(k, _)| k == "pedestrian_stepping_out")
+        })
+        .expect("a route with a pedestrian stepping out");
+    let expected = kinds_and_times(&route["scenarios"]);
+    let seed = route["seed"].to_string();
     let out = dir.path().join("data");
     mvcollect(&[
         "--vehicle-set",
@@ -88,7 +97,7 @@ fn every_scenario_kind_occurs_across_a_seeded_run_and_is_recorded() {
         "--routes",
         "1",
         "--seed",
-        "1",
+        &seed,
         "--traffic",
         "150",
         "--scenario-rate",
@@ -114,8 +123,6 @@ fn every_scenario_kind_occurs_across_a_seeded_run_and_is_recorded() {
     let (_, episode) = report.as_object().unwrap().iter().next().unwrap();
     let recorded = kinds_and_times(&episode["scenario_events"]);
     assert_eq!(recorded, expected);
-    if recorded.iter().any(|(k, _)| k == "pedestrian_stepping_out") {
-        let ids = episode["pedestrian_ids"].as_array().unwrap();
-        assert!(ids.contains(&Value::from("scenario.ped.0")), "{ids:?}");
-    }
+    let ids = episode["pedestrian_ids"].as_array().unwrap();
+    assert!(ids.contains(&Value::from("scenario.ped.0")), "{ids:?}");
 }
