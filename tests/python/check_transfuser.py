@@ -126,7 +126,11 @@ def check_route(route_dir, episode_path, labels):
         expected = np.floor(np.clip(depth_m / 1000.0, 0, 1) * 255.0 + 0.5).astype(np.uint8)
         check(np.array_equal(depth, expected), f"frame {k}: depth = round(d / 1000 * 255)")
         cloud = fr["/lidar/points"]
-        pts = np.frombuffer(cloud.data, "<f4").reshape(-1, cloud.point_stride // 4)[:, :3].astype(np.float64)
+        offsets = {f.name: f.offset for f in cloud.fields}
+        xyz_dtype = np.dtype({"names": ["x", "y", "z"], "formats": ["<f4"] * 3,
+                              "offsets": [offsets[a] for a in "xyz"], "itemsize": cloud.point_stride})
+        packed = np.frombuffer(cloud.data, xyz_dtype)
+        pts = np.stack([packed["x"], packed["y"], packed["z"]], axis=1).astype(np.float64)
         las = laspy.read(route_dir / "lidar" / f"{k:04d}.laz")
         check(las.header.point_format.id == 0, "LAS point format 0")
         check(np.allclose(las.header.scales, [0.001] * 3), f"scales {las.header.scales}")

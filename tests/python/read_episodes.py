@@ -57,9 +57,12 @@ def read_episode(path):
                 semantic_classes.update(set(decoded.data))
                 out["image_size"] = [decoded.width, decoded.height]
             elif topic == "/lidar/points":
-                if decoded.point_stride != 16 or len(decoded.data) % 16 != 0:
+                fields = {f.name: (f.offset, f.type) for f in decoded.fields}
+                # x, y, z float32 (type 7), intensity uint8 (type 1), 13 bytes a point.
+                packed = {"x": (0, 7), "y": (4, 7), "z": (8, 7), "intensity": (12, 1)}
+                if decoded.point_stride != 13 or fields != packed or len(decoded.data) % 13 != 0:
                     problems.append("bad point cloud")
-                out.setdefault("points_first_frame", len(decoded.data) // 16)
+                out.setdefault("points_first_frame", len(decoded.data) // 13)
             elif topic == "/lidar/bev":
                 if decoded.column_count != 256 or len(decoded.data) != 256 * 256 * 2:
                     problems.append("bad bev grid")
@@ -102,6 +105,17 @@ def read_episode(path):
     return out
 
 
+def cloud_xyz(cloud):
+    """The points of a foxglove.PointCloud as float64 [N, 3], read through its fields."""
+    types = {7: "<f4", 1: "u1"}  # PackedElementField NumericType: FLOAT32, UINT8
+    dtype = numpy.dtype({"names": [f.name for f in cloud.fields],
+                         "offsets": [f.offset for f in cloud.fields],
+                         "formats": [types[f.type] for f in cloud.fields],
+                         "itemsize": cloud.point_stride})
+    points = numpy.frombuffer(cloud.data, dtype)
+    return numpy.stack([points["x"], points["y"], points["z"]], axis=1).astype(numpy.float64)
+
+
 def points_on_cubes(reader, ego_poses, cubes_by_time):
     """LiDAR points (ego frame: box centre, z up from the ground) inside any of the cubes
     (world frame) recorded at the same time."""
@@ -113,7 +127,7 @@ def points_on_cubes(reader, ego_poses, cubes_by_time):
             continue
         ex, ey, yaw = pose
         c, s = math.cos(yaw), math.sin(yaw)
-        xyz = numpy.frombuffer(decoded.data, dtype="<f4").reshape(-1, 4)[:, :3].astype(numpy.float64)
+        xyz = cloud_xyz(decoded)
         wx = ex + c * xyz[:, 0] - s * xyz[:, 1]
         wy = ey + s * xyz[:, 0] + c * xyz[:, 1]
         hit = numpy.zeros(len(xyz), dtype=bool)

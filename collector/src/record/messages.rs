@@ -191,15 +191,27 @@ fn field(
     }
 }
 
-/// Points in the ego frame: x, y, z, intensity as little-endian f32 (16 bytes a point).
+/// Bytes a point takes in `/lidar/points`: x, y, z as little-endian f32, then the intensity as
+/// a u8 (0-255 for 0-1).
+pub const POINT_STRIDE: usize = 13;
+
+/// A point's intensity (0-1) as its byte: 255 for 1, to the nearest step of 1/255 (CARLA's
+/// exp(-0.004 / m x distance) is 0.67 at the LiDAR's 100 m range, so the byte keeps steps of
+/// 0.6 m of range or finer).
+pub fn intensity_byte(intensity: f32) -> u8 {
+    (intensity.clamp(0.0, 1.0) * 255.0).round() as u8
+}
+
+/// Points in the ego frame, packed `POINT_STRIDE` bytes a point (the points are most of an
+/// episode's bytes: 13 instead of four f32's 16).
 pub fn point_cloud(time_ns: u64, points: &[LidarPoint]) -> fg::PointCloud {
     use fg::packed_element_field::NumericType;
-    let mut data = vec![0u8; points.len() * 16];
-    for (bytes, p) in data.chunks_exact_mut(16).zip(points) {
+    let mut data = vec![0u8; points.len() * POINT_STRIDE];
+    for (bytes, p) in data.chunks_exact_mut(POINT_STRIDE).zip(points) {
         bytes[0..4].copy_from_slice(&p.x.to_le_bytes());
         bytes[4..8].copy_from_slice(&p.y.to_le_bytes());
         bytes[8..12].copy_from_slice(&p.z.to_le_bytes());
-        bytes[12..16].copy_from_slice(&p.intensity.to_le_bytes());
+        bytes[12] = intensity_byte(p.intensity);
     }
     fg::PointCloud {
         timestamp: Some(timestamp(time_ns)),
@@ -208,12 +220,12 @@ pub fn point_cloud(time_ns: u64, points: &[LidarPoint]) -> fg::PointCloud {
             position: Some(v3(0.0, 0.0, 0.0)),
             orientation: Some(yaw_quaternion(0.0)),
         }),
-        point_stride: 16,
+        point_stride: POINT_STRIDE as u32,
         fields: vec![
             field("x", 0, NumericType::Float32),
             field("y", 4, NumericType::Float32),
             field("z", 8, NumericType::Float32),
-            field("intensity", 12, NumericType::Float32),
+            field("intensity", 12, NumericType::Uint8),
         ],
         data: Bytes::from(data),
     }
@@ -529,4 +541,50 @@ pub fn vehicle_physics(
         gear_slots: layout.gears as u32,
         profile_toml: mvdata_schemas::catalogue::to_toml(std::slice::from_ref(profile)),
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_point_cloud_packs_13_bytes_a_point_found_through_its_fields() {
+        let points = [
+            LidarPoint {
+                x: 1.5,
+                y: -2.25,
+                z: 0.125,
+                intensity: 1.0,
+            },
+            LidarPoint {
+                x: -80.0,
+                y: 3.0e-3,
+                z: -1.75,
+                // CARLA's intensity at 100 m: exp(-0.4).
+                intensity: 0.670_32,
+            },
+        ];
+        let cloud = point_cloud(7, &points);
+        assert_eq!(cloud.point_stride, 13);
+        assert_eq!(cloud.data.len(), 26);
+        let offset = |name: &str| {
+            let f = cloud.fields.iter().find(|f| f.name == name).unwrap();
+            (f.offset as usize, f.r#type)
+        };
+        use fg::packed_element_field::NumericType;
+        for (p, bytes) in points.iter().zip(cloud.data.chunks_exact(13)) {
+            let read = |name: &str| {
+                let (at, t) = offset(name);
+                assert_eq!(t, NumericType::Float32 as i32, "{name}");
+                f32::from_le_bytes(bytes[at..at + 4].try_into().unwrap())
+            };
+            assert_eq!([read("x"), read("y"), read("z")], [p.x, p.y, p.z]);
+            let (at, t) = offset("intensity");
+            assert_eq!(t, NumericType::Uint8 as i32);
+            assert!((bytes[at] as f32 / 255.0 - p.intensity).abs() <= 0.5 / 255.0);
+        }
+        assert_eq!(cloud.data[12], 255);
+        assert_eq!(cloud.data[25], 171);
+        assert_eq!((intensity_byte(-0.1), intensity_byte(1.2)), (0, 255));
+    }
 }

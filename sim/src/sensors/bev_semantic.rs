@@ -63,15 +63,16 @@ pub fn render(
 ) -> Vec<u8> {
     let forward = Vec2::from_heading(pose.yaw_rad);
     let left = Vec2::new(-forward.y, forward.x);
-    let centre_of = |row: usize, col: usize| {
-        let x = BEV_HALF_EXTENT_M - (row as f64 + 0.5) / BEV_CELLS_PER_M;
-        let y = BEV_HALF_EXTENT_M - (col as f64 + 0.5) / BEV_CELLS_PER_M;
-        pose.position + forward * x + left * y
-    };
+    // A cell's centre is the row's point ahead plus the column's offset to the left; the class
+    // of each ground surface by its code.
+    let cell_m = |i: usize| BEV_HALF_EXTENT_M - (i as f64 + 0.5) / BEV_CELLS_PER_M;
+    let lefts: Vec<Vec2> = (0..BEV_CELLS).map(|col| left * cell_m(col)).collect();
+    let classes = Surface::ALL.map(surface_class);
     let mut grid = vec![bev_class::UNLABELED; BEV_CELLS * BEV_CELLS];
-    for row in 0..BEV_CELLS {
-        for col in 0..BEV_CELLS {
-            grid[row * BEV_CELLS + col] = surface_class(world.ground.surface(centre_of(row, col)));
+    for (row, cells) in grid.chunks_exact_mut(BEV_CELLS).enumerate() {
+        let ahead = pose.position + forward * cell_m(row);
+        for (cell, &l) in cells.iter_mut().zip(&lefts) {
+            *cell = classes[world.ground.surface_code(ahead + l) as usize];
         }
     }
     for line in stop_lines {

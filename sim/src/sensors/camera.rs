@@ -181,6 +181,8 @@ pub fn render_shifted(
     let bins = AzimuthBins::new(origin, prisms, DRAW_DISTANCE_M, 2048);
     let look = &world.look;
     let lighting = look.lighting();
+    // The colour and class of each ground surface, by its code.
+    let ground_px = Surface::ALL.map(|s| (surface_color(look, s), s.class()));
     // Per row: its rays' rise per unit of depth, where a ray of unit rise meets the ground
     // (infinite above the horizon) and the sky's colour.
     let rows: Vec<(f64, f64, [u8; 3])> = (0..h)
@@ -254,8 +256,9 @@ pub fn render_shifted(
                                 )
                             }
                             Hit::Ground { t } => {
-                                let s = world.ground.surface(origin + dir * t);
-                                (surface_color(look, s), (t * per_stretch) as f32, s.class())
+                                let (color, c) =
+                                    ground_px[world.ground.surface_code(origin + dir * t) as usize];
+                                (color, (t * per_stretch) as f32, c)
                             }
                             Hit::Nothing => (row.2, SKY_DEPTH_M, class::SKY),
                         };

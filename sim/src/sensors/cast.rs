@@ -255,7 +255,7 @@ impl ColumnHits {
     /// `ground_t` where each meets the ground (`-z_origin / slope` for a falling ray, worked
     /// out by the caller; infinite for the others): the same as `first_hit` for each, found span
     /// by span. Each span is tested only against the rays that can meet its prism (found by
-    /// binary search), so a ray no longer walks every span in front of the ground it meets.
+    /// `SlopeSearch`), so a ray no longer walks every span in front of the ground it meets.
     pub fn cast(
         &mut self,
         spans: &[Span],
@@ -277,6 +277,7 @@ impl ColumnHits {
         self.best_t.clear();
         self.best_t
             .extend(self.hits.iter().map(|hit| hit.t().unwrap_or(max_t)));
+        let search = SlopeSearch::new(slopes);
         for span in spans {
             let p = &prisms[span.prism as usize];
             // The slopes that can meet the prism between entering and leaving it (a superset:
@@ -285,8 +286,8 @@ impl ColumnHits {
                 let (low, high) = (p.z0_m - z_origin, p.z1_m - z_origin);
                 let lo = (low / span.t_in).min(low / span.t_out);
                 let hi = (high / span.t_in).max(high / span.t_out);
-                let first = slopes.partition_point(|&s| s > hi).saturating_sub(1);
-                let last = (slopes.partition_point(|&s| s >= lo) + 1).min(slopes.len());
+                let first = search.count_above(slopes, hi, false).saturating_sub(1);
+                let last = (search.count_above(slopes, lo, true) + 1).min(slopes.len());
                 first..last
             } else {
                 0..slopes.len()
@@ -309,6 +310,53 @@ impl ColumnHits {
             }
         }
         &self.hits
+    }
+}
+
+/// Where a value falls among decreasing slopes: guessed as if they were evenly spaced (a level
+/// camera's rows are, nearly), then walked to the exact place, so any decreasing slopes give the
+/// binary search's answer.
+struct SlopeSearch {
+    /// Rays per unit of slope (zero with fewer than two rays or no spread).
+    per_slope: f64,
+}
+
+impl SlopeSearch {
+    fn new(slopes: &[f64]) -> SlopeSearch {
+        let spread = match slopes {
+            [first, .., last] => first - last,
+            _ => 0.0,
+        };
+        SlopeSearch {
+            per_slope: if spread > 0.0 {
+                (slopes.len() - 1) as f64 / spread
+            } else {
+                0.0
+            },
+        }
+    }
+
+    /// The number of slopes above `x` (at or above it when `or_equal`): the index of the first
+    /// one below it, as `partition_point` gives.
+    #[inline]
+    fn count_above(&self, slopes: &[f64], x: f64, or_equal: bool) -> usize {
+        let above = |s: f64| s > x || (or_equal && s == x);
+        let Some(&first) = slopes.first() else {
+            return 0;
+        };
+        let guess = ((first - x) * self.per_slope).ceil();
+        let mut i = if guess > 0.0 {
+            (guess as usize).min(slopes.len())
+        } else {
+            0
+        };
+        while i > 0 && !above(slopes[i - 1]) {
+            i -= 1;
+        }
+        while i < slopes.len() && above(slopes[i]) {
+            i += 1;
+        }
+        i
     }
 }
 
@@ -460,6 +508,35 @@ mod tests {
         }
         // Most rays meet a box, the rest the ground or the sky.
         assert!(prism_hits > 720 * 256 / 2, "{prism_hits}");
+    }
+
+    #[test]
+    fn the_slope_search_finds_the_binary_searchs_place_for_any_decreasing_slopes() {
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(9);
+        let even: Vec<f64> = (0..256)
+            .map(|v| -(v as f64 + 0.5 - 128.0) / 358.5)
+            .collect();
+        let mut uneven: Vec<f64> = (0..64).map(|_| rng.random_range(-0.5..0.3)).collect();
+        uneven.sort_by(|a, b| b.total_cmp(a));
+        uneven[10] = uneven[11];
+        for slopes in [even, uneven, vec![0.1], vec![], vec![0.2, 0.2, 0.2]] {
+            let search = SlopeSearch::new(&slopes);
+            let mut probes: Vec<f64> = (0..500).map(|_| rng.random_range(-1.0..1.0)).collect();
+            probes.extend(slopes.iter().copied());
+            for x in probes {
+                assert_eq!(
+                    search.count_above(&slopes, x, false),
+                    slopes.partition_point(|&s| s > x),
+                    "{x} in {slopes:?}"
+                );
+                assert_eq!(
+                    search.count_above(&slopes, x, true),
+                    slopes.partition_point(|&s| s >= x),
+                    "{x} in {slopes:?}"
+                );
+            }
+        }
     }
 
     #[test]

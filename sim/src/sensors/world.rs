@@ -57,6 +57,20 @@ pub enum Surface {
 }
 
 impl Surface {
+    /// Every surface, in code order (`ALL[s as usize] == s`).
+    pub const ALL: [Surface; 10] = [
+        Surface::Ground,
+        Surface::Road,
+        Surface::Sidewalk,
+        Surface::LineWhite,
+        Surface::LineYellow,
+        Surface::LineWhiteDashed,
+        Surface::LineYellowDashed,
+        Surface::BikeLane,
+        Surface::Rail,
+        Surface::Crosswalk,
+    ];
+
     fn from_code(c: u8) -> Surface {
         match c {
             1 => Surface::Road,
@@ -135,15 +149,20 @@ impl GroundMap {
     /// The surface at a point (ground outside the map).
     #[inline]
     pub fn surface(&self, p: Vec2) -> Surface {
+        Surface::from_code(self.surface_code(p))
+    }
+
+    /// The code of the surface at a point (`Surface as u8`; an index into `Surface::ALL` and
+    /// the tables the sensors build from it).
+    #[inline]
+    pub fn surface_code(&self, p: Vec2) -> u8 {
         let Some((cx, cy)) = self.cell(p) else {
-            return Surface::Ground;
+            return Surface::Ground as u8;
         };
         let tile = (cy / TILE_CELLS) * self.tiles_x + cx / TILE_CELLS;
         match &self.tiles[tile] {
-            Some(cells) => {
-                Surface::from_code(cells[(cy % TILE_CELLS) * TILE_CELLS + cx % TILE_CELLS])
-            }
-            None => Surface::Ground,
+            Some(cells) => cells[(cy % TILE_CELLS) * TILE_CELLS + cx % TILE_CELLS],
+            None => Surface::Ground as u8,
         }
     }
 
@@ -677,4 +696,21 @@ fn signal_posts(map: &RoadMap) -> Vec<SignalPost> {
         });
     }
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_surface_is_at_its_code_and_reads_back_from_it() {
+        for (code, s) in Surface::ALL.into_iter().enumerate() {
+            assert_eq!(s as usize, code);
+            assert_eq!(Surface::from_code(code as u8), s);
+        }
+        assert_eq!(
+            Surface::from_code(Surface::ALL.len() as u8),
+            Surface::Ground
+        );
+    }
 }
