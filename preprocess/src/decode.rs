@@ -353,6 +353,75 @@ pub fn read_vehicle(path: &Path) -> Result<EpisodeVehicle, PhysicsError> {
 mod tests {
     use super::*;
 
+    /// A cloud of `points` laid out as `fields` (name, offset, f32 or u8) in `stride` bytes.
+    fn cloud(points: &[[f32; 4]], fields: &[(&str, u32, bool)], stride: usize) -> fg::PointCloud {
+        use fg::packed_element_field::NumericType;
+        let mut data = vec![0u8; points.len() * stride];
+        for (bytes, p) in data.chunks_exact_mut(stride).zip(points) {
+            for (i, &(_, offset, is_f32)) in fields.iter().enumerate() {
+                let at = offset as usize;
+                if is_f32 {
+                    bytes[at..at + 4].copy_from_slice(&p[i].to_le_bytes());
+                } else {
+                    bytes[at] = (p[i] * 255.0).round() as u8;
+                }
+            }
+        }
+        fg::PointCloud {
+            point_stride: stride as u32,
+            fields: fields
+                .iter()
+                .map(|&(name, offset, is_f32)| fg::PackedElementField {
+                    name: name.into(),
+                    offset,
+                    r#type: if is_f32 {
+                        NumericType::Float32
+                    } else {
+                        NumericType::Uint8
+                    } as i32,
+                })
+                .collect(),
+            data: data.into(),
+            ..Default::default()
+        }
+    }
+
+    #[test]
+    fn points_read_through_the_fields_in_the_packed_and_the_older_layout() {
+        let points = [[1.5, -2.25, 0.125, 1.0], [-80.0, 3.0e-3, -1.75, 0.67]];
+        let xyz: Vec<[f32; 3]> = points.iter().map(|p| [p[0], p[1], p[2]]).collect();
+        let packed = [
+            ("x", 0, true),
+            ("y", 4, true),
+            ("z", 8, true),
+            ("intensity", 12, false),
+        ];
+        assert_eq!(cloud_xyz(&cloud(&points, &packed, 13)).unwrap(), xyz);
+        let older = [
+            ("x", 0, true),
+            ("y", 4, true),
+            ("z", 8, true),
+            ("intensity", 12, true),
+        ];
+        assert_eq!(cloud_xyz(&cloud(&points, &older, 16)).unwrap(), xyz);
+        // Fields in another order are found by name.
+        let shuffled = [
+            ("intensity", 0, false),
+            ("z", 1, true),
+            ("x", 5, true),
+            ("y", 9, true),
+        ];
+        let reordered: Vec<[f32; 4]> = points.iter().map(|p| [p[3], p[2], p[0], p[1]]).collect();
+        assert_eq!(cloud_xyz(&cloud(&reordered, &shuffled, 13)).unwrap(), xyz);
+        assert_eq!(
+            cloud_xyz(&cloud(&points, &packed[1..], 13)),
+            Err(CloudError::NoField("x"))
+        );
+        let mut short = cloud(&points, &packed, 13);
+        short.point_stride = 11;
+        assert_eq!(cloud_xyz(&short), Err(CloudError::Stride(11)));
+    }
+
     #[test]
     fn every_topic_decodes_to_its_own_variant_and_bad_bytes_name_the_topic() {
         let state = mv::EgoState {
