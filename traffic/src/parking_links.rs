@@ -15,8 +15,8 @@ use crate::speed_limits::attribute;
 use mvdata_sim::road_map::PARKING_CLASS;
 
 /// A netconvert connection file deleting every connection from or to a parking lane of the
-/// net `net_xml`, and how many it deletes.
-pub fn deletions_xml(net_xml: &str) -> Result<(String, usize), quick_xml::Error> {
+/// net `net_xml`.
+pub fn deletions_xml(net_xml: &str) -> Result<String, quick_xml::Error> {
     let mut reader = Reader::from_str(net_xml);
     // (edge, lane index) of the parking lanes of the net's non-internal edges.
     let mut parking: BTreeSet<(String, String)> = BTreeSet::new();
@@ -61,7 +61,6 @@ pub fn deletions_xml(net_xml: &str) -> Result<(String, usize), quick_xml::Error>
         }
     }
     let mut xml = String::from("<connections>\n");
-    let mut deleted = 0;
     for [from, to, from_lane, to_lane] in &connections {
         if parking.contains(&(from.clone(), from_lane.clone()))
             || parking.contains(&(to.clone(), to_lane.clone()))
@@ -69,11 +68,10 @@ pub fn deletions_xml(net_xml: &str) -> Result<(String, usize), quick_xml::Error>
             xml.push_str(&format!(
                 "    <delete from=\"{from}\" to=\"{to}\" fromLane=\"{from_lane}\" toLane=\"{to_lane}\"/>\n"
             ));
-            deleted += 1;
         }
     }
     xml.push_str("</connections>\n");
-    Ok((xml, deleted))
+    Ok(xml)
 }
 
 #[cfg(test)]
@@ -100,10 +98,8 @@ mod tests {
     <connection from="a" to="b" fromLane="2" toLane="1"/>
     <connection from=":J_0" to="b" fromLane="0" toLane="1"/>
 </net>"#;
-        let (xml, deleted) = deletions_xml(net).unwrap();
-        assert_eq!(deleted, 3);
         assert_eq!(
-            xml,
+            deletions_xml(net).unwrap(),
             "<connections>\n    <delete from=\"a\" to=\"b\" fromLane=\"1\" toLane=\"1\"/>\n    <delete from=\"a\" to=\"b\" fromLane=\"1\" toLane=\"2\"/>\n    <delete from=\"a\" to=\"b\" fromLane=\"2\" toLane=\"1\"/>\n</connections>\n"
         );
     }

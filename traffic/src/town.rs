@@ -273,26 +273,22 @@ fn with_speed_limits(
     temporary: crate::town_cache::Temporary<'_>,
 ) -> Result<String> {
     let text = std::fs::read_to_string(raw).map_err(io("reading", raw))?;
-    let outline = speed_limits::outline(&text).map_err(|e| TrafficError::NetInvalid {
+    let invalid = |e: quick_xml::Error| TrafficError::NetInvalid {
         path: raw.to_owned(),
         reason: e.to_string(),
-    })?;
+    };
+    // A temporary file holding `contents`, for netconvert to read.
+    let written = |contents: &str| -> Result<tempfile::NamedTempFile> {
+        let mut file = temporary()?;
+        file.write_all(contents.as_bytes())
+            .and_then(|()| file.flush())
+            .map_err(io("writing", file.path()))?;
+        Ok(file)
+    };
+    let outline = speed_limits::outline(&text).map_err(invalid)?;
     let limits = speed_limits::street_limits_mps(&outline, speed_limits::seed_of(&spec.name()));
-    let mut patch = temporary()?;
-    patch
-        .write_all(speed_limits::edge_patch_xml(&limits).as_bytes())
-        .map_err(io("writing", patch.path()))?;
-    patch.flush().map_err(io("writing", patch.path()))?;
-    let (deletions_xml, _) =
-        parking_links::deletions_xml(&text).map_err(|e| TrafficError::NetInvalid {
-            path: raw.to_owned(),
-            reason: e.to_string(),
-        })?;
-    let mut deletions = temporary()?;
-    deletions
-        .write_all(deletions_xml.as_bytes())
-        .map_err(io("writing", deletions.path()))?;
-    deletions.flush().map_err(io("writing", deletions.path()))?;
+    let patch = written(&speed_limits::edge_patch_xml(&limits))?;
+    let deletions = written(&parking_links::deletions_xml(&text).map_err(invalid)?)?;
     let limited = temporary()?;
     let mut netconvert = sumo_tool(home, "netconvert");
     netconvert
