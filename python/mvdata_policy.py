@@ -7,7 +7,8 @@ msgpack and numpy.
         # obs: the fields of a shard sample without its labels, plus `step` and `route`
         return {"waypoints": my_model(obs)}      # float [N >= 4, 2], ego frame, 0.25 s apart
 
-    serve(act, name="my-model")
+    serve(act, name="my-model")                      # every field, every sensor drawn
+    serve(act, name="planner", reads=PRIVILEGED_FIELDS)  # no sensor drawn: fast closed loop
 
 The protocol: MessagePack maps, each preceded by its length (4 bytes, little-endian), on stdin
 (from mvdata) and stdout (to mvdata). `serve` answers mvdata's hello, calls `on_episode` /
@@ -16,9 +17,15 @@ policy prints after importing this module goes to stderr: stdout carries only th
 
 An observation holds rgb_jpeg (bytes), lidar_bev uint8 [2, 256, 256], target_point float32 [2],
 command int, speed float (m/s), physics / physics_raw float32 [D], physics_mask uint8 [D],
-vehicle, episode, time_s, step (20 Hz) and route float32 [K <= 20, 2] (dense route points 1 m
-apart, ego frame). An action is a dict with `waypoints` (and optionally `target_speed_mps`), or
-with `control` = {throttle, steer, brake} (steer positive left).
+vehicle, episode, time_s, step (20 Hz), route float32 [K <= 64, 2] (dense route points 1 m
+apart, ego frame), and the privileged fields: light_state int (0 no signal within 100 m, 1
+green, 2 yellow, 3 red), light_distance_m float (front bumper to its stop line; 100 when none),
+actors float32 [32, 8] (x_m, y_m, yaw_rad, speed_mps, length_m, width_m, kind: 1 vehicle, 2
+parked, 3 pedestrian, braking) with actors_mask uint8 [32], and speed_limit_mps float.
+`reads` names the fields the policy uses: mvdata then draws only the sensors they need (none
+without rgb_jpeg and lidar_bev) and leaves the sensor fields it does not draw out.
+An action is a dict with `waypoints` (and optionally `target_speed_mps`), or with `control` =
+{throttle, steer, brake} (steer positive left).
 """
 import struct
 import sys
@@ -28,6 +35,9 @@ import numpy as np
 
 PROTOCOL = "mvdata-policy"
 PROTOCOL_VERSION = 1
+# The fields a planner without sensors reads (PlanT's inputs, docs/evaluation.md).
+PRIVILEGED_FIELDS = ("route", "speed", "speed_limit_mps", "light_state", "light_distance_m", "actors",
+                     "actors_mask", "target_point", "command", "physics", "physics_mask")
 
 # The protocol owns stdout: from the moment this module is imported, whatever the policy prints
 # (print(), a library's progress output) goes to stderr, and `serve` writes to the real stdout.
@@ -84,8 +94,9 @@ def encode_action(action):
     return out
 
 
-def serve(act, name="policy", on_episode=None, on_episode_end=None, stdin=None, stdout=None):
-    """Answers mvdata until it says bye or closes the pipe. `act(obs) -> action`."""
+def serve(act, name="policy", on_episode=None, on_episode_end=None, stdin=None, stdout=None, reads=None):
+    """Answers mvdata until it says bye or closes the pipe. `act(obs) -> action`. `reads`: the
+    observation fields the policy uses (None: every field, every sensor drawn)."""
     stdin = stdin or sys.stdin.buffer
     stdout = stdout or _PROTOCOL_OUT
     hello = read_message(stdin)
@@ -95,7 +106,10 @@ def serve(act, name="policy", on_episode=None, on_episode_end=None, stdin=None, 
         raise RuntimeError(f"expected mvdata's hello, got {hello!r:.200}")
     if hello.get("protocol_version") != PROTOCOL_VERSION:
         raise RuntimeError(f"mvdata speaks protocol version {hello.get('protocol_version')}, this helper {PROTOCOL_VERSION}")
-    write_message(stdout, {"type": "hello", "protocol_version": PROTOCOL_VERSION, "name": name})
+    reply = {"type": "hello", "protocol_version": PROTOCOL_VERSION, "name": name}
+    if reads is not None:
+        reply["reads"] = list(reads)
+    write_message(stdout, reply)
     while True:
         message = read_message(stdin)
         if message is None or message["type"] == "bye":

@@ -93,8 +93,8 @@ fn observation(layout: PhysicsLayout) -> ObservationMessage {
     let d = layout.len() as u32;
     ObservationMessage {
         kind: "observation".into(),
-        rgb_jpeg: jpeg,
-        lidar_bev: Array::u8(&[2, 256, 256], bev),
+        rgb_jpeg: Some(jpeg),
+        lidar_bev: Some(Array::u8(&[2, 256, 256], bev)),
         target_point: Array::f32(&[2], [20.0, 1.5]),
         command: 4,
         speed: 5.0,
@@ -105,6 +105,11 @@ fn observation(layout: PhysicsLayout) -> ObservationMessage {
         episode: "bench".into(),
         time_s: 12.5,
         step: 250,
-        route: Array::f32(&[20, 2], (0..40).map(|i| i as f32 * 0.5)),
+        route: Array::f32(&[64, 2], (0..128).map(|i| i as f32 * 0.5)),
+        light_state: 1,
+        light_distance_m: 40.0,
+        actors: Array::f32(&[32, 8], (0..256).map(|i| (i % 17) as f32)),
+        actors_mask: Array::u8(&[32], vec![1; 32]),
+        speed_limit_mps: 13.9,
     }
 }

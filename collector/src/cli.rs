@@ -375,6 +375,10 @@ pub struct VehiclesArgs {
     /// Validate a vehicle TOML file and report every error; exits 1 when it has any.
     #[arg(long, value_name = "FILE")]
     pub check: Option<PathBuf>,
+    /// List, per vehicle, the physics dimensions outside the range this set spans (what a model
+    /// trained on it would extrapolate to); with --json, as each vehicle's `outside`.
+    #[arg(long, value_name = "SET", conflicts_with = "check")]
+    pub within: Option<VehicleSet>,
     #[command(flatten)]
     pub layout: LayoutArgs,
 }

@@ -16,8 +16,8 @@ use mvdata_sim::{Pose2, VehicleClass};
 use mvdata_traffic::scenarios::ScenarioSettings;
 use mvdata_traffic::{SceneConfig, TrafficScene};
 
+use mvdata_sim::driver::{Driver, Observation, Plan};
 use mvdata_sim::dynamics::{Control, Vehicle, VehicleState};
-use mvdata_sim::expert::{Driver, Observation, Plan};
 use mvdata_sim::infractions::{EpisodeEnd, EpisodeLimits, Infraction, InfractionMonitor, Scores};
 use mvdata_sim::route_tracker::{RouteProgress, RouteTracker};
 
@@ -103,7 +103,7 @@ pub enum EpisodeError {
     #[error("the driver failed at {time_s:.2} s: {source}")]
     Driver {
         time_s: f64,
-        source: mvdata_sim::expert::DriveError,
+        source: mvdata_sim::driver::DriveError,
     },
 }
 

@@ -7,7 +7,9 @@ use anyhow::{Context, Result};
 use serde::Serialize;
 
 use mvdata_schemas::catalogue::check_profiles;
+use mvdata_schemas::coverage::{Outside, Span};
 use mvdata_schemas::{PhysicsLayout, VehicleProfile, VehicleSet};
+use mvdata_sim::probe::{Oracle, Probe, probe};
 
 /// The JSON document of `mvcollect vehicles --json`.
 #[derive(Debug, Serialize)]
@@ -28,13 +30,22 @@ pub struct VehicleEntry<'a> {
     pub profile: &'a VehicleProfile,
     pub physics_vector: Vec<f64>,
     pub physics_mask: Vec<u8>,
+    /// What the profile predicts of the expert's driving (`mvdata_sim::probe`).
+    pub oracle: Oracle,
+    /// The expert's launch and braking onset on the canonical road.
+    pub probe: Probe,
+    /// With `--within SET`: the dimensions outside that set's range.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub outside: Option<Vec<Outside>>,
 }
 
-/// Builds the listing of a set (fails if a profile does not fit the layout).
+/// Builds the listing of a set (fails if a profile does not fit the layout); with `within`,
+/// each vehicle's dimensions outside that span.
 pub fn listing<'a>(
     set: &VehicleSet,
     profiles: &'a [VehicleProfile],
     layout: PhysicsLayout,
+    within: Option<&Span>,
 ) -> Result<VehicleListing<'a>> {
     let vehicles = profiles
         .iter()
@@ -47,6 +58,9 @@ pub fn listing<'a>(
                 profile: p,
                 physics_vector: v.values,
                 physics_mask: v.mask,
+                oracle: Oracle::of(p),
+                probe: probe(p),
+                outside: within.map(|span| span.outside(p, layout)).transpose()?,
             })
         })
         .collect::<Result<Vec<_>, mvdata_schemas::ProfileError>>()?;
@@ -79,6 +93,51 @@ pub fn write_table(out: &mut impl Write, profiles: &[VehicleProfile]) -> std::io
             p.gears.len()
         )?;
     }
+    Ok(())
+}
+
+/// The `--within` report: per vehicle, the dimensions outside the span, with the span's range.
+pub fn write_outside(
+    out: &mut impl Write,
+    profiles: &[VehicleProfile],
+    within: &str,
+    span: &Span,
+    layout: PhysicsLayout,
+) -> Result<()> {
+    let mut inside = 0;
+    for p in profiles {
+        let outside = span.outside(p, layout)?;
+        if outside.is_empty() {
+            inside += 1;
+            continue;
+        }
+        writeln!(
+            out,
+            "{}: {} dimension(s) outside {within}",
+            p.id,
+            outside.len()
+        )?;
+        for o in &outside {
+            match o.range {
+                Some((lo, hi)) => writeln!(
+                    out,
+                    "  {:<28} {:>10.3}  ({within}: {lo:.3} to {hi:.3})",
+                    o.dimension, o.value
+                )?,
+                None => writeln!(
+                    out,
+                    "  {:<28} {:>10.3}  (no vehicle of {within} has it)",
+                    o.dimension, o.value
+                )?,
+            }
+        }
+    }
+    writeln!(
+        out,
+        "{inside} of {} vehicle(s) within {within} in every one of the {} dimensions",
+        profiles.len(),
+        layout.len()
+    )?;
     Ok(())
 }
 

@@ -7,6 +7,7 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 use mvdata_schemas::bev::{BEV_CELLS, BEV_CHANNELS};
+use mvdata_schemas::privileged::PrivilegedFields;
 use mvdata_schemas::proto::mv;
 use mvdata_schemas::topics::Topic;
 
@@ -60,6 +61,8 @@ pub struct Frame {
     pub command: u32,
     pub speed_mps: f32,
     pub control: [f32; 3],
+    /// The step's `/privileged` fields (episodes recorded before the topic have none).
+    pub privileged: Option<PrivilegedFields>,
 }
 
 /// What to keep of the large optional images.
@@ -105,6 +108,7 @@ struct Step {
     target: Option<([f32; 2], u32)>,
     control: Option<[f32; 3]>,
     speed_mps: Option<f32>,
+    privileged: Option<mv::PrivilegedObservation>,
 }
 
 /// Receives each sensor frame with every pose read so far.
@@ -212,6 +216,7 @@ pub fn stream_episode<S: Source + ?Sized>(
                 let tp = r.target_point_ego_m.unwrap_or_default();
                 steps.entry(t).or_default().target = Some(([tp.x as f32, tp.y as f32], r.command));
             }
+            Message::Privileged(p) => steps.entry(t).or_default().privileged = Some(p),
             Message::CameraRgb(m) => pending.entry(t).or_default().rgb = Some(m.data.to_vec()),
             Message::LidarBev(m) => {
                 if m.data.len() != BEV_CHANNELS * BEV_CELLS * BEV_CELLS
@@ -244,6 +249,7 @@ pub fn stream_episode<S: Source + ?Sized>(
         Topic::EgoState,
         Topic::EgoControl,
         Topic::RouteTarget,
+        Topic::Privileged,
         Topic::CameraRgb,
         Topic::LidarBev,
     ];
@@ -334,6 +340,7 @@ fn complete_frame(
         command,
         speed_mps: require_at(step.speed_mps, Topic::EgoState, t)?,
         control: require_at(step.control, Topic::EgoControl, t)?,
+        privileged: step.privileged.as_ref().map(PrivilegedFields::of),
     })
 }
 

@@ -155,7 +155,14 @@ fn episode_samples(
                     data,
                 }),
                 semantic: frame.semantic.map(|data| Array::u8(&[h, w], data)),
-            };
+                light_state: None,
+                light_distance_m: None,
+                actors: None,
+                actors_mask: None,
+                route: None,
+                speed_limit_mps: None,
+            }
+            .with_privileged(frame.privileged);
             frames.push(compress(&sample));
             kinds.push((wps.last().copied().unwrap_or([0.0, 0.0]), frame.speed_mps));
             Ok(())

@@ -4,6 +4,7 @@
 use serde::{Deserialize, Serialize};
 
 pub use mvdata_schemas::Array;
+use mvdata_schemas::privileged::PrivilegedFields;
 
 /// What a trainer gets per sample (docs/shards.md).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -34,6 +35,24 @@ pub struct Sample {
     /// Index of the 4 Hz sensor frame in the episode.
     pub frame: u32,
     pub time_s: f64,
+    /// The privileged fields (docs/shards.md), in episodes recorded with `/privileged`: the
+    /// next signal's state (0 none within 100 m, 1 green, 2 yellow, 3 red) ...
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub light_state: Option<u32>,
+    /// ... and the distance from the front bumper to its stop line (100 when none), m;
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub light_distance_m: Option<f32>,
+    /// float32 [32, 8] road users and their uint8 [32] mask;
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub actors: Option<Array>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub actors_mask: Option<Array>,
+    /// float32 [K, 2] dense route points ahead, ego frame;
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub route: Option<Array>,
+    /// the lane's speed limit, m/s.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub speed_limit_mps: Option<f32>,
     /// float32 [H, W] depth in metres, when asked for.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub depth: Option<Array>,
@@ -43,6 +62,19 @@ pub struct Sample {
 }
 
 impl Sample {
+    /// Sets the privileged fields.
+    pub fn with_privileged(mut self, fields: Option<PrivilegedFields>) -> Sample {
+        if let Some(f) = fields {
+            self.light_state = Some(f.light_state);
+            self.light_distance_m = Some(f.light_distance_m);
+            self.actors = Some(f.actors);
+            self.actors_mask = Some(f.actors_mask);
+            self.route = Some(f.route);
+            self.speed_limit_mps = Some(f.speed_limit_mps);
+        }
+        self
+    }
+
     /// Appends the sample's MessagePack (a map with field names) to `out`.
     pub fn write_msgpack(&self, out: &mut Vec<u8>) {
         rmp_serde::encode::write_named(out, self)
@@ -54,9 +86,9 @@ impl Sample {
     }
 }
 
-/// The fields of a sample, in order (index.json lists them; `depth` and `semantic` only when
-/// asked for).
-pub const FIELDS: [&str; 16] = [
+/// The fields of a sample, in order (index.json lists them; the privileged ones only from
+/// episodes that record them, `depth` and `semantic` only when asked for).
+pub const FIELDS: [&str; 22] = [
     "rgb_jpeg",
     "lidar_bev",
     "waypoints",
@@ -71,6 +103,12 @@ pub const FIELDS: [&str; 16] = [
     "episode",
     "frame",
     "time_s",
+    "light_state",
+    "light_distance_m",
+    "actors",
+    "actors_mask",
+    "route",
+    "speed_limit_mps",
     "depth",
     "semantic",
 ];
@@ -97,6 +135,12 @@ mod tests {
             episode: "e".into(),
             frame: 0,
             time_s: 0.0,
+            light_state: Some(1),
+            light_distance_m: Some(3.0),
+            actors: Some(a()),
+            actors_mask: Some(a()),
+            route: Some(a()),
+            speed_limit_mps: Some(8.0),
             depth: Some(a()),
             semantic: Some(a()),
         };

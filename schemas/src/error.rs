@@ -43,18 +43,30 @@ pub enum ProfileError {
     },
     /// A `--vehicle-set` value that is neither a known set nor a readable file.
     #[error(
-        "unknown vehicle set `{0}`: expected catalogue, train, holdout, sampled:N, sampled:N@SEED, ids:ID,... or a path to a .toml file"
+        "unknown vehicle set `{0}`: expected catalogue, train, holdout, sampled:N, sampled:N@SEED, wide:N, wide:N@SEED, ids:ID,... or a path to a .toml file"
     )]
     UnknownSet(String),
     /// An `ids:` vehicle set naming a vehicle the catalogue does not have.
     #[error("vehicle set ids: `{0}` is not a catalogue vehicle (`mvcollect vehicles` lists them)")]
     UnknownVehicle(String),
     /// A sampler that could not find enough valid vehicles.
-    #[error("sampled:{count}@{seed}: only {found} valid vehicles after {attempts} draws")]
+    #[error(
+        "vehicle sampler (seed {seed}): only {found} of {count} valid vehicles after {attempts} draws"
+    )]
     SamplerExhausted {
         count: usize,
         seed: u64,
         found: usize,
         attempts: usize,
+    },
+    /// The wide sampler could not move any of its vehicles to a catalogue value and stay
+    /// valid.
+    #[error(
+        "wide:{count}: no vehicle of the set can take {dimension} = {value} and stay valid and drivable; draw more vehicles"
+    )]
+    SamplerSpan {
+        dimension: String,
+        value: f64,
+        count: usize,
     },
 }

@@ -23,6 +23,8 @@ pub const POLICY_ACTION: &str = "/policy/action";
 pub const ROUTE_TARGET: &str = "/route/target";
 pub const VEHICLE_PHYSICS: &str = "/vehicle/physics";
 pub const TRAFFIC_LIGHTS: &str = "/traffic_lights";
+/// What a planner without sensors reads (the privileged observation), every step.
+pub const PRIVILEGED: &str = "/privileged";
 pub const INFRACTIONS: &str = "/infractions";
 pub const SCENARIO_EVENTS: &str = "/scenario/events";
 pub const EPISODE_SUMMARY: &str = "/episode/summary";
@@ -66,13 +68,14 @@ pub enum Topic {
     RouteTarget,
     VehiclePhysics,
     TrafficLights,
+    Privileged,
     Infractions,
     ScenarioEvents,
     EpisodeSummary,
 }
 
 impl Topic {
-    pub const ALL: [Topic; 24] = [
+    pub const ALL: [Topic; 25] = [
         Topic::CameraRgb,
         Topic::CameraDepth,
         Topic::CameraSemantic,
@@ -94,6 +97,7 @@ impl Topic {
         Topic::RouteTarget,
         Topic::VehiclePhysics,
         Topic::TrafficLights,
+        Topic::Privileged,
         Topic::Infractions,
         Topic::ScenarioEvents,
         Topic::EpisodeSummary,
@@ -123,6 +127,7 @@ impl Topic {
             Topic::RouteTarget => ROUTE_TARGET,
             Topic::VehiclePhysics => VEHICLE_PHYSICS,
             Topic::TrafficLights => TRAFFIC_LIGHTS,
+            Topic::Privileged => PRIVILEGED,
             Topic::Infractions => INFRACTIONS,
             Topic::ScenarioEvents => SCENARIO_EVENTS,
             Topic::EpisodeSummary => EPISODE_SUMMARY,

@@ -1,5 +1,5 @@
-//! `--vehicle-set` values: `catalogue`, `train`, `holdout`, `sampled:N[@SEED]`, `ids:ID,...` (catalogue
-//! vehicles by id) or a TOML file.
+//! `--vehicle-set` values: `catalogue`, `train`, `holdout`, `sampled:N[@SEED]`, `wide:N[@SEED]`,
+//! `ids:ID,...` (catalogue vehicles by id) or a TOML file.
 
 use std::fmt;
 use std::path::PathBuf;
@@ -9,6 +9,7 @@ use crate::catalogue::{catalogue, read_profiles};
 use crate::error::{ProfileError, Result};
 use crate::profile::{Role, VehicleProfile};
 use crate::sampler::sample_vehicles;
+use crate::wide::sample_wide;
 
 /// A set of vehicle profiles to collect or list.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -21,6 +22,9 @@ pub enum VehicleSet {
     Holdout,
     /// `count` vehicles sampled around the train cars with a seed (default 0).
     Sampled { count: usize, seed: u64 },
+    /// `count` vehicles of the wide family, spanning the catalogue in every dimension
+    /// (`crate::wide`), with a seed (default 0).
+    Wide { count: usize, seed: u64 },
     /// Catalogue vehicles by id, in the given order (`ids:vehicle.a,vehicle.b`).
     Ids(Vec<String>),
     /// The profiles of a user's TOML file.
@@ -37,16 +41,22 @@ impl FromStr for VehicleSet {
             "train" => VehicleSet::Train,
             "holdout" => VehicleSet::Holdout,
             _ => {
-                if let Some(spec) = s.strip_prefix("sampled:") {
+                let count_seed = |spec: &str| -> Result<(usize, u64)> {
                     let (count, seed) = match spec.split_once('@') {
                         Some((n, seed)) => (n, seed.parse().map_err(|_| unknown())?),
                         None => (spec, 0),
                     };
-                    let count: usize = count.parse().map_err(|_| unknown())?;
-                    if count == 0 {
-                        return Err(unknown());
+                    match count.parse() {
+                        Ok(count) if count > 0 => Ok((count, seed)),
+                        _ => Err(unknown()),
                     }
+                };
+                if let Some(spec) = s.strip_prefix("sampled:") {
+                    let (count, seed) = count_seed(spec)?;
                     VehicleSet::Sampled { count, seed }
+                } else if let Some(spec) = s.strip_prefix("wide:") {
+                    let (count, seed) = count_seed(spec)?;
+                    VehicleSet::Wide { count, seed }
                 } else if let Some(list) = s.strip_prefix("ids:") {
                     let ids: Vec<String> = list
                         .split(',')
@@ -75,6 +85,7 @@ impl fmt::Display for VehicleSet {
             VehicleSet::Train => f.write_str("train"),
             VehicleSet::Holdout => f.write_str("holdout"),
             VehicleSet::Sampled { count, seed } => write!(f, "sampled:{count}@{seed}"),
+            VehicleSet::Wide { count, seed } => write!(f, "wide:{count}@{seed}"),
             VehicleSet::Ids(ids) => write!(f, "ids:{}", ids.join(",")),
             VehicleSet::File(path) => write!(f, "{}", path.display()),
         }
@@ -96,6 +107,7 @@ impl VehicleSet {
             VehicleSet::Train => Ok(with_role(Role::Train)),
             VehicleSet::Holdout => Ok(with_role(Role::Holdout)),
             VehicleSet::Sampled { count, seed } => sample_vehicles(*count, *seed),
+            VehicleSet::Wide { count, seed } => sample_wide(*count, *seed),
             VehicleSet::Ids(ids) => ids
                 .iter()
                 .map(|id| {

@@ -9,7 +9,11 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::Pose2;
+use crate::boxes::OrientedBox;
 use crate::dynamics::Control;
+use crate::geometry::Vec2;
+use crate::scene::NearbyActor;
 use crate::sensors::lidar::LidarPoint;
 
 /// Slower than this counts as standing, m/s (carla_garage: "an arbitrary low number").
@@ -45,6 +49,23 @@ impl SafetyBox {
             half_width_m: SAFETY_BOX_WIDTH_SHARE * 0.5 * width_m,
             z_m: SAFETY_BOX_Z_M,
         }
+    }
+
+    /// Whether a road user's box reaches into the box (in plan, for an ego at `ego`): what
+    /// takes the LiDAR's place when a policy reads no LiDAR.
+    pub fn overlaps(&self, ego: Pose2, actor: &NearbyActor) -> bool {
+        let depth_m = self.x_m.1 - self.x_m.0;
+        let centre =
+            ego.position + Vec2::from_heading(ego.yaw_rad) * (0.5 * (self.x_m.0 + self.x_m.1));
+        let region = OrientedBox::new(
+            Pose2 {
+                position: centre,
+                yaw_rad: ego.yaw_rad,
+            },
+            depth_m,
+            2.0 * self.half_width_m,
+        );
+        region.intersects(&OrientedBox::new(actor.pose, actor.length_m, actor.width_m))
     }
 
     pub fn contains(&self, p: &LidarPoint) -> bool {

@@ -10,7 +10,7 @@ use serde::{Deserialize, Serialize};
 use mvdata_schemas::EpisodeStatus;
 
 use crate::Pose2;
-use crate::geometry::Vec2;
+use crate::geometry::{Vec2, wrap_angle};
 use crate::route::EgoRoute;
 use crate::scene::{ActorKind, LightState, NearbyActor, RouteSignalState};
 
@@ -79,6 +79,10 @@ pub struct Infraction {
     pub position: Vec2,
     /// The other party (vehicle id, or the traffic light and its signal index).
     pub other: Option<String>,
+    /// A vehicle collision into the back of a vehicle ahead going the ego's way (its centre
+    /// ahead of the ego's front half, heading within 45 degrees): what late braking causes.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub rear_end: bool,
 }
 
 /// Why an episode ended.
@@ -212,12 +216,13 @@ impl InfractionMonitor {
             return &self.events[first_new..];
         }
         let position = state.position_m;
-        let add = |events: &mut Vec<Infraction>, kind, other: Option<String>| {
+        let add = |events: &mut Vec<Infraction>, kind, other: Option<String>, rear_end| {
             events.push(Infraction {
                 kind,
                 time_s,
                 position,
                 other,
+                rear_end,
             })
         };
 
@@ -259,7 +264,17 @@ impl InfractionMonitor {
                 } else {
                     InfractionKind::CollisionVehicle
                 };
-                add(&mut self.events, kind, Some(other.id.clone()));
+                let ahead = Pose2 {
+                    position,
+                    yaw_rad: state.yaw_rad,
+                }
+                .to_local(other.pose.position);
+                let rear_end = kind == InfractionKind::CollisionVehicle
+                    && ahead.x > self.ego_length_m / 4.0
+                    && ahead.y.abs() < (self.ego_width_m + other.width_m) / 2.0
+                    && wrap_angle(other.pose.yaw_rad - state.yaw_rad).abs()
+                        < std::f64::consts::FRAC_PI_4;
+                add(&mut self.events, kind, Some(other.id.clone()), rear_end);
             }
         }
 
@@ -274,6 +289,7 @@ impl InfractionMonitor {
                         &mut self.events,
                         InfractionKind::RedLight,
                         Some(format!("{}#{}", s.tls_id, s.link_index)),
+                        false,
                     );
                 }
             }
@@ -297,14 +313,19 @@ impl InfractionMonitor {
         if speed < BLOCKED_SPEED_MPS {
             let since = *self.standing_since_s.get_or_insert(time_s);
             if time_s - since > self.limits.blocked_after_s {
-                add(&mut self.events, InfractionKind::Blocked, None);
+                add(&mut self.events, InfractionKind::Blocked, None, false);
                 self.end = Some(EpisodeEnd::Blocked);
             }
         } else {
             self.standing_since_s = None;
         }
         if self.end.is_none() && progress.lateral_m > ROUTE_DEVIATION_M {
-            add(&mut self.events, InfractionKind::RouteDeviation, None);
+            add(
+                &mut self.events,
+                InfractionKind::RouteDeviation,
+                None,
+                false,
+            );
             self.end = Some(EpisodeEnd::RouteDeviation);
         }
         let end_point = route.points.last().map_or(position, |p| p.position);
@@ -318,7 +339,7 @@ impl InfractionMonitor {
         let timeout =
             self.limits.timeout_base_s + self.limits.timeout_s_per_m * self.route_length_m;
         if self.end.is_none() && time_s > timeout {
-            add(&mut self.events, InfractionKind::RouteTimeout, None);
+            add(&mut self.events, InfractionKind::RouteTimeout, None, false);
             self.end = Some(EpisodeEnd::RouteTimeout);
         }
         &self.events[first_new..]

@@ -13,6 +13,15 @@ pub struct Pose2 {
     pub yaw_rad: f64,
 }
 
+impl Pose2 {
+    /// A world point in this pose's frame (x forward, y left).
+    pub fn to_local(self, p: Vec2) -> Vec2 {
+        let d = p - self.position;
+        let (s, c) = self.yaw_rad.sin_cos();
+        Vec2::new(c * d.x + s * d.y, -s * d.x + c * d.y)
+    }
+}
+
 /// SUMO's front-bumper position and angle for a box-centre pose of a vehicle `length_m` long.
 pub fn sumo_front_pose(pose: Pose2, length_m: f64) -> (Vec2, f64) {
     let front = pose.position + Vec2::from_heading(pose.yaw_rad) * (length_m / 2.0);

@@ -1,11 +1,12 @@
-//! A learned policy as the episode's driver: at each policy step the vehicle's sensors are
-//! captured and sent as an observation (the fields of a shard sample), and the answer is
-//! turned into controls by TransFuser++'s fixed waypoint controller (or used as given, for
-//! policies that output controls). Between policy steps the last answer is held: its
-//! waypoints stay where they were in the world and are read in each step's ego frame.
+//! A learned policy as the episode's driver: at each policy step the sensors the policy reads
+//! are captured and sent with the privileged observation (the fields of a shard sample), and
+//! the answer is turned into controls by TransFuser++'s fixed waypoint controller (or used as
+//! given, for policies that output controls). Between policy steps the last answer is held:
+//! its waypoints stay where they were in the world and are read in each step's ego frame.
 
 use std::time::Duration;
 
+use mvdata_schemas::privileged::PrivilegedFields;
 use mvdata_schemas::{Array, PhysicsLayout, VehicleProfile, physics_bounds::Bounds};
 use mvdata_sim::Pose2;
 use mvdata_sim::geometry::Vec2;
@@ -13,20 +14,17 @@ use mvdata_sim::road_map::RoadMap;
 use mvdata_sim::route::EgoRoute;
 
 use crate::record::jpeg::JpegEncoder;
-use crate::record::messages::to_ego;
+use crate::record::messages::{self as m, to_ego};
 use crate::record::targets::TargetPlanner;
 use mvdata_sim::creep::{Creep, CreepState, SafetyBox};
+use mvdata_sim::driver::{DriveError, Driver, Observation, Plan, PlanPoint, PolicyStep};
 use mvdata_sim::dynamics::Control;
-use mvdata_sim::expert::{DriveError, Driver, Observation, Plan, PlanPoint, PolicyStep};
-use mvdata_sim::sensors::rig::{RigConfig, SensorRig};
+use mvdata_sim::sensors::rig::{Draw, RigConfig, SensorRig};
 use mvdata_sim::sensors::world::StaticWorld;
 use mvdata_sim::waypoint_controller::WaypointController;
 
 use super::process::{PolicyError, PolicyProcess};
-use super::protocol::{Action, ObservationMessage, action_of};
-
-/// Dense route points an observation carries (TransFuser++'s measurements: 20, 1 m apart).
-pub const ROUTE_POINTS: usize = 20;
+use super::protocol::{Action, ObservationMessage, Reads, action_of};
 
 /// The physics inputs of one vehicle, as a shard sample has them.
 #[derive(Debug, Clone, PartialEq)]
@@ -86,15 +84,19 @@ enum Held {
 pub struct PolicyDriver<'p> {
     process: &'p mut PolicyProcess,
     episode: PolicyEpisode,
-    rig: SensorRig,
+    /// The sensors over the episode's world; none for a policy that reads no sensor.
+    rig: Option<SensorRig>,
     jpeg: JpegEncoder,
     targets: TargetPlanner,
     controller: WaypointController,
     held: Option<Held>,
     creep: Creep,
     safety_box: SafetyBox,
-    /// Whether the latest LiDAR sweep has a point in the safety box.
+    /// Whether the latest LiDAR sweep (or, without the LiDAR, a road user's box) is in the
+    /// safety box.
     safety_box_occupied: bool,
+    /// The sensors the policy reads.
+    reads: Reads,
 }
 
 impl<'p> PolicyDriver<'p> {
@@ -105,15 +107,15 @@ impl<'p> PolicyDriver<'p> {
         route: &EgoRoute,
         road_map: &RoadMap,
     ) -> PolicyDriver<'p> {
-        let rig = SensorRig {
+        let reads = process.reads;
+        let rig = (reads.camera || reads.lidar).then(|| SensorRig {
             config: RigConfig {
                 augmented_camera: false,
                 ..RigConfig::transfuser(&episode.profile)
             },
             world: StaticWorld::build(road_map, episode.seed),
-        };
+        });
         PolicyDriver {
-            process,
             rig,
             jpeg,
             targets: TargetPlanner::new(route),
@@ -125,8 +127,20 @@ impl<'p> PolicyDriver<'p> {
                 episode.profile.extent.width_m,
             ),
             safety_box_occupied: false,
+            reads,
+            process,
             episode,
         }
+    }
+
+    /// Whether the sensors are drawn at this step (the policy is asked and reads one).
+    fn draws_sensors(&self, step: u64) -> bool {
+        self.asks(step) && (self.reads.camera || self.reads.lidar)
+    }
+
+    /// Whether the policy is asked at this step.
+    fn asks(&self, step: u64) -> bool {
+        step.is_multiple_of(self.episode.every_steps) || self.held.is_none()
     }
 
     fn observe(
@@ -136,28 +150,38 @@ impl<'p> PolicyDriver<'p> {
         target_ego: Vec2,
         command: u32,
     ) -> Result<ObservationMessage, DriveError> {
-        let lights = obs
-            .lights
-            .ok_or("the policy driver was not given the lights")?;
-        let frame = self
-            .rig
-            .capture(ego, obs.nearby, lights, self.episode.seed ^ obs.step);
+        let draw = Draw {
+            camera: self.reads.camera,
+            lidar: self.reads.lidar,
+        };
+        let frame = if let Some(rig) = &self.rig {
+            let lights = obs
+                .lights
+                .ok_or("the policy driver was not given the lights")?;
+            rig.capture_some(ego, obs.nearby, lights, self.episode.seed ^ obs.step, draw)
+        } else {
+            mvdata_sim::sensors::rig::PartialFrame {
+                lidar: None,
+                image: None,
+            }
+        };
         if self.episode.creep {
-            self.safety_box_occupied = frame.points.iter().any(|p| self.safety_box.contains(p));
+            self.safety_box_occupied = match &frame.lidar {
+                Some((points, _)) => points.iter().any(|p| self.safety_box.contains(p)),
+                None => obs.nearby.iter().any(|a| self.safety_box.overlaps(ego, a)),
+            };
         }
-        let route: Vec<f32> = obs.route.points[obs.progress.index..]
-            .iter()
-            .take(ROUTE_POINTS)
-            .flat_map(|p| {
-                let e = to_ego(ego, p.position);
-                [e.x as f32, e.y as f32]
-            })
-            .collect();
+        let rgb_jpeg = match &frame.image {
+            Some(image) => Some(self.jpeg.encode(image)?),
+            None => None,
+        };
+        let privileged = mvdata_sim::privileged::observe(obs, self.episode.profile.extent.length_m);
+        let fields = PrivilegedFields::of(&m::privileged(obs.time_s, &privileged));
         let p = &self.episode.physics;
         Ok(ObservationMessage {
             kind: "observation".into(),
-            rgb_jpeg: self.jpeg.encode(&frame.image)?,
-            lidar_bev: Array::u8(&[2, 256, 256], frame.bev),
+            rgb_jpeg,
+            lidar_bev: frame.lidar.map(|(_, bev)| Array::u8(&[2, 256, 256], bev)),
             target_point: Array::f32(&[2], [target_ego.x as f32, target_ego.y as f32]),
             command,
             speed: obs.state.speed_mps() as f32,
@@ -168,7 +192,12 @@ impl<'p> PolicyDriver<'p> {
             episode: self.episode.episode.clone(),
             time_s: obs.time_s,
             step: obs.step,
-            route: Array::f32(&[(route.len() / 2) as u32, 2], route),
+            route: fields.route,
+            light_state: fields.light_state,
+            light_distance_m: fields.light_distance_m,
+            actors: fields.actors,
+            actors_mask: fields.actors_mask,
+            speed_limit_mps: fields.speed_limit_mps,
         })
     }
 }
@@ -179,7 +208,7 @@ fn to_world(ego: Pose2, p: Vec2) -> Vec2 {
 
 impl Driver for PolicyDriver<'_> {
     fn wants_lights(&self, step: u64) -> bool {
-        step.is_multiple_of(self.episode.every_steps) || self.held.is_none()
+        self.draws_sensors(step)
     }
 
     fn drive(&mut self, obs: &Observation<'_>) -> Result<(Control, Plan), DriveError> {
@@ -190,7 +219,7 @@ impl Driver for PolicyDriver<'_> {
         };
         // Updated every step, as the recorder's (it pops the points passed).
         let targets = self.targets.update(ego.position);
-        let fresh = self.wants_lights(obs.step);
+        let fresh = self.asks(obs.step);
         if fresh {
             let message = self.observe(
                 obs,

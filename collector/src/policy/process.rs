@@ -13,7 +13,7 @@ use std::time::Duration;
 
 use serde::Serialize;
 
-use super::protocol::{self, BadReply, FrameError, Hello, PROTOCOL_VERSION, Reply};
+use super::protocol::{self, BadReply, FrameError, Hello, PROTOCOL_VERSION, Reads, Reply};
 
 /// Lines of the policy's stderr kept for error messages.
 const STDERR_TAIL_LINES: usize = 6;
@@ -60,6 +60,8 @@ pub struct PolicyProcess {
     stderr_tail: Arc<Mutex<VecDeque<String>>>,
     /// The name the policy gave in its hello.
     pub name: String,
+    /// The sensors its hello's `reads` need.
+    pub reads: Reads,
 }
 
 impl PolicyProcess {
@@ -78,6 +80,14 @@ impl PolicyProcess {
             .stdout(Stdio::piped())
             .stderr(Stdio::piped())
             .process_group(0)
+            // NumPy's OpenBLAS otherwise starts a thread per core that spins between the
+            // small calls of a policy step, taking a core from the simulation.
+            .envs(
+                ["OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS"]
+                    .into_iter()
+                    .filter(|name| std::env::var_os(name).is_none())
+                    .map(|name| (name, "1")),
+            )
             .spawn()
             .map_err(|source| PolicyError::Spawn {
                 command: command.to_owned(),
@@ -118,6 +128,7 @@ impl PolicyProcess {
             frames,
             stderr_tail,
             name: String::new(),
+            reads: Reads::EVERYTHING,
         };
         let reply = process.request(hello, "hello", startup_timeout)?;
         if reply.protocol_version != Some(PROTOCOL_VERSION) {
@@ -129,6 +140,13 @@ impl PolicyProcess {
             }));
             process.kill();
             return Err(e);
+        }
+        match Reads::of(reply.reads.as_deref()) {
+            Ok(reads) => process.reads = reads,
+            Err(e) => {
+                process.kill();
+                return Err(PolicyError::Bad(e));
+            }
         }
         process.name = reply.name.unwrap_or_default();
         Ok(process)

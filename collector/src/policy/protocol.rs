@@ -21,7 +21,7 @@ pub const MAX_FRAME_BYTES: usize = 64 << 20;
 /// Most waypoints an action may carry.
 pub const MAX_WAYPOINTS: usize = 64;
 /// Fields of an observation, in the order of docs/evaluation.md.
-pub const OBSERVATION_FIELDS: [&str; 13] = [
+pub const OBSERVATION_FIELDS: [&str; 18] = [
     "rgb_jpeg",
     "lidar_bev",
     "target_point",
@@ -35,7 +35,48 @@ pub const OBSERVATION_FIELDS: [&str; 13] = [
     "time_s",
     "step",
     "route",
+    "light_state",
+    "light_distance_m",
+    "actors",
+    "actors_mask",
+    "speed_limit_mps",
 ];
+
+/// The sensors a policy reads, from the fields its hello names (`reads`): the camera for
+/// `rgb_jpeg`, the LiDAR for `lidar_bev`. A policy that names nothing reads everything.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Reads {
+    pub camera: bool,
+    pub lidar: bool,
+}
+
+impl Reads {
+    pub const EVERYTHING: Reads = Reads {
+        camera: true,
+        lidar: true,
+    };
+
+    /// What the named fields need; a name that is not an observation field is refused.
+    pub fn of(fields: Option<&[String]>) -> Result<Reads, BadReply> {
+        let Some(fields) = fields else {
+            return Ok(Reads::EVERYTHING);
+        };
+        if let Some(unknown) = fields
+            .iter()
+            .find(|f| !OBSERVATION_FIELDS.contains(&f.as_str()))
+        {
+            return Err(BadReply(format!(
+                "named `{unknown}` in its hello's `reads`, which is not an observation field (they are: {})",
+                OBSERVATION_FIELDS.join(", ")
+            )));
+        }
+        let named = |name: &str| fields.iter().any(|f| f == name);
+        Ok(Reads {
+            camera: named("rgb_jpeg"),
+            lidar: named("lidar_bev"),
+        })
+    }
+}
 
 /// Why a frame could not be read or written.
 #[derive(Debug, thiserror::Error)]
@@ -145,16 +186,18 @@ pub struct Bye {
     pub kind: String,
 }
 
-/// One observation: a shard sample's fields without its labels, plus the step and the route.
+/// One observation: a shard sample's fields without its labels, plus the step. The sensor
+/// fields are left out when the policy's hello named fields without them.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ObservationMessage {
     #[serde(rename = "type")]
     pub kind: String,
     /// The front camera's JPEG, as recorded.
-    #[serde(with = "serde_bytes")]
-    pub rgb_jpeg: Vec<u8>,
+    #[serde(with = "serde_bytes", default, skip_serializing_if = "Option::is_none")]
+    pub rgb_jpeg: Option<Vec<u8>>,
     /// uint8 [2, 256, 256]: channel 0 at ground level, 1 above; row 0 front, column 0 left.
-    pub lidar_bev: Array,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub lidar_bev: Option<Array>,
     /// float32 `[2]`: the route target point in the ego frame.
     pub target_point: Array,
     pub command: u32,
@@ -168,8 +211,17 @@ pub struct ObservationMessage {
     pub time_s: f64,
     /// The 20 Hz step (a shard sample's `frame` is `step / 5`).
     pub step: u64,
-    /// float32 [K, 2], K <= 20: the next dense route points, 1 m apart, ego frame.
+    /// float32 [K, 2], K <= 64: the next dense route points, 1 m apart, ego frame.
     pub route: Array,
+    /// The signal the ego obeys next: 0 none within 100 m, 1 green, 2 yellow, 3 red ...
+    pub light_state: u32,
+    /// ... and the distance from the front bumper to its stop line (100 when none), m.
+    pub light_distance_m: f32,
+    /// float32 [32, 8]: the nearest road users (docs/evaluation.md), and their uint8 [32] mask.
+    pub actors: Array,
+    pub actors_mask: Array,
+    /// The lane's speed limit, m/s.
+    pub speed_limit_mps: f32,
 }
 
 /// Waypoints as a policy may send them: `[[x, y], ...]` or a float32/float64 array.
@@ -203,6 +255,9 @@ pub struct Reply {
     pub target_speed_mps: Option<f64>,
     #[serde(default)]
     pub control: Option<ControlIn>,
+    /// In the policy's hello: the observation fields it reads (absent: every field).
+    #[serde(default)]
+    pub reads: Option<Vec<String>>,
 }
 
 /// A checked action.

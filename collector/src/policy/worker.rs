@@ -21,7 +21,7 @@ use crate::record::recorder::Recorder;
 use mvdata_sim::sensors::camera::CameraConfig;
 use mvdata_sim::waypoint_controller::{MIN_WAYPOINTS, WAYPOINT_INTERVAL_S};
 
-use super::driver::{PhysicsInputs, PolicyDriver, PolicyEpisode, ROUTE_POINTS};
+use super::driver::{PhysicsInputs, PolicyDriver, PolicyEpisode};
 use super::process::{PolicyError, PolicyProcess};
 use super::protocol::{
     self, ActionLayout, EpisodeEnd, EpisodeStart, Hello, MAX_WAYPOINTS, OBSERVATION_FIELDS,
@@ -61,7 +61,7 @@ impl PolicySettings {
             observation_fields: OBSERVATION_FIELDS.map(String::from).into(),
             camera: (camera.width as u32, camera.height as u32, camera.fov_deg),
             lidar_bev_shape: vec![2, 256, 256],
-            route_points: ROUTE_POINTS,
+            route_points: mvdata_sim::privileged::ROUTE_POINTS,
             physics_dimension_names: self.bounds.dimension_names.clone(),
             action: ActionLayout {
                 waypoints: "float32 [N, 2], ego frame: x forward, y left, m".into(),
@@ -218,7 +218,7 @@ enum PolicyEpisodeError {
     #[error("at {time_s:.2} s: {source}")]
     Driver {
         time_s: f64,
-        source: mvdata_sim::expert::DriveError,
+        source: mvdata_sim::driver::DriveError,
     },
     #[error(transparent)]
     Episode(#[from] EpisodeError),

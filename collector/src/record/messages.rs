@@ -8,6 +8,7 @@ use mvdata_schemas::proto::mv;
 use mvdata_schemas::{PhysicsLayout, VehicleProfile};
 use mvdata_sim::Pose2;
 use mvdata_sim::geometry::Vec2;
+use mvdata_sim::privileged::Privileged;
 use mvdata_sim::scene::{ActorKind, LightState, NearbyActor};
 
 use mvdata_schemas::bev::{BEV_CELLS, BEV_CELLS_PER_M, BEV_HALF_EXTENT_M};
@@ -51,9 +52,7 @@ pub const EGO_FROM_OPTICAL: fg::Quaternion = fg::Quaternion {
 
 /// A point in the ego frame of a pose.
 pub fn to_ego(ego: Pose2, p: Vec2) -> Vec2 {
-    let d = p - ego.position;
-    let (s, c) = ego.yaw_rad.sin_cos();
-    Vec2::new(c * d.x + s * d.y, -s * d.x + c * d.y)
+    ego.to_local(p)
 }
 
 pub fn mv_vec2(v: Vec2) -> mv::Vec2 {
@@ -466,6 +465,31 @@ fn light_rgb(state: LightState) -> [u8; 3] {
         LightState::Yellow | LightState::RedYellow => [240, 200, 20],
         LightState::Green => [20, 210, 60],
         LightState::Off => [40, 40, 40],
+    }
+}
+
+/// The `/privileged` message of a step's privileged observation.
+pub fn privileged(time_s: f64, p: &Privileged) -> mv::PrivilegedObservation {
+    mv::PrivilegedObservation {
+        time_s,
+        light_state: p.light as u32,
+        light_distance_m: p.light_distance_m,
+        actors: p
+            .actors
+            .iter()
+            .map(|a| mv::ActorToken {
+                id: a.id.clone(),
+                position_ego_m: Some(mv_vec2(a.position_ego_m)),
+                yaw_rad: a.yaw_rad,
+                speed_mps: a.speed_mps,
+                length_m: a.length_m,
+                width_m: a.width_m,
+                kind: a.kind as u32,
+                braking: a.braking,
+            })
+            .collect(),
+        route_ego_m: p.route_ego_m.iter().map(|v| mv_vec2(*v)).collect(),
+        speed_limit_mps: p.speed_limit_mps,
     }
 }
 

@@ -13,6 +13,7 @@ use mvdata_schemas::proto::mv;
 use mvdata_schemas::{PhysicsLayout, VehicleProfile};
 use mvdata_sim::Pose2;
 use mvdata_sim::creep::CreepState;
+use mvdata_sim::driver::Observation;
 use mvdata_sim::geometry::Vec2;
 use mvdata_sim::scene::LightState;
 use mvdata_traffic::TrafficScene;
@@ -305,6 +306,21 @@ impl Recorder {
                     .collect(),
             },
         )?;
+        let privileged = mvdata_sim::privileged::observe(
+            &Observation {
+                step: view.step,
+                time_s: view.time_s,
+                state: view.state,
+                route,
+                progress: view.progress,
+                nearby: view.nearby,
+                signals: view.signals,
+                lights: None,
+            },
+            self.profile.extent.length_m,
+        );
+        self.writer
+            .write_mv(PRIVILEGED, t, &m::privileged(view.time_s, &privileged))?;
         let mounts = (
             self.rig_config.camera.mount_m,
             self.rig_config.lidar.mount_m,

@@ -6,8 +6,9 @@ use std::sync::{Mutex, MutexGuard};
 use mvdata_collector::episode::{EpisodeConfig, EpisodeSummary, Flow, run_episode};
 use mvdata_schemas::VehicleProfile;
 use mvdata_sim::RoadMap;
+use mvdata_sim::driver::{DriveError, Driver, Observation, Plan};
 use mvdata_sim::dynamics::Control;
-use mvdata_sim::expert::{DriveError, Driver, Expert, ExpertRules, Observation, Plan};
+use mvdata_sim::expert::{Expert, ExpertRules};
 use mvdata_sim::geometry::{Vec2, arc_lengths};
 use mvdata_sim::infractions::{
     EpisodeEnd, EpisodeLimits, InfractionKind, PENALTY_COLLISION_STATIC, PENALTY_RED_LIGHT,

@@ -60,6 +60,21 @@ pub struct SensorRig {
     pub world: StaticWorld,
 }
 
+/// Which sensors a capture draws.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Draw {
+    pub camera: bool,
+    pub lidar: bool,
+}
+
+/// What the drawn sensors produced at one instant.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PartialFrame {
+    /// The LiDAR sweep and its BEV histogram.
+    pub lidar: Option<(Vec<LidarPoint>, Vec<u8>)>,
+    pub image: Option<CameraImage>,
+}
+
 impl SensorRig {
     /// One frame of every sensor. `light_states` maps traffic-light ids to SUMO state strings.
     pub fn capture(
@@ -69,6 +84,34 @@ impl SensorRig {
         light_states: &BTreeMap<String, String>,
         lidar_seed: u64,
     ) -> SensorFrame {
+        let all = Draw {
+            camera: true,
+            lidar: true,
+        };
+        let frame = self.capture_some(ego, vehicles, light_states, lidar_seed, all);
+        let (points, bev) = frame.lidar.expect("the LiDAR was drawn");
+        SensorFrame {
+            points,
+            bev,
+            image: frame.image.expect("the camera was drawn"),
+        }
+    }
+
+    /// One frame of the sensors `draw` names (none: nothing is drawn).
+    pub fn capture_some(
+        &self,
+        ego: Pose2,
+        vehicles: &[NearbyActor],
+        light_states: &BTreeMap<String, String>,
+        lidar_seed: u64,
+        draw: Draw,
+    ) -> PartialFrame {
+        if !draw.camera && !draw.lidar {
+            return PartialFrame {
+                lidar: None,
+                image: None,
+            };
+        }
         let light = |tls: &str, index: usize| {
             light_states
                 .get(tls)
@@ -76,11 +119,17 @@ impl SensorRig {
                 .map_or(LightState::Off, LightState::from_sumo)
         };
         let prisms = self.world.frame_prisms(vehicles, &light, ego.position);
-        let points = lidar::scan(&self.config.lidar, &prisms, ego, lidar_seed);
-        let bev = bev::histogram(&points);
-        let c = &self.config.camera;
-        let mut image = CameraImage::new(c.width, c.height);
-        camera::render(c, &self.world, &prisms, ego, &mut image);
-        SensorFrame { points, bev, image }
+        let lidar = draw.lidar.then(|| {
+            let points = lidar::scan(&self.config.lidar, &prisms, ego, lidar_seed);
+            let bev = bev::histogram(&points);
+            (points, bev)
+        });
+        let image = draw.camera.then(|| {
+            let c = &self.config.camera;
+            let mut image = CameraImage::new(c.width, c.height);
+            camera::render(c, &self.world, &prisms, ego, &mut image);
+            image
+        });
+        PartialFrame { lidar, image }
     }
 }

@@ -2,8 +2,9 @@
 //! (no SUMO), with the real expert, fixed controller and dynamics.
 
 use mvdata_schemas::{VehicleProfile, catalogue};
+use mvdata_sim::driver::{Driver, Observation};
 use mvdata_sim::dynamics::{Control, Vehicle};
-use mvdata_sim::expert::{Driver, Expert, ExpertRules, Observation};
+use mvdata_sim::expert::{Expert, ExpertRules};
 use mvdata_sim::geometry::{Vec2, arc_lengths};
 use mvdata_sim::road_map::SignalRef;
 use mvdata_sim::route::{EgoRoute, RoadOption, RoutePoint};

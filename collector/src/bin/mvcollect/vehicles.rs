@@ -7,6 +7,7 @@ use anyhow::{Context, Result};
 
 use mvdata_collector::cli::VehiclesArgs;
 use mvdata_collector::vehicles_cmd;
+use mvdata_schemas::coverage::Span;
 
 pub fn run(args: VehiclesArgs) -> Result<ExitCode> {
     let layout = args.layout.into();
@@ -19,11 +20,17 @@ pub fn run(args: VehiclesArgs) -> Result<ExitCode> {
         });
     }
     let profiles = args.vehicle_set.resolve()?;
+    let within = match &args.within {
+        Some(set) => Some(Span::of(&set.resolve()?, layout)?),
+        None => None,
+    };
     let mut stdout = std::io::stdout().lock();
     if args.json {
-        let listing = vehicles_cmd::listing(&args.vehicle_set, &profiles, layout)?;
+        let listing = vehicles_cmd::listing(&args.vehicle_set, &profiles, layout, within.as_ref())?;
         serde_json::to_writer_pretty(&mut stdout, &listing)?;
         writeln!(stdout)?;
+    } else if let (Some(span), Some(set)) = (&within, &args.within) {
+        vehicles_cmd::write_outside(&mut stdout, &profiles, &set.to_string(), span, layout)?;
     } else {
         vehicles_cmd::write_table(&mut stdout, &profiles).context("writing the table")?;
     }
