@@ -35,6 +35,10 @@ import numpy as np
 
 PROTOCOL = "mvdata-policy"
 PROTOCOL_VERSION = 1
+# Every field of an observation (the hello's `observation_fields`).
+OBSERVATION_FIELDS = ("rgb_jpeg", "lidar_bev", "target_point", "command", "speed", "physics", "physics_mask",
+                      "physics_raw", "vehicle", "episode", "time_s", "step", "route", "light_state",
+                      "light_distance_m", "actors", "actors_mask", "speed_limit_mps")
 # The fields a planner without sensors reads (PlanT's inputs, docs/evaluation.md).
 PRIVILEGED_FIELDS = ("route", "speed", "speed_limit_mps", "light_state", "light_distance_m", "actors",
                      "actors_mask", "target_point", "command", "physics", "physics_mask")

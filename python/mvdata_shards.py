@@ -7,10 +7,13 @@
         ...
 
 A sample is a dict; arrays ({dtype, shape, data} maps on disk) come back as numpy arrays:
-rgb_jpeg (bytes), lidar_bev uint8 [2, 256, 256], waypoints float32 [pred_len, 2],
-target_point float32 [2], command int, speed float, control float32 [3] (throttle, steer,
-brake), physics / physics_raw float32 [D], physics_mask uint8 [D], vehicle, episode, frame,
-time_s, and depth float32 [H, W] / semantic uint8 [H, W] when the dataset has them.
+rgb_jpeg (bytes; absent from episodes recorded with --no-camera), lidar_bev uint8
+[2, 256, 256], waypoints float32 [pred_len, 2], target_point float32 [2], command int, speed
+float, control float32 [3] (throttle, steer, brake), physics / physics_raw float32 [D],
+physics_mask uint8 [D], vehicle, episode, frame, time_s; the privileged fields light_state,
+light_distance_m, actors float32 [32, 8], actors_mask uint8 [32], route float32 [K, 2] and
+speed_limit_mps (episodes recorded with /privileged); and depth float32 [H, W] / semantic
+uint8 [H, W] when the dataset has them.
 """
 import bisect
 import json

@@ -40,6 +40,9 @@ def sample_tensors(s, camera=True):
     `camera`, no `rgb`."""
     out = {}
     if camera:
+        if "rgb_jpeg" not in s:
+            raise KeyError(f"{s.get('episode', 'this sample')} has no camera (recorded with --no-camera); "
+                           "read it with camera=False")
         rgb = np.asarray(Image.open(io.BytesIO(s["rgb_jpeg"])).convert("RGB"))
         out["rgb"] = torch.from_numpy(rgb.copy()).permute(2, 0, 1)     # uint8 [3, H, W]
     out.update({
@@ -49,5 +52,8 @@ def sample_tensors(s, camera=True):
         "speed": torch.tensor(s["speed"], dtype=torch.float32),
         "physics": torch.from_numpy(s["physics"].copy()),
         "physics_mask": torch.from_numpy(s["physics_mask"].astype(np.float32)),
+        # The privileged light fields (a dataset made before them: no signal within 100 m).
+        "light_state": torch.tensor(int(s.get("light_state", 0)), dtype=torch.long),
+        "light_distance_m": torch.tensor(float(s.get("light_distance_m", 100.0)), dtype=torch.float32),
     })
     return out

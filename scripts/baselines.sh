@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
-# The reference baselines (docs/baselines.md): collect (or reuse) a catalogue dataset, make
-# shards, train the physics-blind, concat-physics, MVAdapt and naive-transfer models, measure
-# them open and closed loop, fine-tune few-shot on the holdout truck, and write
-# baselines/results.json, docs/baselines.md and the plots.
+# The baselines study (docs/baselines.md): collect the wide sampled family and the test
+# vehicles, make shards, train the privileged planners (physics-blind, concat, MVAdapt's
+# attention, shuffled physics, a capability oracle, a pretrained capability encoder; several
+# seeds) and the LiDAR family, measure them open loop, with counterfactual sweeps and closed
+# loop, and write baselines/results.json, docs/baselines.md and the plots.
 #
 #   scripts/baselines.sh [--quick] [baselines/study.py options: --work, --steps, --device, ...]
 #
@@ -30,5 +31,8 @@ else
 fi
 say "ready after $((SECONDS - started)) s"
 # The system Python: Debian's python3-torch is installed for it, not in the project's venv.
+# One OpenBLAS thread: torch's own threads share the cores (two thread pools on 2 cores made
+# training steps three times as long and their times erratic).
+export OPENBLAS_NUM_THREADS="${OPENBLAS_NUM_THREADS:-1}"
 /usr/bin/python3 baselines/study.py --mvcollect "$mvcollect" --mvprep "$mvprep" "$@"
 say "done in $((SECONDS - started)) s"

@@ -7,8 +7,8 @@
 # test does, so the test command builds nothing twice); figures come from release only.
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
-scripts/bootstrap.sh
-export SUMO_HOME="${SUMO_HOME:-$(scripts/sumo-home.sh)}"
+source scripts/lib.sh
+setup
 scripts/apt-install.sh zstd time
 profile="${MVDATA_BENCH_PROFILE:-release}"
 export MVDATA_BENCH_PROFILE="$profile"

@@ -49,8 +49,11 @@ fi
 # 3. With `--test` or `--torch`: Debian's CPU PyTorch (1.13), Pillow, msgpack and zstandard for
 #    the system Python 3.11, which python/examples/torch_policy.py and baselines/ run with
 #    (PyPI's torch would pull about 3 GB of CUDA libraries; this installs in about a minute).
+#    Debian's torch calls the system BLAS: OpenBLAS instead of the reference BLAS makes its
+#    matrix products about ten times faster on the CPU.
 if [ "${1:-}" = "--test" ] || [ "${1:-}" = "--torch" ]; then
-  "$root/scripts/apt-install.sh" python3-torch python3-pil python3-msgpack python3-zstandard
+  "$root/scripts/apt-install.sh" python3-torch python3-pil python3-msgpack python3-zstandard \
+    libopenblas0-pthread
 fi
 
 # 4. With `--test`: Slurm and munge, for the test that runs the docs' job array on a real

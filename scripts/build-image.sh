@@ -15,7 +15,7 @@
 # collection and its shards inside it (MVDATA_IMAGE_CHECK=0 skips that). Prints the image id.
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
-say() { printf 'build-image: %s\n' "$*" >&2; }
+source scripts/lib.sh
 tag=mvdata:latest local_bases=0 push=""
 while [ $# -gt 0 ]; do
   case "$1" in

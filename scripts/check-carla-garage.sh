@@ -15,7 +15,7 @@ root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 garage=${1:?usage: scripts/check-carla-garage.sh CARLA_GARAGE_DIR EXPORT_DIR [--samples N]}
 export_dir=${2:?usage: scripts/check-carla-garage.sh CARLA_GARAGE_DIR EXPORT_DIR [--samples N]}
 shift 2
-say() { printf 'check-carla-garage: %s\n' "$*" >&2; }
+source "$root/scripts/lib.sh"
 [ -f "$garage/team_code/data.py" ] || { say "$garage/team_code/data.py: not a carla_garage checkout"; exit 1; }
 
 # About 2 minutes the first time.

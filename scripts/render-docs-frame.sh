@@ -4,9 +4,9 @@
 # city imported from OpenStreetMap (SUMO's own Braunschweig scenario, tools/game/bs3d).
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
-scripts/bootstrap.sh
-export SUMO_HOME="${SUMO_HOME:-$(scripts/sumo-home.sh)}"
-cargo build --release --locked -p mvdata-collector --bin mvcollect >&2
+source scripts/lib.sh
+setup
+build_mvcollect
 tmp=$(mktemp -d)
 render() {
   local name=$1

@@ -6,18 +6,17 @@
 # long, which is why it comes after the data. MVDATA_SKIP_MVPREP=1 skips it.
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
-say() { printf 'run.sh: %s\n' "$*" >&2; }
+source scripts/lib.sh
 started=$SECONDS
 
 say "set-up: system packages and SUMO into .venv (about 1 min the first time, then a second)"
-scripts/bootstrap.sh
-export SUMO_HOME="${SUMO_HOME:-$(scripts/sumo-home.sh)}"
+setup
 if [ $# -eq 0 ]; then set -- --vehicle-set catalogue; fi
 
 if [ ! -x target/release/mvcollect ]; then
   say "building mvcollect (release; about 4 to 5 min the first time on 2 cores)"
 fi
-cargo build --release --locked -p mvdata-collector --bin mvcollect >&2
+build_mvcollect
 say "ready after $((SECONDS - started)) s; running: mvcollect $*"
 status=0
 target/release/mvcollect "$@" || status=$?

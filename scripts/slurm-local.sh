@@ -9,7 +9,7 @@
 set -euo pipefail
 action=${1:?usage: slurm-local.sh start|stop DIR}
 dir=$(mkdir -p "${2:?usage: slurm-local.sh start|stop DIR}" && cd "$2" && pwd)
-say() { printf 'slurm-local: %s\n' "$*" >&2; }
+source "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
 export SLURM_CONF="$dir/slurm.conf"
 
 stop() {

@@ -10,10 +10,9 @@
 # no benches).
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
-say() { printf 'test.sh: %s\n' "$*" >&2; }
+source scripts/lib.sh
 started=$SECONDS
-scripts/bootstrap.sh --test
-export SUMO_HOME="${SUMO_HOME:-$(scripts/sumo-home.sh)}"
+setup --test
 
 say "== cargo fmt --check"
 cargo fmt --all -- --check

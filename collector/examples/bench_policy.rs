@@ -24,7 +24,7 @@ fn main() {
         "'{python}' -c \"import sys; sys.path.insert(0, '{}'); import numpy as np, mvdata_policy as p; w = np.stack([np.arange(1, 9) * 1.25, np.zeros(8)], 1).astype(np.float32); p.serve(lambda obs: {{'waypoints': w}})\"",
         helper_dir.display()
     );
-    let (layout, bounds) = mvdata_collector::evaluate_cmd::catalogue_bounds().unwrap();
+    let (layout, bounds) = mvdata_collector::evaluation::catalogue_bounds().unwrap();
     let settings = PolicySettings {
         command: command.clone(),
         policy_hz: 20,

@@ -5,7 +5,8 @@ use std::path::{Path, PathBuf};
 use anyhow::{Context, Result};
 use clap::{Args, Parser, Subcommand};
 
-use mvdata_schemas::{PhysicsLayout, VehicleSet};
+use mvdata_schemas::VehicleSet;
+pub use mvdata_schemas::layout_args::LayoutArgs;
 use mvdata_sim::infractions::EpisodeLimits;
 use mvdata_traffic::{Town, TownSpec};
 
@@ -127,6 +128,11 @@ pub struct WorldArgs {
     /// Base seed: route i of every vehicle uses seed + i (the same routes and traffic for all).
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
+    /// Each vehicle drives routes of its own: route i of the k-th vehicle uses
+    /// seed + k x routes + i (training data: as many places as episodes), instead of every
+    /// vehicle the same routes (comparisons between vehicles).
+    #[arg(long)]
+    pub distinct_routes: bool,
     /// Standing still longer than this ends an episode as blocked, s.
     #[arg(long, default_value_t = 180.0)]
     pub blocked_after_s: f64,
@@ -246,6 +252,11 @@ pub struct SensorArgs {
     /// 6 levels), drawn from its seed: an augmentation. Depth and semantics are unchanged.
     #[arg(long)]
     pub camera_noise: bool,
+    /// Record no camera (RGB, depth, semantics): for models that read none (the privileged
+    /// planners, LiDAR-only models); about twice as fast. Shard samples then have no
+    /// `rgb_jpeg`, and the TransFuser++ export refuses such episodes.
+    #[arg(long, conflicts_with = "camera_noise")]
+    pub no_camera: bool,
 }
 
 /// How a collection runs and where it writes.
@@ -338,31 +349,6 @@ pub struct WorkerArgs {
     pub threads: u32,
 }
 
-/// The physics vector layout (how many torque points and gears it holds).
-#[derive(Debug, Args, Clone, Copy)]
-pub struct LayoutArgs {
-    /// Torque-curve points in the physics vector.
-    #[arg(long, default_value_t = PhysicsLayout::default().torque_points)]
-    pub torque_points: usize,
-    /// Forward gears in the physics vector.
-    #[arg(long, default_value_t = PhysicsLayout::default().gears)]
-    pub gears: usize,
-    /// Append the properties beyond the paper's vector that change motion (final ratio, drag,
-    /// brake torques, steer setting, gear switch time, track width, tyre friction).
-    #[arg(long)]
-    pub extended_physics: bool,
-}
-
-impl From<LayoutArgs> for PhysicsLayout {
-    fn from(a: LayoutArgs) -> Self {
-        PhysicsLayout {
-            torque_points: a.torque_points,
-            gears: a.gears,
-            extended: a.extended_physics,
-        }
-    }
-}
-
 /// Options of `mvcollect vehicles`.
 #[derive(Debug, Args)]
 pub struct VehiclesArgs {
@@ -437,6 +423,7 @@ impl WorldArgs {
             town: self.town(),
             routes: self.routes,
             seed: self.seed,
+            distinct_routes: self.distinct_routes,
             route_length_m: self.route_length_m,
             traffic: self.traffic,
             pedestrians: self.pedestrians,
@@ -444,6 +431,7 @@ impl WorldArgs {
             blocked_after_s: self.blocked_after_s,
             augmented_camera: !sensors.no_augmented_camera,
             camera_noise: sensors.camera_noise,
+            camera: !sensors.no_camera,
         }
     }
 
@@ -483,7 +471,10 @@ mod tests {
             Some(Command::Vehicles(v)) => {
                 assert_eq!(v.vehicle_set, VehicleSet::Holdout);
                 assert!(v.json);
-                assert_eq!(PhysicsLayout::from(v.layout), PhysicsLayout::default());
+                assert_eq!(
+                    mvdata_schemas::PhysicsLayout::from(v.layout),
+                    mvdata_schemas::PhysicsLayout::default()
+                );
             }
             other => panic!("{other:?}"),
         }

@@ -18,6 +18,7 @@ use mvdata_traffic::{SceneConfig, TrafficScene};
 
 use mvdata_sim::driver::{Driver, Observation, Plan};
 use mvdata_sim::dynamics::{Control, Vehicle, VehicleState};
+use mvdata_sim::expert::{Expert, ExpertRules};
 use mvdata_sim::infractions::{EpisodeEnd, EpisodeLimits, Infraction, InfractionMonitor, Scores};
 use mvdata_sim::route_tracker::{RouteProgress, RouteTracker};
 
@@ -100,7 +101,7 @@ pub enum EpisodeError {
     #[error(transparent)]
     Observer(#[from] RecordError),
     /// The driver (a learned policy) failed at a step.
-    #[error("the driver failed at {time_s:.2} s: {source}")]
+    #[error("the driver failed at {time_s:.2} s")]
     Driver {
         time_s: f64,
         source: mvdata_sim::driver::DriveError,
@@ -239,6 +240,21 @@ pub fn run_episode(
         scenarios,
     };
     Ok((summary, timings))
+}
+
+/// The driver maker of an expert-driven episode: the rule-based expert for `profile` on the
+/// road map its route was planned on.
+pub fn expert_driver(
+    profile: &VehicleProfile,
+) -> impl FnMut(&EgoRoute, &RoadMap) -> Box<dyn Driver> {
+    move |route, map| {
+        Box::new(Expert::on_road_map(
+            profile,
+            route,
+            map,
+            ExpertRules::default(),
+        ))
+    }
 }
 
 /// The SUMO vehicle class a vehicle drives as (its routes keep to that class's lanes): a truck

@@ -5,10 +5,11 @@
 pub mod cli;
 pub mod collect;
 pub mod episode;
-pub mod evaluate_cmd;
+pub mod evaluation;
 pub mod policy;
 pub mod preview;
 pub mod record;
-pub mod render_cmd;
+pub mod render;
 pub mod signature;
-pub mod vehicles_cmd;
+pub mod table;
+pub mod vehicles;

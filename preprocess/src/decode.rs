@@ -115,7 +115,7 @@ pub fn cloud_xyz(cloud: &fg::PointCloud) -> Result<Vec<[f32; 3]>, CloudError> {
 
 /// A message whose bytes are not its topic's type.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
-#[error("message on {topic} at {log_time_ns} ns does not decode: {source}")]
+#[error("message on {topic} at {log_time_ns} ns does not decode")]
 pub struct DecodeError {
     pub topic: Topic,
     pub log_time_ns: u64,
@@ -178,6 +178,17 @@ impl<E: std::fmt::Display> std::fmt::Display for ReadError<E> {
             ReadError::Mcap(e) => e.fmt(f),
             ReadError::Decode(e) => e.fmt(f),
             ReadError::Handler(e) => e.fmt(f),
+        }
+    }
+}
+
+/// Transparent: the message and the causes are the inner error's.
+impl<E: std::error::Error + 'static> std::error::Error for ReadError<E> {
+    fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
+        match self {
+            ReadError::Mcap(e) => e.source(),
+            ReadError::Decode(e) => e.source(),
+            ReadError::Handler(e) => e.source(),
         }
     }
 }
@@ -261,7 +272,7 @@ pub fn require_at<T>(value: Option<T>, topic: Topic, t: u64) -> Result<T, Missin
 /// Why an episode's physics cannot be read.
 #[derive(Debug, thiserror::Error)]
 pub enum PhysicsError {
-    #[error("{}: cannot read: {source}", path.display())]
+    #[error("{}: cannot read", path.display())]
     Io {
         path: std::path::PathBuf,
         #[source]
@@ -275,7 +286,7 @@ pub enum PhysicsError {
     /// The profile in the message is not a valid vehicle file (the error names the episode).
     #[error(transparent)]
     Profile(Box<mvdata_schemas::ProfileError>),
-    #[error("{}: {source}", path.display())]
+    #[error("{}", path.display())]
     Layout {
         path: std::path::PathBuf,
         #[source]
@@ -340,7 +351,7 @@ pub fn read_vehicle(path: &Path) -> Result<EpisodeVehicle, PhysicsError> {
     match walk {
         Ok(()) | Err(ReadError::Handler(())) => {}
         Err(ReadError::Mcap(e)) => return Err(episode(e.0)),
-        Err(ReadError::Decode(e)) => return Err(episode(e.to_string())),
+        Err(ReadError::Decode(e)) => return Err(episode(mvdata_schemas::error_chain(&e))),
     }
     let Some(Message::VehiclePhysics(message)) = found else {
         let missing = Missing {

@@ -52,7 +52,8 @@ pub struct Frame {
     pub index: usize,
     pub time_s: f64,
     pub log_time_ns: u64,
-    pub rgb_jpeg: Vec<u8>,
+    /// The front camera's JPEG (none in episodes recorded with `--no-camera`).
+    pub rgb_jpeg: Option<Vec<u8>>,
     pub bev: Vec<u8>,
     pub depth: Option<Vec<u8>>,
     pub semantic: Option<Vec<u8>>,
@@ -165,6 +166,7 @@ pub fn stream_episode<S: Source + ?Sized>(
     let mut pending: BTreeMap<u64, Partial> = BTreeMap::new();
     let mut steps: BTreeMap<u64, Step> = BTreeMap::new();
     let mut handed_out = 0usize;
+    let mut camera: Option<bool> = None;
     // Hands out the pending frames more than `horizon_s` before `now_s` (all for None).
     let mut flush = |pending: &mut BTreeMap<u64, Partial>,
                      steps: &mut BTreeMap<u64, Step>,
@@ -182,7 +184,16 @@ pub fn stream_episode<S: Source + ?Sized>(
             // The steps before this frame belong to no frame.
             *steps = steps.split_off(&t);
             let frame = complete_frame(t, time_s, handed_out, sensors, step)
-                .map_err(|e| err(e.to_string()))?;
+                .map_err(|e| err(mvdata_schemas::error_chain(&e)))?;
+            // Every frame has the camera, or none does (recorded with `--no-camera`).
+            let has_camera = frame.rgb_jpeg.is_some();
+            if *camera.get_or_insert(has_camera) != has_camera {
+                return Err(err(Missing {
+                    topic: Topic::CameraRgb,
+                    at_ns: Some(t),
+                }
+                .to_string()));
+            }
             handed_out += 1;
             on_frame(frame, poses)?;
         }
@@ -261,7 +272,7 @@ pub fn stream_episode<S: Source + ?Sized>(
     }
     decode::for_each_of(source, &wanted_topics, &mut handle).map_err(|e| match e {
         ReadError::Mcap(e) => err(e.0),
-        ReadError::Decode(e) => err(e.to_string()),
+        ReadError::Decode(e) => err(mvdata_schemas::error_chain(&e)),
         ReadError::Handler(e) => e,
     })?;
     let missing = |e: Missing| err(e.to_string());
@@ -324,7 +335,7 @@ fn complete_frame(
     sensors: Partial,
     step: Step,
 ) -> Result<Frame, Missing> {
-    let rgb_jpeg = require_at(sensors.rgb, Topic::CameraRgb, t)?;
+    let rgb_jpeg = sensors.rgb;
     let bev = require_at(sensors.bev, Topic::LidarBev, t)?;
     let (target_point, command) = require_at(step.target, Topic::RouteTarget, t)?;
     Ok(Frame {

@@ -2,6 +2,7 @@
 //! normalised, zero-padded physics vectors; never links libsumo.
 
 pub mod batch;
+pub mod cli;
 pub mod decode;
 pub mod episode;
 pub mod fixture;

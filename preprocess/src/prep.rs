@@ -320,7 +320,7 @@ pub fn run(config: &PrepConfig) -> Result<PrepReport> {
             Err(error) if config.strict => return Err(error.into()),
             Err(error) => skipped.push(Skipped {
                 path: s.path.display().to_string(),
-                error: error.to_string(),
+                error: mvdata_schemas::error_chain(&error),
             }),
         }
     }
@@ -482,7 +482,7 @@ fn write_dataset(
                     Err(error) => {
                         skipped.push(Skipped {
                             path: selected.path.display().to_string(),
-                            error: error.to_string(),
+                            error: mvdata_schemas::error_chain(&error),
                         });
                         return Ok(());
                     }

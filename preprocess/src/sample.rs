@@ -9,9 +9,10 @@ use mvdata_schemas::privileged::PrivilegedFields;
 /// What a trainer gets per sample (docs/shards.md).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Sample {
-    /// The recorded camera JPEG, not re-encoded.
-    #[serde(with = "serde_bytes")]
-    pub rgb_jpeg: Vec<u8>,
+    /// The recorded camera JPEG, not re-encoded (none from episodes recorded without the
+    /// camera).
+    #[serde(with = "serde_bytes", default, skip_serializing_if = "Option::is_none")]
+    pub rgb_jpeg: Option<Vec<u8>>,
     /// uint8 [2, 256, 256]: channel 0 at ground level, 1 above; row 0 front, column 0 left.
     pub lidar_bev: Array,
     /// float32 [pred_len, 2]: future positions in this sample's ego frame (x forward, y left).
@@ -42,7 +43,7 @@ pub struct Sample {
     /// ... and the distance from the front bumper to its stop line (100 when none), m;
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub light_distance_m: Option<f32>,
-    /// float32 [32, 8] road users and their uint8 [32] mask;
+    /// float32 `[32, 8]` road users and their uint8 `[32]` mask;
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub actors: Option<Array>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -121,7 +122,7 @@ mod tests {
     fn the_listed_fields_are_the_samples_own_in_order() {
         let a = || Array::u8(&[1], vec![0]);
         let sample = Sample {
-            rgb_jpeg: vec![1],
+            rgb_jpeg: Some(vec![1]),
             lidar_bev: a(),
             waypoints: a(),
             target_point: a(),

@@ -1,6 +1,8 @@
 """A route-following policy for `mvcollect evaluate --policy`: waypoints along the observation's
 dense route at a fixed speed, blind to traffic and lights. It shows the protocol end to end and
-gives the fixed controller's behaviour on every vehicle without a model.
+gives the fixed controller's behaviour on every vehicle without a model. Its hello says it reads
+only the route (no sensor is drawn for it); `--reads-everything` makes it ask for every field,
+as a policy that names none does (the camera and the LiDAR are drawn: what they cost).
 
     mvcollect evaluate --vehicle-set train --policy 'python3 python/examples/route_policy.py --speed-mps 5'
 """
@@ -18,6 +20,7 @@ from mvdata_policy import serve, waypoints_along  # noqa: E402
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--speed-mps", type=float, default=5.0)
+    parser.add_argument("--reads-everything", action="store_true", help="ask for every field (sensors drawn)")
     args = parser.parse_args()
 
     def act(obs):
@@ -28,7 +31,7 @@ def main():
             ahead = route[-1:] if len(route) else np.zeros((1, 2))
         return {"waypoints": waypoints_along(ahead, args.speed_mps).astype(np.float32)}
 
-    serve(act, name=f"route-follower {args.speed_mps} m/s")
+    serve(act, name=f"route-follower {args.speed_mps} m/s", reads=None if args.reads_everything else ["route"])
 
 
 if __name__ == "__main__":

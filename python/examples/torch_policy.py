@@ -8,7 +8,8 @@ model predicts waypoints, and mvdata's fixed controller drives with them.
 `--model` is a TorchScript file (torch.jit.save) whose forward takes the batch dict of
 `sample_tensors` (each tensor with a leading batch dimension of 1) and returns waypoints
 [1, N, 2] in the ego frame (x forward, y left, 0.25 s apart), as the labels of the shards.
-A model with a `uses_camera` attribute that is false gets no `rgb` (no JPEG decoded per step).
+A model with a `uses_camera` attribute that is false gets no `rgb`: its hello leaves the camera
+out of what it reads, so mvdata draws no camera for it.
 It needs torch and Pillow.
 """
 import argparse
@@ -19,7 +20,7 @@ sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."
 
 import torch  # noqa: E402
 
-from mvdata_policy import serve  # noqa: E402
+from mvdata_policy import OBSERVATION_FIELDS, serve  # noqa: E402
 from torch_dataset import sample_tensors  # noqa: E402
 
 
@@ -40,7 +41,9 @@ def main():
         waypoints = model(batch)[0]
         return {"waypoints": waypoints.float().cpu().numpy()}
 
-    serve(act, name=f"torch {os.path.basename(args.model)}")
+    # A model that reads no camera: mvdata draws none for it.
+    reads = [f for f in OBSERVATION_FIELDS if camera or f != "rgb_jpeg"]
+    serve(act, name=f"torch {os.path.basename(args.model)}", reads=reads)
 
 
 if __name__ == "__main__":

@@ -21,6 +21,11 @@ pub fn catalogue() -> &'static [VehicleProfile] {
     })
 }
 
+/// The catalogue vehicle with this id.
+pub fn catalogue_vehicle(id: &str) -> Option<&'static VehicleProfile> {
+    catalogue().iter().find(|p| p.id == id)
+}
+
 /// Reads and validates the profiles of a user's TOML file.
 pub fn read_profiles(path: &Path) -> Result<Vec<VehicleProfile>> {
     let text = fs_err::read_to_string(path).map_err(|source| ProfileError::Io {

@@ -71,7 +71,7 @@ mod tests {
     use crate::catalogue::catalogue;
 
     fn get(id: &str) -> VehicleProfile {
-        catalogue().iter().find(|p| p.id == id).unwrap().clone()
+        crate::catalogue_vehicle(id).unwrap().clone()
     }
 
     #[test]

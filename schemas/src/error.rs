@@ -1,4 +1,9 @@
-//! Errors of the schemas crate: every message names the source file, the vehicle and the field.
+//! Errors of the schemas crate: every message names the source file, the vehicle and the field;
+//! and [`chain`], the one way the workspace turns an error and its causes into text.
+//!
+//! The workspace's convention: an error that has a cause returns it from `source()` and does
+//! not repeat it in its message. The binaries print the whole chain (`{e:#}`); code that keeps
+//! an error as text (a report's `error` field, a log line) uses [`chain`].
 
 use std::path::PathBuf;
 
@@ -9,7 +14,7 @@ pub type Result<T, E = ProfileError> = std::result::Result<T, E>;
 #[derive(Debug, thiserror::Error)]
 pub enum ProfileError {
     /// The file could not be read at all.
-    #[error("cannot read vehicle file {}: {source}", path.display())]
+    #[error("cannot read vehicle file {}", path.display())]
     Io {
         path: PathBuf,
         #[source]
@@ -69,4 +74,38 @@ pub enum ProfileError {
         value: f64,
         count: usize,
     },
+}
+
+/// An error's message followed by its causes, `": "` between them, each printed once (as
+/// anyhow's `{:#}` prints a chain).
+pub fn chain(error: &(dyn std::error::Error + 'static)) -> String {
+    let mut text = error.to_string();
+    let mut cause = error.source();
+    while let Some(c) = cause {
+        text.push_str(": ");
+        text.push_str(&c.to_string());
+        cause = c.source();
+    }
+    text
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_nested_cause_is_printed_once() {
+        let missing =
+            std::io::Error::new(std::io::ErrorKind::NotFound, "No such file or directory");
+        let e = ProfileError::Io {
+            path: "/no/dir/cars.toml".into(),
+            source: missing,
+        };
+        let text = chain(&e);
+        assert_eq!(
+            text,
+            "cannot read vehicle file /no/dir/cars.toml: No such file or directory"
+        );
+        assert_eq!(text.matches("No such file").count(), 1);
+    }
 }

@@ -10,6 +10,8 @@ pub mod carla;
 pub mod catalogue;
 pub mod coverage;
 pub mod error;
+#[cfg(feature = "clap")]
+pub mod layout_args;
 pub mod manifest;
 pub mod performance;
 pub mod physics_bounds;
@@ -23,8 +25,8 @@ pub mod vehicle_set;
 pub mod wide;
 
 pub use array::Array;
-pub use catalogue::{catalogue, parse_profiles, read_profiles};
-pub use error::{ProfileError, Result};
+pub use catalogue::{catalogue, catalogue_vehicle, parse_profiles, read_profiles};
+pub use error::{ProfileError, Result, chain as error_chain};
 pub use manifest::{EpisodeStatus, ManifestEntry};
 pub use physics_vector::{PhysicsLayout, PhysicsVector};
 pub use profile::{Extent, Gear, Role, SensorMounts, SteerPoint, TorquePoint, VehicleProfile};

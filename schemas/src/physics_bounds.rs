@@ -12,7 +12,7 @@ use crate::PhysicsLayout;
 /// Why a dataset's bounds could not be read.
 #[derive(Debug, thiserror::Error)]
 pub enum BoundsError {
-    #[error("{}: cannot read: {source}", path.display())]
+    #[error("{}: cannot read", path.display())]
     Read {
         path: PathBuf,
         source: std::io::Error,

@@ -28,10 +28,10 @@ pub struct PrivilegedFields {
     pub light_state: u32,
     /// From the front bumper to that signal's stop line along the route; 100 when none, m.
     pub light_distance_m: f32,
-    /// float32 [32, 8]: the nearest road users within 50 m, nearest first, ego frame, in the
+    /// float32 `[32, 8]`: the nearest road users within 50 m, nearest first, ego frame, in the
     /// columns of `ACTOR_COLUMNS` (kind 1 vehicle, 2 parked vehicle, 3 pedestrian).
     pub actors: Array,
-    /// uint8 [32]: 1 for a row that holds a road user.
+    /// uint8 `[32]`: 1 for a row that holds a road user.
     pub actors_mask: Array,
     /// float32 [K, 2]: the next dense route points, 1 m apart, ego frame, from the nearest.
     pub route: Array,

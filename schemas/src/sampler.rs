@@ -35,10 +35,28 @@ pub fn sample_vehicles(count: usize, seed: u64) -> Result<Vec<VehicleProfile>> {
         .filter(|p| p.role == Role::Train)
         .collect();
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    draw_valid(count, seed, ATTEMPTS_PER_VEHICLE, |index| {
+        let base = bases[rng.random_range(0..bases.len())];
+        let candidate = perturb(base, &mut rng, seed, index);
+        (candidate.validate().is_empty()
+            && candidate.can_hold_speed(MIN_TOP_SPEED_MPS)
+            && candidate.max_brake_force_n() / candidate.mass_kg >= MIN_BRAKE_CAPACITY_MPS2)
+            .then_some(candidate)
+    })
+}
+
+/// `count` vehicles from `draw(index)` (the index the next kept vehicle gets), which returns
+/// `None` for a candidate it rejects; at most `attempts_per_vehicle` draws per vehicle.
+pub(crate) fn draw_valid(
+    count: usize,
+    seed: u64,
+    attempts_per_vehicle: usize,
+    mut draw: impl FnMut(usize) -> Option<VehicleProfile>,
+) -> Result<Vec<VehicleProfile>> {
     let mut out = Vec::with_capacity(count);
     let mut attempts = 0;
     while out.len() < count {
-        if attempts == count * ATTEMPTS_PER_VEHICLE {
+        if attempts == count * attempts_per_vehicle {
             return Err(ProfileError::SamplerExhausted {
                 count,
                 seed,
@@ -47,12 +65,7 @@ pub fn sample_vehicles(count: usize, seed: u64) -> Result<Vec<VehicleProfile>> {
             });
         }
         attempts += 1;
-        let base = bases[rng.random_range(0..bases.len())];
-        let candidate = perturb(base, &mut rng, seed, out.len());
-        if candidate.validate().is_empty()
-            && candidate.can_hold_speed(MIN_TOP_SPEED_MPS)
-            && candidate.max_brake_force_n() / candidate.mass_kg >= MIN_BRAKE_CAPACITY_MPS2
-        {
+        if let Some(candidate) = draw(out.len()) {
             out.push(candidate);
         }
     }

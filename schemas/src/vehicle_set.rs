@@ -5,7 +5,7 @@ use std::fmt;
 use std::path::PathBuf;
 use std::str::FromStr;
 
-use crate::catalogue::{catalogue, read_profiles};
+use crate::catalogue::{catalogue, catalogue_vehicle, read_profiles};
 use crate::error::{ProfileError, Result};
 use crate::profile::{Role, VehicleProfile};
 use crate::sampler::sample_vehicles;
@@ -111,9 +111,7 @@ impl VehicleSet {
             VehicleSet::Ids(ids) => ids
                 .iter()
                 .map(|id| {
-                    catalogue()
-                        .iter()
-                        .find(|p| &p.id == id)
+                    catalogue_vehicle(id)
                         .cloned()
                         .ok_or_else(|| ProfileError::UnknownVehicle(id.clone()))
                 })

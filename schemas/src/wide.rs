@@ -34,7 +34,7 @@ use crate::coverage::Span;
 use crate::error::{ProfileError, Result};
 use crate::physics_vector::PhysicsLayout;
 use crate::profile::{Extent, Gear, Role, SteerPoint, TorquePoint, VehicleProfile};
-use crate::sampler::MIN_TOP_SPEED_MPS;
+use crate::sampler::{MIN_TOP_SPEED_MPS, draw_valid};
 
 /// Draws allowed per requested vehicle before giving up.
 const ATTEMPTS_PER_VEHICLE: usize = 500;
@@ -58,23 +58,9 @@ pub fn layout() -> PhysicsLayout {
 /// `count` vehicles of the wide family; the same count and seed give the same vehicles.
 pub fn sample_wide(count: usize, seed: u64) -> Result<Vec<VehicleProfile>> {
     let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0x5749_4445);
-    let mut out = Vec::with_capacity(count);
-    let mut attempts = 0;
-    while out.len() < count {
-        if attempts == count * ATTEMPTS_PER_VEHICLE {
-            return Err(ProfileError::SamplerExhausted {
-                count,
-                seed,
-                found: out.len(),
-                attempts,
-            });
-        }
-        attempts += 1;
-        let candidate = draw(&mut rng, seed, out.len());
-        if drivable(&candidate) {
-            out.push(candidate);
-        }
-    }
+    let mut out = draw_valid(count, seed, ATTEMPTS_PER_VEHICLE, |index| {
+        Some(draw(&mut rng, seed, index)).filter(drivable)
+    })?;
     span_catalogue(&mut out, &mut rng)?;
     Ok(out)
 }

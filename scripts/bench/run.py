@@ -133,6 +133,28 @@ def bench(work, smoke):
     row(f"policy protocol overhead per step (observation of {m.group(1)} KiB, policy time excluded)", f"{m.group(3)} ms",
         "<= 1 ms", "-", float(m.group(3)) <= 1.0)
 
+    # Closed loop at the policy's cost: the same episodes driven by the expert (in-process, no
+    # sensor), by a route follower that reads only the route (no sensor drawn) and by the same
+    # follower reading every field (camera and LiDAR drawn), one worker; ms per simulated step.
+    closed = {}
+    world = ["--routes", 1 if smoke else 2, "--route-length-m", 60 if smoke else 200, "--traffic", 20 if smoke else 80,
+             "--seed", 5, "--town-cache", work / "towns", "--json"]
+    follower = f"{PY} {ROOT / 'python' / 'examples' / 'route_policy.py'}"
+    for name, extra in (("expert", []), ("privileged", ["--jobs", 1, "--policy", follower]),
+                        ("camera", ["--jobs", 1, "--policy", follower + " --reads-everything"])):
+        started = time.perf_counter()
+        out = run([REL / "mvcollect", "evaluate", "--vehicle-set", "ids:vehicle.lincoln.mkz_2017,vehicle.toyota.prius",
+                   *world, *extra]).stdout
+        wall = time.perf_counter() - started
+        steps = sum((r.get("summary") or r)["steps"] for r in json.loads(out))
+        closed[name] = 1000 * wall / steps
+    row("closed loop: a privileged policy's step (reads the route: no sensor drawn), 1 worker",
+        f"{closed['privileged']:.2f} ms ({closed['privileged'] / closed['expert']:.2f}x the expert's)", "<= 1.5x the expert's",
+        f"the expert's sensor-free step {closed['expert']:.2f} ms", closed["privileged"] <= 1.5 * closed["expert"])
+    row("closed loop: a privileged policy's step against a camera-reading one's", f"{closed['privileged'] / closed['camera']:.2f}",
+        "<= 1/3", f"every field read (camera and LiDAR drawn): {closed['camera']:.2f} ms",
+        closed["privileged"] <= closed["camera"] / 3)
+
     # Collection: 1 worker on 2 vehicles, 2 workers on 4 vehicles (same routes), 4x the episodes for memory.
     ids = ["vehicle.lincoln.mkz_2017", "vehicle.toyota.prius", "vehicle.carlamotors.firetruck", "vehicle.audi.tt"]
     two = vehicles_file(work / "two.toml", ids[:2])

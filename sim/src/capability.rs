@@ -130,10 +130,7 @@ mod tests {
     use super::*;
 
     fn get(id: &str) -> &'static VehicleProfile {
-        mvdata_schemas::catalogue()
-            .iter()
-            .find(|p| p.id == id)
-            .unwrap()
+        mvdata_schemas::catalogue_vehicle(id).unwrap()
     }
 
     #[test]

@@ -158,29 +158,17 @@ mod tests {
     use super::*;
     use crate::dynamics::Vehicle;
     use crate::road_map::SignalRef;
-    use crate::route::{EgoRoute, RoadOption, RoutePoint};
+    use crate::route::EgoRoute;
     use crate::route_tracker::RouteProgress;
     use crate::scene::RouteSignalState;
 
+    /// The probe's straight road, its limit 13.9 m/s for the first 100 m and 8.3 m/s after.
     fn straight_route(length_m: usize) -> EgoRoute {
-        EgoRoute {
-            edges: vec!["e".into()],
-            points: (0..=length_m)
-                .map(|i| RoutePoint {
-                    position: Vec2::new(i as f64, 0.0),
-                    yaw_rad: 0.0,
-                    s_m: i as f64,
-                    lane_id: "e_0".into(),
-                    lane_width_m: 3.5,
-                    speed_limit_mps: if i < 100 { 13.9 } else { 8.3 },
-                    option: RoadOption::LaneFollow,
-                    in_junction: false,
-                })
-                .collect(),
-            signals: vec![],
-            left_turns: 0,
-            right_turns: 0,
+        let mut route = crate::probe::straight_route(length_m, 13.9);
+        for p in route.points.iter_mut().filter(|p| p.s_m >= 100.0) {
+            p.speed_limit_mps = 8.3;
         }
+        route
     }
 
     fn actor(id: &str, kind: ActorKind, x: f64, y: f64, yaw_rad: f64) -> NearbyActor {

@@ -2,8 +2,9 @@
 """Checks that what a policy saw equals the shard samples of the same recorded episodes, field
 for field: every sample of every split of SHARDS must have a dumped observation (from
 tests/python/policies/dump_policy.py) of the same episode and time with equal rgb_jpeg bytes,
-lidar_bev, target_point, command, speed, physics, physics_mask, physics_raw and vehicle, and
-step == 5 * frame. Prints a JSON report.
+lidar_bev, target_point, command, speed, physics, physics_mask, physics_raw, vehicle and the
+privileged fields (route, light_state, light_distance_m, actors, actors_mask, speed_limit_mps),
+and step == 5 * frame. Prints a JSON report.
 
     check_policy_observations.py DUMP SHARDS
 """
@@ -23,7 +24,8 @@ from mvdata_shards import ShardDataset  # noqa: E402
 # script is not a policy.
 sys.stdout = sys.__stdout__
 
-FIELDS = ["rgb_jpeg", "lidar_bev", "target_point", "command", "speed", "physics", "physics_mask", "physics_raw", "vehicle"]
+FIELDS = ["rgb_jpeg", "lidar_bev", "target_point", "command", "speed", "physics", "physics_mask", "physics_raw", "vehicle",
+          "route", "light_state", "light_distance_m", "actors", "actors_mask", "speed_limit_mps"]
 
 
 def dumped(path):

@@ -36,7 +36,7 @@ pub enum TrafficError {
     #[error("SUMO tool {} not found; run scripts/bootstrap.sh or set SUMO_HOME", .0.display())]
     ToolMissing(PathBuf),
     /// A file operation failed.
-    #[error("{action} {}: {source}", path.display())]
+    #[error("{action} {}", path.display())]
     Io {
         action: &'static str,
         path: PathBuf,

@@ -44,7 +44,7 @@ pub fn check_net_file(path: &Path) -> Result<()> {
         path: path.to_owned(),
         reason,
     };
-    let source = open_net_xml(path).map_err(|e| invalid(e.to_string()))?;
+    let source = open_net_xml(path).map_err(|e| invalid(mvdata_schemas::error_chain(&e)))?;
     let mut reader = Reader::from_reader(source);
     reader.config_mut().check_end_names = true;
     let mut buf = Vec::new();

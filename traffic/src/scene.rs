@@ -192,20 +192,18 @@ impl TrafficScene {
     }
 
     /// Places the ego in SUMO. On its route's edges, as the lane-aligned box that covers it
-    /// ([`lane_aligned_box`]): SUMO's sublane model keeps every vehicle
-    /// as a box along its lane; at an angle to its lane (mid lane change, at the kink of a
-    /// polygonal roundabout, 28 degrees off in one traced collision) our ego's corners reach
-    /// into the next lane, where SUMO had nothing, and the vehicles there drove into them. The
-    /// box is at most twice the ego's width; SUMO has it as wide, its front where the box's
-    /// front is, at the lane's heading. Inside junctions and off its route, the ego's own box
-    /// and pose.
+    /// ([`lane_aligned_box`]): SUMO's sublane model keeps every vehicle as a box along its
+    /// lane, so an ego at an angle to its lane (mid lane change, at the kink of a polygonal
+    /// roundabout) would otherwise reach with its corners into the next lane where SUMO has
+    /// nothing, and SUMO's vehicles there would drive into it. The box is at most twice the
+    /// ego's width; SUMO has it as wide, its front where the box's front is, at the lane's
+    /// heading. Inside junctions and off its route, the ego's own box and pose.
     ///
     /// Either goes onto the nearest lane ([`XyMapping::NearestLane`]); exactly where it is,
     /// off the network, only when no lane is within the match radius (a policy that left the
-    /// road). Placed exactly (keepRoute 2), SUMO left the ego on no lane where it cut a corner
-    /// across a junction at an angle to every lane there (SUMO's DRT net, behind a 0.2 m edge),
-    /// and now and then with the lane-aligned box; its sublane model then crashed in the next
-    /// step (a segfault: 3 of 28 vehicles' runs on DRT, 1 of 28 on the two-lane roundabout).
+    /// road). Placed exactly instead (keepRoute 2), an ego that cuts a corner across a junction
+    /// at an angle to every lane there is on no lane, and SUMO's sublane model can crash in
+    /// the next step (docs/traffic.md has the cases).
     fn move_ego(&mut self, pose: Pose2, speed_mps: f64) -> Result<()> {
         let on_route = self.on_route_index(pose);
         let (length_m, width_m) = (self.ego.length_m, self.ego.width_m);

@@ -53,7 +53,7 @@ pub enum MergeError {
     },
     #[error("{out} already holds a collection ({MANIFEST})")]
     OutputExists { out: String },
-    #[error("{path}: {source}")]
+    #[error("{path}")]
     Io {
         path: String,
         source: std::io::Error,

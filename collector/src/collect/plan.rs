@@ -40,6 +40,9 @@ pub struct EpisodeJob {
     /// The camera's exposure and noise augmentation (absent in plans written before it: no).
     #[serde(default)]
     pub camera_noise: bool,
+    /// Record the cameras (absent in plans written before the option: yes).
+    #[serde(default = "yes")]
+    pub camera: bool,
 }
 
 fn yes() -> bool {
@@ -88,8 +91,9 @@ impl EpisodeJob {
     /// augmented camera.
     pub fn rig_config(&self) -> RigConfig {
         RigConfig {
-            augmented_camera: self.augmented_camera,
+            augmented_camera: self.augmented_camera && self.camera,
             camera_noise: self.camera_noise,
+            camera_on: self.camera,
             ..RigConfig::transfuser(&self.profile)
         }
     }
@@ -165,9 +169,11 @@ pub fn check_routes(jobs: &[EpisodeJob], net_file: &Path) -> Result<(), PlanErro
 #[derive(Debug, Clone, PartialEq)]
 pub struct PlanSpec {
     pub town: Town,
-    /// Routes per vehicle (route r is driven with seed `seed + r`).
+    /// Routes per vehicle (route r is driven with seed `seed + r`, or with `distinct_routes`
+    /// by the k-th vehicle with seed `seed + k * routes + r`).
     pub routes: usize,
     pub seed: u64,
+    pub distinct_routes: bool,
     pub route_length_m: f64,
     /// Background vehicles.
     pub traffic: usize,
@@ -178,17 +184,24 @@ pub struct PlanSpec {
     pub blocked_after_s: f64,
     pub augmented_camera: bool,
     pub camera_noise: bool,
+    pub camera: bool,
 }
 
 /// The jobs of a set of vehicles: every vehicle drives routes 0..routes, route r with seed
-/// `seed + r` (so every vehicle meets the same routes and traffic).
+/// `seed + r` (so every vehicle meets the same routes and traffic), or with `distinct_routes`
+/// the k-th vehicle with seed `seed + k * routes + r` (every episode a place of its own).
 pub fn build_plan(profiles: &[VehicleProfile], spec: &PlanSpec) -> Vec<EpisodeJob> {
     let town = &spec.town;
     let town_name = town.name();
     let mut jobs = Vec::with_capacity(profiles.len() * spec.routes);
-    for profile in profiles {
+    for (k, profile) in profiles.iter().enumerate() {
+        let first = if spec.distinct_routes {
+            spec.seed + (k * spec.routes) as u64
+        } else {
+            spec.seed
+        };
         for route_index in 0..spec.routes {
-            let seed = spec.seed + route_index as u64;
+            let seed = first + route_index as u64;
             jobs.push(EpisodeJob {
                 episode: format!(
                     "{}__{}__route{:03}__seed{}",
@@ -205,6 +218,7 @@ pub fn build_plan(profiles: &[VehicleProfile], spec: &PlanSpec) -> Vec<EpisodeJo
                 blocked_after_s: spec.blocked_after_s,
                 augmented_camera: spec.augmented_camera,
                 camera_noise: spec.camera_noise,
+                camera: spec.camera,
             });
         }
     }
@@ -245,5 +259,46 @@ impl Shard {
             .filter(|(k, _)| k % self.count == self.index)
             .map(|(_, j)| j.clone())
             .collect()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use mvdata_traffic::TownSpec;
+
+    fn spec(distinct_routes: bool) -> PlanSpec {
+        PlanSpec {
+            town: Town::Generated(TownSpec::Grid {
+                junctions: 4,
+                block_m: 100.0,
+                lanes: 2,
+            }),
+            routes: 3,
+            seed: 10,
+            distinct_routes,
+            route_length_m: 200.0,
+            traffic: 10,
+            pedestrians: 0,
+            scenario_rate_per_min: 0.0,
+            blocked_after_s: 180.0,
+            augmented_camera: false,
+            camera_noise: false,
+            camera: true,
+        }
+    }
+
+    #[test]
+    fn every_vehicle_drives_the_same_routes_or_with_distinct_routes_its_own() {
+        let profiles = &mvdata_schemas::catalogue()[..2];
+        let seeds = |jobs: &[EpisodeJob]| jobs.iter().map(|j| j.seed).collect::<Vec<_>>();
+        let shared = build_plan(profiles, &spec(false));
+        assert_eq!(seeds(&shared), [10, 11, 12, 10, 11, 12]);
+        let distinct = build_plan(profiles, &spec(true));
+        assert_eq!(seeds(&distinct), [10, 11, 12, 13, 14, 15]);
+        assert!(distinct[4].episode.ends_with("__route001__seed14"));
+        let names: std::collections::BTreeSet<&str> =
+            distinct.iter().map(|j| j.episode.as_str()).collect();
+        assert_eq!(names.len(), 6);
     }
 }

@@ -33,7 +33,7 @@ pub struct RunRecord {
 /// Why a `run.json` could not be read.
 #[derive(Debug, thiserror::Error)]
 pub enum RunRecordError {
-    #[error("{path}: {source}")]
+    #[error("{path}")]
     Io {
         path: String,
         source: std::io::Error,

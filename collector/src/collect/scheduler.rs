@@ -281,14 +281,6 @@ pub fn run(jobs: &[EpisodeJob], opts: &RunOptions, interrupted: &AtomicBool) -> 
 
 /// The per-vehicle table of a run.
 pub fn write_table(out: &mut impl Write, entries: &[ManifestEntry]) -> std::io::Result<()> {
-    let mut order: Vec<&str> = Vec::new();
-    let mut by_vehicle: BTreeMap<&str, Vec<&ManifestEntry>> = BTreeMap::new();
-    for e in entries {
-        if !by_vehicle.contains_key(e.vehicle.as_str()) {
-            order.push(&e.vehicle);
-        }
-        by_vehicle.entry(&e.vehicle).or_default().push(e);
-    }
     writeln!(
         out,
         "| vehicle | episodes | clean | infraction | failed | frames | RC | IP | DS |"
@@ -297,8 +289,7 @@ pub fn write_table(out: &mut impl Write, entries: &[ManifestEntry]) -> std::io::
         out,
         "| --- | --- | --- | --- | --- | --- | --- | --- | --- |"
     )?;
-    for v in order {
-        let es = &by_vehicle[v];
+    for (v, es) in crate::table::by_vehicle(entries, |e| &e.vehicle) {
         let count = |s: EpisodeStatus| es.iter().filter(|e| e.status == s).count();
         let ok: Vec<&&ManifestEntry> = es.iter().filter(|e| e.status.is_recorded()).collect();
         let mean = |f: fn(&ManifestEntry) -> f64| {

@@ -11,7 +11,6 @@ use mvdata_schemas::PhysicsLayout;
 
 use crate::episode::{Flow, run_episode};
 use crate::record::recorder::{RecordTimings, Recorder, end_name};
-use mvdata_sim::expert::{Expert, ExpertRules};
 
 use super::plan::EpisodeJob;
 
@@ -74,14 +73,7 @@ pub fn run_job(job: &EpisodeJob, out: &Path, town_cache: &Path) -> Result<Worker
     let profile = job.profile.clone();
     let (summary, loop_timings) = run_episode(
         &config,
-        &mut |route, map| {
-            Box::new(Expert::on_road_map(
-                &profile,
-                route,
-                map,
-                ExpertRules::default(),
-            ))
-        },
+        &mut crate::episode::expert_driver(&profile),
         None,
         &mut |view, scene| {
             recorder.on_step(view, scene)?;

@@ -89,7 +89,7 @@ impl Worker {
 enum WorkerError {
     #[error("the evaluation worker died ({status})")]
     Died { status: String },
-    #[error("the evaluation worker answered nonsense ({0})")]
+    #[error("the evaluation worker answered nonsense")]
     Nonsense(#[source] serde_json::Error),
 }
 
@@ -128,7 +128,7 @@ pub fn run(
                     let w = worker.as_mut().expect("spawned above");
                     let result = w.run(job).unwrap_or_else(|e| {
                         worker = None;
-                        PolicyResult::failed(job, e.to_string())
+                        PolicyResult::failed(job, mvdata_schemas::error_chain(&e))
                     });
                     on_result(&result);
                     results.lock().expect("results").push(result);

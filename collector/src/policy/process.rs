@@ -21,7 +21,7 @@ const STDERR_TAIL_LINES: usize = 6;
 /// What went wrong with the policy.
 #[derive(Debug, thiserror::Error)]
 pub enum PolicyError {
-    #[error("the policy `{command}` could not be started: {source}")]
+    #[error("the policy `{command}` could not be started")]
     Spawn {
         command: String,
         source: std::io::Error,
@@ -37,8 +37,8 @@ pub enum PolicyError {
         stderr_tail: Vec<String>,
     },
     #[error("the policy {0}")]
-    Bad(#[from] super::protocol::BadReply),
-    #[error("the policy's pipe failed: {0}")]
+    Bad(super::protocol::BadReply),
+    #[error("the policy's pipe failed")]
     Io(#[from] std::io::Error),
 }
 

@@ -217,7 +217,7 @@ pub struct ObservationMessage {
     pub light_state: u32,
     /// ... and the distance from the front bumper to its stop line (100 when none), m.
     pub light_distance_m: f32,
-    /// float32 [32, 8]: the nearest road users (docs/evaluation.md), and their uint8 [32] mask.
+    /// float32 `[32, 8]`: the nearest road users (docs/evaluation.md), and their uint8 `[32]` mask.
     pub actors: Array,
     pub actors_mask: Array,
     /// The lane's speed limit, m/s.

@@ -1,27 +1,17 @@
 //! The evaluation's report: the per-vehicle table (episodes, failed, clean, RC, IP, DS,
 //! infractions by kind) over the episodes that ran, and the failures with their messages.
 
-use std::collections::BTreeMap;
 use std::io::Write;
 
 use super::worker::PolicyResult;
 
 /// Writes the table, then one line per failed episode.
 pub fn write_table(out: &mut impl Write, results: &[PolicyResult]) -> std::io::Result<()> {
-    let mut order: Vec<&str> = Vec::new();
-    let mut by_vehicle: BTreeMap<&str, Vec<&PolicyResult>> = BTreeMap::new();
-    for r in results {
-        if !by_vehicle.contains_key(r.vehicle.as_str()) {
-            order.push(&r.vehicle);
-        }
-        by_vehicle.entry(&r.vehicle).or_default().push(r);
-    }
     writeln!(
         out,
         "| vehicle | episodes | failed | clean | RC | IP | DS | completed | infractions |\n| --- | --- | --- | --- | --- | --- | --- | --- | --- |"
     )?;
-    for vehicle in order {
-        let all = &by_vehicle[vehicle];
+    for (vehicle, all) in crate::table::by_vehicle(results, |r| &r.vehicle) {
         let ran: Vec<_> = all.iter().filter_map(|r| r.summary.as_ref()).collect();
         let mean = |f: fn(&crate::episode::EpisodeSummary) -> f64| {
             if ran.is_empty() {
@@ -41,13 +31,8 @@ pub fn write_table(out: &mut impl Write, results: &[PolicyResult]) -> std::io::R
                 ran.iter().map(|e| e.scores.infraction_penalty).sum::<f64>() / ran.len() as f64
             )
         };
-        let mut kinds: BTreeMap<String, usize> = BTreeMap::new();
-        for e in &ran {
-            for i in &e.infractions {
-                *kinds.entry(format!("{:?}", i.kind)).or_default() += 1;
-            }
-        }
-        let mut infractions: Vec<String> = kinds.iter().map(|(k, c)| format!("{k} x{c}")).collect();
+        let mut infractions =
+            crate::table::infraction_counts(ran.iter().flat_map(|e| &e.infractions));
         // Driving outside the lane lowers IP without an infraction event (leaderboard).
         let outside: f64 = ran.iter().map(|e| e.scores.outside_lane_pct).sum::<f64>();
         if outside > 0.0 {

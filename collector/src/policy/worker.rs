@@ -178,7 +178,12 @@ fn run_one(
             label,
         ) {
             Ok(p) => *policy = Some(p),
-            Err(e) => return PolicyResult::failed(job, format!("starting the policy: {e}")),
+            Err(e) => {
+                return PolicyResult::failed(
+                    job,
+                    format!("starting the policy: {}", mvdata_schemas::error_chain(&e)),
+                );
+            }
         }
     }
     let process = policy.as_mut().expect("started above");
@@ -191,7 +196,7 @@ fn run_one(
             // The policy's state is unknown after a failure: it is killed (on drop) and
             // started afresh for the next episode.
             *policy = None;
-            PolicyResult::failed(job, e.to_string())
+            PolicyResult::failed(job, mvdata_schemas::error_chain(&e))
         }
     }
 }
@@ -199,7 +204,7 @@ fn run_one(
 /// Why an evaluation episode failed (its text goes to the result and the report).
 #[derive(Debug, thiserror::Error)]
 enum PolicyEpisodeError {
-    #[error("preparing town {town}: {source}")]
+    #[error("preparing town {town}")]
     Town {
         town: String,
         #[source]
@@ -209,13 +214,13 @@ enum PolicyEpisodeError {
     Physics(#[from] mvdata_schemas::ProfileError),
     #[error(transparent)]
     Policy(#[from] PolicyError),
-    #[error("JPEG encoder: {0}")]
+    #[error("JPEG encoder")]
     Jpeg(#[from] turbojpeg::Error),
-    #[error("starting the episode file: {0}")]
+    #[error("starting the episode file")]
     StartFile(#[source] crate::record::RecordError),
-    #[error("finishing the episode file: {0}")]
+    #[error("finishing the episode file")]
     FinishFile(#[source] crate::record::writer::WriteError),
-    #[error("at {time_s:.2} s: {source}")]
+    #[error("at {time_s:.2} s")]
     Driver {
         time_s: f64,
         source: mvdata_sim::driver::DriveError,

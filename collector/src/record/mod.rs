@@ -17,7 +17,7 @@ use std::path::PathBuf;
 pub enum RecordError {
     #[error(transparent)]
     Write(#[from] writer::WriteError),
-    #[error("reading {}: {source}", path.display())]
+    #[error("reading {}", path.display())]
     Net {
         path: PathBuf,
         #[source]
@@ -28,8 +28,8 @@ pub enum RecordError {
     Traffic(#[from] mvdata_traffic::TrafficError),
     #[error(transparent)]
     Profile(#[from] mvdata_schemas::ProfileError),
-    #[error("JPEG encoding: {0}")]
+    #[error("JPEG encoding")]
     Jpeg(#[from] turbojpeg::Error),
-    #[error("the sensor settings do not serialise: {0}")]
+    #[error("the sensor settings do not serialise")]
     Json(#[from] serde_json::Error),
 }

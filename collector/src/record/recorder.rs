@@ -135,6 +135,7 @@ impl Recorder {
             ("lidar", serde_json::to_string(&rig_config.lidar)?),
             ("camera", serde_json::to_string(&rig_config.camera)?),
             ("camera_noise", rig_config.camera_noise.to_string()),
+            ("camera_recorded", rig_config.camera_on.to_string()),
             (
                 "look",
                 serde_json::to_string(&mvdata_sim::sensors::look::Look::draw(meta.seed))?,
@@ -390,20 +391,23 @@ impl Recorder {
         let bev = mvdata_sim::sensors::bev::histogram(&points);
         let lidar_done = Instant::now();
         let c = &rig.config.camera;
-        // Every pixel is drawn each frame: the image's buffers are reused.
-        let image = self
-            .image
-            .get_or_insert_with(|| CameraImage::new(c.width, c.height));
-        mvdata_sim::sensors::camera::render(c, &rig.world, &prisms, ego, image);
-        if rig.config.camera_noise {
-            rig.world.look.expose(&mut image.rgb, seed, 2 * view.step);
+        let camera_on = rig.config.camera_on;
+        if camera_on {
+            // Every pixel is drawn each frame: the image's buffers are reused.
+            let image = self
+                .image
+                .get_or_insert_with(|| CameraImage::new(c.width, c.height));
+            mvdata_sim::sensors::camera::render(c, &rig.world, &prisms, ego, image);
+            if rig.config.camera_noise {
+                rig.world.look.expose(&mut image.rgb, seed, 2 * view.step);
+            }
         }
         // The BEV label, and TransFuser++'s augmented camera with the BEV label around it.
         let front_s = view.progress.s_m + self.profile.extent.length_m / 2.0;
         let stop_lines = stop_lines_near(&rig.world, ego, view.signals, front_s, &light);
         let governing = super::stop_lines::governing(&stop_lines);
         let bev_label = bev_semantic::render(&rig.world, ego, &governing, view.nearby);
-        let augmented = shift.map(|shift| {
+        let augmented = shift.filter(|_| camera_on).map(|shift| {
             let image = self
                 .augmented
                 .get_or_insert_with(|| CameraImage::new(c.width, c.height));
@@ -417,10 +421,15 @@ impl Recorder {
             (shift, label)
         });
         let camera_done = Instant::now();
-        let rgb = m::compressed_image(t, self.jpeg.encode(image)?);
-        let depth = m::depth_image(t, image);
-        let semantic = m::semantic_image(t, image);
-        let calibration = m::calibration(t, c);
+        let front = match (&self.image, camera_on) {
+            (Some(image), true) => Some((
+                m::compressed_image(t, self.jpeg.encode(image)?),
+                m::depth_image(t, image),
+                m::semantic_image(t, image),
+                m::calibration(t, c),
+            )),
+            _ => None,
+        };
         let bev_semantic = m::bev_semantic_grid(t, &bev_label, CameraShift::default());
         let augmented = match (augmented, &self.augmented) {
             (Some((shift, label)), Some(image)) => Some(
@@ -456,9 +465,11 @@ impl Recorder {
         // The light topics go with the state of the surrounding steps; depth, semantics and the
         // point cloud (most of the bytes) get a chunk of their own, which readers that need only
         // the other topics skip without decompressing.
-        self.writer.write_foxglove(CAMERA_RGB, t, &rgb)?;
-        self.writer
-            .write_foxglove(CAMERA_CALIBRATION, t, &calibration)?;
+        if let Some((rgb, _, _, calibration)) = &front {
+            self.writer.write_foxglove(CAMERA_RGB, t, rgb)?;
+            self.writer
+                .write_foxglove(CAMERA_CALIBRATION, t, calibration)?;
+        }
         self.writer.write_foxglove(LIDAR_BEV, t, &grid)?;
         self.writer.write_foxglove(SCENE_ACTORS, t, &actors)?;
         self.writer.write_foxglove(BEV_SEMANTIC, t, &bev_semantic)?;
@@ -469,8 +480,10 @@ impl Recorder {
                 .write_foxglove(BEV_SEMANTIC_AUG, t, &a.bev_semantic)?;
         }
         self.writer.end_chunk()?;
-        self.writer.write_foxglove(CAMERA_DEPTH, t, &depth)?;
-        self.writer.write_foxglove(CAMERA_SEMANTIC, t, &semantic)?;
+        if let Some((_, depth, semantic, _)) = &front {
+            self.writer.write_foxglove(CAMERA_DEPTH, t, depth)?;
+            self.writer.write_foxglove(CAMERA_SEMANTIC, t, semantic)?;
+        }
         self.writer.write_foxglove(LIDAR_POINTS, t, &cloud)?;
         if let Some(a) = &augmented {
             self.writer.write_foxglove(CAMERA_AUG_DEPTH, t, &a.depth)?;

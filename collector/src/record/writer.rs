@@ -29,7 +29,7 @@ pub enum WriteError {
         #[source]
         source: mcap::McapError,
     },
-    #[error("I/O error writing {}: {source}", path.display())]
+    #[error("writing {}", path.display())]
     Io {
         path: PathBuf,
         #[source]

@@ -1,5 +1,6 @@
 //! Integration tests of the `mvcollect` binary.
 
+mod errors;
 mod infractions;
 mod render;
 mod signature;

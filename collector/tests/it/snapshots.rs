@@ -97,7 +97,7 @@ fn the_summary_tables_are_as_reviewed() {
         ),
     ];
     let mut evaluated = Vec::new();
-    mvdata_collector::evaluate_cmd::write_table(&mut evaluated, &summaries).unwrap();
+    mvdata_collector::evaluation::write_table(&mut evaluated, &summaries).unwrap();
     check_snapshot(
         &snapshots(),
         "table-evaluate",

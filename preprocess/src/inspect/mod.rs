@@ -3,6 +3,7 @@
 //! (docs/inspection.md). Built only with the `rerun` cargo feature.
 
 mod episode;
+mod layout;
 mod net;
 mod shards;
 mod style;
@@ -20,9 +21,9 @@ pub enum InspectError {
     Episode(#[from] crate::episode::EpisodeError),
     #[error("{}: {what}", path.display())]
     Input { path: PathBuf, what: String },
-    #[error("rerun: {0}")]
-    Rerun(String),
-    #[error("{}: {source}", path.display())]
+    #[error("the Rerun SDK")]
+    Rerun(#[source] Box<dyn std::error::Error + Send + Sync>),
+    #[error("{}", path.display())]
     Io {
         path: PathBuf,
         source: std::io::Error,
@@ -30,8 +31,8 @@ pub enum InspectError {
 }
 
 impl InspectError {
-    fn rerun(e: impl std::fmt::Display) -> InspectError {
-        InspectError::Rerun(e.to_string())
+    fn rerun(e: impl std::error::Error + Send + Sync + 'static) -> InspectError {
+        InspectError::Rerun(Box::new(e))
     }
 }
 

@@ -16,7 +16,7 @@ pub struct RoadLines {
 /// Why an episode's attached network cannot be drawn.
 #[derive(Debug, thiserror::Error)]
 pub enum NetError {
-    #[error("the attached network at byte {position}: {source}")]
+    #[error("the attached network at byte {position}")]
     Xml {
         position: u64,
         #[source]

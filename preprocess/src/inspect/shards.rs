@@ -187,11 +187,13 @@ fn log_sample(
 ) -> Result<(), InspectError> {
     let r = InspectError::rerun;
     let log = |path: &str, what: &dyn rerun::AsComponents| rec.log(path, what).map_err(r);
-    log(
-        paths::RGB,
-        &rerun::EncodedImage::from_file_contents(s.rgb_jpeg.clone())
-            .with_media_type(rerun::MediaType::JPEG),
-    )?;
+    if let Some(jpeg) = &s.rgb_jpeg {
+        log(
+            paths::RGB,
+            &rerun::EncodedImage::from_file_contents(jpeg.clone())
+                .with_media_type(rerun::MediaType::JPEG),
+        )?;
+    }
     log(paths::BEV_GRID, &style::bev_tensor(&s.lidar_bev.data))?;
     log(paths::BEV_IMAGE, &style::bev_image(&s.lidar_bev.data))?;
     let waypoints: Vec<[f32; 2]> = s

@@ -148,10 +148,18 @@ fn export_all(config: &ExportConfig, selected: &[Selected], root: &Path) -> Resu
                     augmented_camera: done.augmented_camera,
                 });
             }
-            Err(error) if config.strict => bail!("{}: {error}", s.path.display()),
+            Err(error) if config.strict => bail!(
+                "{}: {}",
+                s.path.display(),
+                mvdata_schemas::error_chain(&error)
+            ),
             Err(error) => skipped.push(Skipped {
                 path: s.path.display().to_string(),
-                error: format!("{}: {error}", s.path.display()),
+                error: format!(
+                    "{}: {}",
+                    s.path.display(),
+                    mvdata_schemas::error_chain(&error)
+                ),
             }),
         }
     }

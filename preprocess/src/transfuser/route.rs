@@ -23,9 +23,9 @@ use crate::mcap_io::{FileSource, McapError};
 /// Why an episode cannot be exported.
 #[derive(Debug, thiserror::Error)]
 pub enum ExportError {
-    #[error("cannot read: {0}")]
+    #[error("cannot read")]
     Read(#[source] std::io::Error),
-    #[error("{}: {source}", path.display())]
+    #[error("{}", path.display())]
     Write {
         path: PathBuf,
         #[source]
@@ -38,6 +38,14 @@ pub enum ExportError {
     Decode(#[from] DecodeError),
     #[error(transparent)]
     Missing(#[from] Missing),
+    /// A LiDAR message whose points do not decode.
+    #[error("{topic} at {time_ns} ns")]
+    Points {
+        topic: Topic,
+        time_ns: u64,
+        #[source]
+        source: decode::CloudError,
+    },
     /// The messages are there but do not fit together.
     #[error("{0}")]
     Content(String),
@@ -175,9 +183,10 @@ pub fn export_route(path: &Path, dir: &Path) -> Result<RouteExport, ExportError>
     let physics = require(light.physics.clone(), Topic::VehiclePhysics)?;
     let summary = require(light.summary.clone(), Topic::EpisodeSummary)?;
     if light.frames.is_empty() {
-        return Err(ExportError::Content(
-            "the episode has no sensor frames".into(),
-        ));
+        return Err(ExportError::Content(format!(
+            "the episode has no camera frames ({}; an episode recorded with --no-camera cannot be exported: the TransFuser++ layout needs the camera)",
+            Topic::CameraRgb
+        )));
     }
     let frame_of: BTreeMap<u64, usize> = light
         .frames
@@ -245,8 +254,11 @@ pub fn export_route(path: &Path, dir: &Path) -> Result<RouteExport, ExportError>
                     .map_err(write_error(&p))?;
             }
             Message::LidarPoints(cloud) => {
-                let points = decode::cloud_xyz(&cloud)
-                    .map_err(|e| ExportError::Content(format!("{topic} at {t} ns: {e}")))?;
+                let points = decode::cloud_xyz(&cloud).map_err(|source| ExportError::Points {
+                    topic,
+                    time_ns: t,
+                    source,
+                })?;
                 lidar_points += points.len() as u64;
                 let carla_points: Vec<[f64; 3]> = points
                     .iter()

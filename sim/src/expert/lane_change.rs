@@ -354,8 +354,7 @@ mod tests {
     }
 
     /// A change two lanes over (`m_0` to `m_2`, on a ramp's merge) crosses `m_1`: a car there
-    /// or coming into it from the highway's `h_1` is in its way as much as one in `m_2` (a
-    /// slow van merging across the middle lane was hit there).
+    /// or coming into it from the highway's `h_1` is in its way as much as one in `m_2`.
     #[test]
     fn a_change_across_two_lanes_watches_the_lane_between() {
         let lanes = vec![

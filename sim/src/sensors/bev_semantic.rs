@@ -9,7 +9,8 @@ use crate::Pose2;
 use crate::geometry::Vec2;
 use crate::scene::{ActorKind, LightState, NearbyActor};
 
-use super::world::{StaticWorld, Surface};
+use super::primitives::Surface;
+use super::world::StaticWorld;
 use mvdata_schemas::bev::{BEV_CELLS, BEV_CELLS_PER_M, BEV_HALF_EXTENT_M};
 
 pub use mvdata_schemas::carla::bev_class;

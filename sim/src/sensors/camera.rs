@@ -16,7 +16,8 @@ use crate::geometry::Vec2;
 
 use super::cast::{AzimuthBins, ColumnHits, Hit, Span, column_spans};
 use super::look::Look;
-use super::world::{Prism, StaticWorld, Surface};
+use super::primitives::{Prism, Surface};
+use super::world::StaticWorld;
 use mvdata_schemas::carla::class;
 
 /// Depth written for the sky, m (CARLA's far plane).

@@ -6,7 +6,7 @@
 
 use crate::geometry::Vec2;
 
-use super::world::Prism;
+use super::primitives::Prism;
 
 /// Where a column's horizontal ray is inside a prism's footprint.
 #[derive(Debug, Clone, Copy, PartialEq)]

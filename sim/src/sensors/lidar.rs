@@ -12,7 +12,7 @@ use crate::Pose2;
 use crate::geometry::Vec2;
 
 use super::cast::{AzimuthBins, Span, column_spans, first_hit};
-use super::world::Prism;
+use super::primitives::Prism;
 
 /// CARLA's atmospheric attenuation of LiDAR intensity, 1/m.
 const ATTENUATION_PER_M: f64 = 0.004;

@@ -1,4 +1,5 @@
-//! Sensors: the scene they see (`world`, with its street furniture from `props`), the shared
+//! Sensors: the scene they see (`world`, made of the `primitives`: ground cells and prisms,
+//! with its street furniture from `props`), the shared
 //! 2.5D column ray caster (`cast`), the spinning LiDAR (`lidar`), the TransFuser++ BEV
 //! histogram (`bev`), its BEV semantic label (`bev_semantic`), the camera (`camera`), the
 //! shapes road users are drawn with (`shapes`) and the episode's sun, sky and palettes
@@ -16,6 +17,7 @@ pub mod camera;
 pub mod cast;
 pub mod lidar;
 pub mod look;
+pub mod primitives;
 pub mod props;
 pub mod rig;
 pub mod shapes;

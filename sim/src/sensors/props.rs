@@ -11,7 +11,7 @@ use crate::Pose2;
 use crate::geometry::{Vec2, arc_lengths, offset_polyline, point_at};
 use crate::road_map::{Lane, LaneKind, RoadMap};
 
-use super::world::{GroundMap, Prism, Surface};
+use super::primitives::{GroundMap, Prism, Surface};
 use mvdata_schemas::carla::class;
 
 /// Props keep this far from either end of their lane (the junctions and crossings), m.

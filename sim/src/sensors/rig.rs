@@ -25,6 +25,13 @@ pub struct RigConfig {
     /// augmentation; depth and semantics are never touched.
     #[serde(default)]
     pub camera_noise: bool,
+    /// The cameras are drawn and recorded (no: only the LiDAR, its BEV and the BEV label).
+    #[serde(default = "yes")]
+    pub camera_on: bool,
+}
+
+fn yes() -> bool {
+    true
 }
 
 impl RigConfig {
@@ -41,6 +48,7 @@ impl RigConfig {
             camera: CameraConfig::transfuser(mounts.camera_m),
             augmented_camera: true,
             camera_noise: false,
+            camera_on: true,
         }
     }
 }

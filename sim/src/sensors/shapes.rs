@@ -8,7 +8,7 @@ use crate::Pose2;
 use crate::geometry::Vec2;
 use crate::scene::{ActorKind, NearbyActor};
 
-use super::world::Prism;
+use super::primitives::Prism;
 use mvdata_schemas::carla::class;
 
 /// The template a vehicle is drawn with, from its extent.

@@ -10,7 +10,8 @@ use mvdata_sim::road_map::{Lane, LaneKind, RoadMap};
 use mvdata_sim::sensors::bev;
 use mvdata_sim::sensors::camera::{self, CameraConfig, CameraImage, SKY_DEPTH_M};
 use mvdata_sim::sensors::lidar::{self, LidarConfig};
-use mvdata_sim::sensors::world::{Prism, StaticWorld, Surface};
+use mvdata_sim::sensors::primitives::{Prism, Surface};
+use mvdata_sim::sensors::world::StaticWorld;
 
 const MOUNT_LIDAR: [f64; 3] = [0.0, 0.0, 2.5];
 const MOUNT_CAMERA: [f64; 3] = [-1.5, 0.0, 2.0];

@@ -9,7 +9,8 @@ use mvdata_sim::road_map::{Lane, RoadMap};
 use mvdata_sim::scene::{ActorKind, LightState, NearbyActor};
 use mvdata_sim::sensors::camera::{self, CameraConfig, CameraImage};
 use mvdata_sim::sensors::lidar::{self, LidarConfig};
-use mvdata_sim::sensors::world::{StaticWorld, Surface};
+use mvdata_sim::sensors::primitives::Surface;
+use mvdata_sim::sensors::world::StaticWorld;
 
 const MOUNT_LIDAR: [f64; 3] = [0.0, 0.0, 2.5];
 const MOUNT_CAMERA: [f64; 3] = [-1.5, 0.0, 2.0];

@@ -3,7 +3,9 @@
 every observation of a sensor step (step % 5 == 0) to DUMP as length-prefixed MessagePack, as
 it arrived, for comparison with the shard samples of the same recorded episodes.
 
-    dump_policy.py DUMP
+    dump_policy.py DUMP [FIELD,FIELD,...]
+
+With fields, its hello names them as what it reads (mvdata then draws only their sensors).
 """
 import os
 import sys
@@ -31,4 +33,5 @@ def act(obs):
     return {"waypoints": mvdata_policy.waypoints_along(ahead, 5.0).astype(np.float32)}
 
 
-mvdata_policy.serve(act, name="dump")
+reads = sys.argv[2].split(",") if len(sys.argv) > 2 else None
+mvdata_policy.serve(act, name="dump", reads=reads)

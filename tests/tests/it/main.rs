@@ -11,5 +11,6 @@ mod policy;
 mod scenarios;
 mod shards;
 mod slurm;
+mod tidy;
 mod transfuser;
 mod vehicles;

@@ -4,7 +4,9 @@
 use std::path::Path;
 use std::process::Command;
 
-use mvdata_tests::{binary, episode_hashes, mvcollect, python, vehicle_file, workspace_root};
+use mvdata_tests::{
+    binary, episode_hashes, mvcollect, python, succeed, vehicle_file, workspace_root,
+};
 
 fn policy_command(script: &Path, args: &[&str]) -> String {
     let mut command = format!("'{}' '{}'", python().display(), script.display());
@@ -40,15 +42,10 @@ const WORLD: [&str; 8] = [
 /// What `tests/python/read_episodes.py` (the official MCAP readers) finds in a recorded
 /// evaluation's episodes, by episode.
 fn read_episodes(recorded: &Path) -> serde_json::Value {
-    let out = Command::new(python())
-        .arg(workspace_root().join("tests/python/read_episodes.py"))
-        .arg(recorded)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
+    let out = succeed(
+        Command::new(python())
+            .arg(workspace_root().join("tests/python/read_episodes.py"))
+            .arg(recorded),
     );
     serde_json::from_slice(&out.stdout).unwrap()
 }
@@ -110,20 +107,15 @@ fn a_route_following_policy_completes_its_routes_and_sees_what_the_shards_hold()
 
     // The recorded episodes make shards like collected ones.
     let shards = dir.path().join("shards");
-    let out = Command::new(binary("mvdata-preprocess", "mvprep"))
-        .args([
-            "shards",
-            first.to_str().unwrap(),
-            "-o",
-            shards.to_str().unwrap(),
-        ])
-        .args(["--val-fraction", "0.5", "--jobs", "1"])
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
+    succeed(
+        Command::new(binary("mvdata-preprocess", "mvprep"))
+            .args([
+                "shards",
+                first.to_str().unwrap(),
+                "-o",
+                shards.to_str().unwrap(),
+            ])
+            .args(["--val-fraction", "0.5", "--jobs", "1"]),
     );
 
     // Again with the dataset's normalisation, one worker, dumping what the policy saw.
@@ -154,15 +146,10 @@ fn a_route_following_policy_completes_its_routes_and_sees_what_the_shards_hold()
     assert_eq!(a, b, "episodes differ between --jobs 2 and --jobs 1");
 
     // Every shard sample was an observation of the policy, field for field.
-    let out = Command::new(python())
-        .arg(workspace_root().join("tests/python/check_policy_observations.py"))
-        .args([&dump, &shards])
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
+    let out = succeed(
+        Command::new(python())
+            .arg(workspace_root().join("tests/python/check_policy_observations.py"))
+            .args([&dump, &shards]),
     );
     let report: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     assert_eq!(report["mismatch_count"], 0, "{report}");
@@ -233,6 +220,144 @@ fn a_vehicle_that_stands_for_55_s_is_restarted_as_transfusers_agent_does() {
             assert!(moved_m.abs() < 0.05, "standing, the car moved {moved_m} m");
         }
     }
+}
+
+/// The hand-written privileged policy (python/examples/privileged_policy.py) reads no sensor:
+/// its hello names the privileged fields, and what it is sent has no camera or LiDAR. It
+/// completes its routes, stands at red lights and passes none.
+#[test]
+fn a_privileged_policy_sees_no_sensor_and_stops_at_red_lights() {
+    let dir = tempfile::tempdir().unwrap();
+    let cache = dir.path().join("towns");
+    let cache = cache.to_string_lossy().into_owned();
+    let record = dir.path().join("record");
+    let record = record.to_string_lossy().into_owned();
+    let policy = policy_command(
+        &workspace_root().join("python/examples/privileged_policy.py"),
+        &[],
+    );
+    let vehicles = "ids:vehicle.lincoln.mkz_2017,vehicle.carlamotors.carlacola";
+    let (code, json, stderr) = mvcollect(&[
+        "evaluate",
+        "--vehicle-set",
+        vehicles,
+        "--town-cache",
+        &cache,
+        "--policy",
+        &policy,
+        "--routes",
+        "2",
+        "--route-length-m",
+        "250",
+        "--traffic",
+        "40",
+        "--seed",
+        "5",
+        "--jobs",
+        "2",
+        "--record",
+        &record,
+        "--no-augmented-camera",
+        "--json",
+    ]);
+    assert_eq!(code, Some(0), "{stderr}");
+    let results: Vec<serde_json::Value> = serde_json::from_str(&json).unwrap();
+    assert_eq!(results.len(), 4);
+    for r in &results {
+        let s = &r["summary"];
+        assert_eq!(s["end"], "completed", "{r}");
+        let kinds: Vec<&str> = s["infractions"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|i| i["kind"].as_str().unwrap())
+            .collect();
+        assert!(!kinds.contains(&"red_light"), "{}: {kinds:?}", r["episode"]);
+    }
+    let out = succeed(
+        Command::new(python())
+            .arg(workspace_root().join("tests/python/red_light_stops.py"))
+            .arg(&record),
+    );
+    let stops: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let stood: u64 = stops
+        .as_object()
+        .unwrap()
+        .values()
+        .map(|e| e["stood_at_red_steps"].as_u64().unwrap())
+        .sum();
+    // It met red lights and waited at them (20 Hz steps), and passed every line on green or
+    // yellow.
+    assert!(stood > 100, "{stops}");
+    for (episode, e) in stops.as_object().unwrap() {
+        for state in e["states_passed"].as_array().unwrap() {
+            assert_ne!(state, 3, "{episode}: passed a stop line on red: {e}");
+        }
+    }
+
+    // What a policy that names its fields is sent: no sensor field.
+    let dump = dir.path().join("observations.msgpack");
+    let reads = "route,speed,light_state,light_distance_m,actors,actors_mask,speed_limit_mps";
+    let (code, _, stderr) = evaluate(
+        "ids:vehicle.lincoln.mkz_2017",
+        Path::new(&cache),
+        &policy_command(
+            &test_policy("dump_policy.py"),
+            &[dump.to_str().unwrap(), reads],
+        ),
+        &[],
+    );
+    assert_eq!(code, Some(0), "{stderr}");
+    let out = Command::new(python())
+        .arg("-c")
+        .arg(
+            "import sys, struct, msgpack; d = open(sys.argv[1], 'rb').read(); i = 0; keys = set()\n\
+             while i < len(d):\n    (n,) = struct.unpack('<I', d[i:i + 4]); keys |= set(msgpack.unpackb(d[i + 4:i + 4 + n])); i += 4 + n\n\
+             print(' '.join(sorted(keys)))",
+        )
+        .arg(&dump)
+        .output()
+        .unwrap();
+    let keys = String::from_utf8_lossy(&out.stdout).to_string();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    for present in [
+        "actors",
+        "light_state",
+        "route",
+        "speed_limit_mps",
+        "physics",
+    ] {
+        assert!(
+            keys.split_whitespace().any(|k| k == present),
+            "{present}: {keys}"
+        );
+    }
+    for absent in ["rgb_jpeg", "lidar_bev"] {
+        assert!(
+            !keys.split_whitespace().any(|k| k == absent),
+            "{absent}: {keys}"
+        );
+    }
+
+    // A name that is no observation field fails the policy at its hello, naming it.
+    let (code, table, stderr) = evaluate(
+        "ids:vehicle.lincoln.mkz_2017",
+        Path::new(&cache),
+        &policy_command(
+            &test_policy("dump_policy.py"),
+            &[dump.to_str().unwrap(), "route,lidar"],
+        ),
+        &[],
+    );
+    assert_eq!(code, Some(3), "{stderr}");
+    assert!(
+        format!("{table}{stderr}").contains("named `lidar` in its hello's `reads`"),
+        "{table}\n{stderr}"
+    );
 }
 
 #[test]
@@ -333,28 +458,18 @@ fn policy_waypoints_show_in_rerun(recorded: &Path, dir: &Path) {
     let entry = &mvdata_tests::manifest(recorded)[0];
     let episode = recorded.join(entry["path"].as_str().unwrap());
     let rrd = dir.join("policy.rrd");
-    let out = Command::new(binary("mvdata-preprocess", "mvprep"))
-        .arg("rerun")
-        .arg(&episode)
-        .arg("-o")
-        .arg(&rrd)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
+    succeed(
+        Command::new(binary("mvdata-preprocess", "mvprep"))
+            .arg("rerun")
+            .arg(&episode)
+            .arg("-o")
+            .arg(&rrd),
     );
-    let out = Command::new(python())
-        .arg(workspace_root().join("tests/python/check_rrd.py"))
-        .arg("episode")
-        .args([&rrd, &episode])
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
+    let out = succeed(
+        Command::new(python())
+            .arg(workspace_root().join("tests/python/check_rrd.py"))
+            .arg("episode")
+            .args([&rrd, &episode]),
     );
     let report: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     assert_eq!(report["policy_answers"], report["steps"], "{report}");
@@ -368,15 +483,10 @@ const TORCH_PYTHON: &str = "/usr/bin/python3";
 fn a_pytorch_model_drives_through_the_example_policy() {
     let dir = tempfile::tempdir().unwrap();
     let model = dir.path().join("model.pt");
-    let out = Command::new(TORCH_PYTHON)
-        .arg(test_policy("make_torch_model.py"))
-        .arg(&model)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
+    succeed(
+        Command::new(TORCH_PYTHON)
+            .arg(test_policy("make_torch_model.py"))
+            .arg(&model),
     );
     let vehicles = vehicle_file(dir.path(), "vehicles.toml", &["vehicle.lincoln.mkz_2017"]);
     let policy = format!(

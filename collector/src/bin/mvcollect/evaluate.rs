@@ -8,7 +8,7 @@ use anyhow::{Context, Result, bail};
 
 use mvdata_collector::cli::{EvaluateArgs, PolicyWorkerArgs, SensorArgs};
 use mvdata_collector::collect::{manifest, plan};
-use mvdata_collector::{evaluate_cmd, policy, signature};
+use mvdata_collector::{evaluation, policy, signature};
 
 pub fn run(args: EvaluateArgs) -> Result<ExitCode> {
     if args.policy.policy.is_some() {
@@ -18,21 +18,28 @@ pub fn run(args: EvaluateArgs) -> Result<ExitCode> {
     let net = args.world.net_file()?;
     let mut results = Vec::new();
     let mut signatures = Vec::new();
-    let total = profiles.len() * args.world.routes;
-    for profile in &profiles {
-        for route in 0..args.world.routes {
-            let (summary, signature) =
-                evaluate_cmd::evaluate_traced(profile, &args.world, &net, route)?;
-            eprintln!(
-                "[{}/{total}] {} route {route}: {:?}, DS {:.1}",
-                results.len() + 1,
-                profile.id,
-                summary.end,
-                summary.scores.driving_score
-            );
-            results.push(summary);
-            signatures.push(signature);
-        }
+    // The same episodes as collection's jobs for these vehicles and routes.
+    let jobs = plan::build_plan(
+        &profiles,
+        &args.world.plan_spec(SensorArgs {
+            no_augmented_camera: true,
+            camera_noise: false,
+            no_camera: false,
+        }),
+    );
+    let total = jobs.len();
+    for job in &jobs {
+        let (summary, signature) = evaluation::evaluate_traced(job, &net)?;
+        eprintln!(
+            "[{}/{total}] {} route {}: {:?}, DS {:.1}",
+            results.len() + 1,
+            job.profile.id,
+            job.route_index,
+            summary.end,
+            summary.scores.driving_score
+        );
+        results.push(summary);
+        signatures.push(signature);
     }
     let mut stdout = std::io::stdout().lock();
     match (args.signature, args.json) {
@@ -49,7 +56,7 @@ pub fn run(args: EvaluateArgs) -> Result<ExitCode> {
             serde_json::to_writer_pretty(&mut stdout, &results)?;
             writeln!(stdout)?;
         }
-        (false, false) => evaluate_cmd::write_table(&mut stdout, &results)?,
+        (false, false) => evaluation::write_table(&mut stdout, &results)?,
     }
     Ok(ExitCode::SUCCESS)
 }
@@ -67,12 +74,13 @@ fn with_policy(args: EvaluateArgs) -> Result<ExitCode> {
     let sensors = SensorArgs {
         no_augmented_camera: p.no_augmented_camera,
         camera_noise: false,
+        no_camera: false,
     };
     let jobs = plan::build_plan(&profiles, &args.world.plan_spec(sensors));
     plan::check_routes(&jobs, &net)?;
     let (layout, bounds) = match &p.shards {
         Some(dir) => mvdata_schemas::physics_bounds::Bounds::of_dataset(dir)?,
-        None => evaluate_cmd::catalogue_bounds()?,
+        None => evaluation::catalogue_bounds()?,
     };
     if let Some(dir) = &p.record {
         let manifest = dir.join(manifest::MANIFEST);

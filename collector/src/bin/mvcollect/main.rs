@@ -3,6 +3,7 @@
 
 mod collection;
 mod evaluate;
+mod render;
 mod town;
 mod vehicles;
 
@@ -11,7 +12,6 @@ use std::process::ExitCode;
 use clap::Parser;
 
 use mvdata_collector::cli::{Cli, Command};
-use mvdata_collector::render_cmd;
 
 fn main() -> ExitCode {
     point_proj_at_its_database();
@@ -25,12 +25,7 @@ fn main() -> ExitCode {
         Some(Command::Worker(args)) => collection::run_worker(args),
         Some(Command::PolicyWorker(args)) => evaluate::policy_worker(args),
         Some(Command::Town(args)) => town::run(args),
-        Some(Command::Render(args)) => render_cmd::render(&args).map(|paths| {
-            for p in paths {
-                println!("{}", p.display());
-            }
-            ExitCode::SUCCESS
-        }),
+        Some(Command::Render(args)) => render::run(args),
         None => collection::collect(cli.collect),
     };
     match result {

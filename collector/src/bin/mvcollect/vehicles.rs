@@ -6,13 +6,13 @@ use std::process::ExitCode;
 use anyhow::{Context, Result};
 
 use mvdata_collector::cli::VehiclesArgs;
-use mvdata_collector::vehicles_cmd;
+use mvdata_collector::vehicles;
 use mvdata_schemas::coverage::Span;
 
 pub fn run(args: VehiclesArgs) -> Result<ExitCode> {
     let layout = args.layout.into();
     if let Some(path) = &args.check {
-        let ok = vehicles_cmd::check_file(path, layout)?;
+        let ok = vehicles::check_file(path, layout)?;
         return Ok(if ok {
             ExitCode::SUCCESS
         } else {
@@ -26,13 +26,13 @@ pub fn run(args: VehiclesArgs) -> Result<ExitCode> {
     };
     let mut stdout = std::io::stdout().lock();
     if args.json {
-        let listing = vehicles_cmd::listing(&args.vehicle_set, &profiles, layout, within.as_ref())?;
+        let listing = vehicles::listing(&args.vehicle_set, &profiles, layout, within.as_ref())?;
         serde_json::to_writer_pretty(&mut stdout, &listing)?;
         writeln!(stdout)?;
     } else if let (Some(span), Some(set)) = (&within, &args.within) {
-        vehicles_cmd::write_outside(&mut stdout, &profiles, &set.to_string(), span, layout)?;
+        vehicles::write_outside(&mut stdout, &profiles, &set.to_string(), span, layout)?;
     } else {
-        vehicles_cmd::write_table(&mut stdout, &profiles).context("writing the table")?;
+        vehicles::write_table(&mut stdout, &profiles).context("writing the table")?;
     }
     Ok(ExitCode::SUCCESS)
 }

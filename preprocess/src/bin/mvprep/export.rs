@@ -4,8 +4,8 @@ use std::process::ExitCode;
 
 use anyhow::Result;
 
-use crate::cli::{ExportArgs, ExportFormat};
 use crate::report::finish;
+use mvdata_preprocess::cli::{ExportArgs, ExportFormat};
 
 pub fn run(a: ExportArgs) -> Result<ExitCode> {
     use mvdata_preprocess::transfuser::{self, ExportConfig};

@@ -5,8 +5,8 @@ use std::path::PathBuf;
 
 use clap::{Args, Parser, Subcommand};
 
-use mvdata_preprocess::labels::LabelConfig;
-use mvdata_schemas::PhysicsLayout;
+use crate::labels::LabelConfig;
+use mvdata_schemas::layout_args::LayoutArgs;
 
 /// Turns mvcollect episodes into training shards any trainer can read (docs/shards.md).
 #[derive(Debug, Parser)]
@@ -75,8 +75,8 @@ pub struct CommonArgs {
 }
 
 impl CommonArgs {
-    pub fn filter(&self) -> mvdata_preprocess::select::Filter {
-        mvdata_preprocess::select::Filter {
+    pub fn filter(&self) -> crate::select::Filter {
+        crate::select::Filter {
             include_infractions: self.include_infractions,
             vehicles: self.vehicles.clone(),
             exclude: self.exclude.clone().unwrap_or_default(),
@@ -134,16 +134,8 @@ pub struct ShardsArgs {
     /// Skip the first seconds of every episode.
     #[arg(long, default_value_t = LabelConfig::default().skip_first_s)]
     pub skip_first_s: f64,
-    /// Torque-curve points in the physics vector.
-    #[arg(long, default_value_t = PhysicsLayout::default().torque_points)]
-    pub torque_points: usize,
-    /// Gears in the physics vector.
-    #[arg(long, default_value_t = PhysicsLayout::default().gears)]
-    pub gears: usize,
-    /// Append the properties beyond the paper's vector that change motion (final ratio, drag,
-    /// brake torques, steer setting, gear switch time, track width, tyre friction).
-    #[arg(long)]
-    pub extended_physics: bool,
+    #[command(flatten)]
+    pub layout: LayoutArgs,
     /// Normalisation bounds from a file (the `physics.bounds` of another dataset's index.json,
     /// as {"dimension_names", "min", "max"}) instead of computing them over the train vehicles.
     #[arg(long)]
@@ -196,11 +188,14 @@ mod tests {
         assert_eq!(a.common.exclude, Some(vec!["x".to_owned(), "y".to_owned()]));
         assert_eq!(a.holdout, Some(vec!["z".to_owned()]));
         assert_eq!(a.max_frames, Some(10));
-        assert_eq!((a.pred_len, a.torque_points, a.gears), (8, 4, 9));
-        // The defaults are the label and layout types' own.
-        let layout = PhysicsLayout::default();
         assert_eq!(
-            (a.pred_len, a.torque_points, a.gears),
+            (a.pred_len, a.layout.torque_points, a.layout.gears),
+            (8, 4, 9)
+        );
+        // The defaults are the label and layout types' own.
+        let layout = mvdata_schemas::PhysicsLayout::default();
+        assert_eq!(
+            (a.pred_len, a.layout.torque_points, a.layout.gears),
             (
                 LabelConfig::default().pred_len,
                 layout.torque_points,

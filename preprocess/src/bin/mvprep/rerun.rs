@@ -4,7 +4,7 @@ use std::process::ExitCode;
 
 use anyhow::Result;
 
-use crate::cli::RerunArgs;
+use mvdata_preprocess::cli::RerunArgs;
 
 /// `A` or `A..B` as (first, count).
 pub fn parse_sample_range(text: &str) -> Result<(usize, usize)> {

@@ -1,18 +1,16 @@
 //! `mvcollect evaluate`: the expert drives every vehicle of a set over the same seeded routes
 //! (no sensors, nothing written) and a per-vehicle table of scores is printed.
 
-use std::collections::BTreeMap;
 use std::io::Write;
 
 use anyhow::{Context, Result};
 
+use mvdata_schemas::PhysicsLayout;
 use mvdata_schemas::physics_bounds::Bounds;
-use mvdata_schemas::{PhysicsLayout, VehicleProfile};
 
-use crate::cli::{SensorArgs, WorldArgs};
+use crate::collect::plan::EpisodeJob;
 use crate::episode::{EpisodeSummary, Flow, run_episode};
 use crate::signature::{EpisodeSignature, SignatureTrace};
-use mvdata_sim::expert::{Expert, ExpertRules};
 use mvdata_sim::infractions::EpisodeEnd;
 
 /// The default physics layout and min-max bounds over the catalogue's train vehicles: what
@@ -37,34 +35,23 @@ pub fn catalogue_bounds() -> Result<(PhysicsLayout, Bounds)> {
     Ok((layout, Bounds::from_vectors(layout.names(), &pairs)))
 }
 
-/// Drives one vehicle over one route with the expert.
-pub fn evaluate_one(
-    profile: &VehicleProfile,
-    world: &WorldArgs,
-    net_file: &std::path::Path,
-    route: usize,
-) -> Result<EpisodeSummary> {
-    evaluate_traced(profile, world, net_file, route).map(|(summary, _)| summary)
+/// Drives one planned episode with the expert.
+pub fn evaluate_one(job: &EpisodeJob, net_file: &std::path::Path) -> Result<EpisodeSummary> {
+    evaluate_traced(job, net_file).map(|(summary, _)| summary)
 }
 
 /// [`evaluate_one`], with the episode's physics signature.
 pub fn evaluate_traced(
-    profile: &VehicleProfile,
-    world: &WorldArgs,
+    job: &EpisodeJob,
     net_file: &std::path::Path,
-    route: usize,
 ) -> Result<(EpisodeSummary, EpisodeSignature)> {
-    // The same episode as collection's job for this vehicle and route.
-    let spec = world.plan_spec(SensorArgs {
-        no_augmented_camera: true,
-        camera_noise: false,
-    });
-    let jobs = crate::collect::plan::build_plan(std::slice::from_ref(profile), &spec);
-    let config = jobs[route].episode_config(net_file);
+    let profile = &job.profile;
+    let route = job.route_index;
+    let config = job.episode_config(net_file);
     let mut trace = SignatureTrace::default();
     let (summary, _) = run_episode(
         &config,
-        &mut |r, map| Box::new(Expert::on_road_map(profile, r, map, ExpertRules::default())),
+        &mut crate::episode::expert_driver(profile),
         None,
         &mut |view, _| {
             trace.on_step(view);
@@ -79,36 +66,18 @@ pub fn evaluate_traced(
 /// Writes the per-vehicle table: mean RC, IP, DS over the vehicle's episodes, clean count,
 /// and infraction counts by kind.
 pub fn write_table(out: &mut impl Write, results: &[EpisodeSummary]) -> std::io::Result<()> {
-    let mut by_vehicle: BTreeMap<&str, Vec<&EpisodeSummary>> = BTreeMap::new();
-    let mut order = Vec::new();
-    for r in results {
-        if !by_vehicle.contains_key(r.vehicle.as_str()) {
-            order.push(r.vehicle.as_str());
-        }
-        by_vehicle.entry(&r.vehicle).or_default().push(r);
-    }
     writeln!(
         out,
         "| vehicle | episodes | clean | RC | IP | DS | completed | infractions |\n| --- | --- | --- | --- | --- | --- | --- | --- |"
     )?;
-    for vehicle in order {
-        let eps = &by_vehicle[vehicle];
+    for (vehicle, eps) in crate::table::by_vehicle(results, |r| &r.vehicle) {
         let n = eps.len() as f64;
         let mean = |f: fn(&EpisodeSummary) -> f64| eps.iter().map(|e| f(e)).sum::<f64>() / n;
-        let mut kinds: BTreeMap<String, usize> = BTreeMap::new();
-        for e in eps.iter() {
-            for i in &e.infractions {
-                *kinds.entry(format!("{:?}", i.kind)).or_default() += 1;
-            }
-        }
+        let kinds = crate::table::infraction_counts(eps.iter().flat_map(|e| &e.infractions));
         let infractions = if kinds.is_empty() {
             "-".to_owned()
         } else {
-            kinds
-                .iter()
-                .map(|(k, c)| format!("{k} x{c}"))
-                .collect::<Vec<_>>()
-                .join(", ")
+            kinds.join(", ")
         };
         writeln!(
             out,

@@ -8,10 +8,9 @@ use mvdata_preprocess::episode::Wanted;
 use mvdata_preprocess::index::Split;
 use mvdata_preprocess::labels::LabelConfig;
 use mvdata_preprocess::prep::{self, PrepConfig};
-use mvdata_schemas::PhysicsLayout;
 
-use crate::cli::ShardsArgs;
 use crate::report::finish;
+use mvdata_preprocess::cli::ShardsArgs;
 
 pub fn run(a: ShardsArgs) -> Result<ExitCode> {
     let c = a.common;
@@ -29,11 +28,7 @@ pub fn run(a: ShardsArgs) -> Result<ExitCode> {
             wp_interval_s: a.wp_interval_s,
             skip_first_s: a.skip_first_s,
         },
-        layout: PhysicsLayout {
-            torque_points: a.torque_points,
-            gears: a.gears,
-            extended: a.extended_physics,
-        },
+        layout: a.layout.into(),
         bounds_file: a.bounds,
         shard_size_mb: a.shard_size_mb,
         strict: c.strict,

@@ -150,7 +150,7 @@ pub fn check_file(path: &Path, layout: PhysicsLayout) -> Result<bool> {
             let mut ok = true;
             for p in &profiles {
                 if let Err(e) = layout.vector(p) {
-                    eprintln!("error: {name}: {e}");
+                    eprintln!("error: {name}: {}", mvdata_schemas::error_chain(&e));
                     ok = false;
                 }
             }
@@ -161,7 +161,7 @@ pub fn check_file(path: &Path, layout: PhysicsLayout) -> Result<bool> {
         }
         Err(errors) => {
             for e in &errors {
-                eprintln!("error: {e}");
+                eprintln!("error: {}", mvdata_schemas::error_chain(e));
             }
             eprintln!("{name}: {} error(s)", errors.len());
             Ok(false)

@@ -10,7 +10,6 @@ use crate::cli::RenderArgs;
 use crate::episode::{EpisodeConfig, Flow, run_episode};
 use crate::preview;
 use mvdata_schemas::bev::BEV_CELLS;
-use mvdata_sim::expert::{Expert, ExpertRules};
 use mvdata_sim::sensors::rig::{RigConfig, SensorFrame, SensorRig};
 use mvdata_sim::sensors::world::StaticWorld;
 
@@ -38,14 +37,7 @@ pub fn render(args: &RenderArgs) -> Result<Vec<std::path::PathBuf>> {
     let capture_step = (args.after_s / mvdata_sim::STEP_LENGTH_S).round() as u64;
     run_episode(
         &config,
-        &mut |route, map| {
-            Box::new(Expert::on_road_map(
-                &profile,
-                route,
-                map,
-                ExpertRules::default(),
-            ))
-        },
+        &mut crate::episode::expert_driver(&profile),
         None,
         &mut |view, scene| {
             let rig = rig.get_or_insert_with(|| SensorRig {

@@ -1,0 +1,263 @@
+//! The primitives the sensors see: a ground cell's surface (`Surface`), the tiled ground map
+//! of those cells (`GroundMap`), and the prisms (boxes with a height range) that every
+//! building, road user, post and prop is drawn as. `world.rs` assembles an episode's world
+//! from them; `shapes.rs` and `props.rs` make road users and street furniture of them.
+
+use crate::Pose2;
+use crate::geometry::{Vec2, offset_polyline};
+
+use mvdata_schemas::carla::class;
+
+/// Cell size of the ground map, m.
+pub const GROUND_CELL_M: f64 = 0.1;
+/// Ground-map tile side in cells (a tile is 25.6 m square).
+const TILE_CELLS: usize = 256;
+
+/// What covers a ground cell.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[repr(u8)]
+pub enum Surface {
+    Ground = 0,
+    Road = 1,
+    Sidewalk = 2,
+    LineWhite = 3,
+    LineYellow = 4,
+    LineWhiteDashed = 5,
+    LineYellowDashed = 6,
+    /// A bike-only lane (CARLA's class: road).
+    BikeLane = 7,
+    /// A rail-only lane: tram or railway track.
+    Rail = 8,
+    /// A pedestrian crossing's stripes (CARLA's class: road line).
+    Crosswalk = 9,
+}
+
+impl Surface {
+    /// Every surface, in code order (`ALL[s as usize] == s`).
+    pub const ALL: [Surface; 10] = [
+        Surface::Ground,
+        Surface::Road,
+        Surface::Sidewalk,
+        Surface::LineWhite,
+        Surface::LineYellow,
+        Surface::LineWhiteDashed,
+        Surface::LineYellowDashed,
+        Surface::BikeLane,
+        Surface::Rail,
+        Surface::Crosswalk,
+    ];
+
+    fn from_code(c: u8) -> Surface {
+        match c {
+            1 => Surface::Road,
+            2 => Surface::Sidewalk,
+            3 => Surface::LineWhite,
+            4 => Surface::LineYellow,
+            5 => Surface::LineWhiteDashed,
+            6 => Surface::LineYellowDashed,
+            7 => Surface::BikeLane,
+            8 => Surface::Rail,
+            9 => Surface::Crosswalk,
+            _ => Surface::Ground,
+        }
+    }
+
+    /// The CARLA class id of the surface.
+    pub fn class(self) -> u8 {
+        match self {
+            Surface::Ground => class::GROUND,
+            Surface::Road | Surface::BikeLane => class::ROAD,
+            Surface::Sidewalk => class::SIDEWALK,
+            Surface::Rail => class::RAIL_TRACK,
+            Surface::LineWhite
+            | Surface::LineYellow
+            | Surface::LineWhiteDashed
+            | Surface::LineYellowDashed
+            | Surface::Crosswalk => class::ROAD_LINE,
+        }
+    }
+
+    /// A painted line that may be crossed (dashed).
+    pub fn is_dashed_line(self) -> bool {
+        matches!(self, Surface::LineWhiteDashed | Surface::LineYellowDashed)
+    }
+
+    /// Any painted line.
+    pub fn is_line(self) -> bool {
+        self.class() == class::ROAD_LINE
+    }
+}
+
+/// A tiled raster of surfaces; tiles exist only where something other than ground is.
+#[derive(Debug, Clone)]
+pub struct GroundMap {
+    origin: Vec2,
+    tiles_x: usize,
+    tiles_y: usize,
+    tiles: Vec<Option<Box<[u8]>>>,
+}
+
+impl GroundMap {
+    pub(crate) fn new(min: Vec2, max: Vec2) -> GroundMap {
+        let tile_m = TILE_CELLS as f64 * GROUND_CELL_M;
+        let tiles_x = ((max.x - min.x) / tile_m).ceil().max(1.0) as usize;
+        let tiles_y = ((max.y - min.y) / tile_m).ceil().max(1.0) as usize;
+        GroundMap {
+            origin: min,
+            tiles_x,
+            tiles_y,
+            tiles: vec![None; tiles_x * tiles_y],
+        }
+    }
+
+    #[inline]
+    fn cell(&self, p: Vec2) -> Option<(usize, usize)> {
+        let cx = (p.x - self.origin.x) * (1.0 / GROUND_CELL_M);
+        let cy = (p.y - self.origin.y) * (1.0 / GROUND_CELL_M);
+        // Truncation equals floor once negatives are excluded (and avoids a libm call).
+        if !(cx >= 0.0 && cy >= 0.0) {
+            return None;
+        }
+        let (cx, cy) = (cx as usize, cy as usize);
+        (cx < self.tiles_x * TILE_CELLS && cy < self.tiles_y * TILE_CELLS).then_some((cx, cy))
+    }
+
+    /// The surface at a point (ground outside the map).
+    #[inline]
+    pub fn surface(&self, p: Vec2) -> Surface {
+        Surface::from_code(self.surface_code(p))
+    }
+
+    /// The code of the surface at a point (`Surface as u8`; an index into `Surface::ALL` and
+    /// the tables the sensors build from it).
+    #[inline]
+    pub fn surface_code(&self, p: Vec2) -> u8 {
+        let Some((cx, cy)) = self.cell(p) else {
+            return Surface::Ground as u8;
+        };
+        let tile = (cy / TILE_CELLS) * self.tiles_x + cx / TILE_CELLS;
+        match &self.tiles[tile] {
+            Some(cells) => cells[(cy % TILE_CELLS) * TILE_CELLS + cx % TILE_CELLS],
+            None => Surface::Ground as u8,
+        }
+    }
+
+    pub(crate) fn set(&mut self, cx: usize, cy: usize, s: Surface, only_over: Option<Surface>) {
+        let tile = (cy / TILE_CELLS) * self.tiles_x + cx / TILE_CELLS;
+        let cells = self.tiles[tile]
+            .get_or_insert_with(|| vec![0u8; TILE_CELLS * TILE_CELLS].into_boxed_slice());
+        let cell = &mut cells[(cy % TILE_CELLS) * TILE_CELLS + cx % TILE_CELLS];
+        if only_over.is_none_or(|o| *cell == o as u8) {
+            *cell = s as u8;
+        }
+    }
+
+    /// Paints a convex polygon (cells whose centre lies inside).
+    pub(crate) fn fill_convex(&mut self, poly: &[Vec2], s: Surface, only_over: Option<Surface>) {
+        if poly.len() < 3 {
+            return;
+        }
+        let (mut lo, mut hi) = (Vec2::new(f64::MAX, f64::MAX), Vec2::new(f64::MIN, f64::MIN));
+        for p in poly {
+            lo = Vec2::new(lo.x.min(p.x), lo.y.min(p.y));
+            hi = Vec2::new(hi.x.max(p.x), hi.y.max(p.y));
+        }
+        // Orientation, so "inside" is the same side of every edge.
+        let area: f64 = poly
+            .iter()
+            .zip(poly.iter().cycle().skip(1))
+            .map(|(a, b)| a.x * b.y - b.x * a.y)
+            .sum();
+        let sign = if area >= 0.0 { 1.0 } else { -1.0 };
+        let Some((x0, y0)) = self.cell(lo).or_else(|| self.cell(self.origin)) else {
+            return;
+        };
+        let x1 = ((hi.x - self.origin.x) / GROUND_CELL_M).floor().max(0.0) as usize;
+        let y1 = ((hi.y - self.origin.y) / GROUND_CELL_M).floor().max(0.0) as usize;
+        let x1 = x1.min(self.tiles_x * TILE_CELLS - 1);
+        let y1 = y1.min(self.tiles_y * TILE_CELLS - 1);
+        for cy in y0..=y1 {
+            let py = self.origin.y + (cy as f64 + 0.5) * GROUND_CELL_M;
+            for cx in x0..=x1 {
+                let px = self.origin.x + (cx as f64 + 0.5) * GROUND_CELL_M;
+                let inside = poly.iter().zip(poly.iter().cycle().skip(1)).all(|(a, b)| {
+                    sign * ((b.x - a.x) * (py - a.y) - (b.y - a.y) * (px - a.x)) >= 0.0
+                });
+                if inside {
+                    self.set(cx, cy, s, only_over);
+                }
+            }
+        }
+    }
+
+    /// Paints a band along a polyline between two lateral offsets (left positive).
+    pub(crate) fn fill_band(
+        &mut self,
+        line: &[Vec2],
+        left_m: f64,
+        right_m: f64,
+        s: Surface,
+        only_over: Option<Surface>,
+    ) {
+        let a = offset_polyline(line, left_m);
+        let b = offset_polyline(line, right_m);
+        for i in 0..line.len().saturating_sub(1) {
+            self.fill_convex(&[a[i], a[i + 1], b[i + 1], b[i]], s, only_over);
+        }
+    }
+}
+
+/// A vertical prism: a rectangular footprint from `z0_m` to `z1_m` above the ground.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Prism {
+    pub pose: Pose2,
+    pub half_length_m: f64,
+    pub half_width_m: f64,
+    pub z0_m: f64,
+    pub z1_m: f64,
+    pub class: u8,
+    pub color: [u8; 3],
+}
+
+impl Prism {
+    pub fn new(
+        pose: Pose2,
+        length_m: f64,
+        width_m: f64,
+        z: (f64, f64),
+        class: u8,
+        color: [u8; 3],
+    ) -> Prism {
+        Prism {
+            pose,
+            half_length_m: length_m / 2.0,
+            half_width_m: width_m / 2.0,
+            z0_m: z.0,
+            z1_m: z.1,
+            class,
+            color,
+        }
+    }
+
+    /// Largest distance of the footprint from its centre, m.
+    pub fn radius_m(&self) -> f64 {
+        self.half_length_m.hypot(self.half_width_m)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_surface_is_at_its_code_and_reads_back_from_it() {
+        for (code, s) in Surface::ALL.into_iter().enumerate() {
+            assert_eq!(s as usize, code);
+            assert_eq!(Surface::from_code(code as u8), s);
+        }
+        assert_eq!(
+            Surface::from_code(Surface::ALL.len() as u8),
+            Surface::Ground
+        );
+    }
+}
