@@ -1,65 +1,89 @@
-"""Counterfactual sweeps (docs/baselines.md): the same observations with each test vehicle's
-physics. Two canonical scenes, the ones `mvcollect vehicles --json` drives the expert through
-(`probe`: sim/src/probe.rs): a straight road at 50 km/h with nothing on it,
-- launch: standing, no signal ahead; the predicted distance in 2 s (the last waypoint);
-- braking onset: at 5 m/s toward a red light at 1-40 m; the onset is the farthest distance at
-  which the model slows (its waypoint at 1 s short of 0.95 x 5 m).
-A model that uses the physics ranks the vehicles as the expert does (Spearman's rho against the
-expert's own figures); a physics-blind one predicts the same for all."""
+"""Counterfactual sweeps (docs/baselines.md): the same recorded observations with each test
+vehicle's physics, so that only the physics differs.
+- Launch: observations where the expert stands at a green light (or none within 100 m) with
+  nothing in its path for 15 m and moves off; the predicted distance in 2 s (the last
+  waypoint), averaged over them.
+- Braking onset: observations approaching a red light 3-60 m ahead with nothing in the path
+  before it; the share of them on which the model slows (its waypoint at 1 s short of 0.95 of
+  the distance the speed covers): a vehicle that must start braking earlier brakes on more.
+A model that uses the physics ranks the vehicles as the expert does (Spearman's rho against
+the expert's own figures on the canonical road, `mvcollect vehicles --json`'s `probe`: its
+launch distance in 2 s and how far before a red light it starts braking); a physics-blind one
+predicts the same for all."""
 from typing import Dict, List
 
 import numpy as np
 import torch
 
-from planner import ACTORS, ORACLE_FEATURES, ROUTE_POINTS
+from planner import ORACLE_FEATURES, POSITION_SCALE_M
 
-LIMIT_MPS = 13.89
-APPROACH_MPS = 5.0
-ONSET_SHARE = 0.95
-DISTANCES_M = np.arange(1.0, 40.01, 0.5)
-
-
-def scene(count: int, speed_mps: float, light_state: int, light_distance_m: float) -> Dict[str, torch.Tensor]:
-    """`count` copies of the canonical scene (physics left to the caller)."""
-    route = torch.zeros(count, ROUTE_POINTS, 2)
-    route[:, :, 0] = torch.arange(ROUTE_POINTS, dtype=torch.float32)
-    return {
-        "actors": torch.zeros(count, ACTORS, 8),
-        "actors_mask": torch.zeros(count, ACTORS),
-        "route": route,
-        "light_state": torch.full((count,), light_state, dtype=torch.long),
-        "light_distance_m": torch.full((count,), light_distance_m),
-        "speed": torch.full((count,), speed_mps),
-        "speed_limit_mps": torch.full((count,), LIMIT_MPS),
-        "target_point": torch.tensor([[25.0, 0.0]]).repeat(count, 1),
-        "command": torch.full((count,), 3, dtype=torch.long),   # lane follow (RoadOption 4)
-    }
+SLOWING_SHARE = 0.95
+MAX_SET = 128
+# Columns of the planner's road-user features (planner.planner_tensors).
+ALONG, IN_PATH = 11, 13
 
 
-def with_vehicles(batch: Dict[str, torch.Tensor], vehicles: Dict[str, dict]) -> Dict[str, torch.Tensor]:
-    """The scene once per vehicle, with its normalised physics, mask and oracle features."""
+def clear_path_m(b: Dict[str, torch.Tensor]) -> torch.Tensor:
+    """Per observation, the distance along the route to the nearest road user in the path
+    (100 when none), m."""
+    a = b["actors"]
+    in_path = (a[..., IN_PATH] > 0.5) & (b["actors_mask"] > 0.5) & (a[..., ALONG] > 0)
+    along = torch.where(in_path, a[..., ALONG] * POSITION_SCALE_M, torch.full_like(a[..., ALONG], 100.0))
+    return along.min(dim=1).values
+
+
+def launch_set(t: Dict[str, torch.Tensor]) -> torch.Tensor:
+    """Indices of standing observations at a green light or none, the path clear for 15 m,
+    where the expert moved off (at most MAX_SET, evenly spread)."""
+    ok = ((t["speed"] < 0.3) & ((t["light_state"] == 1) | (t["light_state"] == 0))
+          & (clear_path_m(t) > 15.0) & (t["waypoints"][:, -1, 0] > 0.5))
+    return spread(ok.nonzero().flatten())
+
+
+def approach_set(t: Dict[str, torch.Tensor]) -> torch.Tensor:
+    """Indices of observations moving toward a red light 3-60 m ahead with the path clear to
+    10 m past it (at most MAX_SET, evenly spread)."""
+    d = t["light_distance_m"]
+    ok = (t["light_state"] == 3) & (d > 3.0) & (d < 60.0) & (clear_path_m(t) > d + 10.0) & (t["speed"] > 2.0)
+    return spread(ok.nonzero().flatten())
+
+
+def spread(indices: torch.Tensor) -> torch.Tensor:
+    if len(indices) <= MAX_SET:
+        return indices
+    return indices[torch.linspace(0, len(indices) - 1, MAX_SET).long()]
+
+
+def with_vehicle(batch: Dict[str, torch.Tensor], vehicle: dict) -> Dict[str, torch.Tensor]:
+    """The batch with every observation's physics (and oracle features) the vehicle's."""
     out = dict(batch)
-    out["physics"] = torch.stack([torch.as_tensor(v["physics"], dtype=torch.float32) for v in vehicles.values()])
-    out["physics_mask"] = torch.stack([torch.as_tensor(v["physics_mask"], dtype=torch.float32)
-                                       for v in vehicles.values()])
-    out["oracle"] = torch.stack([torch.as_tensor(v.get("oracle", [0.0] * len(ORACLE_FEATURES)),
-                                                 dtype=torch.float32) for v in vehicles.values()])
+    n = batch["speed"].shape[0]
+    for key, default in (("physics", None), ("physics_mask", None), ("physics_log", None),
+                         ("oracle", [0.0] * len(ORACLE_FEATURES))):
+        value = torch.as_tensor(vehicle.get(key, default), dtype=torch.float32)
+        out[key] = value.unsqueeze(0).expand(n, -1)
     return out
 
 
 @torch.no_grad()
-def sweep(model, vehicles: Dict[str, dict]) -> Dict[str, Dict[str, float]]:
-    """Per vehicle id: the predicted launch distance in 2 s and braking onset, m."""
+def sweep(model, tensors: Dict[str, torch.Tensor], vehicles: Dict[str, dict]) -> dict:
+    """Per vehicle id: the mean predicted launch distance in 2 s (m) and the share of
+    approaches braked for, on the launch and approach observations of `tensors` (a split's
+    stacked planner inputs); and how many observations each set has."""
     model.eval()
-    n = len(vehicles)
-    launch = model(with_vehicles(scene(n, 0.0, 0, 100.0), vehicles))[:, -1, 0]
-    onset = torch.zeros(n)
-    for d in DISTANCES_M:
-        one_s = model(with_vehicles(scene(n, APPROACH_MPS, 3, float(d)), vehicles))[:, 3, 0]
-        slows = one_s < ONSET_SHARE * APPROACH_MPS
-        onset = torch.where(slows, torch.full_like(onset, float(d)), onset)
-    return {vid: {"launch_2s_m": float(launch[i]), "braking_onset_m": float(onset[i])}
-            for i, vid in enumerate(vehicles)}
+    launch_idx, approach_idx = launch_set(tensors), approach_set(tensors)
+    launches = {k: v[launch_idx] for k, v in tensors.items()}
+    approaches = {k: v[approach_idx] for k, v in tensors.items()}
+    out = {}
+    for vid, vehicle in vehicles.items():
+        launch = float(model(with_vehicle(launches, vehicle))[:, -1, 0].mean()) if len(launch_idx) else float("nan")
+        braking = float("nan")
+        if len(approach_idx):
+            one_s = model(with_vehicle(approaches, vehicle))[:, 3, 0]
+            braking = float((one_s < SLOWING_SHARE * approaches["speed"]).float().mean())
+        out[vid] = {"launch_2s_m": launch, "braking_share": braking}
+    return {"vehicles": out, "launch_observations": int(len(launch_idx)),
+            "approach_observations": int(len(approach_idx))}
 
 
 def spearman(a: List[float], b: List[float]) -> float:

@@ -13,7 +13,8 @@ from torch_dataset import MVDataset  # noqa: E402
 
 from model import pool_bev, pool_camera  # noqa: E402
 
-TENSOR_FIELDS = ("lidar_bev", "target_point", "command", "speed", "physics", "physics_mask", "waypoints")
+TENSOR_FIELDS = ("lidar_bev", "target_point", "command", "speed", "physics", "physics_mask", "light_state",
+                 "light_distance_m", "waypoints")
 # Pooled once when the split is read (the model pools raw inputs the same way): the BEV to 1 m
 # cells, the camera to a quarter of its size, kept as float16 (100 KB a sample).
 POOLED = {"lidar_bev": pool_bev, "rgb": lambda rgb: pool_camera(rgb).half()}

@@ -3,7 +3,8 @@ switch for how it sees the vehicle's physics (docs/baselines.md).
 
     scene encoder   LiDAR BEV [2, 256, 256] pooled to 1 m cells (and, with camera=True, the
                     camera) -> a CNN -> 8 x 8 spatial tokens; 8 learned waypoint queries, with the measurements
-                    (target point, command, speed) added, attend to them -> 8 scene tokens
+                    (target point, command, speed, and the next signal's state and distance:
+                    the privileged light fields) added, attend to them -> 8 scene tokens
                     (one per future step, as the TF++ features MVAdapt takes)
     physics         none                 the scene tokens as they are (physics-blind)
                     concat               each scene token + an MLP of [token, physics, mask]
@@ -26,9 +27,11 @@ import torch.nn.functional as F
 
 PHYSICS_MODES = ("none", "concat", "encoder+attention")
 COMMANDS = 6
+LIGHT_STATES = 4
 # Input scales: metres and m/s to about unit range.
 TARGET_SCALE_M = 10.0
 SPEED_SCALE_MPS = 10.0
+LIGHT_SCALE_M = 50.0
 POOLED_BEV_CELLS = 64
 POOLED_CAMERA_WIDTH = 256
 
@@ -153,11 +156,14 @@ class WaypointModel(nn.Module):
         self.uses_camera = camera
         self.physics_dim = physics_dim
         self.commands = COMMANDS
+        self.light_states = LIGHT_STATES
         self.target_scale_m = TARGET_SCALE_M
         self.speed_scale_mps = SPEED_SCALE_MPS
+        self.light_scale_m = LIGHT_SCALE_M
         self.bev = BevEncoder(width)
         self.camera = CameraEncoder(width) if camera else None
-        self.measurements = nn.Sequential(nn.Linear(3 + COMMANDS, width), nn.ReLU(inplace=True), nn.Linear(width, width))
+        self.measurements = nn.Sequential(nn.Linear(4 + COMMANDS + LIGHT_STATES, width), nn.ReLU(inplace=True),
+                                          nn.Linear(width, width))
         self.queries = nn.Parameter(torch.randn(1, steps, width) * 0.02)
         scene_layer = nn.TransformerDecoderLayer(width, 4, 2 * width, dropout=0.0, batch_first=True)
         self.scene = nn.TransformerDecoder(scene_layer, 1)
@@ -174,7 +180,9 @@ class WaypointModel(nn.Module):
         target = batch["target_point"] / self.target_scale_m
         command = F.one_hot(batch["command"].long().clamp(0, self.commands - 1), self.commands).float()
         speed = (batch["speed"] / self.speed_scale_mps).unsqueeze(1)
-        measured = self.measurements(torch.cat([target, speed, command], dim=1))
+        light = F.one_hot(batch["light_state"].long().clamp(0, self.light_states - 1), self.light_states).float()
+        light_distance = (batch["light_distance_m"] / self.light_scale_m).unsqueeze(1)
+        measured = self.measurements(torch.cat([target, speed, command, light, light_distance], dim=1))
         tokens = self.bev(batch["lidar_bev"])
         camera = self.camera
         if camera is not None:
@@ -185,7 +193,3 @@ class WaypointModel(nn.Module):
         out, _ = self.gru(torch.cat([fused, target_steps], dim=2))
         return torch.cumsum(self.head(out), dim=1)
 
-
-def l1_loss(predicted: torch.Tensor, waypoints: torch.Tensor) -> torch.Tensor:
-    """TransFuser++'s waypoint loss: the mean absolute error over every coordinate (m)."""
-    return (predicted - waypoints).abs().mean()

@@ -2,7 +2,6 @@
 stacked as the planner's input tensors with the labels (docs/baselines.md)."""
 import os
 import sys
-from dataclasses import dataclass, field
 from typing import Dict, List, Optional
 
 import torch
@@ -11,34 +10,12 @@ sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."
 
 from mvdata_shards import ShardDataset  # noqa: E402
 
+from data import Split  # noqa: E402
 from planner import planner_tensors  # noqa: E402
 
 
-@dataclass
-class PlannerSplit:
-    """Samples of one split: planner inputs and labels as stacked tensors, ids as lists."""
-
-    tensors: Dict[str, torch.Tensor]
-    vehicles: List[str]
-    episodes: List[str]
-    physics_names: List[str] = field(default_factory=list)
-
-    def __len__(self):
-        return len(self.vehicles)
-
-    def subset(self, indices) -> "PlannerSplit":
-        idx = torch.as_tensor(indices, dtype=torch.long)
-        return PlannerSplit({k: v[idx] for k, v in self.tensors.items()},
-                            [self.vehicles[i] for i in idx.tolist()], [self.episodes[i] for i in idx.tolist()],
-                            self.physics_names)
-
-    def of_vehicles(self, vehicles) -> "PlannerSplit":
-        keep = set(vehicles)
-        return self.subset([i for i, v in enumerate(self.vehicles) if v in keep])
-
-    def batch(self, indices, device="cpu") -> Dict[str, torch.Tensor]:
-        idx = torch.as_tensor(indices, dtype=torch.long)
-        return {k: v[idx].to(device) for k, v in self.tensors.items()}
+# The same container as the LiDAR models' split: tensors with their vehicle and episode ids.
+PlannerSplit = Split
 
 
 def load_planner_split(root, split, oracle: Optional[Dict[str, List[float]]] = None) -> PlannerSplit:

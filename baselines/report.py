@@ -1,22 +1,22 @@
-"""The study's report: docs/baselines.md (tables in the MVAdapt paper's form, its numbers beside
-ours) and two SVG plots. The text between `<!-- findings -->` and `<!-- /findings -->` of an
-existing report is kept: the analysis written by hand survives a new run."""
+"""The study's report: docs/baselines.md (tables, the paper's numbers beside ours) and its SVG
+plots. The text between `<!-- findings -->` and `<!-- /findings -->` of an existing report is
+kept: the analysis written by hand survives a new run."""
+import math
 import os
 import re
 from pathlib import Path
 
 NAMES = {
-    "physics-blind": "physics-blind (TF++ WP style)",
+    "none": "physics-blind",
     "concat": "concat physics",
-    "mvadapt": "MVAdapt (physics encoder + cross-attention)",
-    "naive-transfer": "naive transfer (Lincoln MKZ 2017 only)",
-    "mvadapt-few-shot": "MVAdapt fine-tuned on the truck",
-    "expert": "expert (privileged, rule-based)",
+    "attention": "MVAdapt (physics encoder + attention)",
+    "shuffled": "shuffled physics (control)",
+    "oracle": "capability oracle",
+    "encoder": "capability encoder (pretrained on profiles)",
+    "expert": "expert (rule-based)",
 }
-COLORS = {"physics-blind": "#888888", "concat": "#4c9be8", "mvadapt": "#e8734c", "naive-transfer": "#b9a13a",
-          "expert": "#3aa35b", "mvadapt-few-shot": "#9b59b6"}
-GROUPS = {"train": "in-distribution (train vehicles)", "holdout": "holdout (Carla Cola, Microlino)",
-          "sampled": "sampled physics"}
+COLORS = {"none": "#888888", "concat": "#4c9be8", "attention": "#e8734c", "shuffled": "#b9a13a",
+          "oracle": "#9b59b6", "encoder": "#2bb3a8", "expert": "#3aa35b", "lidar-none": "#555555", "lidar-concat": "#1f5fa8"}
 # The paper's CARLA Leaderboard 1.0 figures (../shared/guides/mvadapt-model.md), for reference.
 PAPER = [
     ("in-distribution (27 vehicles)", "TF++ on its own vehicle", 80.27, 96.33, 0.83),
@@ -24,126 +24,208 @@ PAPER = [
     ("in-distribution (27 vehicles)", "MVAdapt", 78.21, 96.62, 0.80),
     ("unseen (31 vehicles)", "TF++ naive transfer", 28.77, 54.23, 0.51),
     ("unseen (31 vehicles)", "MVAdapt", 63.02, 96.77, 0.65),
-    ("Carla Cola truck", "MVAdapt before fine-tuning", 30.37, 100.0, 0.30),
-    ("Carla Cola truck", "MVAdapt fine-tuned (~37k frames)", 61.90, 100.0, 0.62),
     ("ablation, Town05 Long", "TF++ baseline (no physics)", 25.4, 55.2, 0.46),
     ("ablation, Town05 Long", "concat physics only", 32.1, 68.5, 0.47),
     ("ablation, Town05 Long", "MVAdapt", 82.47, 98.49, 0.84),
 ]
 FINDINGS_START, FINDINGS_END = "<!-- findings -->", "<!-- /findings -->"
-
-
-def answer(results: dict) -> dict:
-    """The study's question in numbers: does conditioning on physics beat the physics-blind model
-    on the holdout vehicles, open loop (L1) and closed loop (DS)?"""
-    m = results["models"]
-    c = results["closed_loop"]
-    out = {}
-    for name in ("concat", "mvadapt"):
-        l1_blind = m["physics-blind"]["open_loop"]["holdout"]["l1_m"]
-        l1 = m[name]["open_loop"]["holdout"]["l1_m"]
-        ds_blind = c["physics-blind"]["holdout"]["ds"]
-        ds = c[name]["holdout"]["ds"]
-        out[name] = {
-            "holdout_l1_m": l1, "physics_blind_holdout_l1_m": l1_blind,
-            "holdout_l1_change_pct": 100.0 * (l1 - l1_blind) / l1_blind,
-            "holdout_ds": ds, "physics_blind_holdout_ds": ds_blind,
-            "wins_open_loop": l1 < l1_blind, "wins_closed_loop": ds > ds_blind,
-        }
-    return out
+TEST_GROUPS = ("unseen", "extremes")
 
 
 def fmt(x, digits=2):
-    return "-" if x is None else f"{x:.{digits}f}"
+    return "-" if x is None or (isinstance(x, float) and math.isnan(x)) else f"{x:.{digits}f}"
 
 
-def open_loop_tables(results):
-    m = results["models"]
-    lines = ["| model | trained on (samples) | val L1 (m) | val FDE (m) | holdout L1 (m) | holdout FDE (m) |",
-             "| --- | --- | --- | --- | --- | --- |"]
-    for name, r in m.items():
-        v, h = r["open_loop"]["val"], r["open_loop"]["holdout"]
-        trained = "every train vehicle" if r["trained_on"] == "every train vehicle" else ", ".join(r["trained_on"])
-        lines.append(f"| {NAMES[name]} | {trained} ({r['training']['samples']}) | {fmt(v['l1_m'], 3)} | "
-                     f"{fmt(v['fde_m'], 3)} | {fmt(h['l1_m'], 3)} | {fmt(h['fde_m'], 3)} |")
-    still = results.get("standstill_l1_m")
-    if still:
-        lines.append(f"| standing still (no model: every waypoint at the ego) | - | {fmt(still['val'], 3)} | - | "
-                     f"{fmt(still['holdout'], 3)} | - |")
-    per = ["| vehicle | split | samples | " + " | ".join(f"{n} L1 / FDE" for n in m) + " |",
-           "| --- | --- | --- | " + " | ".join("---" for _ in m) + " |"]
-    for split in ("holdout", "val"):
-        vehicles = next(iter(m.values()))["open_loop"][split]["vehicles"]
-        for vehicle, first in vehicles.items():
-            cells = [f"{fmt(r['open_loop'][split]['vehicles'][vehicle]['l1_m'], 3)} / "
-                     f"{fmt(r['open_loop'][split]['vehicles'][vehicle]['fde_m'], 3)}" for r in m.values()]
-            per.append(f"| {vehicle} | {split} | {first['samples']} | " + " | ".join(cells) + " |")
-    return "\n".join(lines), "\n".join(per)
+def mean_sd(values):
+    values = [v for v in values if v is not None and not (isinstance(v, float) and math.isnan(v))]
+    if not values:
+        return None, None
+    m = sum(values) / len(values)
+    sd = math.sqrt(sum((v - m) ** 2 for v in values) / (len(values) - 1)) if len(values) > 1 else 0.0
+    return m, sd
 
 
-def closed_loop_table(results):
+def ci95(values):
+    """Mean and a normal 95 % interval of the mean."""
+    m, sd = mean_sd(values)
+    if m is None:
+        return None, (None, None)
+    half = 1.96 * sd / math.sqrt(len(values)) if len(values) > 1 else 0.0
+    return m, (m - half, m + half)
+
+
+def planners_by_variant(results):
+    out = {}
+    for name, m in results["models"].items():
+        if m["family"] == "planner":
+            out.setdefault(m["variant"], []).append(name)
+    return out
+
+
+def pooled_ds(results, names, groups):
+    """Every episode's DS of those of the models `names` driven closed loop, on `groups`, pooled."""
     c = results["closed_loop"]
-    lines = ["| setting | model | episodes (failed) | DS | RC | IS | ended | infractions |",
-             "| --- | --- | --- | --- | --- | --- | --- | --- |"]
+    return [ds for n in names if n in c for g in groups for ds in c[n][g]["ds_episodes"]]
 
-    def counts(d):
-        return ", ".join(f"{k} {v}" for k, v in d.items()) if d else "-"
 
-    for group, label in GROUPS.items():
-        for name, groups in c.items():
-            if group not in groups:
-                continue
-            g = groups[group]
-            # (Results from before the ends were kept have none.)
-            ended = counts(g["ends"]) if "ends" in g else "not recorded"
-            lines.append(f"| {label} | {NAMES[name]} | {g['episodes']} ({g['failed']}) | {fmt(g['ds'])} | "
-                         f"{fmt(g['rc'])} | {fmt(g['is'])} | {ended} | {counts(g.get('infractions', {}))} |")
+def answer(results: dict) -> dict:
+    """The study's question in numbers, per planner variant: closed-loop DS on the unseen
+    vehicles (both test groups, every seed's episodes pooled) with its 95 % interval;
+    counterfactual rho (mean over seeds); longitudinal error on launch, braking and cruise
+    test samples (mean over seeds)."""
+    out = {}
+    for variant, names in planners_by_variant(results).items():
+        m = [results["models"][n] for n in names]
+        ds, ci = ci95(pooled_ds(results, names, TEST_GROUPS))
+        driven = [n for n in names if n in results["closed_loop"]]
+        train_completed = mean_sd([results["closed_loop"][n]["train"]["completed_share"] for n in driven])[0]
+        train_rc = mean_sd([results["closed_loop"][n]["train"]["rc"] for n in driven])[0]
+        test = [x["open_loop"]["test"] for x in m]
+        out[variant] = {
+            "seeds": len(names),
+            "seeds_closed_loop": len(driven),
+            "train_rc": train_rc,
+            "test_ds": ds, "test_ds_ci95": list(ci),
+            "train_completed_share": train_completed,
+            "rho_launch": mean_sd([x["counterfactual"]["rho_launch"] for x in m])[0],
+            "rho_braking": mean_sd([x["counterfactual"]["rho_braking"] for x in m])[0],
+            "test_l1_m": mean_sd([t["l1_m"] for t in test])[0],
+            "launch_longitudinal_m": mean_sd([t["launch_longitudinal_m"] for t in test])[0],
+            "braking_longitudinal_m": mean_sd([t["braking_longitudinal_m"] for t in test])[0],
+            "cruise_longitudinal_m": mean_sd([t["cruise_longitudinal_m"] for t in test])[0],
+        }
+    blind = out.get("none")
+    if blind:
+        for variant, a in out.items():
+            a["beats_blind_closed_loop"] = (a["test_ds_ci95"][0] is not None and blind["test_ds_ci95"][1] is not None
+                                            and a["test_ds_ci95"][0] > blind["test_ds_ci95"][1])
+    return out
+
+
+def answer_text(results):
+    a = results["answer"]
+    lines = []
+    for variant in ("concat", "attention", "encoder", "oracle", "shuffled"):
+        if variant not in a or "none" not in a:
+            continue
+        r, b = a[variant], a["none"]
+        lines.append(
+            f"- **{NAMES[variant]}** against the physics-blind planner on the unseen vehicles: closed-loop DS "
+            f"{fmt(r['test_ds'], 1)} (95 % interval {fmt(r['test_ds_ci95'][0], 1)}-{fmt(r['test_ds_ci95'][1], 1)}) "
+            f"against {fmt(b['test_ds'], 1)} ({fmt(b['test_ds_ci95'][0], 1)}-{fmt(b['test_ds_ci95'][1], 1)}): "
+            f"{'clearly above' if r['beats_blind_closed_loop'] else 'not clearly above'}; counterfactual rho "
+            f"launch {fmt(r['rho_launch'])}, braking {fmt(r['rho_braking'])}; longitudinal error launch / braking "
+            f"/ cruise {fmt(r['launch_longitudinal_m'])} / {fmt(r['braking_longitudinal_m'])} / "
+            f"{fmt(r['cruise_longitudinal_m'])} m (blind {fmt(b['launch_longitudinal_m'])} / "
+            f"{fmt(b['braking_longitudinal_m'])} / {fmt(b['cruise_longitudinal_m'])} m).")
     return "\n".join(lines)
 
 
-def closed_loop_per_vehicle(results):
+def summary_table(results):
+    a = results["answer"]
+    lines = ["| planner | seeds (closed loop) | unseen DS (95 % interval) | train RC / routes completed | rho launch | "
+             "rho braking | test L1 (m) | launch / braking / cruise longitudinal error (m) |",
+             "| --- | --- | --- | --- | --- | --- | --- | --- |"]
+    for variant, r in a.items():
+        lines.append(f"| {NAMES.get(variant, variant)} | {r['seeds']} ({r['seeds_closed_loop']}) | {fmt(r['test_ds'], 1)} "
+                     f"({fmt(r['test_ds_ci95'][0], 1)}-{fmt(r['test_ds_ci95'][1], 1)}) | {fmt(r['train_rc'], 1)} / "
+                     f"{fmt(100 * r['train_completed_share'] if r['train_completed_share'] is not None else None, 0)} % | "
+                     f"{fmt(r['rho_launch'])} | {fmt(r['rho_braking'])} | {fmt(r['test_l1_m'], 3)} | "
+                     f"{fmt(r['launch_longitudinal_m'])} / {fmt(r['braking_longitudinal_m'])} / "
+                     f"{fmt(r['cruise_longitudinal_m'])} |")
+    return "\n".join(lines)
+
+
+def closed_loop_table(results, c=None):
+    """One row per model and group of the closed-loop summaries `c` (default: the study's)."""
+    c = results["closed_loop"] if c is None else c
+    lines = ["| model | group | episodes (failed) | DS (95 % interval) | RC | IS | completed | red lights | "
+             "vehicle collisions (rear-end) | other infractions |",
+             "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
+    for name, groups in c.items():
+        for group, g in groups.items():
+            inf = dict(g.get("infractions", {}))
+            red = inf.pop("red_light", 0)
+            veh = inf.pop("collision_vehicle", 0)
+            rear = inf.pop("rear_end", 0)
+            other = ", ".join(f"{k} {v}" for k, v in inf.items()) or "-"
+            lines.append(f"| {label(results, name)} | {group} | {g['episodes']} ({g['failed']}) | {fmt(g['ds'], 1)} "
+                         f"({fmt(g['ds_ci95'][0], 1)}-{fmt(g['ds_ci95'][1], 1)}) | {fmt(g['rc'], 1)} | {fmt(g['is'])} | "
+                         f"{fmt(100 * g['completed_share'], 0)} % | {red} | {veh} ({rear}) | {other} |")
+    return "\n".join(lines)
+
+
+def label(results, name):
+    m = results["models"].get(name)
+    if m is None:
+        return NAMES.get(name, name)
+    family = "planner" if m["family"] == "planner" else "LiDAR"
+    return f"{family} {NAMES.get(m['variant'], m['variant'])}, seed {m['seed']}"
+
+
+def per_vehicle_table(results):
+    """Closed-loop DS per test vehicle: the expert, and each variant's mean over its seeds."""
     c = results["closed_loop"]
-    names = [n for n in c if n != "mvadapt-few-shot"]
-    lines = ["| vehicle | group | " + " | ".join(f"{n} DS" for n in names) + " |",
-             "| --- | --- | " + " | ".join("---" for _ in names) + " |"]
-    for group in GROUPS:
+    variants = planners_by_variant(results)
+    lidar = [n for n, m in results["models"].items() if m["family"] == "lidar"]
+    cols = ["expert"] + list(variants) + lidar
+    lines = ["| vehicle | group | " + " | ".join(NAMES.get(x, x) for x in cols) + " |",
+             "| --- | --- | " + " | ".join("---" for _ in cols) + " |"]
+    for group in TEST_GROUPS:
         for vehicle in c["expert"][group]["vehicles"]:
-            cells = [fmt(c[n][group]["vehicles"].get(vehicle, {}).get("ds"), 1) for n in names]
+            cells = [fmt(c["expert"][group]["vehicles"][vehicle]["ds"], 1)]
+            for variant, names in variants.items():
+                cells.append(fmt(mean_sd([c[n][group]["vehicles"].get(vehicle, {}).get("ds") for n in names
+                                          if n in c])[0], 1))
+            for n in lidar:
+                cells.append(fmt(c[n][group]["vehicles"].get(vehicle, {}).get("ds"), 1))
             lines.append(f"| {vehicle} | {group} | " + " | ".join(cells) + " |")
     return "\n".join(lines)
 
 
-def signal_table(results):
-    lines = ["| vehicle | from standstill: samples | distance in 2 s (m) | at 5-7 m/s: samples | distance in 2 s (m) |"
-             + " physics-blind's final-x bias, val (m) |",
-             "| --- | --- | --- | --- | --- | --- |"]
-    bias = results["models"]["physics-blind"]["final_x_bias_m"]["val"]
-    for vehicle, r in results["signal"].items():
-        lines.append(f"| {vehicle} | {r['launch_samples']} | {fmt(r['launch_distance_m'])} | {r['cruise_samples']} | "
-                     f"{fmt(r['cruise_distance_m'])} | {fmt(bias.get(vehicle))} |")
-    hold = results["models"]["physics-blind"]["final_x_bias_m"]["holdout"]
-    for vehicle, b in hold.items():
-        lines.append(f"| {vehicle} (holdout) | - | - | - | - | {fmt(b)} |")
+def counterfactual_table(results):
+    """Per test vehicle: the expert's launch and braking onset on the canonical road, and each
+    variant's prediction (mean over seeds) on the same observations with that vehicle's physics."""
+    variants = planners_by_variant(results)
+    first = results["models"][next(iter(variants.values()))[0]]["counterfactual"]
+    lines = ["| vehicle | expert launch in 2 s (m) | expert braking onset (m) | "
+             + " | ".join(f"{NAMES[v]} launch (m) / braking share" for v in variants) + " |",
+             "| --- | --- | --- | " + " | ".join("---" for _ in variants) + " |"]
+    for vehicle in first["vehicles"]:
+        probe = results["vehicles"][vehicle]["probe"]
+        cells = []
+        for variant, names in variants.items():
+            launch = mean_sd([results["models"][n]["counterfactual"]["vehicles"][vehicle]["launch_2s_m"] for n in names])[0]
+            braking = mean_sd([results["models"][n]["counterfactual"]["vehicles"][vehicle]["braking_share"] for n in names])[0]
+            cells.append(f"{fmt(launch)} / {fmt(braking)}")
+        lines.append(f"| {vehicle} | {fmt(probe['launch_2s_m'])} | {fmt(probe['braking_onset_m'])} | " + " | ".join(cells) + " |")
+    lines.append("")
+    lines.append(f"The sweeps use {first['launch_observations']} launch and {first['approach_observations']} "
+                 "approach observations of the test split.")
     return "\n".join(lines)
 
 
-def few_shot_table(results):
-    f = results.get("few_shot")
-    if not f:
-        return "Not run (`--no-few-shot`)."
-    c = results["closed_loop"]
-    before = c["mvadapt"]["holdout"]["vehicles"].get(f["vehicle"], {})
-    after = c["mvadapt-few-shot"]["holdout"]["vehicles"].get(f["vehicle"], {})
-    return "\n".join([
-        f"Fine-tuned on {f['frames']} samples of {f['vehicle']} (episodes {', '.join(f['tune_episodes'])}), "
-        f"{f['training']['steps']} steps; open loop measured on its other {f['eval_samples']} samples, closed loop on its evaluation routes.",
-        "",
-        "| model | open-loop L1 (m) | FDE (m) | DS | RC | IS |", "| --- | --- | --- | --- | --- | --- |",
-        f"| MVAdapt before fine-tuning | {fmt(f['open_loop_before']['l1_m'], 3)} | {fmt(f['open_loop_before']['fde_m'], 3)} | "
-        f"{fmt(before.get('ds'))} | {fmt(before.get('rc'))} | {fmt(before.get('is'))} |",
-        f"| MVAdapt fine-tuned | {fmt(f['open_loop_after']['l1_m'], 3)} | {fmt(f['open_loop_after']['fde_m'], 3)} | "
-        f"{fmt(after.get('ds'))} | {fmt(after.get('rc'))} | {fmt(after.get('is'))} |",
-    ])
+def open_loop_table(results):
+    lines = ["| model | val L1 (m) | unseen L1 (m) | extremes L1 (m) | test FDE (m) | launch / braking / cruise "
+             "longitudinal (m) |", "| --- | --- | --- | --- | --- | --- |"]
+    for name, m in results["models"].items():
+        v, t = m["open_loop"]["val"], m["open_loop"]["test"]
+        g = t.get("groups", {})
+        lines.append(f"| {label(results, name)} | {fmt(v['l1_m'], 3)} | {fmt(g.get('unseen', {}).get('l1_m'), 3)} | "
+                     f"{fmt(g.get('extremes', {}).get('l1_m'), 3)} | {fmt(t['fde_m'], 3)} | "
+                     f"{fmt(t.get('launch_longitudinal_m'))} / {fmt(t.get('braking_longitudinal_m'))} / "
+                     f"{fmt(t.get('cruise_longitudinal_m'))} |")
+    return "\n".join(lines)
+
+
+def coverage_text(results):
+    cov = results["coverage"]
+    outside = {v: dims for v, dims in cov.items() if dims}
+    if not outside:
+        return (f"Every one of the {len(cov)} test vehicles lies within the training set's range in every "
+                "dimension of the extended physics vector (`mvcollect vehicles --within`).")
+    return "Test vehicles with dimensions outside the training set's range: " + "; ".join(
+        f"{v}: {', '.join(d)}" for v, d in outside.items()) + "."
 
 
 def paper_table():
@@ -152,54 +234,52 @@ def paper_table():
     return "\n".join(lines)
 
 
-def answer_text(results):
-    a = results["answer"]
-    out = []
-    for name in ("mvadapt", "concat"):
-        r = a[name]
-        out.append(
-            f"- **{NAMES[name]}** against the physics-blind model on the holdout vehicles: open-loop L1 "
-            f"{r['holdout_l1_m']:.3f} m against {r['physics_blind_holdout_l1_m']:.3f} m "
-            f"({r['holdout_l1_change_pct']:+.1f} %, {'lower: wins' if r['wins_open_loop'] else 'not lower'}); "
-            f"closed-loop DS {r['holdout_ds']:.1f} against {r['physics_blind_holdout_ds']:.1f} "
-            f"({'higher: wins' if r['wins_closed_loop'] else 'not higher'}).")
-    return "\n".join(out)
-
-
-def bar_chart(path: Path, title: str, categories: list, series: dict, unit: str):
-    """A grouped bar chart as SVG: one group per category, one bar per series (name -> values)."""
+def bar_chart(path: Path, title: str, categories: list, series: dict, unit: str, intervals: dict = None):
+    """A grouped bar chart as SVG: one group per category, one bar per series (name -> values),
+    with optional (low, high) whiskers per bar."""
     width, height, left, bottom, top = 860, 340, 60, 90, 40
-    peak = max([v for vals in series.values() for v in vals if v is not None] + [1e-9])
+    highs = [v for vals in series.values() for v in vals if v is not None]
+    highs += [hi for ivs in (intervals or {}).values() for iv in ivs if iv for hi in iv[1:] if hi is not None]
+    peak = max(highs + [1e-9])
+    low = min([v for vals in series.values() for v in vals if v is not None] + [0.0])
+    span = peak - low
     group_w = (width - left - 20) / max(len(categories), 1)
     bar_w = group_w * 0.8 / max(len(series), 1)
     plot_h = height - bottom - top
+
+    def y_of(v):
+        return top + plot_h - plot_h * (v - low) / span
+
     parts = [f'<svg xmlns="http://www.w3.org/2000/svg" width="{width}" height="{height}" font-family="sans-serif" font-size="11">',
              f'<rect width="{width}" height="{height}" fill="white"/>',
              f'<text x="{width / 2}" y="20" text-anchor="middle" font-size="14">{title}</text>',
-             f'<line x1="{left}" y1="{top + plot_h}" x2="{width - 20}" y2="{top + plot_h}" stroke="black"/>',
+             f'<line x1="{left}" y1="{y_of(0.0)}" x2="{width - 20}" y2="{y_of(0.0)}" stroke="black"/>',
              f'<text x="14" y="{top + plot_h / 2}" transform="rotate(-90 14 {top + plot_h / 2})" text-anchor="middle">{unit}</text>']
     for k in range(5):
-        v = peak * k / 4
-        y = top + plot_h - plot_h * k / 4
-        parts.append(f'<text x="{left - 5}" y="{y + 4}" text-anchor="end">{v:.2f}</text>')
-        parts.append(f'<line x1="{left}" y1="{y}" x2="{width - 20}" y2="{y}" stroke="#dddddd"/>')
+        v = low + span * k / 4
+        parts.append(f'<text x="{left - 5}" y="{y_of(v) + 4}" text-anchor="end">{v:.2f}</text>')
+        parts.append(f'<line x1="{left}" y1="{y_of(v)}" x2="{width - 20}" y2="{y_of(v)}" stroke="#dddddd"/>')
     for i, category in enumerate(categories):
         x0 = left + i * group_w + group_w * 0.1
         for j, (name, values) in enumerate(series.items()):
             v = values[i]
             if v is None:
                 continue
-            h = plot_h * v / peak
-            parts.append(f'<rect x="{x0 + j * bar_w:.1f}" y="{top + plot_h - h:.1f}" width="{bar_w * 0.9:.1f}" '
-                         f'height="{h:.1f}" fill="{COLORS.get(name, "#555555")}"><title>{name}: {v:.3f}</title></rect>')
-        label = category.replace("vehicle.", "")
+            y0, y1 = sorted((y_of(0.0), y_of(v)))
+            x = x0 + j * bar_w
+            parts.append(f'<rect x="{x:.1f}" y="{y0:.1f}" width="{bar_w * 0.9:.1f}" height="{y1 - y0:.1f}" '
+                         f'fill="{COLORS.get(name, "#555555")}"><title>{name}: {v:.3f}</title></rect>')
+            iv = (intervals or {}).get(name, [None] * len(values))[i]
+            if iv and iv[0] is not None:
+                cx = x + bar_w * 0.45
+                parts.append(f'<line x1="{cx:.1f}" y1="{y_of(iv[0]):.1f}" x2="{cx:.1f}" y2="{y_of(iv[1]):.1f}" stroke="black"/>')
         cx = left + (i + 0.5) * group_w
         parts.append(f'<text x="{cx:.1f}" y="{top + plot_h + 12}" text-anchor="end" '
-                     f'transform="rotate(-30 {cx:.1f} {top + plot_h + 12})">{label}</text>')
+                     f'transform="rotate(-30 {cx:.1f} {top + plot_h + 12})">{category.replace("vehicle.", "")}</text>')
     for j, name in enumerate(series):
-        x = left + j * 200
+        x = left + j * 160
         parts.append(f'<rect x="{x}" y="{height - 16}" width="10" height="10" fill="{COLORS.get(name, "#555555")}"/>')
-        parts.append(f'<text x="{x + 14}" y="{height - 7}">{name}</text>')
+        parts.append(f'<text x="{x + 14}" y="{height - 7}">{NAMES.get(name, name)}</text>')
     parts.append("</svg>")
     partial = path.with_name(path.name + ".partial")
     partial.write_text("\n".join(parts) + "\n")
@@ -207,17 +287,14 @@ def bar_chart(path: Path, title: str, categories: list, series: dict, unit: str)
 
 
 def plots(results, out: Path):
-    m = results["models"]
-    vehicles = [("holdout", v) for v in next(iter(m.values()))["open_loop"]["holdout"]["vehicles"]]
-    vehicles += [("val", v) for v in next(iter(m.values()))["open_loop"]["val"]["vehicles"]]
-    bar_chart(out / "baselines-open-loop.svg", "Open-loop waypoint L1 per vehicle (holdout first, then val)",
-              [v for _, v in vehicles],
-              {n: [r["open_loop"][s]["vehicles"][v]["l1_m"] for s, v in vehicles] for n, r in m.items()}, "L1 (m)")
-    c = results["closed_loop"]
-    names = [n for n in c if n != "mvadapt-few-shot"]
-    bar_chart(out / "baselines-closed-loop.svg", "Closed-loop driving score per vehicle group",
-              list(GROUPS), {n: [c[n].get(g, {}).get("ds") for g in GROUPS] for n in names}, "DS")
-    return ["baselines-open-loop.svg", "baselines-closed-loop.svg"]
+    a = results["answer"]
+    variants = list(a)
+    bar_chart(out / "baselines-closed-loop.svg", "Planners: closed-loop DS on the unseen vehicles (95 % interval)",
+              ["unseen vehicles"], {v: [a[v]["test_ds"]] for v in variants}, "DS",
+              {v: [a[v]["test_ds_ci95"]] for v in variants})
+    bar_chart(out / "baselines-counterfactual.svg", "Planners: counterfactual Spearman rho against the expert",
+              ["launch distance", "braking"], {v: [a[v]["rho_launch"], a[v]["rho_braking"]] for v in variants}, "rho")
+    return ["baselines-closed-loop.svg", "baselines-counterfactual.svg"]
 
 
 def write(results: dict, path: Path, out: Path):
@@ -230,19 +307,23 @@ def write(results: dict, path: Path, out: Path):
     images = plots(results, out)
     rel = os.path.relpath(out, path.parent)
     s, d = results["settings"], results["dataset"]
-    first = next(iter(results["models"].values()))["training"]
-    text = f"""# Baselines: does the data teach a model to drive many vehicles?
+    planner = next(m for m in results["models"].values() if m["family"] == "planner")
+    t = planner["training"]
+    collections = "; ".join(f"{name}: `{c['vehicles']}`, {c['episodes']} episodes ({c['clean']} clean, "
+                            f"{c['failed']} failed), {c['frames']} frames" for name, c in d["collections"].items())
+    text = f"""# Baselines: does conditioning on physics help on unseen vehicles?
 
 <!-- Written by baselines/study.py (scripts/baselines.sh){' --quick' if results['quick'] else ''}; edit the findings between the markers only. -->
 
-The MVAdapt paper's experiment in miniature, rerunnable by anyone: a physics-blind waypoint
-model, the same model with the physics vector concatenated, the paper's physics encoder with
-cross-attention (MVAdapt), and naive transfer (the physics-blind model trained on the Lincoln
-MKZ 2017 only), trained on our shards and measured open loop on the val (train vehicles' held-back
-episodes) and holdout splits, and closed loop through `mvcollect evaluate --policy` with the one
-fixed controller (docs/evaluation.md). Every number below is from `{'results.json' if results['quick'] else 'baselines/results.json'}`,
-written by {'a `--quick` run' if results['quick'] else 'the full study'} that took {results['seconds'] / 60:.0f} min
-on {os.cpu_count()} CPU cores (stages kept in its work directory are not counted again).
+The MVAdapt paper's question, asked so that the answer can show: privileged planners (PlanT's
+inputs: road users, route, the next signal; no camera, no LiDAR, so "blind" is blind) trained on
+vehicles with sampled physics that span the catalogue, tested on vehicles none of them saw;
+measured where the vehicle shows (launch and braking, with cruising as the negative control),
+with counterfactual sweeps, and closed loop through `mvcollect evaluate --policy` and the one
+fixed controller (docs/evaluation.md). Every number below is from
+`{'results.json' if results['quick'] else 'baselines/results.json'}`, written by
+{'a `--quick` run' if results['quick'] else 'the full study'} whose stages took
+{results['seconds'] / 60:.0f} min on {os.cpu_count()} CPU cores.
 
 ```sh
 scripts/baselines.sh            # the full study, the numbers below
@@ -253,77 +334,71 @@ scripts/baselines.sh --quick    # the same pipeline at toy size in a few minutes
 
 {answer_text(results)}
 
+{summary_table(results)}
+
+![closed loop]({rel}/{images[0]})
+![counterfactual]({rel}/{images[1]})
+
 {FINDINGS_START}
 {findings}
 {FINDINGS_END}
 
 ## Set-up
 
-- **Data.** `mvcollect --vehicle-set {s['vehicles']} --routes {s['routes']} --route-length-m {s['route_length_m']:g}
-  --traffic {s['traffic']} --seed {s['seed']}` (the generated grid town): {d['episodes']} episodes
-  ({d['clean']} clean, {d['failed']} failed), {d['frames']} frames; `mvprep shards` with the
-  default labels (8 waypoints, 0.25 s) and physics layout (45 dimensions, min-max over the train
-  vehicles): samples {', '.join(f'{k} {v}' for k, v in d['samples'].items())}. Holdout vehicles:
-  the Carla Cola truck and the Microlino, as in the paper.
-- **Models** (`baselines/model.py`, one family with `--physics none|concat|encoder+attention`):
-  the LiDAR BEV grid pooled to 1 m cells, a 3-layer CNN to 8 x 8 tokens, 8 waypoint queries with
-  the target point, command and speed attending to them (the 8 scene tokens MVAdapt takes from
-  TF++); then nothing, an MLP of [token, physics, mask], or an MLP physics encoder whose
-  embedding queries the scene tokens through a {results['models']['mvadapt']['model']['layers']}-layer
-  transformer decoder ({results['models']['mvadapt']['model']['heads']} heads, feed-forward
-  {results['models']['mvadapt']['model']['feedforward']}; the paper: 4, 8, 512, sized down for a
-  CPU); a GRU over the 8 fused tokens with the target point as extra input gives the steps
-  between waypoints; L1 loss. No camera (`camera=True` adds one; it costs most of a step on a
-  CPU), so no model sees traffic-light colours: every model runs red lights alike.
-- **Training.** {first['steps']} steps of {first['batch_size']} samples per model (AdamW,
-  learning rate {first['lr']:g}, cosine schedule, seed {first['seed']}), torch
-  {results['software']['torch']} on {results['software']['threads']} CPU threads (Debian's
-  `python3-torch`: PyPI's wheel brings about 3 GB of CUDA libraries, this one installs in a
-  minute; `--device cuda` trains on a GPU unchanged).
-- **Closed loop.** `mvcollect evaluate --policy 'python3 python/examples/torch_policy.py --model M'
-  --shards shards/ --policy-hz {s['policy_hz']}` on {s['eval_routes']} route(s) of {s['eval_route_length_m']:g} m
-  per vehicle with seed {s['eval_seed']} (routes and traffic not in the training data), on
-  `{s['eval_vehicles']['train']}` (train vehicles), `{s['eval_vehicles']['holdout']}` and
-  `{s['eval_vehicles']['sampled']}`; the expert on the same routes for reference. A failed
-  episode counts as DS 0.
+- **Data** (the generated grid town, {s['traffic']} background vehicles, routes of
+  {s['route_length_m']:g} m): {collections}. `mvprep shards --extended-physics` (53 dimensions;
+  min-max over the {d['train_vehicles']} training vehicles) with every test vehicle as holdout:
+  samples {', '.join(f'{k} {v}' for k, v in d['samples'].items())}.
+- **Coverage.** {coverage_text(results)}
+- **Planners** (`baselines/planner.py`, {planner['parameters']} parameters for the physics-blind
+  one): route tokens and road-user tokens (with where each is along and beside the route) embedded
+  by MLPs, road users max-pooled, an MLP over [ego, light, route, road users] and, per variant,
+  the physics, another vehicle's physics, or the capability; MVAdapt's variant instead lets a
+  physics embedding, one query per step, attend to the tokens. {len(s['seeds'])} seed(s) each:
+  {t['steps']} steps of {t['batch_size']} samples (AdamW, learning rate {t['lr']:g}, cosine
+  schedule, Gaussian noise of {t['physics_noise']:g} on the normalised physics), torch
+  {results['software']['torch']} on {results['software']['threads']} CPU threads.
+- **LiDAR family** (`baselines/model.py`, given the light's state and distance too): physics-blind
+  and concat, {s['lidar_steps']} steps of {s['lidar_batch']}.
+- **Counterfactual sweeps** (`baselines/counterfactual.py`): the test split's launch and approach
+  observations with each test vehicle's physics; Spearman's rho of the predicted launch distance
+  and braking share against the expert's launch distance and braking onset on the canonical road
+  (`mvcollect vehicles --json`, `probe`).
+- **Closed loop.** `mvcollect evaluate --policy ... --shards shards/ --policy-hz {s['policy_hz']}`, the
+  planners through `baselines/planner_policy.py --path {s['planner_path']}` (`route`: the model's speed,
+  its waypoints put on the route at the distances its own path covers, as TransFuser++ decouples
+  path and speed; the LiDAR models drive their own waypoints), on
+  {s['eval_routes']} route(s) of {s['eval_route_length_m']:g} m per vehicle with seed {s['eval_seed']} (routes
+  and traffic not in the training data), on the test vehicles and {s['eval_train_vehicles']} training vehicles
+  (in distribution); the expert on the same routes. A failed episode counts as DS 0; intervals are
+  normal 95 % intervals of the mean over episodes (every seed's pooled for the summary).
+
+## Counterfactual sweeps
+
+{counterfactual_table(results)}
 
 ## Open loop
 
-{open_loop_tables(results)[0]}
-
-Per vehicle:
-
-{open_loop_tables(results)[1]}
-
-![open loop]({rel}/{images[0]})
+{open_loop_table(results)}
 
 ## Closed loop
 
 {closed_loop_table(results)}
 
-Per vehicle (DS):
+Per test vehicle (DS; planners: the mean over seeds):
 
-{closed_loop_per_vehicle(results)}
+{per_vehicle_table(results)}
 
-![closed loop]({rel}/{images[1]})
+The same planners driving their own waypoints (`--path model`; seed {s['closed_loop_seeds'][0]} of
+{", ".join(NAMES.get(v, v) for v in s['own_path_variants'])}), the diagnosis of the lateral path:
 
-## Few-shot fine-tuning on the holdout truck
-
-{few_shot_table(results)}
-
-## Is the physics in the labels?
-
-The distance a vehicle covers in the 2 s label horizon, from a standstill and from 5-7 m/s, per
-train vehicle, and the physics-blind model's mean error of its last waypoint along x (positive:
-it predicts too far; it must drive every vehicle alike):
-
-{signal_table(results)}
+{closed_loop_table(results, results.get("closed_loop_own_path", {}))}
 
 ## The paper's figures (CARLA Leaderboard 1.0), for reference
 
 Not comparable number for number: the paper's models are TF++ with camera and LiDAR trained on
-about 1M CARLA frames and driven on the leaderboard's long routes; ours are CPU-sized and
-trained on {d['samples'].get('train', 0)} samples of our generated town.
+about 1M CARLA frames; ours are CPU-sized privileged planners trained on {d['samples'].get('train', 0)}
+samples of our generated town.
 
 {paper_table()}
 """

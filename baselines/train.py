@@ -10,10 +10,8 @@ fine-tuning with --init) and prints the open-loop metrics of every split as JSON
 """
 import argparse
 import json
-import math
 import os
 import sys
-import time
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
@@ -22,7 +20,8 @@ import torch
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 
 from data import Split, load_split  # noqa: E402
-from model import PHYSICS_MODES, WaypointModel, l1_loss  # noqa: E402
+from fit import fit  # noqa: E402
+from model import PHYSICS_MODES, WaypointModel  # noqa: E402
 
 
 @dataclass
@@ -54,32 +53,8 @@ class TrainConfig:
 def train_model(model: WaypointModel, data: Split, config: TrainConfig, log=None) -> dict:
     """AdamW with a cosine schedule for `config.steps` batches drawn with the seed; returns the
     loss curve (the mean L1 of each twentieth of the steps) and the seconds it took."""
-    torch.manual_seed(config.seed)
-    generator = torch.Generator().manual_seed(config.seed)
-    model.to(config.device).train()
-    optimizer = torch.optim.AdamW(model.parameters(), lr=config.lr, weight_decay=config.weight_decay)
-    schedule = torch.optim.lr_scheduler.LambdaLR(
-        optimizer, lambda step: 0.5 * (1 + math.cos(math.pi * min(step, config.steps) / config.steps))
-    )
-    started = time.monotonic()
-    curve, window = [], []
-    every = max(1, config.steps // 20)
-    for step in range(config.steps):
-        idx = torch.randint(len(data), (config.batch_size,), generator=generator)
-        batch = data.batch(idx, config.device)
-        loss = l1_loss(model(batch), batch["waypoints"])
-        optimizer.zero_grad(set_to_none=True)
-        loss.backward()
-        optimizer.step()
-        schedule.step()
-        window.append(loss.item())
-        if len(window) == every or step == config.steps - 1:
-            curve.append(sum(window) / len(window))
-            window.clear()
-            if log and (len(curve) % 4 == 0 or step == config.steps - 1):
-                log(f"step {step + 1}/{config.steps}: L1 {curve[-1]:.3f} m ({time.monotonic() - started:.0f} s)")
-    model.eval()
-    return {"loss_curve": curve, "seconds": time.monotonic() - started, "samples": len(data)}
+    return fit(model, data, steps=config.steps, batch_size=config.batch_size, lr=config.lr,
+               weight_decay=config.weight_decay, seed=config.seed, device=config.device, log=log)
 
 
 @torch.no_grad()

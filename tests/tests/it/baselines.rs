@@ -1,6 +1,7 @@
-//! `scripts/baselines.sh --quick`: the reference baselines' whole pipeline at toy size, from
-//! collection through training (PyTorch, reading shards with python/torch_dataset.py) to
-//! open- and closed-loop scores and the report.
+//! `scripts/baselines.sh --quick`: the baselines study's whole pipeline at toy size, from
+//! collection (the wide family, unseen vehicles inside its range, the catalogue's extremes)
+//! through the privileged planners and the LiDAR family (PyTorch, reading shards) to the
+//! counterfactual sweeps, open- and closed-loop scores and the report.
 
 use std::path::Path;
 use std::process::Command;
@@ -8,8 +9,8 @@ use std::process::Command;
 use mvdata_tests::{binary, succeed, workspace_root};
 use serde_json::Value;
 
-const MODELS: [&str; 4] = ["physics-blind", "concat", "mvadapt", "naive-transfer"];
-const GROUPS: [&str; 3] = ["train", "holdout", "sampled"];
+const VARIANTS: [&str; 5] = ["none", "concat", "attention", "shuffled", "oracle"];
+const GROUPS: [&str; 3] = ["unseen", "extremes", "train"];
 
 fn run_quick(work: &Path) -> Value {
     let bin_dir = binary("mvdata-collector", "mvcollect")
@@ -30,43 +31,44 @@ fn f(v: &Value) -> f64 {
 }
 
 #[test]
-fn the_quick_baselines_study_trains_scores_and_reports_every_model() {
+fn the_quick_baselines_study_trains_sweeps_scores_and_reports_every_model() {
     let dir = tempfile::tempdir().unwrap();
     let work = dir.path().join("work");
     let r = run_quick(&work);
     assert_eq!(r["quick"], true);
 
-    // The dataset: 5 vehicles x 2 routes, every episode recorded; the samples the study read
-    // through torch_dataset.py are those mvprep wrote.
-    assert_eq!(r["dataset"]["episodes"], 10, "{}", r["dataset"]);
-    assert_eq!(r["dataset"]["failed"], 0);
+    // The data: 12 wide vehicles x 2 routes, 2 unseen ones inside their range and the two
+    // extremes, every episode recorded; the samples read are those mvprep wrote.
+    let c = &r["dataset"]["collections"];
+    assert_eq!(c["train"]["episodes"], 24, "{c}");
+    assert_eq!(c["unseen"]["episodes"], 2, "{c}");
+    assert_eq!(c["extremes"]["episodes"], 2, "{c}");
+    for (name, collection) in c.as_object().unwrap() {
+        assert_eq!(collection["failed"], 0, "{name}: {collection}");
+    }
     let index: Value =
         serde_json::from_slice(&std::fs::read(work.join("shards/index.json")).unwrap()).unwrap();
-    let stats: Value =
-        serde_json::from_slice(&std::fs::read(work.join("shards/stats.json")).unwrap()).unwrap();
     for split in ["train", "val", "holdout"] {
         let samples = index["splits"][split]["samples"].as_u64().unwrap();
         assert!(samples > 0, "{split}");
         assert_eq!(r["dataset"]["samples"][split], samples, "{split}");
     }
-    let train_samples = &index["splits"]["train"]["samples"];
-    let lincoln = &stats["splits"]["train"]["per_vehicle"]["vehicle.lincoln.mkz_2017"]["samples"];
-    assert!(
-        lincoln.as_u64().unwrap() > 0,
-        "{}",
-        stats["splits"]["train"]
-    );
+    assert_eq!(index["physics"]["extended"], true);
+    // The unseen vehicles were chosen inside the training set's range, and so are the extremes.
+    for (vehicle, outside) in r["coverage"].as_object().unwrap() {
+        assert_eq!(outside, &serde_json::json!([]), "{vehicle}");
+    }
+    assert_eq!(r["coverage"].as_object().unwrap().len(), 4);
 
-    for name in MODELS {
-        let m = &r["models"][name];
-        let trained_on = if name == "naive-transfer" {
-            lincoln
-        } else {
-            train_samples
-        };
-        assert_eq!(&m["training"]["samples"], trained_on, "{name}");
-        // Training learns: the loss falls, and on val every model trained on every vehicle beats
-        // standing still by far.
+    for variant in VARIANTS {
+        let name = format!("planner-{variant}-s0");
+        let m = &r["models"][&name];
+        assert_eq!(m["variant"], variant, "{name}");
+        assert_eq!(
+            &m["training"]["samples"], &index["splits"]["train"]["samples"],
+            "{name}"
+        );
+        // Training learns: the loss falls, and on val the planner beats standing still.
         let curve: Vec<f64> = m["training"]["loss_curve"]
             .as_array()
             .unwrap()
@@ -77,95 +79,93 @@ fn the_quick_baselines_study_trains_scores_and_reports_every_model() {
         let head: f64 = curve[..3].iter().sum::<f64>() / 3.0;
         let tail: f64 = curve[curve.len() - 3..].iter().sum::<f64>() / 3.0;
         assert!(tail < 0.8 * head, "{name}: loss {head} -> {tail}");
-        for split in ["val", "holdout"] {
-            let open = &m["open_loop"][split];
-            let l1 = f(&open["l1_m"]);
-            assert!(l1.is_finite() && l1 > 0.0, "{name} {split}: {open}");
-            assert!(f(&open["fde_m"]) >= l1 * 0.5, "{name} {split}: {open}");
-            let per_vehicle: u64 = open["vehicles"]
-                .as_object()
-                .unwrap()
+        let val = f(&m["open_loop"]["val"]["l1_m"]);
+        assert!(
+            val < 0.7 * f(&r["standstill_l1_m"]["val"]),
+            "{name}: val L1 {val}"
+        );
+        let test = &m["open_loop"]["test"];
+        let groups = test["groups"].as_object().unwrap();
+        assert_eq!(
+            groups
                 .values()
-                .map(|v| v["samples"].as_u64().unwrap())
-                .sum();
-            assert_eq!(
-                per_vehicle,
-                index["splits"][split]["samples"].as_u64().unwrap()
-            );
-        }
-        if name != "naive-transfer" {
-            let l1 = f(&m["open_loop"]["val"]["l1_m"]);
-            let still = f(&r["standstill_l1_m"]["val"]);
-            assert!(
-                l1 < 0.6 * still,
-                "{name}: val L1 {l1} against standing still {still}"
-            );
-        }
+                .map(|g| g["samples"].as_u64().unwrap())
+                .sum::<u64>(),
+            index["splits"]["holdout"]["samples"].as_u64().unwrap()
+        );
         assert!(work.join(format!("models/{name}.pt")).is_file());
-    }
 
-    // Closed loop: every model (a TorchScript file driven by python/examples/torch_policy.py)
-    // and the expert drove one route per group to its end, none failed.
-    for name in MODELS.iter().copied().chain(["expert"]) {
-        for group in GROUPS {
+        // The sweep gives every test vehicle the same observations: a physics-blind planner
+        // predicts the same for all of them; a conditioned one does not.
+        let sweep = &m["counterfactual"];
+        assert!(
+            sweep["launch_observations"].as_u64().unwrap() > 0,
+            "{sweep}"
+        );
+        let launches: Vec<f64> = sweep["vehicles"]
+            .as_object()
+            .unwrap()
+            .values()
+            .map(|v| f(&v["launch_2s_m"]))
+            .collect();
+        assert_eq!(launches.len(), 4, "{sweep}");
+        let spread = launches.iter().cloned().fold(f64::MIN, f64::max)
+            - launches.iter().cloned().fold(f64::MAX, f64::min);
+        if variant == "none" {
+            assert!(spread < 1e-6, "{name}: {launches:?}");
+            assert!(sweep["rho_launch"].is_null(), "{sweep}");
+        } else if variant != "shuffled" {
+            assert!(spread > 1e-4, "{name}: {launches:?}");
+        }
+    }
+    let lidar = &r["models"]["lidar-none"];
+    assert_eq!(lidar["family"], "lidar");
+    assert!(work.join("models/lidar-none.pt").is_file());
+
+    // Closed loop: every model (the planners read no sensor) and the expert drove each group's
+    // routes to an end, none failed; each episode's DS is kept for the intervals.
+    let episodes = [("unseen", 2), ("extremes", 2), ("train", 1)];
+    let models: Vec<String> = VARIANTS
+        .iter()
+        .map(|v| format!("planner-{v}-s0"))
+        .chain(["lidar-none".to_owned(), "expert".to_owned()])
+        .collect();
+    for name in &models {
+        for (group, n) in episodes {
             let g = &r["closed_loop"][name][group];
-            assert_eq!(g["episodes"], 1, "{name} {group}: {g}");
+            assert_eq!(g["episodes"], n, "{name} {group}: {g}");
             assert_eq!(g["failed"], 0, "{name} {group}: {g}");
+            assert_eq!(g["ds_episodes"].as_array().unwrap().len(), n, "{g}");
             let ds = f(&g["ds"]);
             assert!((0.0..=100.0).contains(&ds), "{name} {group}: {g}");
+            let ci = g["ds_ci95"].as_array().unwrap();
+            assert!(f(&ci[0]) <= ds && ds <= f(&ci[1]), "{g}");
             assert!(f(&g["rc"]) > 0.0, "{name} {group}: {g}");
-            // How each episode ended is kept (one end per episode).
-            let ends = g["ends"].as_object().unwrap();
-            assert_eq!(
-                ends.values().map(|n| n.as_u64().unwrap()).sum::<u64>(),
-                1,
-                "{g}"
-            );
         }
     }
+    assert_eq!(GROUPS.len(), episodes.len());
     let expert = &r["closed_loop"]["expert"]["train"];
     assert!(f(&expert["rc"]) > 90.0, "{expert}");
-    assert_eq!(expert["ends"]["completed"], 1, "{expert}");
-
-    // Few-shot: fine-tuned on at most --max-frames truck samples of other episodes than those
-    // it is measured on, and better there than before.
-    let few = &r["few_shot"];
-    let frames = few["frames"].as_u64().unwrap();
-    assert!(frames > 0 && frames <= 40, "{few}");
-    assert!(few["eval_samples"].as_u64().unwrap() > 0, "{few}");
-    let (before, after) = (
-        f(&few["open_loop_before"]["l1_m"]),
-        f(&few["open_loop_after"]["l1_m"]),
-    );
-    assert!(after < before, "few-shot L1 {before} -> {after}");
-    assert_eq!(
-        r["closed_loop"]["mvadapt-few-shot"]["holdout"]["episodes"],
-        1
-    );
 
     // The answer and the report: the numbers of results.json, in tables, and the plots.
-    let answer = &r["answer"]["mvadapt"];
-    assert_eq!(
-        answer["wins_open_loop"],
-        f(&answer["holdout_l1_m"]) < f(&answer["physics_blind_holdout_l1_m"])
-    );
+    let answer = &r["answer"];
+    for variant in VARIANTS {
+        assert_eq!(answer[variant]["seeds"], 1, "{answer}");
+    }
     let report = std::fs::read_to_string(work.join("baselines.md")).unwrap();
     assert!(report.contains("## The answer"), "{report}");
-    let mvadapt_val = format!(
+    let val = format!(
         "{:.3}",
-        f(&r["models"]["mvadapt"]["open_loop"]["val"]["l1_m"])
+        f(&r["models"]["planner-concat-s0"]["open_loop"]["val"]["l1_m"])
     );
-    assert!(
-        report.contains(&mvadapt_val),
-        "{mvadapt_val} not in the report"
-    );
-    for plot in ["baselines-open-loop.svg", "baselines-closed-loop.svg"] {
+    assert!(report.contains(&val), "{val} not in the report");
+    for plot in ["baselines-closed-loop.svg", "baselines-counterfactual.svg"] {
         let svg = std::fs::read_to_string(work.join(plot)).unwrap();
         assert!(
             svg.starts_with("<svg") && svg.trim_end().ends_with("</svg>"),
             "{plot}"
         );
-        assert!(svg.matches("<rect").count() > 10, "{plot}: no bars");
+        assert!(svg.matches("<rect").count() > 3, "{plot}: no bars");
     }
 
     // A second run finds every stage done and writes the same results.
