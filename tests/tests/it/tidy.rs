@@ -41,8 +41,12 @@ const ANYHOW_ALLOWED: [&str; 13] = [
     "preprocess/src/batch.rs",
     "preprocess/src/select.rs",
 ];
-/// ... and the export's runner.
-const ANYHOW_ALLOWED_ALSO: [&str; 1] = ["preprocess/src/transfuser/mod.rs"];
+/// ... the export's runner, and the examples (programs, as the binaries are).
+const ANYHOW_ALLOWED_ALSO: [&str; 3] = [
+    "preprocess/src/transfuser/mod.rs",
+    "collector/examples/",
+    "preprocess/examples/",
+];
 
 /// What each crate may import of ours (ARCHITECTURE.md, "Crates and what each may import").
 const LAYERS: [(&str, &[&str]); 6] = [
