@@ -6,6 +6,8 @@ import os
 import re
 from pathlib import Path
 
+ROOT = Path(__file__).resolve().parent.parent
+
 NAMES = {
     "none": "physics-blind",
     "concat": "concat physics",
@@ -403,6 +405,8 @@ samples of our generated town.
 {paper_table()}
 """
     path.parent.mkdir(parents=True, exist_ok=True)
+    # Paths inside the checkout as a reader's clone has them.
+    text = text.replace(f"{ROOT}/", "")
     partial = path.with_name(path.name + ".partial")
     partial.write_text(text)
     os.replace(partial, path)
