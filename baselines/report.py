@@ -38,6 +38,11 @@ def fmt(x, digits=2):
     return "-" if x is None or (isinstance(x, float) and math.isnan(x)) else f"{x:.{digits}f}"
 
 
+def phases(errors: dict) -> str:
+    """The longitudinal errors of launch, braking and cruise samples, "a / b / c" (m)."""
+    return " / ".join(fmt(errors.get(f"{phase}_longitudinal_m")) for phase in ("launch", "braking", "cruise"))
+
+
 def mean_sd(values):
     values = [v for v in values if v is not None and not (isinstance(v, float) and math.isnan(v))]
     if not values:
@@ -117,9 +122,7 @@ def answer_text(results):
             f"against {fmt(b['test_ds'], 1)} ({fmt(b['test_ds_ci95'][0], 1)}-{fmt(b['test_ds_ci95'][1], 1)}): "
             f"{'clearly above' if r['beats_blind_closed_loop'] else 'not clearly above'}; counterfactual rho "
             f"launch {fmt(r['rho_launch'])}, braking {fmt(r['rho_braking'])}; longitudinal error launch / braking "
-            f"/ cruise {fmt(r['launch_longitudinal_m'])} / {fmt(r['braking_longitudinal_m'])} / "
-            f"{fmt(r['cruise_longitudinal_m'])} m (blind {fmt(b['launch_longitudinal_m'])} / "
-            f"{fmt(b['braking_longitudinal_m'])} / {fmt(b['cruise_longitudinal_m'])} m).")
+            f"/ cruise {phases(r)} m (blind {phases(b)} m).")
     return "\n".join(lines)
 
 
@@ -133,8 +136,7 @@ def summary_table(results):
                      f"({fmt(r['test_ds_ci95'][0], 1)}-{fmt(r['test_ds_ci95'][1], 1)}) | {fmt(r['train_rc'], 1)} / "
                      f"{fmt(100 * r['train_completed_share'] if r['train_completed_share'] is not None else None, 0)} % | "
                      f"{fmt(r['rho_launch'])} | {fmt(r['rho_braking'])} | {fmt(r['test_l1_m'], 3)} | "
-                     f"{fmt(r['launch_longitudinal_m'])} / {fmt(r['braking_longitudinal_m'])} / "
-                     f"{fmt(r['cruise_longitudinal_m'])} |")
+                     f"{phases(r)} |")
     return "\n".join(lines)
 
 
@@ -215,8 +217,7 @@ def open_loop_table(results):
         g = t.get("groups", {})
         lines.append(f"| {label(results, name)} | {fmt(v['l1_m'], 3)} | {fmt(g.get('unseen', {}).get('l1_m'), 3)} | "
                      f"{fmt(g.get('extremes', {}).get('l1_m'), 3)} | {fmt(t['fde_m'], 3)} | "
-                     f"{fmt(t.get('launch_longitudinal_m'))} / {fmt(t.get('braking_longitudinal_m'))} / "
-                     f"{fmt(t.get('cruise_longitudinal_m'))} |")
+                     f"{phases(t)} |")
     return "\n".join(lines)
 
 
