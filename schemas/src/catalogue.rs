@@ -28,7 +28,7 @@ pub fn catalogue_vehicle(id: &str) -> Option<&'static VehicleProfile> {
 
 /// Reads and validates the profiles of a user's TOML file.
 pub fn read_profiles(path: &Path) -> Result<Vec<VehicleProfile>> {
-    let text = fs_err::read_to_string(path).map_err(|source| ProfileError::Io {
+    let text = std::fs::read_to_string(path).map_err(|source| ProfileError::Io {
         path: path.to_owned(),
         source,
     })?;

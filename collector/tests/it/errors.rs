@@ -51,9 +51,7 @@ fn a_vehicle_file_in_a_missing_directory_prints_the_os_reason_once() {
     assert_eq!(code, Some(1), "{stderr}");
     assert_once(&stderr, path, "No such file or directory");
     let (code, stderr) = mvcollect(&["vehicles", "--vehicle-set", path]);
-    assert_ne!(code, Some(0), "{stderr}");
-    assert!(
-        stderr.matches("No such file or directory").count() <= 1,
-        "{stderr}"
-    );
+    assert_eq!(code, Some(1), "{stderr}");
+    assert_once(&stderr, path, "No such file or directory");
+    assert_eq!(stderr.matches(path).count(), 1, "the path once: {stderr}");
 }
