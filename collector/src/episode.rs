@@ -21,6 +21,7 @@ use mvdata_sim::dynamics::{Control, Vehicle, VehicleState};
 use mvdata_sim::expert::{Expert, ExpertRules};
 use mvdata_sim::infractions::{EpisodeEnd, EpisodeLimits, Infraction, InfractionMonitor, Scores};
 use mvdata_sim::route_tracker::{RouteProgress, RouteTracker};
+use mvdata_sim::standing::{StandingSpell, StandingWatch};
 
 /// Vehicles within this radius of the ego are read every step (the LiDAR's range), m.
 pub const PERCEPTION_RADIUS_M: f64 = 85.0;
@@ -73,6 +74,10 @@ pub struct EpisodeSummary {
     /// The scenario events, as they started.
     #[serde(default)]
     pub scenarios: Vec<ScenarioEvent>,
+    /// Every spell of standing of at least 20 s, with why the plan stood
+    /// ([`mvdata_sim::standing`]).
+    #[serde(default)]
+    pub standing: Vec<StandingSpell>,
 }
 
 /// Wall-clock seconds of the loop's own stages (for benchmarks; never recorded).
@@ -154,6 +159,7 @@ pub fn run_episode(
     let mut step: u64 = 0;
     let mut timings = LoopTimings::default();
     let mut scenarios = Vec::new();
+    let mut standing = StandingWatch::new();
     let end = loop {
         let readout_started = std::time::Instant::now();
         let time_s = step as f64 * STEP_LENGTH_S;
@@ -185,6 +191,7 @@ pub fn run_episode(
                 lights: lights.as_ref(),
             })
             .map_err(|source| EpisodeError::Driver { time_s, source })?;
+        standing.update(time_s, state.speed_mps(), progress.s_m, position, &plan);
         timings.drive_s += drive_started.elapsed().as_secs_f64();
         let flow = observer(
             &StepView {
@@ -238,6 +245,7 @@ pub fn run_episode(
         scores: monitor.scores(),
         infractions: monitor.events().to_vec(),
         scenarios,
+        standing: standing.finish(),
     };
     Ok((summary, timings))
 }

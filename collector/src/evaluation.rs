@@ -65,6 +65,26 @@ pub fn evaluate_traced(
 
 /// Writes the per-vehicle table: mean RC, IP, DS over the vehicle's episodes, clean count,
 /// and infraction counts by kind.
+/// One line per long spell of standing of an episode (`; stood 87 s in a junction at 120 m:
+/// vehicle bg.12`), empty without one.
+pub fn standing_note(summary: &EpisodeSummary) -> String {
+    summary
+        .standing
+        .iter()
+        .map(|s| {
+            format!(
+                "; stood {:.0} s from {:.0} s {}at {:.0} m: {}{}",
+                s.duration_s,
+                s.start_s,
+                if s.in_junction { "in a junction " } else { "" },
+                s.route_s_m,
+                s.reason.as_str(),
+                s.actor.as_ref().map_or(String::new(), |a| format!(" {a}"))
+            )
+        })
+        .collect()
+}
+
 pub fn write_table(out: &mut impl Write, results: &[EpisodeSummary]) -> std::io::Result<()> {
     writeln!(
         out,

@@ -16,10 +16,6 @@ use crate::mcap_io::{self, McapError, MessageError, Source};
 
 /// One decoded message, by topic.
 #[derive(Debug, Clone, PartialEq)]
-#[expect(
-    clippy::large_enum_variant,
-    reason = "each message is moved once, into its handler; boxing would allocate per message"
-)]
 pub enum Message {
     CameraRgb(fg::CompressedImage),
     CameraDepth(fg::RawImage),

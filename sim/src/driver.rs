@@ -52,6 +52,10 @@ pub struct Plan {
     pub walker_hazard: bool,
     /// Id of the leader the gap is kept to, if any.
     pub leader: Option<String>,
+    /// The road user the plan stops for, if a hazard names one: the pedestrian in the path,
+    /// else the vehicle the forecast meets.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub blocker: Option<String>,
     /// What a learned policy answered, when one drives (`/policy/action`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub policy: Option<PolicyStep>,

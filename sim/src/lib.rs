@@ -26,6 +26,7 @@ pub mod route;
 pub mod route_tracker;
 pub mod scene;
 pub mod sensors;
+pub mod standing;
 pub mod waypoint_controller;
 
 pub use error::RouteError;

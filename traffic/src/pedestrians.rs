@@ -9,6 +9,7 @@ use rand_chacha::ChaCha8Rng;
 
 use crate::error::Result;
 use crate::sumo::Sumo;
+use crate::walks::WalkNetwork;
 use mvdata_sim::geometry::{Vec2, distance_to_polyline};
 use mvdata_sim::road_map::{LaneKind, RoadMap};
 
@@ -42,12 +43,16 @@ pub struct Pedestrians {
     sidewalks: Vec<Sidewalk>,
     /// The edges with a sidewalk (a pedestrian-only lane).
     walkable: std::collections::BTreeSet<String>,
+    /// How the sidewalks join (a walk SUMO cannot walk would stop the simulation).
+    network: WalkNetwork,
+    /// Walks refused because SUMO's pedestrian model could not walk them.
+    disconnected: u64,
 }
 
 impl Pedestrians {
     /// Prepares `target` pedestrians on the map's sidewalks (none where it has none).
-    pub fn new(map: &RoadMap, target: usize, seed: u64) -> Pedestrians {
-        let walkable = map
+    pub fn new(sumo: &mut Sumo, map: &RoadMap, target: usize, seed: u64) -> Result<Pedestrians> {
+        let walkable: std::collections::BTreeSet<String> = map
             .lanes
             .iter()
             .filter(|l| !l.internal && l.kind() == LaneKind::Sidewalk)
@@ -64,14 +69,26 @@ impl Pedestrians {
                 shape: l.shape.clone(),
             })
             .collect();
-        Pedestrians {
+        let mut ends = std::collections::BTreeMap::new();
+        for edge in &walkable {
+            ends.insert(edge.clone(), sumo.edge_junctions(edge)?);
+        }
+        Ok(Pedestrians {
             target,
             rng: ChaCha8Rng::seed_from_u64(seed ^ 0x7065_6465_7374_7269),
             next_id: 0,
             alive: 0,
             sidewalks,
+            network: WalkNetwork::new(map, ends),
             walkable,
-        }
+            disconnected: 0,
+        })
+    }
+
+    /// Walks SUMO's router found that its pedestrian model could not walk (refused, another
+    /// was drawn), since the start.
+    pub fn disconnected_walks(&self) -> u64 {
+        self.disconnected
     }
 
     /// Counts the walking pedestrians and adds walks up to the target. The first fill starts
@@ -111,6 +128,10 @@ impl Pedestrians {
         // a street has none, SUMO's people walk in the road, which our streets' people do not.
         let edges = sumo.find_walk(&origin.edge_id, &destination.edge_id)?;
         if edges.is_empty() || edges.iter().any(|e| !self.walkable.contains(e)) {
+            return Ok(false);
+        }
+        if !self.network.can_walk(&edges) {
+            self.disconnected += 1;
             return Ok(false);
         }
         let id = format!("{PEDESTRIAN_PREFIX}{}", self.next_id);

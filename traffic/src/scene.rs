@@ -15,6 +15,7 @@ use mvdata_sim::scene::{ActorKind, EgoShape, LightState, NearbyActor, RouteSigna
 
 use crate::background::{BACKGROUND_PREFIX, BackgroundTraffic};
 use crate::error::{Result, TrafficError};
+use crate::jams::JamClearing;
 use crate::pedestrians::{PEDESTRIAN_PREFIX, Pedestrians};
 use crate::scenarios::{EgoNow, ScenarioSettings, Scenarios};
 use crate::sumo::{NewVehicle, Sumo, SumoConfig, VehicleShape, XyMapping};
@@ -66,6 +67,7 @@ pub struct TrafficScene {
     pub route: EgoRoute,
     background: BackgroundTraffic,
     pedestrians: Pedestrians,
+    jams: JamClearing,
     /// The cars parked along the town's parking lanes (`mvdata_sim::parked`).
     parked_cars: Vec<NearbyActor>,
     scenarios: Scenarios,
@@ -127,7 +129,8 @@ impl TrafficScene {
                 config.background_vehicles,
                 config.seed,
             )?,
-            pedestrians: Pedestrians::new(&road_map, config.pedestrians, config.seed),
+            pedestrians: Pedestrians::new(&mut sumo, &road_map, config.pedestrians, config.seed)?,
+            jams: JamClearing::default(),
             parked_cars: mvdata_sim::parked::place(&road_map, config.seed),
             scenarios: Scenarios::new(config.scenarios, config.seed),
             sumo,
@@ -288,6 +291,7 @@ impl TrafficScene {
                 .step(&mut self.sumo, world, now, self.steps)?;
         }
         if self.steps.is_multiple_of(BACKGROUND_UPKEEP_STEPS) {
+            self.jams.clear(&mut self.sumo, EGO_ID)?;
             self.background.maintain(&mut self.sumo, ego.position)?;
             self.pedestrians.maintain(&mut self.sumo, ego.position)?;
         }
@@ -312,6 +316,17 @@ impl TrafficScene {
     /// Background vehicles that exist (driving or waiting for insertion).
     pub fn background_alive(&self) -> usize {
         self.background.alive()
+    }
+
+    /// The background vehicles and persons removed from jams so far ([`crate::jams`]).
+    pub fn jams_cleared(&self) -> JamClearing {
+        self.jams
+    }
+
+    /// Walks refused so far because SUMO's pedestrian model could not walk them
+    /// ([`crate::walks`]).
+    pub fn disconnected_walks(&self) -> u64 {
+        self.pedestrians.disconnected_walks()
     }
 
     /// Background vehicles added since the start (more than the target once some finished

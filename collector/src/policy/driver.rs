@@ -303,6 +303,7 @@ impl Driver for PolicyDriver<'_> {
             walker_hazard: false,
             light_hazard: false,
             leader: None,
+            blocker: None,
             policy: Some(step),
         };
         Ok((control, plan))

@@ -242,6 +242,7 @@ impl Recorder {
                 walker_hazard: plan.walker_hazard,
                 light_hazard: plan.light_hazard,
                 leader_id: plan.leader.clone().unwrap_or_default(),
+                blocker_id: plan.blocker.clone().unwrap_or_default(),
             },
         )?;
         if let Some(policy) = &plan.policy {
@@ -526,6 +527,19 @@ impl Recorder {
                 .map(|(kind, count)| mv::InfractionCount {
                     kind: kind.into(),
                     count,
+                })
+                .collect(),
+            standing: summary
+                .standing
+                .iter()
+                .map(|s| mv::StandingSpell {
+                    start_s: s.start_s,
+                    duration_s: s.duration_s,
+                    route_s_m: s.route_s_m,
+                    position_m: Some(mv_vec2(s.position_m)),
+                    in_junction: s.in_junction,
+                    reason: s.reason.as_str().into(),
+                    actor_id: s.actor.clone().unwrap_or_default(),
                 })
                 .collect(),
         };

@@ -245,6 +245,7 @@ fn empty_plan() -> Plan {
         walker_hazard: false,
         light_hazard: false,
         leader: None,
+        blocker: None,
         policy: None,
     }
 }

@@ -42,7 +42,7 @@ impl Expert {
     /// nearer the route's centre-line than the ego's half width, the pedestrian's and the
     /// forecast's berth. A pedestrian who turns back in the road is not forecast where they
     /// go; while they are on the ego's path, it waits.
-    pub(super) fn pedestrian_in_path(&self, obs: &Observation<'_>) -> bool {
+    pub(super) fn pedestrian_in_path(&self, obs: &Observation<'_>) -> Option<String> {
         let v = obs.state.speed_mps().max(0.0);
         let reach_m = v * v / (2.0 * self.stop_decel_mps2)
             + PATH_PEDESTRIAN_AHEAD_M
@@ -52,7 +52,7 @@ impl Expert {
             .iter()
             .filter(|o| o.kind == ActorKind::Pedestrian)
             .filter(|o| o.pose.position.distance(obs.state.position_m) <= reach_m + 10.0)
-            .any(|o| {
+            .find(|o| {
                 let at = project(obs.route, o.pose.position, obs.progress.index, 0.0, 80.0);
                 let band = self.profile.extent.width_m / 2.0
                     + FORECAST_PEDESTRIAN_MARGIN_M
@@ -61,6 +61,7 @@ impl Expert {
                     && at.s_m > front_s - self.profile.extent.length_m
                     && at.s_m < front_s + reach_m
             })
+            .map(|o| o.id.clone())
     }
 
     /// Arc lengths the ego reaches at each forecast step, rolled out from its speed (taken as
@@ -97,9 +98,10 @@ impl Expert {
             .collect()
     }
 
-    /// Forecasts the ego along its own steering and other vehicles at their current acceleration; true
-    /// when a collision is predicted within the horizon. Near a junction a predicted collision that the
-    /// ego cannot avoid by stopping (stopped where its brakes leave it, it would be hit, as
+    /// Forecasts the ego along its own steering and other vehicles at their current
+    /// acceleration; the id of the road user it would meet when a collision is predicted
+    /// within the horizon. Near a junction a predicted collision that the ego cannot avoid by
+    /// stopping (stopped where its brakes leave it, it would be hit, as
     /// when a turn has already taken it into crossing traffic's lane) is no reason to stop: it
     /// drives on and clears the junction, unless its way on runs into a road user that stands.
     pub(super) fn forecast_collision(
@@ -107,7 +109,7 @@ impl Expert {
         obs: &Observation<'_>,
         in_junction: bool,
         cruise: f64,
-    ) -> bool {
+    ) -> Option<String> {
         let (horizon, radius) = if in_junction {
             (FORECAST_JUNCTION_S, FORECAST_JUNCTION_RADIUS_M)
         } else {
@@ -119,7 +121,7 @@ impl Expert {
         let horizon = horizon.max(stopping_s);
         let others = self.forecast_others(obs, radius);
         if others.is_empty() {
-            return false;
+            return None;
         }
         let steps = (horizon / FORECAST_STEP_S) as usize;
         let rollout = self.ego_rollout(obs, steps, cruise);
@@ -143,11 +145,9 @@ impl Expert {
             )
         });
         let moving: Vec<OrientedBox> = std::iter::once(now).chain(ahead).collect();
-        if !overlaps_any(&moving, &others) {
-            return false;
-        }
+        let met = overlaps_any(&moving, &others)?;
         if !obs.route.points[obs.progress.index].in_junction {
-            return true;
+            return Some(met.id.clone());
         }
         // Inside a junction: would stopping help? Stopped where its brakes leave it: straight
         // on from its own pose (not the route's, which a long vehicle in a turn is off).
@@ -168,10 +168,12 @@ impl Expert {
             .copied()
             .filter(|o| o.speed_mps < STANDING_MPS)
             .collect();
-        if overlaps_any(&moving, &standing) {
-            return true;
+        if let Some(standing) = overlaps_any(&moving, &standing) {
+            return Some(standing.id.clone());
         }
-        !overlaps_any(&vec![stopped; moving.len()], &others)
+        overlaps_any(&vec![stopped; moving.len()], &others)
+            .is_none()
+            .then(|| met.id.clone())
     }
 }
 
@@ -197,12 +199,15 @@ fn forecast_distance_m(other: &NearbyActor, t_s: f64) -> f64 {
     }
 }
 
-/// Whether the ego, in `ego_boxes[k]` at step k of the forecast, overlaps any of `others`
-/// rolled out along their headings.
-fn overlaps_any(ego_boxes: &[OrientedBox], others: &[&NearbyActor]) -> bool {
-    ego_boxes.iter().enumerate().any(|(k, ego_box)| {
+/// The first of `others` (rolled out along their headings) that the ego, in `ego_boxes[k]`
+/// at step k of the forecast, overlaps.
+fn overlaps_any<'a>(
+    ego_boxes: &[OrientedBox],
+    others: &[&'a NearbyActor],
+) -> Option<&'a NearbyActor> {
+    ego_boxes.iter().enumerate().find_map(|(k, ego_box)| {
         let t = k as f64 * FORECAST_STEP_S;
-        others.iter().any(|other| {
+        others.iter().copied().find(|other| {
             let moved = other.pose.position
                 + Vec2::from_heading(other.pose.yaw_rad) * forecast_distance_m(other, t);
             let margin = match other.kind {

@@ -206,6 +206,7 @@ impl Driver for Expert {
         let mut leader = None;
         // Holding for a gap before a lane change is a vehicle hazard.
         let mut vehicle_hazard = hazards.lane_change;
+        let mut blocker = None;
         if self.rules.avoid_vehicles {
             if let Some((a, id)) = self.follow_leader(obs, cruise) {
                 target_speed = target_speed.min((v + a * IDM_TARGET_S).max(0.0));
@@ -216,14 +217,21 @@ impl Driver for Expert {
                 .iter()
                 .take(12)
                 .any(|p| p.in_junction);
-            if self.forecast_collision(obs, near_junction, cruise) {
+            if let Some(met) = self.forecast_collision(obs, near_junction, cruise) {
                 vehicle_hazard = true;
                 target_speed = 0.0;
+                blocker = Some(met);
             }
         }
-        let walker_hazard = self.rules.avoid_vehicles && self.pedestrian_in_path(obs);
+        let walker = self
+            .rules
+            .avoid_vehicles
+            .then(|| self.pedestrian_in_path(obs))
+            .flatten();
+        let walker_hazard = walker.is_some();
         if walker_hazard {
             target_speed = 0.0;
+            blocker = walker;
         }
         let pedals = self.controller.control(target_speed, v, DT_S);
         let control = Control {
@@ -241,6 +249,7 @@ impl Driver for Expert {
             light_hazard,
             walker_hazard,
             leader,
+            blocker,
             policy: None,
         };
         Ok((control, plan))

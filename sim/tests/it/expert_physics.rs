@@ -567,6 +567,10 @@ struct PedestrianPass {
     front_x_while_in_path_m: f64,
     /// When the ego reached 150 m, s.
     reached_150_m_s: Option<f64>,
+    /// Steps at which the plan stopped for a walker, and those at which it named them as its
+    /// blocker.
+    walker_hazard_steps: usize,
+    named_walker_steps: usize,
 }
 
 /// The least gap the expert leaves to a pedestrian, m.
@@ -586,6 +590,8 @@ fn pass_a_pedestrian(id: &str, from: Vec2, yaw_rad: f64) -> PedestrianPass {
         min_speed_mps: f64::MAX,
         front_x_while_in_path_m: f64::MIN,
         reached_150_m_s: None,
+        walker_hazard_steps: 0,
+        named_walker_steps: 0,
     };
     let mut walked_s: Option<f64> = None;
     for step in 0..(90.0 / DT_S) as usize {
@@ -632,7 +638,7 @@ fn pass_a_pedestrian(id: &str, from: Vec2, yaw_rad: f64) -> PedestrianPass {
                 .front_x_while_in_path_m
                 .max(state.position_m.x + p.extent.length_m / 2.0);
         }
-        let (control, _plan) = expert
+        let (control, plan) = expert
             .drive(&Observation {
                 step: step as u64,
                 time_s,
@@ -644,6 +650,10 @@ fn pass_a_pedestrian(id: &str, from: Vec2, yaw_rad: f64) -> PedestrianPass {
                 signals: &[],
             })
             .unwrap();
+        if plan.walker_hazard {
+            out.walker_hazard_steps += 1;
+            out.named_walker_steps += usize::from(plan.blocker.as_deref() == Some("ped.0"));
+        }
         vehicle.step(control, DT_S);
     }
     out
@@ -666,6 +676,12 @@ fn the_expert_yields_to_a_crossing_pedestrian() {
             !crossing.came_close,
             "{id} came within {PEDESTRIAN_CLEARANCE_M} m of the crossing pedestrian"
         );
+        // The plan names the pedestrian it stops for (why the ego stands, in the summary).
+        assert!(
+            crossing.walker_hazard_steps > 0,
+            "{id} never stopped for them"
+        );
+        assert_eq!(crossing.named_walker_steps, crossing.walker_hazard_steps);
         assert!(
             crossing.front_x_while_in_path_m < 60.0,
             "{id}'s front reached {:.1} m while the pedestrian crossed its path at 60 m",

@@ -1,6 +1,7 @@
 //! Expert quality over the whole catalogue: three seeded routes with traffic per vehicle,
 //! driven by `mvcollect evaluate` in two worker processes (libsumo is one per process); and on
-//! real cities imported from OpenStreetMap, nets nobody tuned the expert on.
+//! real cities imported from OpenStreetMap, nets nobody tuned the expert on, with routes of a
+//! seed drawn from the commit under test ([`gate_seed`]), so no seed can be tuned to.
 
 use std::ffi::OsString;
 use std::path::Path;
@@ -45,6 +46,29 @@ fn evaluate_in_parallel(exe: &Path, town_cache: &Path, runs: &[Vec<OsString>]) -
         episodes.extend(part);
     }
     episodes
+}
+
+/// The route seed of the real-net gates: drawn from the commit under test (`git rev-parse
+/// HEAD`: 100 + its first 32 bits mod 900), so each commit drives other routes and no seed
+/// can be tuned to; `MVDATA_GATE_SEED` sets it (to reproduce a run). Outside a git checkout,
+/// seed 100.
+fn gate_seed() -> u64 {
+    if let Ok(seed) = std::env::var("MVDATA_GATE_SEED") {
+        return seed.parse().expect("MVDATA_GATE_SEED is a whole number");
+    }
+    let head = Command::new("git")
+        .args(["rev-parse", "HEAD"])
+        .current_dir(mvdata_tests::workspace_root())
+        .output();
+    let seed = match head {
+        Ok(out) if out.status.success() => {
+            let hex = String::from_utf8_lossy(&out.stdout);
+            100 + u64::from_str_radix(&hex.trim()[..8], 16).expect("a commit hash") % 900
+        }
+        _ => 100,
+    };
+    println!("gate seed {seed} (MVDATA_GATE_SEED={seed} reproduces this run)");
+    seed
 }
 
 /// Whether an episode result scored full marks (DS 100).
@@ -156,12 +180,15 @@ fn expert_drives_every_catalogue_vehicle_cleanly() {
 /// Real cities as SUMO's own package ships them, imported from OpenStreetMap (its `tools/game`
 /// scenarios): a stretch of Berlin's A10 ring with its junctions, and Braunschweig's inner
 /// city with sidewalks, bike and bus lanes, tram tracks and signalised crossings. Vehicles of
-/// every kind (a car, a small car, a van, a pickup, the fire truck) over three routes each:
-/// no episode fails, every one is scored, and at least 90 % are clean.
+/// every kind (a car, a small car, a van, a pickup, the fire truck; the two held-out
+/// vehicles) over three routes each of the commit's seed: no episode fails, every one is
+/// scored, none collides and at least 90 % are clean.
 #[test]
 fn expert_drives_cleanly_on_real_city_nets() {
     const VEHICLES: &str = "ids:vehicle.lincoln.mkz_2017,vehicle.mini.cooper_s,\
-        vehicle.mercedes.sprinter,vehicle.tesla.cybertruck,vehicle.carlamotors.firetruck";
+        vehicle.mercedes.sprinter,vehicle.tesla.cybertruck,vehicle.carlamotors.firetruck,\
+        vehicle.carlamotors.carlacola,vehicle.micro.microlino";
+    let seed = gate_seed().to_string();
     let exe = binary("mvdata-collector", "mvcollect");
     let game = sumo_home().join("tools/game");
     let dir = tempfile::tempdir().unwrap();
@@ -170,13 +197,13 @@ fn expert_drives_cleanly_on_real_city_nets() {
         .map(|net| {
             let net = game.join(net);
             assert!(net.is_file(), "{} is not in SUMO's package", net.display());
-            let mut args = os_args(&["--routes", "3", "--seed", "1", "--vehicle-set", VEHICLES]);
+            let mut args = os_args(&["--routes", "3", "--seed", &seed, "--vehicle-set", VEHICLES]);
             args.extend([OsString::from("--net"), net.into()]);
             args
         })
         .collect();
     let episodes = evaluate_in_parallel(&exe, dir.path(), &runs);
-    assert_eq!(episodes.len(), 2 * 5 * 3);
+    assert_eq!(episodes.len(), 2 * 7 * 3);
     print_episodes(&episodes);
     let clean = episodes.iter().filter(|e| is_clean(e)).count();
     // No collision on roads nobody tuned for.
@@ -196,6 +223,38 @@ fn expert_drives_cleanly_on_real_city_nets() {
         "{clean} of {}",
         episodes.len()
     );
+}
+
+/// SUMO's Ingolstadt (sidewalks whose walking areas do not all join: SUMO's router gave a
+/// person a walk its pedestrian model could not walk, and that error stopped SUMO's step and
+/// failed the episode) and kuehne (a small grid whose background traffic locks itself): with
+/// walks checked before a person gets one and jams of background traffic cleared, no episode
+/// fails and every one is scored, held-out vehicles, two routes of the commit's seed. (Their
+/// clean rates are far from the cities' above: docs/traffic.md has the figures and the
+/// standing reasons.)
+#[test]
+fn no_episode_fails_on_sumos_ingolstadt_and_kuehne() {
+    let exe = binary("mvdata-collector", "mvcollect");
+    let game = sumo_home().join("tools/game");
+    let dir = tempfile::tempdir().unwrap();
+    let seed = gate_seed().to_string();
+    let runs: Vec<Vec<OsString>> = ["fkk_in/ingolstadt.net.xml.gz", "kuehne/kuehne.net.xml"]
+        .iter()
+        .map(|net| {
+            let net = game.join(net);
+            assert!(net.is_file(), "{} is not in SUMO's package", net.display());
+            let mut args = os_args(&["--routes", "2", "--seed", &seed, "--vehicle-set", "holdout"]);
+            args.extend([OsString::from("--net"), net.into()]);
+            args
+        })
+        .collect();
+    let episodes = evaluate_in_parallel(&exe, dir.path(), &runs);
+    print_episodes(&episodes);
+    assert_eq!(episodes.len(), 2 * 2 * 2);
+    for e in &episodes {
+        assert!(e["end"].is_string(), "{e}");
+        assert!(e["scores"]["driving_score"].as_f64().is_some(), "{e}");
+    }
 }
 
 /// SUMO's DRT scenario (Berlin-Adlershof, imported from OpenStreetMap), with the three

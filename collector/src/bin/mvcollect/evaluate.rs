@@ -28,18 +28,36 @@ pub fn run(args: EvaluateArgs) -> Result<ExitCode> {
         }),
     );
     let total = jobs.len();
-    for job in &jobs {
-        let (summary, signature) = evaluation::evaluate_traced(job, &net)?;
-        eprintln!(
-            "[{}/{total}] {} route {}: {:?}, DS {:.1}",
-            results.len() + 1,
-            job.profile.id,
-            job.route_index,
-            summary.end,
-            summary.scores.driving_score
-        );
-        results.push(summary);
-        signatures.push(signature);
+    // A failed episode is reported and the others still run (exit code 3 at the end).
+    let mut failed = 0;
+    for (k, job) in jobs.iter().enumerate() {
+        match evaluation::evaluate_traced(job, &net) {
+            Ok((summary, signature)) => {
+                eprintln!(
+                    "[{}/{total}] {} route {}: {:?}, DS {:.1}{}",
+                    k + 1,
+                    job.profile.id,
+                    job.route_index,
+                    summary.end,
+                    summary.scores.driving_score,
+                    evaluation::standing_note(&summary)
+                );
+                results.push(summary);
+                signatures.push(signature);
+            }
+            Err(e) => {
+                failed += 1;
+                eprintln!(
+                    "[{}/{total}] {} route {}: failed: {e:#}",
+                    k + 1,
+                    job.profile.id,
+                    job.route_index,
+                );
+            }
+        }
+    }
+    if args.signature && failed > 0 {
+        bail!("{failed} of {total} episodes failed; the signature needs every one");
     }
     let mut stdout = std::io::stdout().lock();
     match (args.signature, args.json) {
@@ -57,6 +75,10 @@ pub fn run(args: EvaluateArgs) -> Result<ExitCode> {
             writeln!(stdout)?;
         }
         (false, false) => evaluation::write_table(&mut stdout, &results)?,
+    }
+    if failed > 0 {
+        eprintln!("{failed} of {total} episodes failed");
+        return Ok(ExitCode::from(3));
     }
     Ok(ExitCode::SUCCESS)
 }
@@ -123,8 +145,12 @@ fn with_policy(args: EvaluateArgs) -> Result<ExitCode> {
         let k = done.fetch_add(1, std::sync::atomic::Ordering::SeqCst) + 1;
         match (&r.summary, &r.error) {
             (Some(s), _) => eprintln!(
-                "[{k}/{total}] {} route {}: {:?}, DS {:.1}",
-                r.vehicle, r.route_index, s.end, s.scores.driving_score
+                "[{k}/{total}] {} route {}: {:?}, DS {:.1}{}",
+                r.vehicle,
+                r.route_index,
+                s.end,
+                s.scores.driving_score,
+                evaluation::standing_note(s)
             ),
             (None, e) => eprintln!(
                 "[{k}/{total}] {} route {}: failed: {}",
