@@ -83,48 +83,6 @@ void vehicle_set_speed(rust::Str id, double speed) { libsumo::Vehicle::setSpeed(
 void vehicle_remove(rust::Str id) { libsumo::Vehicle::remove(s(id)); }
 
 namespace {
-// Whether `id`'s chain of leaders (at most 20, each within 100 m) reaches `queue_head`.
-bool queued_behind(const std::string& id, const std::string& queue_head) {
-    std::string at = id;
-    for (int hop = 0; hop < 20; ++hop) {
-        const auto leader = libsumo::Vehicle::getLeader(at, 100.0);
-        if (leader.first.empty()) {
-            return false;
-        }
-        if (leader.first == queue_head) {
-            return true;
-        }
-        at = leader.first;
-    }
-    return false;
-}
-}  // namespace
-
-rust::Vec<rust::String> vehicles_standing(rust::Str prefix, double min_waiting_s,
-                                          double min_waiting_in_junction_s,
-                                          rust::Str not_behind) {
-    const std::string p = s(prefix);
-    const std::string head = s(not_behind);
-    rust::Vec<rust::String> out;
-    for (const auto& id : libsumo::Vehicle::getIDList()) {
-        if (id.rfind(p, 0) != 0) {
-            continue;
-        }
-        const double waited = libsumo::Vehicle::getWaitingTime(id);
-        const bool in_junction = libsumo::Vehicle::getLaneID(id).rfind(":", 0) == 0;
-        if (waited < (in_junction ? min_waiting_in_junction_s : min_waiting_s)) {
-            continue;
-        }
-        const auto lights = libsumo::Vehicle::getNextTLS(id);
-        const char next = lights.empty() ? 'G' : lights.front().state;
-        if (next != 'r' && next != 'y' && next != 'u' && !queued_behind(id, head)) {
-            out.push_back(rust::String(id));
-        }
-    }
-    return out;
-}
-
-namespace {
 VehicleReadout readout(const std::string& id, const libsumo::TraCIPosition& front) {
     VehicleReadout r;
     r.id = rust::String(id);
@@ -191,19 +149,6 @@ void person_add_walk(rust::Str id, rust::Str vtype, const rust::Vec<rust::String
 }
 
 rust::Vec<rust::String> person_ids() { return strings(libsumo::Person::getIDList()); }
-
-rust::Vec<rust::String> persons_standing(rust::Str prefix, double min_waiting_s) {
-    const std::string p = s(prefix);
-    rust::Vec<rust::String> out;
-    for (const auto& id : libsumo::Person::getIDList()) {
-        if (id.rfind(p, 0) == 0 && libsumo::Person::getWaitingTime(id) >= min_waiting_s) {
-            out.push_back(rust::String(id));
-        }
-    }
-    return out;
-}
-
-void person_remove(rust::Str id) { libsumo::Person::remove(s(id)); }
 
 rust::Vec<VehicleReadout> persons_near(double x, double y, double radius) {
     rust::Vec<VehicleReadout> out;

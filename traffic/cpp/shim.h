@@ -37,9 +37,6 @@ void vehicle_set_speed_mode(rust::Str id, int32_t mode);
 void vehicle_set_lane_change_mode(rust::Str id, int32_t mode);
 void vehicle_set_speed(rust::Str id, double speed);
 void vehicle_remove(rust::Str id);
-rust::Vec<rust::String> vehicles_standing(rust::Str prefix, double min_waiting_s,
-                                          double min_waiting_in_junction_s,
-                                          rust::Str not_behind);
 void vehicle_change_lane(rust::Str id, int32_t lane_index, double duration);
 void vehicle_slow_down(rust::Str id, double speed, double duration);
 VehicleReadout vehicle_readout(rust::Str id);
@@ -50,8 +47,6 @@ rust::Vec<rust::String> sim_find_walk(rust::Str from_edge, rust::Str to_edge);
 void person_add_walk(rust::Str id, rust::Str vtype, const rust::Vec<rust::String>& edges,
                      double depart_pos, double arrival_pos);
 rust::Vec<rust::String> person_ids();
-rust::Vec<rust::String> persons_standing(rust::Str prefix, double min_waiting_s);
-void person_remove(rust::Str id);
 rust::Vec<VehicleReadout> persons_near(double x, double y, double radius);
 
 rust::Vec<rust::String> lane_ids();

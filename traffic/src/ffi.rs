@@ -109,12 +109,6 @@ pub(crate) mod bridge {
         fn vehicle_set_lane_change_mode(id: &str, mode: i32) -> Result<()>;
         fn vehicle_set_speed(id: &str, speed: f64) -> Result<()>;
         fn vehicle_remove(id: &str) -> Result<()>;
-        fn vehicles_standing(
-            prefix: &str,
-            min_waiting_s: f64,
-            min_waiting_in_junction_s: f64,
-            not_behind: &str,
-        ) -> Result<Vec<String>>;
         fn vehicle_change_lane(id: &str, lane_index: i32, duration: f64) -> Result<()>;
         fn vehicle_slow_down(id: &str, speed: f64, duration: f64) -> Result<()>;
         fn vehicle_readout(id: &str) -> Result<VehicleReadout>;
@@ -130,8 +124,6 @@ pub(crate) mod bridge {
             arrival_pos: f64,
         ) -> Result<()>;
         fn person_ids() -> Result<Vec<String>>;
-        fn persons_standing(prefix: &str, min_waiting_s: f64) -> Result<Vec<String>>;
-        fn person_remove(id: &str) -> Result<()>;
         fn persons_near(x: f64, y: f64, radius: f64) -> Result<Vec<VehicleReadout>>;
 
         fn lane_ids() -> Result<Vec<String>>;

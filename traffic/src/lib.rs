@@ -15,7 +15,6 @@ pub use error::{Result, TrafficError};
 pub mod sumo;
 pub use sumo::{Sumo, SumoConfig};
 pub mod import;
-pub mod jams;
 pub mod signal_timing;
 pub mod speed_limits;
 pub mod tools;

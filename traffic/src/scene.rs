@@ -15,7 +15,6 @@ use mvdata_sim::scene::{ActorKind, EgoShape, LightState, NearbyActor, RouteSigna
 
 use crate::background::{BACKGROUND_PREFIX, BackgroundTraffic};
 use crate::error::{Result, TrafficError};
-use crate::jams::JamClearing;
 use crate::pedestrians::{PEDESTRIAN_PREFIX, Pedestrians};
 use crate::scenarios::{EgoNow, ScenarioSettings, Scenarios};
 use crate::sumo::{NewVehicle, Sumo, SumoConfig, VehicleShape, XyMapping};
@@ -67,7 +66,6 @@ pub struct TrafficScene {
     pub route: EgoRoute,
     background: BackgroundTraffic,
     pedestrians: Pedestrians,
-    jams: JamClearing,
     /// The cars parked along the town's parking lanes (`mvdata_sim::parked`).
     parked_cars: Vec<NearbyActor>,
     scenarios: Scenarios,
@@ -130,7 +128,6 @@ impl TrafficScene {
                 config.seed,
             )?,
             pedestrians: Pedestrians::new(&mut sumo, &road_map, config.pedestrians, config.seed)?,
-            jams: JamClearing::default(),
             parked_cars: mvdata_sim::parked::place(&road_map, config.seed),
             scenarios: Scenarios::new(config.scenarios, config.seed),
             sumo,
@@ -291,7 +288,6 @@ impl TrafficScene {
                 .step(&mut self.sumo, world, now, self.steps)?;
         }
         if self.steps.is_multiple_of(BACKGROUND_UPKEEP_STEPS) {
-            self.jams.clear(&mut self.sumo, EGO_ID)?;
             self.background.maintain(&mut self.sumo, ego.position)?;
             self.pedestrians.maintain(&mut self.sumo, ego.position)?;
         }
@@ -316,11 +312,6 @@ impl TrafficScene {
     /// Background vehicles that exist (driving or waiting for insertion).
     pub fn background_alive(&self) -> usize {
         self.background.alive()
-    }
-
-    /// The background vehicles and persons removed from jams so far ([`crate::jams`]).
-    pub fn jams_cleared(&self) -> JamClearing {
-        self.jams
     }
 
     /// Walks refused so far because SUMO's pedestrian model could not walk them

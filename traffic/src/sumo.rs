@@ -297,22 +297,6 @@ impl Sumo {
         ffi::vehicle_remove(id).map_err(vehicle_err("remove vehicle", id))
     }
 
-    /// The vehicles whose id starts with `prefix` that have stood (slower than 0.1 m/s) for
-    /// at least `min_waiting_s` (`min_in_junction_s` inside a junction) without a red or
-    /// yellow light next on their way (SUMO's waiting time and next traffic light), and not
-    /// queued behind vehicle `not_behind` (their chain of leaders, 20 at most, does not reach
-    /// it).
-    pub fn vehicles_standing(
-        &mut self,
-        prefix: &str,
-        min_waiting_s: f64,
-        min_in_junction_s: f64,
-        not_behind: &str,
-    ) -> Result<Vec<String>> {
-        ffi::vehicles_standing(prefix, min_waiting_s, min_in_junction_s, not_behind)
-            .map_err(sumo_err("standing vehicles"))
-    }
-
     pub(crate) fn vehicle(&mut self, id: &str) -> Result<VehicleReadout> {
         ffi::vehicle_readout(id).map_err(vehicle_err("read vehicle", id))
     }
@@ -355,16 +339,6 @@ impl Sumo {
     /// The persons in the simulation.
     pub fn person_ids(&mut self) -> Result<Vec<String>> {
         ffi::person_ids().map_err(sumo_err("person ids"))
-    }
-
-    /// The persons whose id starts with `prefix` that have stood for at least
-    /// `min_waiting_s` (SUMO's waiting time).
-    pub fn persons_standing(&mut self, prefix: &str, min_waiting_s: f64) -> Result<Vec<String>> {
-        ffi::persons_standing(prefix, min_waiting_s).map_err(sumo_err("standing persons"))
-    }
-
-    pub fn remove_person(&mut self, id: &str) -> Result<()> {
-        ffi::person_remove(id).map_err(sumo_err("remove person"))
     }
 
     /// Every person within `radius + 1 m` of a point (`front_x/y` is the person's position).

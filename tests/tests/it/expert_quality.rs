@@ -228,7 +228,7 @@ fn expert_drives_cleanly_on_real_city_nets() {
 /// SUMO's Ingolstadt (sidewalks whose walking areas do not all join: SUMO's router gave a
 /// person a walk its pedestrian model could not walk, and that error stopped SUMO's step and
 /// failed the episode) and kuehne (a small grid whose background traffic locks itself): with
-/// walks checked before a person gets one and jams of background traffic cleared, no episode
+/// walks checked before a person gets one, no episode
 /// fails and every one is scored, held-out vehicles, two routes of the commit's seed. (Their
 /// clean rates are far from the cities' above: docs/traffic.md has the figures and the
 /// standing reasons.)
