@@ -63,10 +63,8 @@ pub fn evaluate_traced(
     Ok((summary, signature))
 }
 
-/// Writes the per-vehicle table: mean RC, IP, DS over the vehicle's episodes, clean count,
-/// and infraction counts by kind.
-/// One line per long spell of standing of an episode (`; stood 87 s in a junction at 120 m:
-/// vehicle bg.12`), empty without one.
+/// The long spells of standing of an episode, each as `; stood 87 s from 12 s in a junction
+/// at 120 m: vehicle bg.12`, for its progress line; empty without one.
 pub fn standing_note(summary: &EpisodeSummary) -> String {
     summary
         .standing
@@ -85,6 +83,8 @@ pub fn standing_note(summary: &EpisodeSummary) -> String {
         .collect()
 }
 
+/// Writes the per-vehicle table: mean RC, IP, DS over the vehicle's episodes, clean count,
+/// and infraction counts by kind.
 pub fn write_table(out: &mut impl Write, results: &[EpisodeSummary]) -> std::io::Result<()> {
     writeln!(
         out,

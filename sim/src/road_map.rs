@@ -215,6 +215,9 @@ pub struct RoadMap {
     pub stop_lines: Vec<StopLine>,
     /// Traffic light ids.
     pub traffic_lights: Vec<String>,
+    /// Normal edge id -> (from junction, to junction).
+    #[serde(default)]
+    pub edge_junctions: BTreeMap<String, (String, String)>,
 }
 
 /// What a road map is built from: the network as the traffic adapter reads it. Lane markings
@@ -248,6 +251,7 @@ impl RoadMap {
             markings,
             stop_lines,
             traffic_lights: parts.traffic_lights,
+            edge_junctions: parts.edge_junctions,
         }
     }
 

@@ -1,5 +1,5 @@
-//! Why the ego stands: every spell of standing still that lasts at least
-//! [`LONG_STANDING_S`], with the reason the driver's plan gave at most of its steps (a red
+//! Why the ego stands: every spell of standing still (slower than the infraction monitor's
+//! [`BLOCKED_SPEED_MPS`]) that lasts at least [`LONG_STANDING_S`], with the reason the driver's plan gave at most of its steps (a red
 //! light, a leader, a vehicle the forecast meets, a pedestrian in the path) and the actor
 //! behind it. A route timeout then says where and why the ego waited, so a user can find the
 //! junction or the jam that holds it.
@@ -8,9 +8,8 @@ use serde::{Deserialize, Serialize};
 
 use crate::driver::Plan;
 use crate::geometry::Vec2;
+use crate::infractions::BLOCKED_SPEED_MPS;
 
-/// Slower than this, the ego stands, m/s (as the infraction monitor's blocked rule).
-pub const STANDING_MPS: f64 = 0.1;
 /// Spells at least this long are reported, s.
 pub const LONG_STANDING_S: f64 = 20.0;
 
@@ -50,7 +49,7 @@ impl StandReason {
             (StandReason::Pedestrian, plan.blocker.clone())
         } else if plan.vehicle_hazard {
             (StandReason::Vehicle, plan.blocker.clone())
-        } else if plan.leader.is_some() && plan.target_speed_mps < 0.5 {
+        } else if plan.leader.is_some() && plan.target_speed_mps < BLOCKED_SPEED_MPS {
             (StandReason::Leader, plan.leader.clone())
         } else {
             (StandReason::None, None)
@@ -143,7 +142,7 @@ impl StandingWatch {
         position_m: Vec2,
         plan: &Plan,
     ) {
-        if speed_mps.abs() >= STANDING_MPS {
+        if speed_mps.abs() >= BLOCKED_SPEED_MPS {
             self.end_spell();
             return;
         }

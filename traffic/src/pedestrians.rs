@@ -41,23 +41,13 @@ pub struct Pedestrians {
     next_id: u64,
     alive: usize,
     sidewalks: Vec<Sidewalk>,
-    /// The edges with a sidewalk (a pedestrian-only lane).
-    walkable: std::collections::BTreeSet<String>,
     /// How the sidewalks join (a walk SUMO cannot walk would stop the simulation).
     network: WalkNetwork,
-    /// Walks refused because SUMO's pedestrian model could not walk them.
-    disconnected: u64,
 }
 
 impl Pedestrians {
     /// Prepares `target` pedestrians on the map's sidewalks (none where it has none).
-    pub fn new(sumo: &mut Sumo, map: &RoadMap, target: usize, seed: u64) -> Result<Pedestrians> {
-        let walkable: std::collections::BTreeSet<String> = map
-            .lanes
-            .iter()
-            .filter(|l| !l.internal && l.kind() == LaneKind::Sidewalk)
-            .map(|l| l.edge_id.clone())
-            .collect();
+    pub fn new(map: &RoadMap, target: usize, seed: u64) -> Pedestrians {
         let sidewalks = map
             .lanes
             .iter()
@@ -69,26 +59,14 @@ impl Pedestrians {
                 shape: l.shape.clone(),
             })
             .collect();
-        let mut ends = std::collections::BTreeMap::new();
-        for edge in &walkable {
-            ends.insert(edge.clone(), sumo.edge_junctions(edge)?);
-        }
-        Ok(Pedestrians {
+        Pedestrians {
             target,
             rng: ChaCha8Rng::seed_from_u64(seed ^ 0x7065_6465_7374_7269),
             next_id: 0,
             alive: 0,
             sidewalks,
-            network: WalkNetwork::new(map, ends),
-            walkable,
-            disconnected: 0,
-        })
-    }
-
-    /// Walks SUMO's router found that its pedestrian model could not walk (refused, another
-    /// was drawn), since the start.
-    pub fn disconnected_walks(&self) -> u64 {
-        self.disconnected
+            network: WalkNetwork::new(map),
+        }
     }
 
     /// Counts the walking pedestrians and adds walks up to the target. The first fill starts
@@ -124,14 +102,9 @@ impl Pedestrians {
         if from == to || distance_to_polyline(&origin.shape, ego) < clear_m {
             return Ok(false);
         }
-        // Only a walk on sidewalks (and the crossings and walking areas between them): where
-        // a street has none, SUMO's people walk in the road, which our streets' people do not.
+        // Only a walk on sidewalks that SUMO's pedestrian model can walk (crate::walks).
         let edges = sumo.find_walk(&origin.edge_id, &destination.edge_id)?;
-        if edges.is_empty() || edges.iter().any(|e| !self.walkable.contains(e)) {
-            return Ok(false);
-        }
         if !self.network.can_walk(&edges) {
-            self.disconnected += 1;
             return Ok(false);
         }
         let id = format!("{PEDESTRIAN_PREFIX}{}", self.next_id);

@@ -127,7 +127,7 @@ impl TrafficScene {
                 config.background_vehicles,
                 config.seed,
             )?,
-            pedestrians: Pedestrians::new(&mut sumo, &road_map, config.pedestrians, config.seed)?,
+            pedestrians: Pedestrians::new(&road_map, config.pedestrians, config.seed),
             parked_cars: mvdata_sim::parked::place(&road_map, config.seed),
             scenarios: Scenarios::new(config.scenarios, config.seed),
             sumo,
@@ -312,12 +312,6 @@ impl TrafficScene {
     /// Background vehicles that exist (driving or waiting for insertion).
     pub fn background_alive(&self) -> usize {
         self.background.alive()
-    }
-
-    /// Walks refused so far because SUMO's pedestrian model could not walk them
-    /// ([`crate::walks`]).
-    pub fn disconnected_walks(&self) -> u64 {
-        self.pedestrians.disconnected_walks()
     }
 
     /// Background vehicles added since the start (more than the target once some finished

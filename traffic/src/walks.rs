@@ -5,8 +5,9 @@
 //! street's sidewalk to the other side's turns at the end where the two sidewalks' walking
 //! areas are not joined. Such an error cannot be caught and stepped past: SUMO deletes the
 //! event that moves every pedestrian when it throws. So a walk is checked before a person is
-//! given it: every pair of consecutive edges must be joined on foot at every junction they
-//! share (the model may turn at either).
+//! given it: every edge must have a sidewalk (where a street has none, SUMO's people walk in
+//! the road, which ours do not), and every pair of consecutive edges must be joined on foot at
+//! every junction they share (the model may turn at either).
 
 use std::collections::{BTreeMap, BTreeSet, VecDeque};
 
@@ -19,24 +20,20 @@ pub struct WalkNetwork {
     neighbours: BTreeMap<String, BTreeSet<String>>,
     /// Each edge's pedestrian lanes.
     edge_lanes: BTreeMap<String, Vec<String>>,
-    /// Each normal edge's (from, to) junctions.
+    /// Each edge with a sidewalk: its (from, to) junctions.
     ends: BTreeMap<String, (String, String)>,
 }
 
 impl WalkNetwork {
-    /// The walk network of a map's pedestrian lanes (sidewalks, walking areas, crossings),
-    /// with each normal edge's junctions at its two ends.
-    pub fn new(map: &RoadMap, ends: BTreeMap<String, (String, String)>) -> WalkNetwork {
+    /// The walk network of a map's pedestrian lanes (sidewalks, walking areas, crossings).
+    pub fn new(map: &RoadMap) -> WalkNetwork {
         let walkable: BTreeSet<&str> = map
             .lanes
             .iter()
             .filter(|l| l.kind() == LaneKind::Sidewalk)
             .map(|l| l.id.as_str())
             .collect();
-        let mut network = WalkNetwork {
-            ends,
-            ..WalkNetwork::default()
-        };
+        let mut network = WalkNetwork::default();
         for lane in map
             .lanes
             .iter()
@@ -55,6 +52,12 @@ impl WalkNetwork {
                 }
             }
         }
+        network.ends = map
+            .edge_junctions
+            .iter()
+            .filter(|(edge, _)| network.edge_lanes.contains_key(*edge))
+            .map(|(edge, ends)| (edge.clone(), ends.clone()))
+            .collect();
         network
     }
 
@@ -69,10 +72,13 @@ impl WalkNetwork {
             .insert(a.to_owned());
     }
 
-    /// Whether a walk along these normal edges can be walked: each consecutive pair joined on
-    /// foot at every junction the two share, and sharing one.
+    /// Whether a walk along these normal edges can be walked: at least one edge, each with a
+    /// sidewalk, each consecutive pair sharing a junction and joined on foot at every junction
+    /// the two share.
     pub fn can_walk(&self, edges: &[String]) -> bool {
-        edges.windows(2).all(|pair| self.joined(&pair[0], &pair[1]))
+        !edges.is_empty()
+            && edges.iter().all(|e| self.ends.contains_key(e))
+            && edges.windows(2).all(|pair| self.joined(&pair[0], &pair[1]))
     }
 
     fn joined(&self, a: &str, b: &str) -> bool {
@@ -140,30 +146,38 @@ mod tests {
 
     /// A street `e` between junctions A (a dead end whose walking area joins both sides) and
     /// B (one walking area per side, no crossing), its reverse `-e`, and `f` leaving B from
-    /// `e`'s side: Ingolstadt's Ringlerstrasse in small.
+    /// `e`'s side: Ingolstadt's Ringlerstrasse in small; and `g`, a road from B with no
+    /// sidewalk.
     fn street() -> WalkNetwork {
+        let mut road = lane("g_0", "g", &[]);
+        road.allowed = vec!["passenger".into()];
         let lanes = vec![
             lane("e_0", "e", &[":B_w1_0"]),
             lane("-e_0", "-e", &[":A_w0_0"]),
             lane("f_0", "f", &[]),
+            road,
             lane(":A_w0_0", ":A_w0", &["e_0"]),
             lane(":B_w0_0", ":B_w0", &["-e_0"]),
-            lane(":B_w1_0", ":B_w1", &["f_0"]),
+            lane(":B_w1_0", ":B_w1", &["f_0", "g_0"]),
         ];
-        let map = RoadMap::build(RoadParts {
+        let edge_junctions = [
+            ("e", "A", "B"),
+            ("-e", "B", "A"),
+            ("f", "B", "C"),
+            ("g", "B", "D"),
+        ]
+        .into_iter()
+        .map(|(e, from, to)| (e.to_owned(), (from.to_owned(), to.to_owned())))
+        .collect();
+        WalkNetwork::new(&RoadMap::build(RoadParts {
             boundary_min: Vec2::new(0.0, 0.0),
             boundary_max: Vec2::new(10.0, 10.0),
             lanes,
             junctions: Vec::new(),
-            edge_junctions: BTreeMap::new(),
+            edge_junctions,
             signals: BTreeMap::new(),
             traffic_lights: Vec::new(),
-        });
-        let ends = [("e", "A", "B"), ("-e", "B", "A"), ("f", "B", "C")]
-            .into_iter()
-            .map(|(e, from, to)| (e.to_owned(), (from.to_owned(), to.to_owned())))
-            .collect();
-        WalkNetwork::new(&map, ends)
+        }))
     }
 
     fn walk(edges: &[&str]) -> Vec<String> {

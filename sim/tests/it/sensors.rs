@@ -231,6 +231,7 @@ fn road_lines_and_sidewalks_come_from_the_road_map() {
         markings,
         stop_lines: vec![],
         traffic_lights: vec![],
+        edge_junctions: Default::default(),
     };
     let world = StaticWorld::build(&map, 1);
     let config = CameraConfig::transfuser(MOUNT_CAMERA);
@@ -338,6 +339,7 @@ fn lanes_are_painted_by_what_they_are_for() {
         markings: vec![],
         stop_lines: vec![],
         traffic_lights: vec![],
+        edge_junctions: Default::default(),
     };
     let world = StaticWorld::build(&map, 1);
     let at = |x: f64, y: f64| world.ground.surface(world_point(x, y));

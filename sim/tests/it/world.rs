@@ -180,6 +180,7 @@ fn props_stand_on_the_sidewalks_in_carlas_classes() {
         markings: vec![],
         stop_lines: vec![],
         traffic_lights: vec![],
+        edge_junctions: Default::default(),
     };
     let world = StaticWorld::build(&map, 5);
     assert_eq!(StaticWorld::build(&map, 5).props, world.props);
@@ -213,6 +214,7 @@ fn an_episodes_look_is_drawn_from_its_seed() {
         markings: vec![],
         stop_lines: vec![],
         traffic_lights: vec![],
+        edge_junctions: Default::default(),
     };
     let world = |seed| StaticWorld::build(&map, seed);
     assert_eq!(world(3).look, Look::draw(3));
