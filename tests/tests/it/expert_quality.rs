@@ -228,7 +228,8 @@ fn expert_drives_cleanly_on_real_city_nets() {
 /// person a walk its pedestrian model could not walk, and that error stopped SUMO's step and
 /// failed the episode) and kuehne (a small grid whose background traffic locks itself): with
 /// walks checked before a person gets one, no episode
-/// fails and every one is scored, held-out vehicles, two routes of the commit's seed. (Their
+/// fails and every one is scored, held-out vehicles, two routes of the commit's seed, and each
+/// route timeout names where and why the ego stood. (Their
 /// clean rates are far from the cities' above: docs/traffic.md has the figures and the
 /// standing reasons.)
 #[test]
@@ -253,6 +254,22 @@ fn no_episode_fails_on_sumos_ingolstadt_and_kuehne() {
     for e in &episodes {
         assert!(e["end"].is_string(), "{e}");
         assert!(e["scores"]["driving_score"].as_f64().is_some(), "{e}");
+        // A route that timed out says where and why the ego stood (sim/src/standing.rs).
+        let spells = e["standing"].as_array().unwrap();
+        if e["end"] == "route_timeout" {
+            assert!(
+                !spells.is_empty(),
+                "a timeout without a standing spell: {e}"
+            );
+        }
+        for spell in spells {
+            assert!(spell["duration_s"].as_f64().unwrap() >= 20.0, "{spell}");
+            let reason = spell["reason"].as_str().unwrap();
+            assert!(
+                ["light", "pedestrian", "vehicle", "leader", "none"].contains(&reason),
+                "{spell}"
+            );
+        }
     }
 }
 
