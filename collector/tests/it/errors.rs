@@ -55,3 +55,26 @@ fn a_vehicle_file_in_a_missing_directory_prints_the_os_reason_once() {
     assert_once(&stderr, path, "No such file or directory");
     assert_eq!(stderr.matches(path).count(), 1, "the path once: {stderr}");
 }
+
+/// A net no car can drive (SUMO's rail demo): the expert's evaluation refuses it once, naming
+/// the net and why, before any episode runs (not a failed episode per route).
+#[test]
+fn a_net_without_a_route_for_the_vehicle_is_one_error_before_any_episode() {
+    let net = mvdata_tests::sumo_home().join("tools/game/rail/net.net.xml");
+    assert!(net.is_file(), "{} is not in SUMO's package", net.display());
+    let dir = tempfile::tempdir().unwrap();
+    let (code, stderr) = mvcollect(&[
+        "evaluate",
+        "--net",
+        net.to_str().unwrap(),
+        "--town-cache",
+        dir.path().to_str().unwrap(),
+        "--vehicle-set",
+        "ids:vehicle.lincoln.mkz_2017",
+        "--routes",
+        "2",
+    ]);
+    assert_eq!(code, Some(1), "{stderr}");
+    assert_once(&stderr, net.to_str().unwrap(), "no through-edges");
+    assert!(!stderr.contains("[1/2]"), "an episode ran: {stderr}");
+}

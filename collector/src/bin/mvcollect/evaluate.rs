@@ -27,6 +27,8 @@ pub fn run(args: EvaluateArgs) -> Result<ExitCode> {
             no_camera: false,
         }),
     );
+    // A town that cannot host a route is one error before any episode runs.
+    plan::check_routes(&jobs, &net)?;
     let total = jobs.len();
     // A failed episode is reported and the others still run (exit code 3 at the end).
     let mut failed = 0;
