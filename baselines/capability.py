@@ -8,7 +8,6 @@ from typing import Dict, List, Tuple
 
 import numpy as np
 import torch
-
 from planner import ORACLE_FEATURES, log_scale, mlp
 
 WIDTH = 128

@@ -20,7 +20,7 @@ def policy_command(model: Path, device="cpu", python=sys.executable) -> str:
     return " ".join(shlex.quote(str(a)) for a in args)
 
 
-def planner_command(model: Path, oracle: Path, path="route", python="/usr/bin/python3") -> str:
+def planner_command(model: Path, oracle: Path, path="route", python=sys.executable) -> str:
     """The policy process of a privileged planner: one torch thread (a worker per core);
     `path` is planner_policy.py's `--path` (the model's speed along the route, or its own
     waypoints)."""
@@ -41,7 +41,7 @@ def evaluate(mvcollect, vehicle_set, world, jobs, policy=None, shards=None, poli
             cmd += ["--policy-hz", str(policy_hz)]
     if log:
         log(f"closed loop: {what or 'expert'} on {vehicle_set}")
-    done = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    done = subprocess.run(cmd, capture_output=True, text=True)
     if done.returncode not in (0, 3):
         raise RuntimeError(f"{shlex.join(cmd)} exited with {done.returncode}:\n{done.stderr[-3000:]}")
     return json.loads(done.stdout)

@@ -14,7 +14,6 @@ from typing import Dict, List
 
 import numpy as np
 import torch
-
 from planner import ORACLE_FEATURES, POSITION_SCALE_M
 
 SLOWING_SHARE = 0.95

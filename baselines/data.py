@@ -1,17 +1,12 @@
-"""A shard split in memory, read through `python/torch_dataset.py` (the loader any trainer of our
+"""A shard split in memory, read through `mvdata.torch` (the loader any trainer of our
 shards would use), with the BEV grid pooled once to the model's 1 m cells."""
-import os
-import sys
 from dataclasses import dataclass, field
 from typing import Dict, List, Optional
 
 import torch
+from model import pool_bev, pool_camera
 
-sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "python"))
-
-from torch_dataset import MVDataset  # noqa: E402
-
-from model import pool_bev, pool_camera  # noqa: E402
+from mvdata.torch import MVDataset
 
 TENSOR_FIELDS = ("lidar_bev", "target_point", "command", "speed", "physics", "physics_mask", "light_state",
                  "light_distance_m", "waypoints")

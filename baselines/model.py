@@ -14,7 +14,7 @@ switch for how it sees the vehicle's physics (docs/baselines.md).
     decoder         a GRU over the 8 fused tokens with the target point as extra input; each
                     output is the step to the next waypoint (TF++'s GRU decoder)
 
-The forward takes the batch dict of `torch_dataset.sample_tensors` (a leading batch dimension)
+The forward takes the batch dict of `mvdata.torch.sample_tensors` (a leading batch dimension)
 and returns waypoints [B, 8, 2] in the ego frame, so a scripted model drives in closed loop
 through python/examples/torch_policy.py unchanged. It runs on whatever device its tensors are
 on (`--device`).
@@ -22,8 +22,8 @@ on (`--device`).
 from typing import Dict
 
 import torch
-from torch import nn
 import torch.nn.functional as F
+from torch import nn
 
 PHYSICS_MODES = ("none", "concat", "encoder+attention")
 COMMANDS = 6

@@ -31,6 +31,8 @@ import torch
 import torch.nn.functional as F
 from torch import nn
 
+from mvdata.route import route_frame
+
 CONDITIONINGS = ("none", "concat", "shuffled", "oracle", "attention", "encoder")
 ROUTE_POINTS = 64
 ROUTE_TOKENS = 8
@@ -47,23 +49,6 @@ SIZE_SCALE_M = 5.0
 LIGHT_SCALE_M = 50.0
 
 
-def along_route(route: np.ndarray, points: np.ndarray):
-    """Arc length along `route` [K, 2] (from the ego at the origin) and signed offset from it
-    (left positive) of each point [N, 2]."""
-    path = np.vstack([np.zeros((1, 2), np.float32), route])
-    seg = np.diff(path, axis=0)
-    seg_len = np.maximum(np.linalg.norm(seg, axis=1), 1e-6)
-    start = np.concatenate([[0.0], np.cumsum(seg_len)])[:-1]
-    rel = points[:, None, :] - path[None, :-1, :]
-    t = np.clip((rel * seg[None]).sum(axis=2) / seg_len[None] ** 2, 0.0, 1.0)
-    foot = path[None, :-1, :] + t[..., None] * seg[None]
-    dist = np.linalg.norm(points[:, None, :] - foot, axis=2)
-    best = dist.argmin(axis=1)
-    rows = np.arange(len(points))
-    cross = seg[best, 0] * rel[rows, best, 1] - seg[best, 1] * rel[rows, best, 0]
-    return start[best] + t[rows, best] * seg_len[best], np.sign(cross) * dist[rows, best]
-
-
 def planner_tensors(s: dict, oracle: Optional[Dict[str, List[float]]] = None) -> Dict[str, torch.Tensor]:
     """A sample's (or a policy observation's) planner inputs as tensors: the same transform in
     training and in closed-loop evaluation. `oracle` maps vehicle ids to their normalised
@@ -75,7 +60,7 @@ def planner_tensors(s: dict, oracle: Optional[Dict[str, List[float]]] = None) ->
         route[len(r):] = r[-1]          # past the route's end: its last point
     raw = np.asarray(s["actors"], np.float32).reshape(ACTORS, 8)
     mask = np.asarray(s["actors_mask"], np.float32).reshape(ACTORS)
-    along, offset = along_route(route, raw[:, :2])
+    along, offset, _ = route_frame(route, raw[:, :2])
     actors = np.concatenate([
         raw[:, 0:2] / POSITION_SCALE_M,
         np.cos(raw[:, 2:3]), np.sin(raw[:, 2:3]),

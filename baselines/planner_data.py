@@ -1,18 +1,12 @@
-"""A shard split's privileged fields in memory, through the shard reader (python/mvdata_shards.py),
+"""A shard split's privileged fields in memory, through the shard reader (mvdata.shards),
 stacked as the planner's input tensors with the labels (docs/baselines.md)."""
-import os
-import sys
 from typing import Dict, List, Optional
 
 import torch
+from data import Split
+from planner import planner_tensors
 
-sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "python"))
-
-from mvdata_shards import ShardDataset  # noqa: E402
-
-from data import Split  # noqa: E402
-from planner import planner_tensors  # noqa: E402
-
+from mvdata.shards import ShardDataset
 
 # The same container as the LiDAR models' split: tensors with their vehicle and episode ids.
 PlannerSplit = Split

@@ -16,16 +16,12 @@ path covers up to it), as TransFuser++ decouples its path from its speed; `--pat
 import argparse
 import json
 import os
-import sys
 
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "python"))
+import numpy as np
+import torch
+from planner import planner_tensors
 
-import numpy as np  # noqa: E402
-import torch  # noqa: E402
-
-from mvdata_policy import serve  # noqa: E402
-from planner import planner_tensors  # noqa: E402
+from mvdata.policy import serve
 
 READS = ("route", "speed", "speed_limit_mps", "light_state", "light_distance_m", "actors", "actors_mask",
          "target_point", "command", "physics", "physics_mask", "physics_raw", "vehicle")

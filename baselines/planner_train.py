@@ -8,7 +8,6 @@ from pathlib import Path
 from typing import Dict, List
 
 import torch
-
 from fit import fit
 from planner import PlannerModel
 from planner_data import PlannerSplit

@@ -1,6 +1,7 @@
-"""The study's report: docs/baselines.md (tables, the paper's numbers beside ours) and its SVG
-plots. The text between `<!-- findings -->` and `<!-- /findings -->` of an existing report is
-kept: the analysis written by hand survives a new run."""
+"""The study's report: docs/baselines.md (tables, the paper's numbers beside ours) and its
+figures, PNG drawn with matplotlib in img/baselines/ beside the report. The text between
+`<!-- findings -->` and `<!-- /findings -->` of an existing report is kept: the analysis
+written by hand survives a new run."""
 import math
 import os
 import re
@@ -16,6 +17,8 @@ NAMES = {
     "oracle": "capability oracle",
     "encoder": "capability encoder (pretrained on profiles)",
     "expert": "expert (rule-based)",
+    "lidar-none": "LiDAR model, physics-blind",
+    "lidar-concat": "LiDAR model, concat physics",
 }
 COLORS = {"none": "#888888", "concat": "#4c9be8", "attention": "#e8734c", "shuffled": "#b9a13a",
           "oracle": "#9b59b6", "encoder": "#2bb3a8", "expert": "#3aa35b", "lidar-none": "#555555", "lidar-concat": "#1f5fa8"}
@@ -103,7 +106,7 @@ def answer(results: dict) -> dict:
         }
     blind = out.get("none")
     if blind:
-        for variant, a in out.items():
+        for a in out.values():
             a["beats_blind_closed_loop"] = (a["test_ds_ci95"][0] is not None and blind["test_ds_ci95"][1] is not None
                                             and a["test_ds_ci95"][0] > blind["test_ds_ci95"][1])
     return out
@@ -178,7 +181,7 @@ def per_vehicle_table(results):
     for group in TEST_GROUPS:
         for vehicle in c["expert"][group]["vehicles"]:
             cells = [fmt(c["expert"][group]["vehicles"][vehicle]["ds"], 1)]
-            for variant, names in variants.items():
+            for _variant, names in variants.items():
                 cells.append(fmt(mean_sd([c[n][group]["vehicles"].get(vehicle, {}).get("ds") for n in names
                                           if n in c])[0], 1))
             for n in lidar:
@@ -198,7 +201,7 @@ def counterfactual_table(results):
     for vehicle in first["vehicles"]:
         probe = results["vehicles"][vehicle]["probe"]
         cells = []
-        for variant, names in variants.items():
+        for _variant, names in variants.items():
             launch = mean_sd([results["models"][n]["counterfactual"]["vehicles"][vehicle]["launch_2s_m"] for n in names])[0]
             braking = mean_sd([results["models"][n]["counterfactual"]["vehicles"][vehicle]["braking_share"] for n in names])[0]
             cells.append(f"{fmt(launch)} / {fmt(braking)}")
@@ -238,77 +241,91 @@ def paper_table():
 
 
 def bar_chart(path: Path, title: str, categories: list, series: dict, unit: str, intervals: dict = None):
-    """A grouped bar chart as SVG: one group per category, one bar per series (name -> values),
-    with optional (low, high) whiskers per bar."""
-    width, height, left, bottom, top = 860, 340, 60, 90, 40
-    highs = [v for vals in series.values() for v in vals if v is not None]
-    highs += [hi for ivs in (intervals or {}).values() for iv in ivs if iv for hi in iv[1:] if hi is not None]
-    peak = max(highs + [1e-9])
-    low = min([v for vals in series.values() for v in vals if v is not None] + [0.0])
-    span = peak - low
-    group_w = (width - left - 20) / max(len(categories), 1)
-    bar_w = group_w * 0.8 / max(len(series), 1)
-    plot_h = height - bottom - top
+    """A grouped bar chart as PNG (matplotlib): one group per category, one bar per series
+    (name -> values, None for none), with optional (low, high) whiskers per bar. Written through
+    a temporary file renamed into place."""
+    import matplotlib
 
-    def y_of(v):
-        return top + plot_h - plot_h * (v - low) / span
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
 
-    parts = [f'<svg xmlns="http://www.w3.org/2000/svg" width="{width}" height="{height}" font-family="sans-serif" font-size="11">',
-             f'<rect width="{width}" height="{height}" fill="white"/>',
-             f'<text x="{width / 2}" y="20" text-anchor="middle" font-size="14">{title}</text>',
-             f'<line x1="{left}" y1="{y_of(0.0)}" x2="{width - 20}" y2="{y_of(0.0)}" stroke="black"/>',
-             f'<text x="14" y="{top + plot_h / 2}" transform="rotate(-90 14 {top + plot_h / 2})" text-anchor="middle">{unit}</text>']
-    for k in range(5):
-        v = low + span * k / 4
-        parts.append(f'<text x="{left - 5}" y="{y_of(v) + 4}" text-anchor="end">{v:.2f}</text>')
-        parts.append(f'<line x1="{left}" y1="{y_of(v)}" x2="{width - 20}" y2="{y_of(v)}" stroke="#dddddd"/>')
-    for i, category in enumerate(categories):
-        x0 = left + i * group_w + group_w * 0.1
-        for j, (name, values) in enumerate(series.items()):
-            v = values[i]
-            if v is None:
-                continue
-            y0, y1 = sorted((y_of(0.0), y_of(v)))
-            x = x0 + j * bar_w
-            parts.append(f'<rect x="{x:.1f}" y="{y0:.1f}" width="{bar_w * 0.9:.1f}" height="{y1 - y0:.1f}" '
-                         f'fill="{COLORS.get(name, "#555555")}"><title>{name}: {v:.3f}</title></rect>')
-            iv = (intervals or {}).get(name, [None] * len(values))[i]
-            if iv and iv[0] is not None:
-                cx = x + bar_w * 0.45
-                parts.append(f'<line x1="{cx:.1f}" y1="{y_of(iv[0]):.1f}" x2="{cx:.1f}" y2="{y_of(iv[1]):.1f}" stroke="black"/>')
-        cx = left + (i + 0.5) * group_w
-        parts.append(f'<text x="{cx:.1f}" y="{top + plot_h + 12}" text-anchor="end" '
-                     f'transform="rotate(-30 {cx:.1f} {top + plot_h + 12})">{category.replace("vehicle.", "")}</text>')
-    for j, name in enumerate(series):
-        x = left + j * 160
-        parts.append(f'<rect x="{x}" y="{height - 16}" width="10" height="10" fill="{COLORS.get(name, "#555555")}"/>')
-        parts.append(f'<text x="{x + 14}" y="{height - 7}">{NAMES.get(name, name)}</text>')
-    parts.append("</svg>")
+    fig, ax = plt.subplots(figsize=(min(16.0, max(8.0, 0.9 * len(categories) + 5)), 5.0), dpi=110)
+    width = 0.8 / max(len(series), 1)
+    for j, (name, values) in enumerate(series.items()):
+        xs = [i - 0.4 + (j + 0.5) * width for i in range(len(categories))]
+        heights = [float("nan") if v is None else v for v in values]
+        errors = None
+        ivs = (intervals or {}).get(name)
+        if ivs:
+            errors = [[0.0 if v is None or not iv or iv[0] is None else v - iv[0] for v, iv in zip(values, ivs)],
+                      [0.0 if v is None or not iv or iv[1] is None else iv[1] - v for v, iv in zip(values, ivs)]]
+        ax.bar(xs, heights, width * 0.92, yerr=errors, capsize=2, color=COLORS.get(name, "#555555"),
+               label=NAMES.get(name, name))
+    ax.set_xticks(range(len(categories)))
+    ax.set_xticklabels([c.replace("vehicle.", "") for c in categories], rotation=25, ha="right")
+    ax.set_ylabel(unit)
+    ax.set_title(title)
+    ax.axhline(0.0, color="black", linewidth=0.8)
+    ax.grid(axis="y", color="#dddddd")
+    ax.set_axisbelow(True)
+    ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.0, 1.0), frameon=False)
+    fig.tight_layout()
     partial = path.with_name(path.name + ".partial")
-    partial.write_text("\n".join(parts) + "\n")
+    fig.savefig(partial, format="png", metadata={"Software": None})
+    plt.close(fig)
     os.replace(partial, path)
 
 
 def plots(results, out: Path):
+    """The report's figures as PNG in `out`; returns their file names."""
+    out.mkdir(parents=True, exist_ok=True)
     a = results["answer"]
     variants = list(a)
-    bar_chart(out / "baselines-closed-loop.svg", "Planners: closed-loop DS on the unseen vehicles (95 % interval)",
+    by_variant = planners_by_variant(results)
+    lidar = [n for n, m in results["models"].items() if m["family"] == "lidar"]
+    c = results["closed_loop"]
+    vehicles = [(g, v) for g in TEST_GROUPS for v in c["expert"][g]["vehicles"]]
+    names = [v for _, v in vehicles]
+
+    def closed(n, g, v):
+        return c.get(n, {}).get(g, {}).get("vehicles", {}).get(v, {}).get("ds")
+
+    files = ["baselines-closed-loop.png", "baselines-counterfactual.png", "baselines-closed-loop-per-vehicle.png",
+             "baselines-open-loop-per-vehicle.png"]
+    bar_chart(out / files[0], "Planners: closed-loop DS on the unseen vehicles (95 % interval)",
               ["unseen vehicles"], {v: [a[v]["test_ds"]] for v in variants}, "DS",
               {v: [a[v]["test_ds_ci95"]] for v in variants})
-    bar_chart(out / "baselines-counterfactual.svg", "Planners: counterfactual Spearman rho against the expert",
+    bar_chart(out / files[1], "Planners: counterfactual Spearman rho against the expert",
               ["launch distance", "braking"], {v: [a[v]["rho_launch"], a[v]["rho_braking"]] for v in variants}, "rho")
-    return ["baselines-closed-loop.svg", "baselines-counterfactual.svg"]
+    series = {"expert": [closed("expert", g, v) for g, v in vehicles]}
+    for variant, models in by_variant.items():
+        series[variant] = [mean_sd([closed(n, g, v) for n in models if n in c])[0] for g, v in vehicles]
+    for n in lidar:
+        series[n] = [closed(n, g, v) for g, v in vehicles]
+    bar_chart(out / files[2], "Closed loop: DS per test vehicle (planners: mean over seeds)", names, series, "DS")
+    test_vehicles = results["models"][next(iter(by_variant.values()))[0]]["open_loop"]["test"]["vehicles"]
+    ol_names = list(test_vehicles)
+
+    def l1(n, v):
+        return results["models"][n]["open_loop"]["test"]["vehicles"].get(v, {}).get("l1_m")
+
+    series = {variant: [mean_sd([l1(n, v) for n in models])[0] for v in ol_names] for variant, models in by_variant.items()}
+    for n in lidar:
+        series[n] = [l1(n, v) for v in ol_names]
+    bar_chart(out / files[3], "Open loop: waypoint L1 per test vehicle (planners: mean over seeds)", ol_names, series, "L1, m")
+    return files
 
 
-def write(results: dict, path: Path, out: Path):
+def write(results: dict, path: Path):
     path = Path(path)
     findings = "_(Not written yet: what the numbers say, and why.)_"
     if path.is_file():
         found = re.search(re.escape(FINDINGS_START) + r"\n(.*?)\n" + re.escape(FINDINGS_END), path.read_text(), re.S)
         if found:
             findings = found.group(1)
-    images = plots(results, out)
-    rel = os.path.relpath(out, path.parent)
+    figures = path.parent / "img" / "baselines"
+    images = plots(results, figures)
+    rel = os.path.relpath(figures, path.parent)
     s, d = results["settings"], results["dataset"]
     planner = next(m for m in results["models"].values() if m["family"] == "planner")
     t = planner["training"]
@@ -341,6 +358,8 @@ scripts/baselines.sh --quick    # the same pipeline at toy size in a few minutes
 
 ![closed loop]({rel}/{images[0]})
 ![counterfactual]({rel}/{images[1]})
+![closed loop per vehicle]({rel}/{images[2]})
+![open loop per vehicle]({rel}/{images[3]})
 
 {FINDINGS_START}
 {findings}

@@ -29,23 +29,23 @@ import shlex
 import subprocess
 import sys
 import time
-from dataclasses import asdict, dataclass, field, replace
+from dataclasses import asdict, dataclass, replace
 from pathlib import Path
 
+import capability
+import closed_loop
+import counterfactual
+import report
 import torch
-
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-
-import capability  # noqa: E402
-import closed_loop  # noqa: E402
-import counterfactual  # noqa: E402
-import report  # noqa: E402
-from data import load_split  # noqa: E402
-from planner import ORACLE_FEATURES  # noqa: E402
-from planner_data import load_planner_split  # noqa: E402
-from planner_train import (PlannerConfig, PlannerTraining, open_loop as planner_open_loop,  # noqa: E402
-                           save as save_planner, shuffled_physics, train_planner)
-from train import ModelConfig, TrainConfig, open_loop as lidar_open_loop, save as save_lidar, train_model  # noqa: E402
+from data import load_split
+from planner import ORACLE_FEATURES
+from planner_data import load_planner_split
+from planner_train import PlannerConfig, PlannerTraining, shuffled_physics, train_planner
+from planner_train import open_loop as planner_open_loop
+from planner_train import save as save_planner
+from train import ModelConfig, TrainConfig, train_model
+from train import open_loop as lidar_open_loop
+from train import save as save_lidar
 
 ROOT = Path(__file__).resolve().parent.parent
 EXTREMES = ("vehicle.carlamotors.firetruck", "vehicle.micro.microlino", "vehicle.carlamotors.carlacola",
@@ -141,7 +141,7 @@ def cached(path: Path, key, make, outputs=()):
 
 
 def run(cmd, what):
-    done = subprocess.run([str(c) for c in cmd], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    done = subprocess.run([str(c) for c in cmd], capture_output=True, text=True)
     if done.returncode not in (0, 3):
         raise RuntimeError(f"{what}: {shlex.join(str(c) for c in cmd)} exited with {done.returncode}:\n"
                            f"{done.stderr[-3000:]}")
@@ -454,7 +454,7 @@ def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="the toy-size study (a few minutes; the tests run it)")
     parser.add_argument("--work", type=Path, help="where data, shards, models and stage results go (default: baselines/work or baselines/work-quick)")
-    parser.add_argument("--out", type=Path, help="results.json and plots (default: baselines/, or WORK with --quick)")
+    parser.add_argument("--out", type=Path, help="results.json (default: baselines/, or WORK with --quick); the figures go beside the report")
     parser.add_argument("--report", type=Path, help="the report (default: docs/baselines.md, or WORK/baselines.md with --quick)")
     parser.add_argument("--mvcollect", type=Path, default=ROOT / "target" / "release" / "mvcollect")
     parser.add_argument("--mvprep", type=Path, default=ROOT / "target" / "release" / "mvprep")
@@ -518,7 +518,7 @@ def main():
     partial = args.out / "results.json.partial"
     partial.write_text(json.dumps(results, indent=1) + "\n")
     os.replace(partial, args.out / "results.json")
-    report.write(results, args.report, args.out)
+    report.write(results, args.report)
     log(f"done in {time.monotonic() - started:.0f} s (the stages: {results['seconds']:.0f} s): "
         f"{args.out / 'results.json'}, {args.report}")
 

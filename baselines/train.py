@@ -16,12 +16,9 @@ from dataclasses import asdict, dataclass
 from pathlib import Path
 
 import torch
-
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-
-from data import Split, load_split  # noqa: E402
-from fit import fit  # noqa: E402
-from model import PHYSICS_MODES, WaypointModel  # noqa: E402
+from data import Split, load_split
+from fit import fit
+from model import PHYSICS_MODES, WaypointModel
 
 
 @dataclass

@@ -3,13 +3,13 @@
 # vehicles, make shards, train the privileged planners (physics-blind, concat, MVAdapt's
 # attention, shuffled physics, a capability oracle, a pretrained capability encoder; several
 # seeds) and the LiDAR family, measure them open loop, with counterfactual sweeps and closed
-# loop, and write baselines/results.json, docs/baselines.md and the plots.
+# loop, and write baselines/results.json, docs/baselines.md and its figures (docs/img/baselines/).
 #
 #   scripts/baselines.sh [--quick] [baselines/study.py options: --work, --steps, --device, ...]
 #
 # --quick runs the same pipeline at toy size in a few minutes and writes into
 # baselines/work-quick/ (the committed report stays as it is). Set-up: bootstrap with
-# `--torch` (Debian's CPU PyTorch for the system Python), then release builds of mvcollect and
+# `--torch` (.venv-torch: Debian's CPU PyTorch and the mvdata package), then release builds of mvcollect and
 # mvprep (without the Rerun SDK: the study does not need it). MVDATA_BIN_DIR=DIR uses the
 # mvcollect and mvprep in DIR instead of building (the test suite passes its own build).
 set -euo pipefail
@@ -30,9 +30,9 @@ else
   mvcollect=target/release/mvcollect mvprep=target/baselines/release/mvprep
 fi
 say "ready after $((SECONDS - started)) s"
-# The system Python: Debian's python3-torch is installed for it, not in the project's venv.
+# The torch venv (.venv-torch): Debian's python3-torch and the mvdata package.
 # One OpenBLAS thread: torch's own threads share the cores (two thread pools on 2 cores made
 # training steps three times as long and their times erratic).
 export OPENBLAS_NUM_THREADS="${OPENBLAS_NUM_THREADS:-1}"
-/usr/bin/python3 baselines/study.py --mvcollect "$mvcollect" --mvprep "$mvprep" "$@"
+.venv-torch/bin/python baselines/study.py --mvcollect "$mvcollect" --mvprep "$mvprep" "$@"
 say "done in $((SECONDS - started)) s"

@@ -34,5 +34,5 @@ if ! "$venv/bin/python" -c "import carla, laspy, lazrs, imgaug" 2>/dev/null; the
   "$venv/bin/python" -m pip install --quiet --disable-pip-version-check --no-deps imgaug==0.4.0 >&2
 fi
 # Their loader disables OpenCV's threads per sample and uses numpy on one thread.
-OPENBLAS_NUM_THREADS=1 exec "$venv/bin/python" "$root/tests/python/run_carla_garage_loader.py" \
+OPENBLAS_NUM_THREADS=1 PYTHONPATH="$garage/team_code" exec "$venv/bin/python" "$root/tests/python/run_carla_garage_loader.py" \
   "$garage" "$export_dir" "$@"

@@ -1,7 +1,7 @@
 //! Benchmark (not a test): the policy protocol's overhead per step, policy time excluded. One
 //! observation of the real sizes (a camera JPEG of a rendered-like frame, the 2 x 256 x 256
 //! LiDAR BEV, the physics and route arrays) goes to a policy that answers a fixed set of 8
-//! waypoints through python/mvdata_policy.py; the round trip is timed on our side: encoding,
+//! waypoints through the `mvdata.policy` Python module; the round trip is timed on our side: encoding,
 //! the pipes, the helper's decoding and encoding, our decoding and the checks.
 //! Run: `cargo run --release -p mvdata-collector --example bench_policy [-- PYTHON [STEPS]]`.
 
@@ -18,11 +18,8 @@ fn main() {
     let mut args = std::env::args().skip(1);
     let python = args.next().unwrap_or_else(|| ".venv/bin/python".into());
     let steps: usize = args.next().map_or(2000, |s| s.parse().expect("STEPS"));
-    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
-    let helper_dir = root.join("python");
     let command = format!(
-        "'{python}' -c \"import sys; sys.path.insert(0, '{}'); import numpy as np, mvdata_policy as p; w = np.stack([np.arange(1, 9) * 1.25, np.zeros(8)], 1).astype(np.float32); p.serve(lambda obs: {{'waypoints': w}})\"",
-        helper_dir.display()
+        "'{python}' -c \"import numpy as np, mvdata.policy as p; w = np.stack([np.arange(1, 9) * 1.25, np.zeros(8)], 1).astype(np.float32); p.serve(lambda obs: {{'waypoints': w}})\""
     );
     let (layout, bounds) = mvdata_collector::evaluation::catalogue_bounds().unwrap();
     let settings = PolicySettings {

@@ -153,6 +153,10 @@ pub struct EvaluateArgs {
     /// rank correlation of each across vehicles (docs/dynamics.md).
     #[arg(long, conflicts_with = "policy")]
     pub signature: bool,
+    /// With `--signature`: also draw it as PNG plots in this directory (speed over time on
+    /// route 0 per vehicle; launch and braking against capability).
+    #[arg(long, value_name = "DIR", requires = "signature")]
+    pub plot: Option<std::path::PathBuf>,
     #[command(flatten)]
     pub policy: PolicyArgs,
 }

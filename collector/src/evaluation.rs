@@ -59,7 +59,7 @@ pub fn evaluate_traced(
         },
     )
     .with_context(|| format!("episode of {} on route {route}", profile.id))?;
-    let signature = trace.finish(&summary);
+    let signature = trace.finish(&summary, route);
     Ok((summary, signature))
 }
 

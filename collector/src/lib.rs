@@ -11,5 +11,6 @@ pub mod preview;
 pub mod record;
 pub mod render;
 pub mod signature;
+pub mod signature_plot;
 pub mod table;
 pub mod vehicles;

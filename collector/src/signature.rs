@@ -43,6 +43,8 @@ pub struct SignatureTrace {
     braking_best_mps2: Option<f64>,
     turn_speed_sum_mps: f64,
     turn_steps: usize,
+    /// The speed at every step (20 Hz), for the speed-over-time plot.
+    speed_mps: Vec<f32>,
 }
 
 /// The mean of a full window, after pushing `value` (`None` resets the window).
@@ -110,23 +112,26 @@ impl SignatureTrace {
         let braking = brake > 0.0 && speed_mps > 0.1 && !hazard;
         let mean = push_window(&mut self.braking, braking.then_some(-accel_mps2));
         self.braking_best_mps2 = max_opt(self.braking_best_mps2, mean);
+        self.speed_mps.push(speed_mps as f32);
         if speed_mps > 1.0 && yaw_rate_rad_per_s.abs() > TURN_YAW_RATE_RAD_PER_S {
             self.turn_speed_sum_mps += speed_mps;
             self.turn_steps += 1;
         }
     }
 
-    /// The episode's figures.
-    pub fn finish(&self, summary: &EpisodeSummary) -> EpisodeSignature {
+    /// The episode's figures; `route_index` is the route's place in the plan.
+    pub fn finish(self, summary: &EpisodeSummary, route_index: usize) -> EpisodeSignature {
         EpisodeSignature {
             vehicle: summary.vehicle.clone(),
             seed: summary.seed,
+            route_index,
             launch_accel_mps2: self.launch_best_mps2,
             braking_decel_mps2: self.braking_best_mps2,
             corner_speed_mps: (self.turn_steps > 0)
                 .then(|| self.turn_speed_sum_mps / self.turn_steps as f64),
             trip_time_s: (summary.end == Some(EpisodeEnd::Completed)).then_some(summary.time_s),
             clean: summary.scores.is_clean(),
+            speed_mps: self.speed_mps,
         }
     }
 }
@@ -136,11 +141,15 @@ impl SignatureTrace {
 pub struct EpisodeSignature {
     pub vehicle: String,
     pub seed: u64,
+    pub route_index: usize,
     pub launch_accel_mps2: Option<f64>,
     pub braking_decel_mps2: Option<f64>,
     pub corner_speed_mps: Option<f64>,
     pub trip_time_s: Option<f64>,
     pub clean: bool,
+    /// The speed at every 20 Hz step (not in the JSON report).
+    #[serde(skip)]
+    pub speed_mps: Vec<f32>,
 }
 
 /// One vehicle's figures: medians over its episodes.

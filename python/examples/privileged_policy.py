@@ -7,38 +7,17 @@ draws no sensor for it and the closed loop runs at the simulation's own cost.
     mvcollect evaluate --vehicle-set train --policy 'python3 python/examples/privileged_policy.py'
 """
 import argparse
-import os
-import sys
 
-sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
+import numpy as np
 
-import numpy as np  # noqa: E402
-
-from mvdata_policy import serve, waypoints_along  # noqa: E402
+from mvdata.policy import serve
+from mvdata.route import route_frame, waypoints_along
 
 READS = ("route", "speed", "speed_limit_mps", "light_state", "light_distance_m", "actors", "actors_mask")
 RED, YELLOW = 3, 2
 # Columns of an actors row.
 X, Y, YAW, SPEED, LENGTH, WIDTH, KIND = range(7)
 PEDESTRIAN = 3
-
-
-def route_frame(route, points):
-    """Arc length along the route and signed offset from it of each point [N, 2]."""
-    path = np.vstack([np.zeros((1, 2)), route])
-    seg = np.diff(path, axis=0)
-    seg_len = np.maximum(np.linalg.norm(seg, axis=1), 1e-9)
-    s0 = np.concatenate([[0.0], np.cumsum(seg_len)])[:-1]
-    rel = points[:, None, :] - path[None, :-1, :]
-    t = np.clip((rel * seg[None]).sum(axis=2) / seg_len[None] ** 2, 0.0, 1.0)
-    foot = path[None, :-1, :] + t[..., None] * seg[None]
-    dist = np.linalg.norm(points[:, None, :] - foot, axis=2)
-    best = dist.argmin(axis=1)
-    rows = np.arange(len(points))
-    along = s0[best] + t[rows, best] * seg_len[best]
-    cross = seg[best, 0] * rel[rows, best, 1] - seg[best, 1] * rel[rows, best, 0]
-    heading = np.arctan2(seg[best, 1], seg[best, 0])
-    return along, np.sign(cross) * dist[rows, best], heading
 
 
 def make_act(args):

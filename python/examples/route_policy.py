@@ -7,14 +7,11 @@ as a policy that names none does (the camera and the LiDAR are drawn: what they 
     mvcollect evaluate --vehicle-set train --policy 'python3 python/examples/route_policy.py --speed-mps 5'
 """
 import argparse
-import os
-import sys
 
-sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
+import numpy as np
 
-import numpy as np  # noqa: E402
-
-from mvdata_policy import serve, waypoints_along  # noqa: E402
+from mvdata.policy import serve
+from mvdata.route import waypoints_along
 
 
 def main():

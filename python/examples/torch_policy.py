@@ -1,5 +1,5 @@
 """Evaluate a PyTorch waypoint model trained on mvdata shards: each observation is turned into
-tensors exactly as `torch_dataset.MVDataset` feeds a training batch (`sample_tensors`), the
+tensors exactly as `mvdata.torch.MVDataset` feeds a training batch (`sample_tensors`), the
 model predicts waypoints, and mvdata's fixed controller drives with them.
 
     mvcollect evaluate --vehicle-set holdout --shards shards/ \
@@ -14,14 +14,11 @@ It needs torch and Pillow.
 """
 import argparse
 import os
-import sys
 
-sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
+import torch
 
-import torch  # noqa: E402
-
-from mvdata_policy import OBSERVATION_FIELDS, serve  # noqa: E402
-from torch_dataset import sample_tensors  # noqa: E402
+from mvdata.policy import OBSERVATION_FIELDS, serve
+from mvdata.torch import sample_tensors
 
 
 def main():

@@ -20,6 +20,7 @@ ROOT = Path(__file__).resolve().parents[2]
 _PROFILE = os.environ.get("MVDATA_BENCH_PROFILE", "release")
 REL = Path(os.environ.get("CARGO_TARGET_DIR", ROOT / "target")) / ("debug" if _PROFILE == "dev" else _PROFILE)
 PY = ROOT / ".venv" / "bin" / "python"
+TORCH_PY = ROOT / ".venv-torch" / "bin" / "python"
 
 
 def log(*a):
@@ -41,7 +42,6 @@ def timed(cmd):
 
 
 def vehicles_file(path, ids):
-    sys.path.insert(0, str(ROOT))
     out = run([REL / "mvcollect", "vehicles", "--json"]).stdout
     profiles = [v["profile"] for v in json.loads(out)["vehicles"] if v["id"] in ids]
     # Back to TOML through mvcollect's own format: write JSON profiles as TOML tables.
@@ -121,7 +121,8 @@ def bench(work, smoke):
         lidar = re.search(r"\| LiDAR \((\d+) rays, (\d+) points\) \| ([\d.]+) Mrays/s", out)
         cam = re.search(r"\| camera 1024x256 RGB\+depth\+semantic \| ([\d.]+) ms/frame", out)
         bev = re.search(r"\| BEV from (\d+) points \| ([\d.]+) ms", out)
-        row("LiDAR rays per second per core (150 vehicles, 60 pedestrians, parked cars, buildings and props in their shapes)", f"{lidar.group(3)} Mrays/s", ">= 20 Mrays/s",
+        row("LiDAR rays per second per core (150 vehicles, 60 pedestrians, parked cars, buildings and props in their shapes)",
+            f"{lidar.group(3)} Mrays/s", ">= 20 Mrays/s",
             "C reference with azimuth binning: 39 Mrays/s (issue 5)", float(lidar.group(3)) >= 20)
         row("camera RGB + depth + semantics 1024 x 256, per core", f"{cam.group(1)} ms/frame", "<= 4 ms", "-", float(cam.group(1)) <= 4)
         row(f"BEV histogram from {bev.group(1)} points", f"{bev.group(2)} ms", "<= 0.5 ms", "-", float(bev.group(2)) <= 0.5)
@@ -166,7 +167,8 @@ def bench(work, smoke):
     fps2 = c2["frames"] / c2["wall_s"]
     row("collection: recorded 4 Hz frames per second, 1 worker on 1 core (full rig, 150 vehicles)", f"{fps1:.1f} frames/s",
         ">= 60 frames/s per core", "CARLA + TransFuser++: about 0.5 saved frames/s per GPU (issue 6)", fps1 >= 60)
-    row("collection: 2 workers on 2 cores", f"{fps2:.1f} frames/s ({fps2 / fps1:.2f}x)", ">= 1.8x of 1 worker", f"1 worker: {fps1:.1f} frames/s", fps2 / fps1 >= 1.8)
+    row("collection: 2 workers on 2 cores", f"{fps2:.1f} frames/s ({fps2 / fps1:.2f}x)", ">= 1.8x of 1 worker",
+        f"1 worker: {fps1:.1f} frames/s", fps2 / fps1 >= 1.8)
     per_core_row = len(rows)  # filled in by the longer run below
     t = c1["timings"]
     frames = c1["frames"]
@@ -177,7 +179,8 @@ def bench(work, smoke):
     accounted = sum(split.values())
     for name, s in split.items():
         row(f"collection per recorded frame: {name}", f"{1000 * s / frames:.2f} ms", "-", f"{100 * s / max(accounted, 1e-9):.0f} % of the frame")
-    row("collection per recorded frame: total (1 worker)", f"{1000 * c1['wall_s'] / frames:.2f} ms", "<= 16.7 ms", f"{1000 * (t['total_s'] - accounted) / frames:.2f} ms outside the stages")
+    row("collection per recorded frame: total (1 worker)", f"{1000 * c1['wall_s'] / frames:.2f} ms", "<= 16.7 ms",
+        f"{1000 * (t['total_s'] - accounted) / frames:.2f} ms outside the stages")
     mcap_mb_s = c1["bytes"] / 2**20 / max(t["record"]["mcap_s"], 1e-9)
     row("MCAP writing per core (zstd level 1 chunks)", f"{mcap_mb_s:.0f} MB/s", "-", f"{c1['bytes'] / 2**20 / frames:.2f} MB per frame written")
 
@@ -228,8 +231,27 @@ def bench(work, smoke):
     row("mvprep shards, 2 threads: input MB/s", f"{in_bytes / 2**20 / wall2:.0f} MB/s ({samples / wall2:.0f} samples/s)", "-",
         f"{wall / wall2:.2f}x of 1 thread; {in_bytes / 2**20 / wall2 / py_mb_s:.1f}x the Python pipeline")
 
+    # The Python reader (the mvdata package) on the samples just written: at random, raw and with
+    # the camera decoded, against the same JPEGs decoded alone; a DataLoader with 1 and 2 workers.
+    reading = json.loads(run([PY, ROOT / "scripts" / "bench" / "python_reader.py", work / "ds", "--samples", 100 if smoke else 600],
+                             env=one_thread).stdout)
+    row("Python reader (mvdata.shards), 1 thread: samples read at random", f"{reading['raw_samples_s']:.0f} samples/s", "-",
+        f"{reading['samples']} samples, camera JPEG {reading['jpeg_kib']:.0f} KiB on average")
+    for name in ("simplejpeg", "pillow"):
+        if name in reading:
+            r = reading[name]
+            fastest = name == reading["fastest"]
+            row(f"Python reader with the camera decoded ({name}{', the fastest installed' if fastest else ''}), 1 thread",
+                f"{r['decoded_samples_s']:.0f} samples/s ({r['ratio']:.2f}x decode alone)", ">= 0.8x decode alone" if fastest else "-",
+                f"the same JPEGs decoded alone: {r['decode_alone_jpeg_s']:.0f} /s", r["ratio"] >= 0.8 if fastest else None)
+    loading = json.loads(run([TORCH_PY, ROOT / "scripts" / "bench" / "python_reader.py", work / "ds", "--loader",
+                              "--samples", 100 if smoke else 600], env=one_thread).stdout)
+    row("PyTorch DataLoader over mvdata.torch.MVDataset (camera decoded), 2 workers", f"{loading['workers_2_samples_s']:.0f} samples/s "
+        f"({loading['scaling']:.2f}x)", ">= 1.8x of 1 worker", f"1 worker: {loading['workers_1_samples_s']:.0f} samples/s",
+        loading["scaling"] >= 1.8)
+
     # The other outputs of the same episodes: the TransFuser++ layout and a Rerun recording.
-    frames_in = sum(json.loads(l)["frames"] for l in (c2["out"] / "manifest.jsonl").read_text().splitlines())
+    frames_in = sum(json.loads(line)["frames"] for line in (c2["out"] / "manifest.jsonl").read_text().splitlines())
     wall_tf, tf_rss, _ = timed([REL / "mvprep", "export", c2["out"], "-o", work / "tfpp", "--jobs", 1, "--include-infractions"])
     row("mvprep export --format transfuser, 1 thread", f"{frames_in / wall_tf:.0f} frames/s ({in_bytes / 2**20 / wall_tf:.0f} MB/s)", "-",
         f"mvprep shards on the same episodes: {samples / wall:.0f} samples/s; max RSS {tf_rss:.0f} MiB")
@@ -237,7 +259,8 @@ def bench(work, smoke):
     ep_frames = next(e["frames"] for e in map(json.loads, (c2["out"] / "manifest.jsonl").read_text().splitlines())
                      if Path(e["path"]).name == episodes[0].name)
     row("mvprep rerun: an episode to .rrd", f"{ep_frames / wall_rr:.0f} frames/s ({wall_rr:.2f} s for {ep_frames} frames)", "-",
-        f"{(work / 'episode.rrd').stat().st_size / 2**20:.0f} MiB .rrd from a {episodes[0].stat().st_size / 2**20:.0f} MiB episode; max RSS {rr_rss:.0f} MiB")
+        f"{(work / 'episode.rrd').stat().st_size / 2**20:.0f} MiB .rrd from a {episodes[0].stat().st_size / 2**20:.0f} MiB episode; "
+        f"max RSS {rr_rss:.0f} MiB")
 
     # Memory: a dataset 4x larger.
     c4 = collect(work, "jobs2x4", four, 2, 1 if smoke else 4, length, traffic)
@@ -251,7 +274,7 @@ def bench(work, smoke):
     row("peak memory (max RSS): mvprep, 1 thread", f"{prep_rss:.0f} MiB ({ep1} episodes)", "flat", f"{ep4} episodes: {prep_rss4:.0f} MiB",
         prep_rss4 <= 1.25 * prep_rss + 50)
 
-    cpu = next((l.split(":", 1)[1].strip() for l in open("/proc/cpuinfo") if l.startswith("model name")), platform.processor())
+    cpu = next((line.split(":", 1)[1].strip() for line in open("/proc/cpuinfo") if line.startswith("model name")), platform.processor())
     header = [
         "# Performance",
         "",

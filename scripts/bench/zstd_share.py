@@ -15,11 +15,9 @@ from pathlib import Path
 import numpy as np
 import zstandard
 from mcap.reader import make_reader
-from mcap.stream_reader import StreamReader
 from mcap.records import Chunk
-
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-from python_pipeline import TOPICS  # noqa: E402
+from mcap.stream_reader import StreamReader
+from python_pipeline import TOPICS  # scripts/bench/, the script's own directory
 
 
 def chunks_read(path):

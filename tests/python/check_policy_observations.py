@@ -16,9 +16,8 @@ from pathlib import Path
 import msgpack
 import numpy as np
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "python"))
-from mvdata_policy import decode_observation  # noqa: E402
-from mvdata_shards import ShardDataset  # noqa: E402
+from mvdata.policy import decode_observation
+from mvdata.shards import ShardDataset
 
 # Importing the policy helper sends prints to stderr (it keeps stdout for the protocol); this
 # script is not a policy.

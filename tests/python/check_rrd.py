@@ -17,8 +17,7 @@ import rerun as rr
 from mcap.reader import make_reader
 from mcap_protobuf.decoder import DecoderFactory
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "python"))
-from mvdata_shards import ShardDataset  # noqa: E402
+from mvdata.shards import ShardDataset
 
 F32 = 34  # rerun ChannelDatatype.F32
 
@@ -100,7 +99,7 @@ def read_mcap(path):
         reader = make_reader(f, decoder_factories=[DecoderFactory()])
         topics = ["/camera/front/rgb", "/lidar/bev", "/lidar/points", "/ego/state", "/vehicle/physics",
                   "/bev/semantic", "/policy/action"]
-        for _, channel, message, m in reader.iter_decoded_messages(topics=topics, log_time_order=True):
+        for _, channel, _message, m in reader.iter_decoded_messages(topics=topics, log_time_order=True):
             if channel.topic == "/camera/front/rgb":
                 frames["rgb"].append(bytes(m.data))
             elif channel.topic == "/lidar/bev":

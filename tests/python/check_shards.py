@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Checks mvdata shards with the Python reader (python/mvdata_shards.py) against the episodes
+"""Checks mvdata shards with the Python reader (mvdata.shards) against the episodes
 they came from, read independently with the official MCAP readers: every sample's waypoints are
 recomputed from the recorded 20 Hz ego poses the way TransFuser++'s loader does (future
 positions in the current ego frame) and compared. Prints a JSON report.
@@ -15,8 +15,7 @@ import numpy as np
 from mcap.reader import make_reader
 from mcap_protobuf.decoder import DecoderFactory
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "python"))
-from mvdata_shards import ShardDataset  # noqa: E402
+from mvdata.shards import ShardDataset
 
 
 def poses_of(path):

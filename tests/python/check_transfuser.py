@@ -24,8 +24,7 @@ from mcap.reader import make_reader
 from mcap_protobuf.decoder import DecoderFactory
 from PIL import Image
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "python"))
-from mvdata_shards import ShardDataset  # noqa: E402
+from mvdata.shards import ShardDataset
 
 MEASUREMENT_TYPES = {
     "pos_global": list, "theta": float, "speed": float, "target_speed": float,

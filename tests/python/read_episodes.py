@@ -17,9 +17,9 @@ from collections import Counter
 from pathlib import Path
 
 import numpy
+from google.protobuf.json_format import MessageToDict
 from mcap.reader import make_reader
 from mcap_protobuf.decoder import DecoderFactory
-from google.protobuf.json_format import MessageToDict
 
 
 def read_episode(path):
@@ -37,7 +37,7 @@ def read_episode(path):
             schemas[channel.topic] = summary.schemas[channel.schema_id].name
         out["metadata"] = {m.name: dict(m.metadata) for m in reader.iter_metadata()}
         out["attachments"] = [a.name for a in reader.iter_attachments()]
-        for schema, channel, message, decoded in reader.iter_decoded_messages(log_time_order=False):
+        for _schema, channel, message, decoded in reader.iter_decoded_messages(log_time_order=False):
             topic = channel.topic
             counts[topic] += 1
             if message.log_time < last_time.get(topic, -1):

@@ -8,12 +8,11 @@ report (samples, speed classes, traffic-light boxes in the detection labels, bat
     python run_carla_garage_loader.py CARLA_GARAGE_DIR EXPORT_DIR [--samples N]
 
 The carla_garage code is not part of this repository: scripts/check-carla-garage.sh sets up the
-Python packages it imports and runs this with a checkout you have.
+Python packages it imports and runs this with a checkout you have, its team_code/ on PYTHONPATH
+(where their train.py runs).
 """
 import argparse
 import json
-import sys
-from pathlib import Path
 
 
 def main():
@@ -22,12 +21,11 @@ def main():
     parser.add_argument("export")
     parser.add_argument("--samples", type=int, default=0, help="load only the first N (0: all)")
     args = parser.parse_args()
-    sys.path.insert(0, str(Path(args.garage) / "team_code"))
     import numpy as np
     import torch
-    from torch.utils.data import DataLoader
     from config import GlobalConfig
     from data import CARLA_Data
+    from torch.utils.data import DataLoader
 
     config = GlobalConfig()
     config.initialize(root_dir=args.export, setting=config.setting)
@@ -38,7 +36,7 @@ def main():
     n = len(train) if args.samples == 0 else min(args.samples, len(train))
     assert n > 0, "their loader found no samples"
     classes = [0] * len(config.target_speeds)
-    light_labels, augmented = 0, 0
+    light_labels, _augmented = 0, 0
     for i in range(n):
         item = train[i]
         speed_class = int(item["target_speed"])

@@ -139,6 +139,15 @@ pub fn python() -> PathBuf {
     workspace_root().join(".venv").join("bin").join("python")
 }
 
+/// The torch venv's Python (scripts/bootstrap.sh --torch): Debian's CPU PyTorch and the
+/// `mvdata` package with its `torch` extra, for the torch example and the baselines.
+pub fn torch_python() -> PathBuf {
+    workspace_root()
+        .join(".venv-torch")
+        .join("bin")
+        .join("python")
+}
+
 /// Runs `mvprep` with arguments to its end; returns its output (status, stdout, stderr).
 pub fn mvprep<S: AsRef<std::ffi::OsStr>>(args: &[S]) -> std::process::Output {
     Command::new(binary("mvdata-preprocess", "mvprep"))
@@ -329,4 +338,23 @@ pub fn subcommands(help: &str) -> Vec<String> {
         .filter(|c| *c != "help")
         .map(str::to_owned)
         .collect()
+}
+
+/// A PNG's (width, height) and how many of its pixels are neither white nor grey (drawn in
+/// colour); panics if the file is not a readable PNG.
+pub fn png_colour_pixels(path: &Path) -> ((u32, u32), usize) {
+    let file = std::fs::File::open(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let mut reader = png::Decoder::new(std::io::BufReader::new(file))
+        .read_info()
+        .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let mut pixels = vec![0; reader.output_buffer_size().expect("a PNG of sane size")];
+    let info = reader
+        .next_frame(&mut pixels)
+        .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let channels = info.color_type.samples();
+    let coloured = pixels[..info.buffer_size()]
+        .chunks(channels)
+        .filter(|p| channels >= 3 && (p[0].abs_diff(p[1]) > 40 || p[1].abs_diff(p[2]) > 40))
+        .count();
+    ((info.width, info.height), coloured)
 }

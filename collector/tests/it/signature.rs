@@ -1,5 +1,5 @@
 //! `mvcollect evaluate --signature`: the physics signature report on real episodes, with the
-//! bounds physics puts on it.
+//! bounds physics puts on it, and its PNG plots (`--plot`).
 
 use std::process::Command;
 
@@ -32,6 +32,8 @@ fn the_signature_report_measures_each_vehicle_within_its_physics() {
         .arg(&file)
         .arg("--town-cache")
         .arg(dir.path())
+        .arg("--plot")
+        .arg(dir.path().join("plots"))
         .output()
         .unwrap();
     assert!(
@@ -39,6 +41,15 @@ fn the_signature_report_measures_each_vehicle_within_its_physics() {
         "{}",
         String::from_utf8_lossy(&out.stderr)
     );
+    // The plots: three PNGs, drawn (the curves and points in colour).
+    for name in mvdata_collector::signature_plot::PLOT_FILES {
+        let path = dir.path().join("plots").join(name);
+        let ((width, _), coloured) = mvdata_tests::png_colour_pixels(&path);
+        assert!(
+            width >= 1000 && coloured > 500,
+            "{name}: {width} px wide, {coloured} coloured pixels"
+        );
+    }
     let report: Value = serde_json::from_slice(&out.stdout).unwrap();
     let vehicles = report["vehicles"].as_array().unwrap();
     assert_eq!(vehicles.len(), 3);

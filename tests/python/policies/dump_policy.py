@@ -7,15 +7,12 @@ it arrived, for comparison with the shard samples of the same recorded episodes.
 
 With fields, its hello names them as what it reads (mvdata then draws only their sensors).
 """
-import os
 import sys
 
-sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "..", "python"))
+import msgpack
+import numpy as np
 
-import msgpack  # noqa: E402
-import numpy as np  # noqa: E402
-
-import mvdata_policy  # noqa: E402
+from mvdata import policy as mvdata_policy
 
 dump = open(sys.argv[1], "ab")
 

@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """Writes a small TorchScript waypoint model for the closed-loop test of
-python/examples/torch_policy.py: it reads the batch dict of `torch_dataset.sample_tensors`
+python/examples/torch_policy.py: it reads the batch dict of `mvdata.torch.sample_tensors`
 (camera, LiDAR BEV, target point, command, speed, physics), and answers 8 waypoints 0.25 s apart
 toward the target point at 5 m/s. Untrained: the test checks the path from an
 observation through the model to the controller, not driving skill.

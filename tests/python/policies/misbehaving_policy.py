@@ -4,15 +4,12 @@ NaN waypoints, with the Mini it exits (status 7), with the Prius it hangs; every
 it drives along the route at 5 m/s. It prints to stdout on start (importing the helper keeps
 that off the protocol) and `misbehaving: <vehicle> <what>` to stderr when it misbehaves.
 """
-import os
 import sys
 import time
 
-sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "..", "python"))
+import numpy as np
 
-import numpy as np  # noqa: E402
-
-import mvdata_policy  # noqa: E402
+from mvdata import policy as mvdata_policy
 
 print("a policy that prints to stdout")
 episode = {}

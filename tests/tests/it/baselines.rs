@@ -6,7 +6,7 @@
 use std::path::Path;
 use std::process::Command;
 
-use mvdata_tests::{binary, succeed, workspace_root};
+use mvdata_tests::{binary, png_colour_pixels, succeed, torch_python, workspace_root};
 use serde_json::Value;
 
 const VARIANTS: [&str; 5] = ["none", "concat", "attention", "shuffled", "oracle"];
@@ -159,13 +159,20 @@ fn the_quick_baselines_study_trains_sweeps_scores_and_reports_every_model() {
         f(&r["models"]["planner-concat-s0"]["open_loop"]["val"]["l1_m"])
     );
     assert!(report.contains(&val), "{val} not in the report");
-    for plot in ["baselines-closed-loop.svg", "baselines-counterfactual.svg"] {
-        let svg = std::fs::read_to_string(work.join(plot)).unwrap();
+    for plot in [
+        "baselines-closed-loop.png",
+        "baselines-counterfactual.png",
+        "baselines-closed-loop-per-vehicle.png",
+        "baselines-open-loop-per-vehicle.png",
+    ] {
         assert!(
-            svg.starts_with("<svg") && svg.trim_end().ends_with("</svg>"),
-            "{plot}"
+            report.contains(&format!("(img/baselines/{plot})")),
+            "{plot} not linked"
         );
-        assert!(svg.matches("<rect").count() > 3, "{plot}: no bars");
+        let ((width, height), coloured) = png_colour_pixels(&work.join("img/baselines").join(plot));
+        assert!(width >= 800 && height >= 400, "{plot}: {width} x {height}");
+        // Bars in the models' colours, not an empty frame.
+        assert!(coloured > 2000, "{plot}: {coloured} coloured pixels");
     }
 
     // A second run finds every stage done and writes the same results.
@@ -175,7 +182,7 @@ fn the_quick_baselines_study_trains_sweeps_scores_and_reports_every_model() {
     // Training is reproducible from its seed in a new process, the initial weights included
     // (this torch seeds its generator at random when it starts).
     let open_loop_of_a_training = |out: &str| -> Value {
-        let done = Command::new("/usr/bin/python3")
+        let done = Command::new(torch_python())
             .arg(workspace_root().join("baselines/train.py"))
             .arg("--shards")
             .arg(work.join("shards"))

@@ -41,6 +41,10 @@ fn the_benchmark_command_writes_its_table() {
         "mvprep shards, 2 threads: input MB/s",
         "mvprep export --format transfuser, 1 thread",
         "mvprep rerun: an episode to .rrd",
+        "Python reader (mvdata.shards), 1 thread: samples read at random",
+        "Python reader with the camera decoded (simplejpeg, the fastest installed)",
+        "Python reader with the camera decoded (pillow)",
+        "PyTorch DataLoader over mvdata.torch.MVDataset (camera decoded), 2 workers",
         "peak memory (max RSS): mvprep, 1 thread",
     ] {
         assert!(table.contains(row), "row `{row}` missing:\n{table}");

@@ -8,6 +8,7 @@ mod faults;
 #[cfg(feature = "rerun")]
 mod inspect;
 mod policy;
+mod python_package;
 mod scenarios;
 mod shards;
 mod slurm;

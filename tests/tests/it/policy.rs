@@ -5,7 +5,7 @@ use std::path::Path;
 use std::process::Command;
 
 use mvdata_tests::{
-    binary, episode_hashes, mvcollect, python, succeed, vehicle_file, workspace_root,
+    binary, episode_hashes, mvcollect, python, succeed, torch_python, vehicle_file, workspace_root,
 };
 
 fn policy_command(script: &Path, args: &[&str]) -> String {
@@ -185,9 +185,8 @@ fn a_vehicle_that_stands_for_55_s_is_restarted_as_transfusers_agent_does() {
     let dir = tempfile::tempdir().unwrap();
     let cache = dir.path().join("towns");
     let stand = format!(
-        "'{}' -c \"import sys; sys.path.insert(0, '{}'); import mvdata_policy as p; p.serve(lambda obs: {{'waypoints': [[0.0, 0.0]] * 8}})\"",
-        python().display(),
-        workspace_root().join("python").display()
+        "'{}' -c \"import mvdata.policy as p; p.serve(lambda obs: {{'waypoints': [[0.0, 0.0]] * 8}})\"",
+        python().display()
     );
     for creeps in [true, false] {
         let record = dir.path().join(if creeps { "creep" } else { "no-creep" });
@@ -475,22 +474,19 @@ fn policy_waypoints_show_in_rerun(recorded: &Path, dir: &Path) {
     assert_eq!(report["policy_answers"], report["steps"], "{report}");
 }
 
-/// The system Python with Debian's python3-torch, python3-pil and python3-msgpack
-/// (`scripts/bootstrap.sh --test` installs them; PyPI's torch would pull gigabytes of CUDA).
-const TORCH_PYTHON: &str = "/usr/bin/python3";
-
 #[test]
 fn a_pytorch_model_drives_through_the_example_policy() {
     let dir = tempfile::tempdir().unwrap();
     let model = dir.path().join("model.pt");
     succeed(
-        Command::new(TORCH_PYTHON)
+        Command::new(torch_python())
             .arg(test_policy("make_torch_model.py"))
             .arg(&model),
     );
     let vehicles = vehicle_file(dir.path(), "vehicles.toml", &["vehicle.lincoln.mkz_2017"]);
     let policy = format!(
-        "'{TORCH_PYTHON}' '{}' --model '{}'",
+        "'{}' '{}' --model '{}'",
+        torch_python().display(),
         workspace_root()
             .join("python/examples/torch_policy.py")
             .display(),

@@ -8,7 +8,7 @@ use anyhow::{Context, Result, bail};
 
 use mvdata_collector::cli::{EvaluateArgs, PolicyWorkerArgs, SensorArgs};
 use mvdata_collector::collect::{manifest, plan};
-use mvdata_collector::{evaluation, policy, signature};
+use mvdata_collector::{evaluation, policy, signature, signature_plot};
 
 pub fn run(args: EvaluateArgs) -> Result<ExitCode> {
     if args.policy.policy.is_some() {
@@ -65,6 +65,11 @@ pub fn run(args: EvaluateArgs) -> Result<ExitCode> {
     match (args.signature, args.json) {
         (true, json) => {
             let report = signature::report(&profiles, &signatures);
+            if let Some(dir) = &args.plot {
+                for path in signature_plot::write_plots(dir, &report, &signatures)? {
+                    eprintln!("wrote {}", path.display());
+                }
+            }
             if json {
                 serde_json::to_writer_pretty(&mut stdout, &report)?;
                 writeln!(stdout)?;

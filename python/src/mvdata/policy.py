@@ -1,7 +1,7 @@
 """Serve a driving policy to `mvcollect evaluate --policy` (docs/evaluation.md), with only
 msgpack and numpy.
 
-    from mvdata_policy import serve
+    from mvdata.policy import serve
 
     def act(obs):
         # obs: the fields of a shard sample without its labels, plus `step` and `route`
@@ -29,9 +29,19 @@ An action is a dict with `waypoints` (and optionally `target_speed_mps`), or wit
 """
 import struct
 import sys
+from typing import IO, Any, Callable, Dict, Iterable, Mapping, Optional
 
 import msgpack
 import numpy as np
+
+from mvdata.arrays import decode_arrays, encode_array
+from mvdata.route import route_frame, waypoints_along
+
+__all__ = ["OBSERVATION_FIELDS", "PRIVILEGED_FIELDS", "decode_observation", "encode_action", "read_message",
+           "route_frame", "serve", "waypoints_along", "write_message"]
+
+Observation = Dict[str, Any]
+Action = Mapping[str, Any]
 
 PROTOCOL = "mvdata-policy"
 PROTOCOL_VERSION = 1
@@ -49,18 +59,7 @@ _PROTOCOL_OUT = sys.stdout.buffer
 sys.stdout = sys.stderr
 
 
-def decode_array(a):
-    """A {dtype, shape, data} map as a numpy array (little-endian)."""
-    return np.frombuffer(a["data"], dtype=np.dtype(a["dtype"]).newbyteorder("<")).reshape(a["shape"])
-
-
-def encode_array(a, dtype="<f4"):
-    """A numpy array as a {dtype, shape, data} map."""
-    a = np.ascontiguousarray(a, dtype=dtype)
-    return {"dtype": a.dtype.name, "shape": list(a.shape), "data": a.tobytes()}
-
-
-def read_message(stream):
+def read_message(stream: IO[bytes]) -> Optional[Dict[str, Any]]:
     """The next message, or None at the end of the stream."""
     head = stream.read(4)
     if len(head) < 4:
@@ -69,24 +68,26 @@ def read_message(stream):
     body = stream.read(length)
     if len(body) < length:
         return None
-    return msgpack.unpackb(body, raw=False)
+    message: Dict[str, Any] = msgpack.unpackb(body, raw=False)
+    return message
 
 
-def write_message(stream, message):
+def write_message(stream: IO[bytes], message: Mapping[str, Any]) -> None:
+    """`message` with its length in front, flushed."""
     body = msgpack.packb(message, use_bin_type=True)
     stream.write(struct.pack("<I", len(body)))
     stream.write(body)
     stream.flush()
 
 
-def decode_observation(message):
+def decode_observation(message: Dict[str, Any]) -> Observation:
     """An observation message with its arrays as numpy arrays."""
-    return {k: decode_array(v) if isinstance(v, dict) and "dtype" in v else v for k, v in message.items()}
+    return decode_arrays(message)
 
 
-def encode_action(action):
+def encode_action(action: Action) -> Dict[str, Any]:
     """An action dict as its message: numpy waypoints become a float32 array."""
-    out = {"type": "action"}
+    out: Dict[str, Any] = {"type": "action"}
     if "control" in action:
         c = action["control"]
         out["control"] = {k: float(c[k]) for k in ("throttle", "steer", "brake")}
@@ -98,7 +99,11 @@ def encode_action(action):
     return out
 
 
-def serve(act, name="policy", on_episode=None, on_episode_end=None, stdin=None, stdout=None, reads=None):
+def serve(act: Callable[[Observation], Action], name: str = "policy",
+          on_episode: Optional[Callable[[Dict[str, Any]], None]] = None,
+          on_episode_end: Optional[Callable[[Dict[str, Any]], None]] = None,
+          stdin: Optional[IO[bytes]] = None, stdout: Optional[IO[bytes]] = None,
+          reads: Optional[Iterable[str]] = None) -> None:
     """Answers mvdata until it says bye or closes the pipe. `act(obs) -> action`. `reads`: the
     observation fields the policy uses (None: every field, every sensor drawn)."""
     stdin = stdin or sys.stdin.buffer
@@ -110,7 +115,7 @@ def serve(act, name="policy", on_episode=None, on_episode_end=None, stdin=None, 
         raise RuntimeError(f"expected mvdata's hello, got {hello!r:.200}")
     if hello.get("protocol_version") != PROTOCOL_VERSION:
         raise RuntimeError(f"mvdata speaks protocol version {hello.get('protocol_version')}, this helper {PROTOCOL_VERSION}")
-    reply = {"type": "hello", "protocol_version": PROTOCOL_VERSION, "name": name}
+    reply: Dict[str, Any] = {"type": "hello", "protocol_version": PROTOCOL_VERSION, "name": name}
     if reads is not None:
         reply["reads"] = list(reads)
     write_message(stdout, reply)
@@ -129,19 +134,3 @@ def serve(act, name="policy", on_episode=None, on_episode_end=None, stdin=None, 
             write_message(stdout, encode_action(act(decode_observation(message))))
         else:
             raise RuntimeError(f"unknown message type {kind!r}")
-
-
-def waypoints_along(route, speed_mps, count=8, interval_s=0.25):
-    """`count` points along the polyline from the ego (0, 0) through `route` [K, 2], spaced by
-    speed_mps * interval_s; past the route's end they continue along its last segment."""
-    path = np.vstack([np.zeros((1, 2)), np.asarray(route, dtype=np.float64).reshape(-1, 2)])
-    seg = np.linalg.norm(np.diff(path, axis=0), axis=1)
-    s = np.concatenate([[0.0], np.cumsum(seg)])
-    want = speed_mps * interval_s * np.arange(1, count + 1)
-    points = np.stack([np.interp(want, s, path[:, 0]), np.interp(want, s, path[:, 1])], axis=1)
-    beyond = want > s[-1]
-    if beyond.any():
-        last = np.nonzero(seg > 1e-9)[0]
-        direction = (path[last[-1] + 1] - path[last[-1]]) / seg[last[-1]] if len(last) else np.array([1.0, 0.0])
-        points[beyond] = path[-1] + (want[beyond] - s[-1])[:, None] * direction
-    return points
