@@ -8,7 +8,7 @@
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
 source scripts/lib.sh
-setup
+setup --test
 scripts/apt-install.sh zstd time
 profile="${MVDATA_BENCH_PROFILE:-release}"
 export MVDATA_BENCH_PROFILE="$profile"

@@ -2,7 +2,7 @@
 """The Python reader's speed (scripts/bench.sh): samples per second of `mvdata.shards` read at
 random, raw and with the camera JPEG decoded, against the same JPEGs decoded alone with the same
 decoder (simplejpeg's libjpeg-turbo, and Pillow); and a PyTorch DataLoader over
-`mvdata.torch.MVDataset` with 1 and 2 worker processes. One thread per process.
+`mvdata.torch.MVDataset` with 1 and 2 worker processes (batches of 32). One thread per process.
 
     python_reader.py SHARDS [--samples N] [--loader]     (prints one JSON object)
 """
@@ -63,7 +63,7 @@ def loader(root: str, samples: int) -> Dict[str, Any]:
     loaders = {}
     for workers in (1, 2):
         def epoch(workers: int = workers) -> None:
-            batches = DataLoader(dataset, batch_size=16, shuffle=False, num_workers=workers, collate_fn=collate,
+            batches = DataLoader(dataset, batch_size=32, shuffle=False, num_workers=workers, collate_fn=collate,
                                  worker_init_fn=lambda _: torch.set_num_threads(1))
             for _ in batches:
                 pass

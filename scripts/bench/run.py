@@ -181,8 +181,17 @@ def bench(work, smoke):
         row(f"collection per recorded frame: {name}", f"{1000 * s / frames:.2f} ms", "-", f"{100 * s / max(accounted, 1e-9):.0f} % of the frame")
     row("collection per recorded frame: total (1 worker)", f"{1000 * c1['wall_s'] / frames:.2f} ms", "<= 16.7 ms",
         f"{1000 * (t['total_s'] - accounted) / frames:.2f} ms outside the stages")
+    frame_ms = 1000 * c1["wall_s"] / frames
+    if not smoke:
+        # The frame's cost in units of the same run's bare SUMO step (150 vehicles): the measure
+        # that travels between machines whose absolute speeds differ six-fold.
+        row("collection per recorded frame in bare SUMO steps (1 worker)", f"{frame_ms / bare:.1f} steps", "<= 10",
+            f"frame {frame_ms:.2f} ms, bare SUMO step {bare:.3f} ms; the simulation itself needs 5 steps a frame (20 Hz state, 4 Hz sensors)",
+            frame_ms / bare <= 10)
     mcap_mb_s = c1["bytes"] / 2**20 / max(t["record"]["mcap_s"], 1e-9)
     row("MCAP writing per core (zstd level 1 chunks)", f"{mcap_mb_s:.0f} MB/s", "-", f"{c1['bytes'] / 2**20 / frames:.2f} MB per frame written")
+    row("bytes written per recorded frame (full rig; MB of 2^20 bytes, as every MB here)", f"{c1['bytes'] / 2**20 / frames:.3f} MB",
+        "<= 0.25 MB", f"{c1['bytes'] / 2**20:.1f} MB for {frames} frames", c1["bytes"] / 2**20 / frames <= 0.25)
 
     # mvprep against zstd -d and the Python pipeline on the same episodes.
     episodes = sorted((c2["out"] / "episodes").glob("*.mcap"))
@@ -246,9 +255,9 @@ def bench(work, smoke):
                 f"the same JPEGs decoded alone: {r['decode_alone_jpeg_s']:.0f} /s", r["ratio"] >= 0.8 if fastest else None)
     loading = json.loads(run([TORCH_PY, ROOT / "scripts" / "bench" / "python_reader.py", work / "ds", "--loader",
                               "--samples", 100 if smoke else 600], env=one_thread).stdout)
-    row("PyTorch DataLoader over mvdata.torch.MVDataset (camera decoded), 2 workers", f"{loading['workers_2_samples_s']:.0f} samples/s "
-        f"({loading['scaling']:.2f}x)", ">= 1.8x of 1 worker", f"1 worker: {loading['workers_1_samples_s']:.0f} samples/s",
-        loading["scaling"] >= 1.8)
+    row("PyTorch DataLoader over mvdata.torch.MVDataset (camera decoded, batches of 32), 2 workers",
+        f"{loading['workers_2_samples_s']:.0f} samples/s ({loading['scaling']:.2f}x)", ">= 1.8x of 1 worker",
+        f"1 worker: {loading['workers_1_samples_s']:.0f} samples/s", loading["scaling"] >= 1.8)
 
     # The other outputs of the same episodes: the TransFuser++ layout and a Rerun recording.
     frames_in = sum(json.loads(line)["frames"] for line in (c2["out"] / "manifest.jsonl").read_text().splitlines())

@@ -112,6 +112,17 @@ impl LidarConfig {
     }
 }
 
+/// The grid point coordinates are rounded to, m: 2^-10 (under a millimetre, the precision of
+/// the TransFuser++ export's LAZ files). A coordinate on it keeps at most 23 significant bits
+/// for |x| < 8192 m, so it is exact in f32, and its low mantissa bits are zero: the episode's
+/// point clouds compress by about a quarter more (docs/data-format.md).
+pub const POINT_GRID_M: f64 = 1.0 / 1024.0;
+
+/// `v` rounded to the point grid, as f32 (exact: see [`POINT_GRID_M`]).
+pub fn on_point_grid(v: f64) -> f32 {
+    ((v / POINT_GRID_M).round() * POINT_GRID_M) as f32
+}
+
 /// One point: position in the ego frame (m) and intensity.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct LidarPoint {
@@ -230,9 +241,9 @@ fn scan_prisms(config: &LidarConfig, prisms: &[Prism], ego: Pose2, seed: u64) ->
                     t
                 };
                 *slot = LidarPoint {
-                    x: (mx + t * cos_a) as f32,
-                    y: (my + t * sin_a) as f32,
-                    z: (mz + slope * t) as f32,
+                    x: on_point_grid(mx + t * cos_a),
+                    y: on_point_grid(my + t * sin_a),
+                    z: on_point_grid(mz + slope * t),
                     intensity,
                 };
             }

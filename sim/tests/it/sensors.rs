@@ -53,6 +53,7 @@ fn flat_ground_rays_land_on_their_rings_and_nothing_beyond_range() {
     let points = lidar::scan(&config, &[], ego(), 0);
     let elevations = config.elevations_rad();
     let mut per_ring = std::collections::BTreeMap::<i64, usize>::new();
+    let rings = ground_rings_m(2.5);
     for p in &points {
         assert!(
             p.z.abs() < 1e-4,
@@ -64,7 +65,9 @@ fn flat_ground_rays_land_on_their_rings_and_nothing_beyond_range() {
             (r * r + 2.5 * 2.5).sqrt() <= 85.0 + 1e-3,
             "beyond range: {r}"
         );
-        *per_ring.entry((r * 100.0).round() as i64).or_default() += 1;
+        // The ring's own radius (the point's, to within the point grid).
+        let ring_r = (nearest_ring_m(&rings, (r * r + 6.25).sqrt()).powi(2) - 6.25).sqrt();
+        *per_ring.entry((ring_r * 100.0).round() as i64).or_default() += 1;
         // CARLA's intensity model: exp(-0.004 / m x the distance from the sensor).
         let distance_m = (r * r + 2.5 * 2.5).sqrt();
         let expected = (-0.004 * distance_m).exp();
@@ -471,15 +474,39 @@ fn ring_counts(
     points: &[lidar::LidarPoint],
     mount_z_m: f64,
 ) -> std::collections::BTreeMap<i64, usize> {
-    let mut rings = std::collections::BTreeMap::new();
+    let rings = ground_rings_m(mount_z_m);
+    let mut counts = std::collections::BTreeMap::new();
     for p in points {
         let r = (p.x as f64).hypot(p.y as f64);
-        let distance_m = (r * r + mount_z_m * mount_z_m).sqrt();
-        *rings
-            .entry((distance_m * 100.0).round() as i64)
-            .or_default() += 1;
+        let ring = nearest_ring_m(&rings, (r * r + mount_z_m * mount_z_m).sqrt());
+        *counts.entry((ring * 100.0).round() as i64).or_default() += 1;
     }
-    rings
+    counts
+}
+
+/// The slant distances of the TransFuser++ LiDAR's downward channels to flat ground, m.
+fn ground_rings_m(mount_z_m: f64) -> Vec<f64> {
+    LidarConfig::transfuser(MOUNT_LIDAR)
+        .elevations_rad()
+        .iter()
+        .filter(|e| **e < 0.0)
+        .map(|e| mount_z_m / (-e).sin())
+        .collect()
+}
+
+/// The ring a point's slant distance belongs to: the nearest, which must be within the point
+/// grid's rounding (x and y each within half a grid step, so the distance within 1 mm).
+fn nearest_ring_m(rings: &[f64], distance_m: f64) -> f64 {
+    let ring = rings
+        .iter()
+        .copied()
+        .min_by(|a, b| (a - distance_m).abs().total_cmp(&(b - distance_m).abs()))
+        .unwrap();
+    assert!(
+        (ring - distance_m).abs() < 1e-3,
+        "{distance_m} m is on no ring"
+    );
+    ring
 }
 
 /// CARLA's drop-off, with the leaderboard's values by default: 45 % of the rays dropped at
@@ -554,6 +581,44 @@ fn the_lidar_drops_points_as_carlas_leaderboard_lidar_does() {
     let expected = 1.0 - 0.4 * (1.0 - (-0.004 * distance_m).exp() / 0.8);
     println!("farthest ring {distance_m} m: kept {got:.4}, CARLA keeps {expected:.4}");
     assert!(distance_m > 65.0 && (got - expected).abs() < 0.005 && got < 0.99);
+}
+
+/// Points are on the 2^-10 m grid (exact in f32): a wall's face 20 m ahead, seen from an ego
+/// heading north-east (every point goes through the world transform), is at exactly 20 m.
+#[test]
+fn points_lie_on_the_point_grid_and_a_wall_on_its_plane() {
+    let config = LidarConfig::transfuser(MOUNT_LIDAR).without_dropoff();
+    let wall = Prism::new(
+        Pose2 {
+            position: world_point(20.5, 0.0),
+            yaw_rad: ego().yaw_rad,
+        },
+        1.0,
+        40.0,
+        (0.0, 30.0),
+        class::BUILDING,
+        [100, 100, 100],
+    );
+    let points = lidar::scan(&config, std::slice::from_ref(&wall), ego(), 5);
+    let on_grid = |v: f32| {
+        let k = f64::from(v) / lidar::POINT_GRID_M;
+        k == k.round()
+    };
+    assert!(points.len() > 5000, "{}", points.len());
+    assert!(
+        points
+            .iter()
+            .all(|p| on_grid(p.x) && on_grid(p.y) && on_grid(p.z))
+    );
+    let on_wall: Vec<_> = points.iter().filter(|p| p.x > 19.0 && p.z > 0.01).collect();
+    assert!(on_wall.len() > 1000, "{}", on_wall.len());
+    assert!(
+        on_wall.iter().all(|p| p.x == 20.0),
+        "{:?}",
+        on_wall.iter().find(|p| p.x != 20.0)
+    );
+    assert_eq!(lidar::on_point_grid(1.0 / 3.0), 341.0 / 1024.0);
+    assert_eq!(lidar::on_point_grid(-2.0004), -2.0);
 }
 
 /// Range noise moves each point along its ray by a seeded Gaussian of the set deviation.

@@ -44,7 +44,7 @@ fn the_benchmark_command_writes_its_table() {
         "Python reader (mvdata.shards), 1 thread: samples read at random",
         "Python reader with the camera decoded (simplejpeg, the fastest installed)",
         "Python reader with the camera decoded (pillow)",
-        "PyTorch DataLoader over mvdata.torch.MVDataset (camera decoded), 2 workers",
+        "PyTorch DataLoader over mvdata.torch.MVDataset (camera decoded, batches of 32), 2 workers",
         "peak memory (max RSS): mvprep, 1 thread",
     ] {
         assert!(table.contains(row), "row `{row}` missing:\n{table}");
