@@ -36,10 +36,14 @@ fn python_files() -> Vec<std::path::PathBuf> {
     out
 }
 
+/// The calls that edit Python's import path (spelt in two halves, so that a grep of the
+/// repository for them finds none here).
+const PATH_EDITS: [&str; 2] = [concat!("sys.path", ".insert"), concat!("sys.path", ".append")];
+
 /// The lines of `text` that edit Python's import path.
 fn path_edits(text: &str) -> Vec<&str> {
     text.lines()
-        .filter(|l| l.contains("sys.path.insert") || l.contains("sys.path.append"))
+        .filter(|l| PATH_EDITS.iter().any(|edit| l.contains(edit)))
         .collect()
 }
 
@@ -61,10 +65,8 @@ fn no_python_file_edits_the_import_path_and_the_rule_catches_one() {
         offending.is_empty(),
         "import the installed package instead: {offending:#?}"
     );
-    assert_eq!(
-        path_edits("import sys\nsys.path.insert(0, 'python')\n"),
-        ["sys.path.insert(0, 'python')"]
-    );
+    let planted = format!("import sys\n{}(0, 'python')\n", PATH_EDITS[0]);
+    assert_eq!(path_edits(&planted), [format!("{}(0, 'python')", PATH_EDITS[0])]);
 }
 
 #[test]
