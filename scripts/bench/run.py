@@ -114,6 +114,10 @@ def bench(work, smoke):
         row("SUMO: our ego move + readout + upkeep around a step (150 vehicles)", f"+{m.group(5)} % ({m.group(4)} ms)", "<= +30 %",
             f"bare SUMO step {bare:.3f} ms", int(m.group(5)) <= 30)
         row("SUMO: whole episode step vs bare step", f"{m.group(3)}x ({m.group(2)} ms)", "-", f"bare SUMO step {bare:.3f} ms")
+        d = re.search(r"\| density within 100(?:\.0)? m of the ego \| ([\d.]+) vehicles \| ([\d.]+) pedestrians", out)
+        row("traffic density the ego sees: mean road users within 100 m (150 vehicles, 60 pedestrians town-wide)",
+            f"{d.group(1)} vehicles, {d.group(2)} pedestrians", "-",
+            "the ego moved along its route at 8 m/s, counted every 5th step (the frame rate)")
 
     # Sensors.
     if not smoke:

@@ -1,6 +1,8 @@
 //! Benchmark (not a test): time per SUMO step with 150 background vehicles, bare versus with
 //! the per-step work of an episode (ego move, background upkeep, nearby-vehicle readout within
-//! the LiDAR range, route signal states). Run: `cargo run --release -p mvdata-traffic --example bench_step`.
+//! the LiDAR range, route signal states); and the traffic density the ego sees (the mean number
+//! of vehicles and of pedestrians within 100 m of it, over the steps). Run:
+//! `cargo run --release -p mvdata-traffic --example bench_step`.
 
 use std::time::Instant;
 
@@ -10,6 +12,8 @@ use mvdata_traffic::{SceneConfig, Town, TownSpec, TrafficScene};
 const STEPS: usize = 2000;
 const BACKGROUND: usize = 150;
 const READOUT_RADIUS_M: f64 = 85.0;
+/// The radius of the density figure, m.
+const DENSITY_RADIUS_M: f64 = 100.0;
 
 fn config() -> SceneConfig {
     let cache = std::env::temp_dir().join("mvdata-bench-towns");
@@ -41,6 +45,34 @@ fn bare() -> f64 {
     let per_step = t.elapsed().as_secs_f64() / STEPS as f64;
     scene.close().unwrap();
     per_step
+}
+
+/// The mean number of vehicles and of pedestrians within `DENSITY_RADIUS_M` of the ego as it
+/// moves along its route, over every 5th step (a recorded frame's rate).
+fn density() -> (f64, f64) {
+    let mut scene = TrafficScene::start(&config()).unwrap();
+    let start_s = scene.route.points[0].s_m + 2.5;
+    let (mut vehicles, mut pedestrians, mut frames) = (0usize, 0usize, 0usize);
+    for step in 1..=STEPS {
+        let pose = scene.pose_on_route(start_s + step as f64 * 0.4);
+        scene.step_timed(pose, 8.0).unwrap();
+        if step % 5 == 0 {
+            vehicles += scene
+                .nearby_vehicles(pose.position, DENSITY_RADIUS_M)
+                .unwrap()
+                .len();
+            pedestrians += scene
+                .nearby_pedestrians(pose.position, DENSITY_RADIUS_M)
+                .unwrap()
+                .len();
+            frames += 1;
+        }
+    }
+    scene.close().unwrap();
+    (
+        vehicles as f64 / frames as f64,
+        pedestrians as f64 / frames as f64,
+    )
 }
 
 /// Per step: (whole loop, time inside SUMO's step alone, mean vehicles read). The rest of the
@@ -111,4 +143,8 @@ fn main() {
             100.0 * added / best_bare
         );
     }
+    let (vehicles, pedestrians) = density();
+    println!(
+        "| density within {DENSITY_RADIUS_M} m of the ego | {vehicles:.1} vehicles | {pedestrians:.1} pedestrians | - |"
+    );
 }

@@ -38,7 +38,10 @@ fn python_files() -> Vec<std::path::PathBuf> {
 
 /// The calls that edit Python's import path (spelt in two halves, so that a grep of the
 /// repository for them finds none here).
-const PATH_EDITS: [&str; 2] = [concat!("sys.path", ".insert"), concat!("sys.path", ".append")];
+const PATH_EDITS: [&str; 2] = [
+    concat!("sys.path", ".insert"),
+    concat!("sys.path", ".append"),
+];
 
 /// The lines of `text` that edit Python's import path.
 fn path_edits(text: &str) -> Vec<&str> {
@@ -66,7 +69,10 @@ fn no_python_file_edits_the_import_path_and_the_rule_catches_one() {
         "import the installed package instead: {offending:#?}"
     );
     let planted = format!("import sys\n{}(0, 'python')\n", PATH_EDITS[0]);
-    assert_eq!(path_edits(&planted), [format!("{}(0, 'python')", PATH_EDITS[0])]);
+    assert_eq!(
+        path_edits(&planted),
+        [format!("{}(0, 'python')", PATH_EDITS[0])]
+    );
 }
 
 #[test]
