@@ -12,6 +12,8 @@ use crate::scene::{LightState, NearbyActor};
 
 /// Margin between the front bumper and the stop line when stopping, m.
 const STOP_MARGIN_M: f64 = 1.0;
+/// Slower than this the ego stands (a commitment to pass a yellow light lapses), m/s.
+const STOPPED_MPS: f64 = 0.1;
 /// IDM: minimum gap (PDM-Lite's 4 m) and time headway.
 const IDM_MIN_GAP_M: f64 = 4.0;
 const IDM_HEADWAY_S: f64 = 1.0;
@@ -84,6 +86,12 @@ impl Expert {
                 if signal.stop_s_m < s_here + half_length - 0.5 || d > horizon_m + 20.0 {
                     continue;
                 }
+                // A commitment to pass on yellow lapses once the ego stands before the line
+                // (something else stopped it there): it then waits for the next green.
+                if v < STOPPED_MPS {
+                    self.committed
+                        .retain(|s| (s - signal.stop_s_m).abs() >= 0.5);
+                }
                 let committed = self
                     .committed
                     .iter()
@@ -97,7 +105,13 @@ impl Expert {
                             .iter()
                             .any(|s| (s - signal.stop_s_m).abs() < 0.5);
                         let limit = if stopping { 1.0 } else { YELLOW_STOP_SHARE };
-                        let can_stop = d > 0.0 && needed <= limit * max_decel;
+                        // Within the margin it can still stop if its stopping distance ends
+                        // before the line itself (a vehicle standing at the line always can).
+                        let can_stop = if d > 0.0 {
+                            needed <= limit * max_decel
+                        } else {
+                            v * v / (2.0 * limit * max_decel) <= d + STOP_MARGIN_M
+                        };
                         if !can_stop && !committed {
                             self.committed.push(signal.stop_s_m);
                         }
