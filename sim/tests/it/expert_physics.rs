@@ -153,6 +153,65 @@ fn the_same_throttle_accelerates_different_profiles_differently() {
     assert!(mkz > 8.0 && fire > 1.0, "{mkz} {fire}");
 }
 
+/// A vehicle standing at the stop line (its front bumper inside the stop margin, as after a
+/// wait that something else held it in) stays there when the light turns yellow and then red:
+/// standing, it can always stop, so it never commits to pass. (It used to commit on the yellow,
+/// because it was inside the margin, and then drive through the red: Ingolstadt's gneJ21.)
+#[test]
+fn a_vehicle_standing_at_the_line_waits_through_yellow_and_red() {
+    let route = straight(120);
+    let p = profile("vehicle.audi.tt");
+    let stop_s_m = 60.0;
+    let start_s = stop_s_m - 0.9 - p.extent.length_m / 2.0;
+    let mut vehicle = Vehicle::new(&p, Vec2::new(start_s, 0.0), 0.0);
+    let mut expert = Expert::new(&p, &route, ExpertRules::default());
+    let mut tracker = RouteTracker::new();
+    let mut top_speed_mps: f64 = 0.0;
+    let mut front_s_m = 0.0;
+    for step in 0..(15.0 / DT_S) as usize {
+        let time_s = step as f64 * DT_S;
+        let light = if time_s < 3.0 {
+            LightState::Yellow
+        } else {
+            LightState::Red
+        };
+        let signals = [RouteSignalState {
+            signal: SignalRef {
+                tls_id: "synthetic".into(),
+                link_index: 0,
+            },
+            stop_s_m,
+            state: light,
+        }];
+        let state = vehicle.state();
+        let progress = tracker.update(&route, state.position_m);
+        let (control, plan) = expert
+            .drive(&Observation {
+                step: step as u64,
+                time_s,
+                lights: None,
+                state: &state,
+                route: &route,
+                progress,
+                nearby: &[],
+                signals: &signals,
+            })
+            .unwrap();
+        assert!(
+            plan.light_hazard,
+            "at {time_s:.2} s the {light:?} light is no hazard"
+        );
+        top_speed_mps = top_speed_mps.max(state.speed_mps());
+        front_s_m = progress.s_m + p.extent.length_m / 2.0;
+        vehicle.step(control, DT_S);
+    }
+    assert!(top_speed_mps < 0.2, "it moved off at {top_speed_mps} m/s");
+    assert!(
+        front_s_m < stop_s_m,
+        "its front is at {front_s_m} m, past the line at {stop_s_m} m"
+    );
+}
+
 #[test]
 fn weaker_brakes_start_braking_earlier_for_the_same_stop_line() {
     let route = straight(400);
