@@ -1,7 +1,7 @@
 """JPEG decoding for the camera field `rgb_jpeg`, with the fastest decoder installed:
 libjpeg-turbo through simplejpeg (`pip install './python[jpeg]'`), else Pillow."""
 import io
-from typing import Any, Callable, Optional
+from typing import Any, Callable, Optional, Tuple
 
 import numpy as np
 import numpy.typing as npt
@@ -34,29 +34,31 @@ def _pillow() -> Decoder:
 DECODERS = {"simplejpeg": _simplejpeg, "pillow": _pillow}
 
 
-def decoder(name: str = "auto") -> Decoder:
-    """The decoder `name` (simplejpeg, pillow), or with `auto` the fastest one installed."""
-    if name != "auto":
-        if name not in DECODERS:
-            raise ValueError(f"unknown JPEG decoder {name!r} (have {sorted(DECODERS)})")
-        return DECODERS[name]()
-    for make in DECODERS.values():
+def _fastest() -> Tuple[str, Decoder]:
+    """The first decoder of `DECODERS` that is installed, with its name."""
+    for name, make in DECODERS.items():
         try:
-            return make()
+            return name, make()
         except ImportError:
             continue
     raise ImportError("no JPEG decoder: install simplejpeg (pip install 'mvdata[jpeg]') or Pillow")
 
 
+def decoder(name: str = "auto") -> Decoder:
+    """The decoder `name` (simplejpeg, pillow), or with `auto` the fastest one installed."""
+    if name == "auto":
+        return _fastest()[1]
+    if name not in DECODERS:
+        raise ValueError(f"unknown JPEG decoder {name!r} (have {sorted(DECODERS)})")
+    return DECODERS[name]()
+
+
 def decoder_name() -> str:
-    """The name of the decoder `decoder()` picks."""
-    for name, make in DECODERS.items():
-        try:
-            make()
-            return name
-        except ImportError:
-            continue
-    return "none"
+    """The name of the decoder `decoder()` picks ("none" when none is installed)."""
+    try:
+        return _fastest()[0]
+    except ImportError:
+        return "none"
 
 
 _auto: Optional[Decoder] = None

@@ -583,12 +583,9 @@ fn the_lidar_drops_points_as_carlas_leaderboard_lidar_does() {
     assert!(distance_m > 65.0 && (got - expected).abs() < 0.005 && got < 0.99);
 }
 
-/// Points are on the 2^-10 m grid (exact in f32): a wall's face 20 m ahead, seen from an ego
-/// heading north-east (every point goes through the world transform), is at exactly 20 m.
-#[test]
-fn points_lie_on_the_point_grid_and_a_wall_on_its_plane() {
-    let config = LidarConfig::transfuser(MOUNT_LIDAR).without_dropoff();
-    let wall = Prism::new(
+/// A wall 40 m wide and 30 m high whose face is 20 m ahead of the ego, square to it.
+fn wall_20_m_ahead() -> Prism {
+    Prism::new(
         Pose2 {
             position: world_point(20.5, 0.0),
             yaw_rad: ego().yaw_rad,
@@ -598,7 +595,15 @@ fn points_lie_on_the_point_grid_and_a_wall_on_its_plane() {
         (0.0, 30.0),
         class::BUILDING,
         [100, 100, 100],
-    );
+    )
+}
+
+/// Points are on the 2^-10 m grid (exact in f32): a wall's face 20 m ahead, seen from an ego
+/// heading north-east (every point goes through the world transform), is at exactly 20 m.
+#[test]
+fn points_lie_on_the_point_grid_and_a_wall_on_its_plane() {
+    let config = LidarConfig::transfuser(MOUNT_LIDAR).without_dropoff();
+    let wall = wall_20_m_ahead();
     let points = lidar::scan(&config, std::slice::from_ref(&wall), ego(), 5);
     let on_grid = |v: f32| {
         let k = f64::from(v) / lidar::POINT_GRID_M;
@@ -630,17 +635,7 @@ fn range_noise_moves_points_along_their_rays() {
         ..exact
     };
     // Against a wall 20 m ahead, the rays that hit it, with and without noise.
-    let wall = Prism::new(
-        Pose2 {
-            position: world_point(20.5, 0.0),
-            yaw_rad: ego().yaw_rad,
-        },
-        1.0,
-        40.0,
-        (0.0, 30.0),
-        class::BUILDING,
-        [100, 100, 100],
-    );
+    let wall = wall_20_m_ahead();
     let a = lidar::scan(&exact, std::slice::from_ref(&wall), ego(), 5);
     let b = lidar::scan(&noisy, std::slice::from_ref(&wall), ego(), 5);
     assert_eq!(a.len(), b.len());
