@@ -21,6 +21,7 @@ fn main() {
         seed: 42,
         background_vehicles: 150,
         pedestrians: 60,
+        max_per_km: mvdata_traffic::DEFAULT_MAX_PER_KM,
         scenarios: mvdata_traffic::scenarios::ScenarioSettings { rate_per_min: 0.0 },
         route_length_m: 400.0,
         ego: EgoShape {

@@ -121,6 +121,12 @@ pub struct WorldArgs {
     /// Pedestrians on the town's sidewalks (a network without sidewalks has none).
     #[arg(long, default_value_t = 60)]
     pub pedestrians: usize,
+    /// At most this many background vehicles per km of lane cars may drive, and pedestrians
+    /// per km of sidewalk: a small network takes fewer than --traffic and --pedestrians (with
+    /// 80 vehicles on SUMO's 2.6 km of Ingolstadt lanes its traffic locks itself; the default
+    /// generated town has 6 per km). 0: no cap (docs/traffic.md).
+    #[arg(long, default_value_t = mvdata_traffic::DEFAULT_MAX_PER_KM)]
+    pub max_per_km: f64,
     /// Scenario events per minute of driving (a leader braking hard, a cut-in, a red-light
     /// runner, a pedestrian stepping out; seeded, recorded on /scenario/events); 0: none.
     #[arg(long, default_value_t = 2.0)]
@@ -431,6 +437,7 @@ impl WorldArgs {
             route_length_m: self.route_length_m,
             traffic: self.traffic,
             pedestrians: self.pedestrians,
+            max_per_km: self.max_per_km,
             scenario_rate_per_min: self.scenario_rate,
             blocked_after_s: self.blocked_after_s,
             augmented_camera: !sensors.no_augmented_camera,

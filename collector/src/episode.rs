@@ -34,6 +34,8 @@ pub struct EpisodeConfig {
     pub seed: u64,
     pub background_vehicles: usize,
     pub pedestrians: usize,
+    /// Background vehicles per lane-km and pedestrians per sidewalk-km at most (0: no cap).
+    pub max_per_km: f64,
     pub scenarios: ScenarioSettings,
     pub route_length_m: f64,
     pub limits: EpisodeLimits,
@@ -78,6 +80,13 @@ pub struct EpisodeSummary {
     /// ([`mvdata_sim::standing`]).
     #[serde(default)]
     pub standing: Vec<StandingSpell>,
+    /// Background vehicles and people removed from jams ([`mvdata_traffic::jams`]).
+    #[serde(default)]
+    pub jams_cleared: mvdata_traffic::jams::JamsCleared,
+    /// The background fleets the net took (`--traffic` and `--pedestrians`, capped by
+    /// `--max-per-km`).
+    #[serde(default)]
+    pub fleet: mvdata_traffic::Fleet,
 }
 
 /// Wall-clock seconds of the loop's own stages (for benchmarks; never recorded).
@@ -138,6 +147,7 @@ pub fn run_episode(
         seed: config.seed,
         background_vehicles: config.background_vehicles,
         pedestrians: config.pedestrians,
+        max_per_km: config.max_per_km,
         scenarios: config.scenarios,
         route_length_m: config.route_length_m,
         ego: EgoShape {
@@ -232,6 +242,8 @@ pub fn run_episode(
         timings.sumo_s += step_started.elapsed().as_secs_f64();
         step += 1;
     };
+    let jams_cleared = scene.jams_cleared();
+    let fleet = scene.fleet();
     scene.close()?;
     let summary = EpisodeSummary {
         vehicle: profile.id.clone(),
@@ -246,6 +258,8 @@ pub fn run_episode(
         infractions: monitor.events().to_vec(),
         scenarios,
         standing: standing.finish(),
+        jams_cleared,
+        fleet,
     };
     Ok((summary, timings))
 }

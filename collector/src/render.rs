@@ -26,6 +26,7 @@ pub fn render(args: &RenderArgs) -> Result<Vec<std::path::PathBuf>> {
         seed: args.world.seed,
         background_vehicles: args.world.traffic,
         pedestrians: args.world.pedestrians,
+        max_per_km: args.world.max_per_km,
         scenarios: mvdata_traffic::scenarios::ScenarioSettings {
             rate_per_min: args.world.scenario_rate,
         },

@@ -27,6 +27,10 @@ impl Vec2 {
     pub fn from_heading(yaw_rad: f64) -> Vec2 {
         Vec2::new(yaw_rad.cos(), yaw_rad.sin())
     }
+    /// The dot product.
+    pub fn dot(self, o: Vec2) -> f64 {
+        self.x * o.x + self.y * o.y
+    }
     /// Heading of this vector, radians counter-clockwise from +x.
     pub fn heading(self) -> f64 {
         self.y.atan2(self.x)

@@ -171,6 +171,7 @@ pub fn plan_route(map: &RoadMap, request: RouteRequest) -> Result<EgoRoute> {
             request.vclass.sumo_name()
         ))
     })?;
+    let steps = walker.fewer_lane_changes(steps);
     build(map, start, &steps, request.length_m)
 }
 
@@ -280,6 +281,41 @@ impl<'a> Walker<'a> {
             }
         }
         out
+    }
+
+    /// The same walk (the same edges and turns) through the connections that need the fewest
+    /// lane changes, chosen from the last step back: each step takes, among the connections
+    /// from its edge into the next, one that ends in the lane the next step leaves from (or
+    /// the nearest to it), so a lane change the next turn needs happens on the longer way
+    /// before the junction rather than on a short edge just before the next stop line (SUMO's
+    /// Ingolstadt: a 27 m edge between two junctions, where a change into a standing queue
+    /// waited for good). Ties keep the walk's own choice, then the nearest lane to it.
+    fn fewer_lane_changes(&self, mut steps: Vec<Step<'a>>) -> Vec<Step<'a>> {
+        for k in (0..steps.len().saturating_sub(1)).rev() {
+            let target = steps[k + 1].from_lane;
+            let current = steps[k].clone();
+            let cost = |s: &Step<'a>| {
+                let to = self.map.lane(&s.link.to_lane);
+                let change = to.map_or(usize::MAX, |to| to.index.abs_diff(target.index));
+                let same = usize::from(!std::ptr::eq(s.link, current.link));
+                let moved = s.from_lane.index.abs_diff(current.from_lane.index);
+                (change, same, moved)
+            };
+            // (The edge we came from is no matter: every candidate here leads to the next.)
+            let best = self
+                .candidates(&current.from_lane.edge_id, "")
+                .into_iter()
+                .filter(|s| {
+                    self.map
+                        .lane(&s.link.to_lane)
+                        .is_some_and(|to| to.edge_id == target.edge_id)
+                })
+                .min_by_key(|s| cost(s));
+            if let Some(best) = best {
+                steps[k] = best;
+            }
+        }
+        steps
     }
 
     fn via_length(&self, link: &LaneLink) -> f64 {

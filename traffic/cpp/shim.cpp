@@ -82,6 +82,22 @@ void vehicle_set_lane_change_mode(rust::Str id, int32_t mode) {
 void vehicle_set_speed(rust::Str id, double speed) { libsumo::Vehicle::setSpeed(s(id), speed); }
 void vehicle_remove(rust::Str id) { libsumo::Vehicle::remove(s(id)); }
 
+rust::Vec<StandingVehicle> vehicles_standing() {
+    rust::Vec<StandingVehicle> out;
+    for (const auto& id : libsumo::Vehicle::getIDList()) {
+        if (libsumo::Vehicle::getSpeed(id) >= 0.1) continue;
+        const auto leader = libsumo::Vehicle::getLeader(id, 100.0);
+        // Inside a junction it is past its light (the next one ahead is not what holds it).
+        const bool in_junction = libsumo::Vehicle::getLaneID(id).rfind(":", 0) == 0;
+        const auto lights = libsumo::Vehicle::getNextTLS(id);
+        const char light = in_junction || lights.empty() ? 'G' : lights.front().state;
+        out.push_back(StandingVehicle{
+            rust::String(id), rust::String(leader.second <= 100.0 ? leader.first : std::string()),
+            light == 'G' || light == 'g' || light == 'o' || light == 'O'});
+    }
+    return out;
+}
+
 namespace {
 VehicleReadout readout(const std::string& id, const libsumo::TraCIPosition& front) {
     VehicleReadout r;
@@ -149,6 +165,7 @@ void person_add_walk(rust::Str id, rust::Str vtype, const rust::Vec<rust::String
 }
 
 rust::Vec<rust::String> person_ids() { return strings(libsumo::Person::getIDList()); }
+void person_remove(rust::Str id) { libsumo::Person::remove(s(id)); }
 
 rust::Vec<VehicleReadout> persons_near(double x, double y, double radius) {
     rust::Vec<VehicleReadout> out;

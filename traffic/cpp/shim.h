@@ -10,6 +10,7 @@ struct VehicleReadout;
 struct LinkInfo;
 struct TlsLink;
 struct TlsPhase;
+struct StandingVehicle;
 
 void sim_load(const rust::Vec<rust::String>& args);
 void sim_close();
@@ -37,6 +38,7 @@ void vehicle_set_speed_mode(rust::Str id, int32_t mode);
 void vehicle_set_lane_change_mode(rust::Str id, int32_t mode);
 void vehicle_set_speed(rust::Str id, double speed);
 void vehicle_remove(rust::Str id);
+rust::Vec<StandingVehicle> vehicles_standing();
 void vehicle_change_lane(rust::Str id, int32_t lane_index, double duration);
 void vehicle_slow_down(rust::Str id, double speed, double duration);
 VehicleReadout vehicle_readout(rust::Str id);
@@ -47,6 +49,7 @@ rust::Vec<rust::String> sim_find_walk(rust::Str from_edge, rust::Str to_edge);
 void person_add_walk(rust::Str id, rust::Str vtype, const rust::Vec<rust::String>& edges,
                      double depart_pos, double arrival_pos);
 rust::Vec<rust::String> person_ids();
+void person_remove(rust::Str id);
 rust::Vec<VehicleReadout> persons_near(double x, double y, double radius);
 
 rust::Vec<rust::String> lane_ids();

@@ -24,6 +24,7 @@ fn config() -> SceneConfig {
         seed: 42,
         background_vehicles: BACKGROUND,
         pedestrians: 60,
+        max_per_km: mvdata_traffic::DEFAULT_MAX_PER_KM,
         scenarios: mvdata_traffic::scenarios::ScenarioSettings { rate_per_min: 0.0 },
         route_length_m: STEPS as f64 * 0.05 * 8.0 + 20.0,
         ego: EgoShape {

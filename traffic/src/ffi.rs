@@ -54,6 +54,16 @@ pub(crate) mod bridge {
         to_lane: String,
     }
 
+    /// A vehicle that stands (slower than 0.1 m/s), with its leader within 100 m (empty if
+    /// none) and whether its next light lets it go (green, off, none ahead, or it is inside a
+    /// junction, past its light).
+    #[derive(Debug, Clone)]
+    struct StandingVehicle {
+        id: String,
+        leader: String,
+        light_lets_go: bool,
+    }
+
     /// One phase of a traffic light's program.
     struct TlsPhase {
         duration_s: f64,
@@ -109,6 +119,7 @@ pub(crate) mod bridge {
         fn vehicle_set_lane_change_mode(id: &str, mode: i32) -> Result<()>;
         fn vehicle_set_speed(id: &str, speed: f64) -> Result<()>;
         fn vehicle_remove(id: &str) -> Result<()>;
+        fn vehicles_standing() -> Result<Vec<StandingVehicle>>;
         fn vehicle_change_lane(id: &str, lane_index: i32, duration: f64) -> Result<()>;
         fn vehicle_slow_down(id: &str, speed: f64, duration: f64) -> Result<()>;
         fn vehicle_readout(id: &str) -> Result<VehicleReadout>;
@@ -124,6 +135,7 @@ pub(crate) mod bridge {
             arrival_pos: f64,
         ) -> Result<()>;
         fn person_ids() -> Result<Vec<String>>;
+        fn person_remove(id: &str) -> Result<()>;
         fn persons_near(x: f64, y: f64, radius: f64) -> Result<Vec<VehicleReadout>>;
 
         fn lane_ids() -> Result<Vec<String>>;

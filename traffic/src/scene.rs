@@ -8,13 +8,14 @@ use std::path::PathBuf;
 use mvdata_sim::geometry::Vec2;
 use mvdata_sim::geometry::heading_of_nearest_segment;
 use mvdata_sim::pose::{Pose2, center_pose_from_sumo, lane_aligned_box, sumo_front_pose};
-use mvdata_sim::road_map::RoadMap;
+use mvdata_sim::road_map::{LaneKind, RoadMap};
 use mvdata_sim::route::{EgoRoute, RouteRequest, plan_route};
 use mvdata_sim::route_tracker::RouteTracker;
 use mvdata_sim::scene::{ActorKind, EgoShape, LightState, NearbyActor, RouteSignalState};
 
 use crate::background::{BACKGROUND_PREFIX, BackgroundTraffic};
 use crate::error::{Result, TrafficError};
+use crate::jams::{Jams, JamsCleared};
 use crate::pedestrians::{PEDESTRIAN_PREFIX, Pedestrians};
 use crate::scenarios::{EgoNow, ScenarioSettings, Scenarios};
 use crate::sumo::{NewVehicle, Sumo, SumoConfig, VehicleShape, XyMapping};
@@ -47,10 +48,51 @@ pub struct SceneConfig {
     pub background_vehicles: usize,
     /// Pedestrians walking the network's sidewalks (none on a network without).
     pub pedestrians: usize,
+    /// At most this many background vehicles per km of lane cars may drive and pedestrians
+    /// per km of sidewalk ([`Fleet::capped`]); 0: no cap.
+    pub max_per_km: f64,
     /// How often scenario events happen (`scenarios`).
     pub scenarios: ScenarioSettings,
     pub route_length_m: f64,
     pub ego: EgoShape,
+}
+
+/// The default of [`SceneConfig::max_per_km`]: twice the default generated town's vehicles
+/// per lane-km (80 on 12.6 km) and above the benchmark's 150 there, so it caps only small
+/// nets (SUMO's Ingolstadt: 2.6 lane-km, 1.3 km of sidewalk; kuehne 2.2 lane-km).
+pub const DEFAULT_MAX_PER_KM: f64 = 12.0;
+
+/// The background fleets of an episode.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub struct Fleet {
+    pub vehicles: usize,
+    pub pedestrians: usize,
+}
+
+impl Fleet {
+    /// `vehicles` and `pedestrians`, each at most `max_per_km` per km of the lanes cars may
+    /// drive (junctions not counted) and of sidewalk (0: no cap).
+    pub fn capped(map: &RoadMap, vehicles: usize, pedestrians: usize, max_per_km: f64) -> Fleet {
+        if max_per_km <= 0.0 {
+            return Fleet {
+                vehicles,
+                pedestrians,
+            };
+        }
+        let km = |kind: LaneKind| {
+            map.lanes
+                .iter()
+                .filter(|l| !l.internal && l.kind() == kind)
+                .map(|l| l.length_m)
+                .sum::<f64>()
+                / 1000.0
+        };
+        let cap = |km: f64| (max_per_km * km).round() as usize;
+        Fleet {
+            vehicles: vehicles.min(cap(km(LaneKind::Road))),
+            pedestrians: pedestrians.min(cap(km(LaneKind::Sidewalk))),
+        }
+    }
 }
 
 /// SUMO's vehicle signal bits (TraCI VEH_SIGNAL_*).
@@ -66,6 +108,8 @@ pub struct TrafficScene {
     pub route: EgoRoute,
     background: BackgroundTraffic,
     pedestrians: Pedestrians,
+    jams: Jams,
+    fleet: Fleet,
     /// The cars parked along the town's parking lanes (`mvdata_sim::parked`).
     parked_cars: Vec<NearbyActor>,
     scenarios: Scenarios,
@@ -120,14 +164,17 @@ impl TrafficScene {
             depart_speed: "0",
         })?;
         sumo.make_externally_driven(EGO_ID)?;
+        let fleet = Fleet::capped(
+            &road_map,
+            config.background_vehicles,
+            config.pedestrians,
+            config.max_per_km,
+        );
         let mut scene = TrafficScene {
-            background: BackgroundTraffic::new(
-                &mut sumo,
-                &road_map,
-                config.background_vehicles,
-                config.seed,
-            )?,
-            pedestrians: Pedestrians::new(&road_map, config.pedestrians, config.seed),
+            background: BackgroundTraffic::new(&mut sumo, &road_map, fleet.vehicles, config.seed)?,
+            pedestrians: Pedestrians::new(&road_map, fleet.pedestrians, config.seed),
+            fleet,
+            jams: Jams::new(&road_map),
             parked_cars: mvdata_sim::parked::place(&road_map, config.seed),
             scenarios: Scenarios::new(config.scenarios, config.seed),
             sumo,
@@ -288,6 +335,10 @@ impl TrafficScene {
                 .step(&mut self.sumo, world, now, self.steps)?;
         }
         if self.steps.is_multiple_of(BACKGROUND_UPKEEP_STEPS) {
+            self.jams.clear(
+                &mut self.sumo,
+                BACKGROUND_UPKEEP_STEPS as f64 * mvdata_sim::STEP_LENGTH_S,
+            )?;
             self.background.maintain(&mut self.sumo, ego.position)?;
             self.pedestrians.maintain(&mut self.sumo, ego.position)?;
         }
@@ -312,6 +363,16 @@ impl TrafficScene {
     /// Background vehicles that exist (driving or waiting for insertion).
     pub fn background_alive(&self) -> usize {
         self.background.alive()
+    }
+
+    /// The background fleets this net took.
+    pub fn fleet(&self) -> Fleet {
+        self.fleet
+    }
+
+    /// Background vehicles and people removed so far from jams ([`crate::jams`]).
+    pub fn jams_cleared(&self) -> JamsCleared {
+        self.jams.cleared()
     }
 
     /// Background vehicles added since the start (more than the target once some finished

@@ -9,7 +9,9 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use crate::error::{Result, TrafficError};
 use crate::ffi::bridge as ffi;
 
-pub(crate) use crate::ffi::bridge::{LinkInfo, TlsLink, TlsPhase, VehicleReadout, XY};
+pub(crate) use crate::ffi::bridge::{
+    LinkInfo, StandingVehicle, TlsLink, TlsPhase, VehicleReadout, XY,
+};
 
 /// Whether a simulation is loaded in this process.
 static LOADED: AtomicBool = AtomicBool::new(false);
@@ -293,6 +295,12 @@ impl Sumo {
         ffi::vehicle_slow_down(id, speed_mps, duration_s).map_err(vehicle_err("slow down", id))
     }
 
+    /// Every vehicle that stands (slower than 0.1 m/s), with its leader and whether its light
+    /// lets it go.
+    pub(crate) fn vehicles_standing(&mut self) -> Result<Vec<StandingVehicle>> {
+        ffi::vehicles_standing().map_err(sumo_err("standing vehicles"))
+    }
+
     pub fn remove_vehicle(&mut self, id: &str) -> Result<()> {
         ffi::vehicle_remove(id).map_err(vehicle_err("remove vehicle", id))
     }
@@ -339,6 +347,10 @@ impl Sumo {
     /// The persons in the simulation.
     pub fn person_ids(&mut self) -> Result<Vec<String>> {
         ffi::person_ids().map_err(sumo_err("person ids"))
+    }
+
+    pub fn remove_person(&mut self, id: &str) -> Result<()> {
+        ffi::person_remove(id).map_err(vehicle_err("remove person", id))
     }
 
     /// Every person within `radius + 1 m` of a point (`front_x/y` is the person's position).

@@ -30,6 +30,10 @@ pub struct EpisodeJob {
     /// Pedestrians (absent in plans written before them: none).
     #[serde(default)]
     pub pedestrians: usize,
+    /// Background vehicles per lane-km and pedestrians per sidewalk-km at most (absent in
+    /// plans written before the cap: 0, none).
+    #[serde(default)]
+    pub max_per_km: f64,
     /// Scenario events per minute (absent in plans written before them: none).
     #[serde(default)]
     pub scenario_rate_per_min: f64,
@@ -64,6 +68,7 @@ impl EpisodeJob {
             seed: self.seed,
             background_vehicles: self.traffic,
             pedestrians: self.pedestrians,
+            max_per_km: self.max_per_km,
             scenarios: ScenarioSettings {
                 rate_per_min: self.scenario_rate_per_min,
             },
@@ -179,6 +184,8 @@ pub struct PlanSpec {
     pub traffic: usize,
     /// Pedestrians.
     pub pedestrians: usize,
+    /// Background vehicles per lane-km and pedestrians per sidewalk-km at most (0: no cap).
+    pub max_per_km: f64,
     /// Scenario events per minute.
     pub scenario_rate_per_min: f64,
     pub blocked_after_s: f64,
@@ -214,6 +221,7 @@ pub fn build_plan(profiles: &[VehicleProfile], spec: &PlanSpec) -> Vec<EpisodeJo
                 route_length_m: spec.route_length_m,
                 traffic: spec.traffic,
                 pedestrians: spec.pedestrians,
+                max_per_km: spec.max_per_km,
                 scenario_rate_per_min: spec.scenario_rate_per_min,
                 blocked_after_s: spec.blocked_after_s,
                 augmented_camera: spec.augmented_camera,
@@ -280,6 +288,7 @@ mod tests {
             route_length_m: 200.0,
             traffic: 10,
             pedestrians: 0,
+            max_per_km: mvdata_traffic::DEFAULT_MAX_PER_KM,
             scenario_rate_per_min: 0.0,
             blocked_after_s: 180.0,
             augmented_camera: false,

@@ -39,6 +39,7 @@ fn config(seed: u64, limits: EpisodeLimits) -> EpisodeConfig {
         seed,
         background_vehicles: 0,
         pedestrians: 0,
+        max_per_km: mvdata_traffic::DEFAULT_MAX_PER_KM,
         scenarios: mvdata_traffic::scenarios::ScenarioSettings { rate_per_min: 0.0 },
         route_length_m: 300.0,
         limits,
@@ -300,6 +301,7 @@ fn episodes_are_deterministic() {
     let cfg = EpisodeConfig {
         background_vehicles: 40,
         pedestrians: 0,
+        max_per_km: mvdata_traffic::DEFAULT_MAX_PER_KM,
         scenarios: mvdata_traffic::scenarios::ScenarioSettings { rate_per_min: 0.0 },
         ..config(9, EpisodeLimits::default())
     };

@@ -28,6 +28,10 @@ const FORECAST_WIDTH_FACTOR: f64 = 1.1;
 const FORECAST_PEDESTRIAN_MARGIN_M: f64 = 0.75;
 /// A pedestrian in the ego's path is a hazard this far beyond its stopping distance, m.
 const PATH_PEDESTRIAN_AHEAD_M: f64 = 6.0;
+/// A pedestrian walking away from the ego's path is let go once this far beyond its side, m.
+const CLEAR_OF_BODY_M: f64 = 0.5;
+/// ... and walking away from its path at least this fast, m/s (people walk at 1-1.5 m/s).
+const WALKING_AWAY_MPS: f64 = 0.4;
 /// Margin ahead of the ego's front bumper in the forecast's first (current) box, m.
 const FORECAST_FRONT_MARGIN_M: f64 = 1.0;
 /// Other vehicles are forecast accelerating up to this speed (a 50 km/h street's; one already
@@ -60,8 +64,26 @@ impl Expert {
                 at.lateral_m.abs() < band
                     && at.s_m > front_s - self.profile.extent.length_m
                     && at.s_m < front_s + reach_m
+                    && !self.walks_out_of_path(obs, o, at.index)
             })
             .map(|o| o.id.clone())
+    }
+
+    /// Whether pedestrian `o` (nearest route point `index`) is already clear of the ego's
+    /// body and walking away from its path, as a driver lets someone go who has crossed in
+    /// front: farther from the centre-line than the ego's half width and
+    /// [`CLEAR_OF_BODY_M`], and moving away from it at [`WALKING_AWAY_MPS`] or more. The
+    /// forecast still sweeps them where they walk, with its berth. (SUMO's Ingolstadt: at a
+    /// busy crossing an ego at the line waited out whole greens for people who had crossed
+    /// its path and were stepping off the far side while the next ones came.)
+    fn walks_out_of_path(&self, obs: &Observation<'_>, o: &NearbyActor, index: usize) -> bool {
+        let point = &obs.route.points[index.min(obs.route.points.len() - 1)];
+        let left = Vec2::from_heading(point.yaw_rad + std::f64::consts::FRAC_PI_2);
+        let offset = (o.pose.position - point.position).dot(left);
+        let lateral_mps = Vec2::from_heading(o.pose.yaw_rad).dot(left) * o.speed_mps;
+        offset.abs() > self.profile.extent.width_m / 2.0 + CLEAR_OF_BODY_M
+            && offset * lateral_mps > 0.0
+            && lateral_mps.abs() >= WALKING_AWAY_MPS
     }
 
     /// Arc lengths the ego reaches at each forecast step, rolled out from its speed (taken as

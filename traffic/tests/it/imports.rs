@@ -41,6 +41,7 @@ fn drive(net: &Path) {
             seed,
             background_vehicles: 15,
             pedestrians: 0,
+            max_per_km: mvdata_traffic::DEFAULT_MAX_PER_KM,
             scenarios: mvdata_traffic::scenarios::ScenarioSettings { rate_per_min: 0.0 },
             route_length_m: 300.0,
             ego: MKZ,

@@ -47,6 +47,7 @@ pub fn scene_config(seed: u64, background: usize, route_length_m: f64) -> SceneC
         seed,
         background_vehicles: background,
         pedestrians: 0,
+        max_per_km: mvdata_traffic::DEFAULT_MAX_PER_KM,
         scenarios: mvdata_traffic::scenarios::ScenarioSettings { rate_per_min: 0.0 },
         route_length_m,
         ego: MKZ,

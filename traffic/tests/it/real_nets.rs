@@ -66,6 +66,7 @@ fn ego_routes_on_an_osm_city_use_only_lanes_for_its_class() {
             seed,
             background_vehicles: 20,
             pedestrians: 0,
+            max_per_km: mvdata_traffic::DEFAULT_MAX_PER_KM,
             scenarios: mvdata_traffic::scenarios::ScenarioSettings { rate_per_min: 0.0 },
             route_length_m: 300.0,
             ego: MKZ,
@@ -110,6 +111,7 @@ fn a_compressed_net_loads_as_it_is() {
         seed: 0,
         background_vehicles: 20,
         pedestrians: 0,
+        max_per_km: mvdata_traffic::DEFAULT_MAX_PER_KM,
         scenarios: mvdata_traffic::scenarios::ScenarioSettings { rate_per_min: 0.0 },
         route_length_m: 300.0,
         ego: MKZ,
@@ -195,4 +197,97 @@ fn routes_never_wait_at_a_signal_that_stays_red_for_minutes() {
         passed >= 3 && closed_passed >= 5,
         "{passed} {closed_passed}"
     );
+}
+
+/// Routes change lanes where the way before lets them, not on the edge after a junction: on
+/// SUMO's Ingolstadt (many short edges between junctions, where lanes widen into turn lanes),
+/// no route changes lanes on an edge it entered through a connection while another connection
+/// from the same edge would have led it straight into the lane it changes to (a 27 m edge
+/// before gneJ21 had the ego change into a standing queue, and wait for good).
+#[test]
+fn routes_change_lanes_before_a_junction_not_after_it() {
+    use mvdata_sim::route::RoadOption;
+    let _lock = sumo_lock();
+    let net = shipped_net("fkk_in/ingolstadt.net.xml.gz");
+    let mut sumo = Sumo::start(&SumoConfig::new(&net, 1)).unwrap();
+    let map = mvdata_traffic::road_map::snapshot(&mut sumo).unwrap();
+    sumo.close().unwrap();
+    let (mut changes, mut after_junction) = (0, 0);
+    for seed in 0..120 {
+        let route = plan_route(
+            &map,
+            RouteRequest {
+                length_m: 300.0,
+                seed,
+                vclass: VehicleClass::Passenger,
+            },
+        )
+        .unwrap();
+        // The lanes of the route's normal edges in order, each with its option.
+        let mut lanes: Vec<(&str, RoadOption)> = Vec::new();
+        for p in route.points.iter().filter(|p| !p.in_junction) {
+            if lanes.last().is_none_or(|(l, _)| *l != p.lane_id) {
+                lanes.push((&p.lane_id, p.option));
+            }
+        }
+        for w in lanes.windows(3) {
+            let (before, (entry, option), (exit, _)) = (map.lane(w[0].0).unwrap(), w[1], w[2]);
+            let (entry, exit) = (map.lane(entry).unwrap(), map.lane(exit).unwrap());
+            let changing = matches!(
+                option,
+                RoadOption::ChangeLaneLeft | RoadOption::ChangeLaneRight
+            );
+            if !changing || entry.edge_id != exit.edge_id || before.edge_id == entry.edge_id {
+                continue;
+            }
+            changes += 1;
+            // Any lane of the edge before with a connection straight into the exit lane.
+            let avoidable = map
+                .edge_lanes_for(&before.edge_id, "passenger")
+                .iter()
+                .any(|l| l.links.iter().any(|k| k.to_lane == exit.id));
+            if avoidable {
+                after_junction += 1;
+                println!(
+                    "seed {seed}: {} -> {} on {} ({:.0} m), {} could have led into {}",
+                    entry.id, exit.id, entry.edge_id, entry.length_m, before.edge_id, exit.id
+                );
+            }
+        }
+    }
+    println!("{changes} lane changes after a junction, {after_junction} avoidable");
+    assert!(changes >= 10, "too few lane changes to tell: {changes}");
+    assert_eq!(after_junction, 0);
+}
+
+/// The fleets a net takes: the default generated town keeps its 80 vehicles and 60 people
+/// (and the benchmark's 150 vehicles), SUMO's small Ingolstadt and kuehne get as many as 12 per
+/// km of their lanes and sidewalks, the cities keep their vehicles, and 0 is no cap.
+#[test]
+fn small_nets_take_fleets_their_size() {
+    use mvdata_traffic::{DEFAULT_MAX_PER_KM, Fleet};
+    let _lock = sumo_lock();
+    let map_of = |net: &std::path::Path| {
+        let mut sumo = Sumo::start(&SumoConfig::new(net, 1)).unwrap();
+        let map = mvdata_traffic::road_map::snapshot(&mut sumo).unwrap();
+        sumo.close().unwrap();
+        map
+    };
+    let fleet = |net: &std::path::Path, vehicles: usize, max: f64| {
+        let fleet = Fleet::capped(&map_of(net), vehicles, 60, max);
+        println!("{}: {fleet:?}", net.display());
+        (fleet.vehicles, fleet.pedestrians)
+    };
+    let d = DEFAULT_MAX_PER_KM;
+    assert_eq!(fleet(&grid_net(), 80, d), (80, 60));
+    assert_eq!(fleet(&grid_net(), 150, d), (150, 60));
+    // A10KW's 34 lane-km keep the 80 vehicles; its people start on 1 km of footways (most of
+    // its sidewalks are shared with bicycles), 12 of them.
+    assert_eq!(fleet(&shipped_net("A10KW/osm.net.xml"), 80, d), (80, 12));
+    assert_eq!(fleet(&shipped_net("bs3d/bs.net.xml"), 80, d).0, 80);
+    let ingolstadt = shipped_net("fkk_in/ingolstadt.net.xml.gz");
+    assert_eq!(fleet(&ingolstadt, 80, d), (31, 16));
+    assert_eq!(fleet(&ingolstadt, 20, d), (20, 16));
+    assert_eq!(fleet(&ingolstadt, 80, 0.0), (80, 60));
+    assert_eq!(fleet(&shipped_net("kuehne/kuehne.net.xml"), 80, d), (26, 0));
 }
