@@ -226,12 +226,12 @@ fn expert_drives_cleanly_on_real_city_nets() {
 
 /// SUMO's Ingolstadt (sidewalks whose walking areas do not all join: SUMO's router gave a
 /// person a walk its pedestrian model could not walk, and that error stopped SUMO's step and
-/// failed the episode) and kuehne (a small grid whose background traffic locks itself): with
+/// failed the episode) and kuehne (a small grid whose background traffic locked itself): with
 /// walks checked before a person gets one, no episode
 /// fails and every one is scored, held-out vehicles, two routes of the commit's seed, and each
-/// route timeout names where and why the ego stood. (Their
-/// clean rates are far from the cities' above: docs/traffic.md has the figures and the
-/// standing reasons.)
+/// route timeout names where and why the ego stood; with the fleet these nets take and their
+/// jams cleared, Ingolstadt's episodes are clean but for one at most. (kuehne's clean rate
+/// still varies with the seed: docs/traffic.md has the figures and the standing reasons.)
 #[test]
 fn no_episode_fails_on_sumos_ingolstadt_and_kuehne() {
     let exe = binary("mvdata-collector", "mvcollect");
@@ -251,6 +251,15 @@ fn no_episode_fails_on_sumos_ingolstadt_and_kuehne() {
     let episodes = evaluate_in_parallel(&exe, dir.path(), &runs);
     print_episodes(&episodes);
     assert_eq!(episodes.len(), 2 * 2 * 2);
+    // Ingolstadt's four (the first run's): at least three clean. Before the fleet cap and
+    // the jam clearing none of the holdout's six on seed 3 was; over 150 catalogue episodes
+    // on five seeds since, 148 (docs/traffic.md).
+    let ingolstadt_clean = episodes[..4].iter().filter(|e| is_clean(e)).count();
+    println!("Ingolstadt: {ingolstadt_clean} of 4 clean");
+    assert!(
+        ingolstadt_clean >= 3,
+        "Ingolstadt: {ingolstadt_clean} of 4 clean"
+    );
     for e in &episodes {
         assert!(e["end"].is_string(), "{e}");
         assert!(e["scores"]["driving_score"].as_f64().is_some(), "{e}");

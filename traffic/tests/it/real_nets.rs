@@ -24,6 +24,31 @@ fn shipped_net(relative: &str) -> PathBuf {
     path
 }
 
+/// The road map of a net as SUMO loads it.
+fn road_map_of(net: &std::path::Path) -> mvdata_sim::road_map::RoadMap {
+    let mut sumo = Sumo::start(&SumoConfig::new(net, 1)).unwrap();
+    let map = mvdata_traffic::road_map::snapshot(&mut sumo).unwrap();
+    sumo.close().unwrap();
+    map
+}
+
+/// A passenger car's route of `length_m` with `seed`.
+fn car_route(
+    map: &mvdata_sim::road_map::RoadMap,
+    seed: u64,
+    length_m: f64,
+) -> mvdata_sim::EgoRoute {
+    plan_route(
+        map,
+        RouteRequest {
+            length_m,
+            seed,
+            vclass: VehicleClass::Passenger,
+        },
+    )
+    .unwrap()
+}
+
 /// An OpenStreetMap import of a city (SUMO's A10KW scenario): many of its lanes are sidewalks,
 /// bike or bus lanes. Every ego route uses only lanes a passenger car may use, and SUMO takes the
 /// ego onto it.
@@ -31,9 +56,7 @@ fn shipped_net(relative: &str) -> PathBuf {
 fn ego_routes_on_an_osm_city_use_only_lanes_for_its_class() {
     let _lock = sumo_lock();
     let net = shipped_net("A10KW/osm.net.xml");
-    let mut sumo = Sumo::start(&SumoConfig::new(&net, 1)).unwrap();
-    let map = mvdata_traffic::road_map::snapshot(&mut sumo).unwrap();
-    sumo.close().unwrap();
+    let map = road_map_of(&net);
     let closed = map
         .lanes
         .iter()
@@ -41,15 +64,7 @@ fn ego_routes_on_an_osm_city_use_only_lanes_for_its_class() {
         .count();
     assert!(closed > 100, "the net has lanes cars may not use: {closed}");
     for seed in 0..6 {
-        let route = plan_route(
-            &map,
-            RouteRequest {
-                length_m: 300.0,
-                seed,
-                vclass: VehicleClass::Passenger,
-            },
-        )
-        .unwrap();
+        let route = car_route(&map, seed, 300.0);
         for p in &route.points {
             let lane = map.lane(&p.lane_id).unwrap();
             assert!(
@@ -129,9 +144,7 @@ fn routes_never_wait_at_a_signal_that_stays_red_for_minutes() {
     use mvdata_sim::route::ROUTE_LONGEST_RED_S;
     let _lock = sumo_lock();
     let net = shipped_net("bs3d/bs.net.xml");
-    let mut sumo = Sumo::start(&SumoConfig::new(&net, 1)).unwrap();
-    let map = mvdata_traffic::road_map::snapshot(&mut sumo).unwrap();
-    sumo.close().unwrap();
+    let map = road_map_of(&net);
     let mut longest_red = std::collections::BTreeMap::new();
     for link in map.lanes.iter().flat_map(|l| &l.links) {
         if let Some(s) = &link.signal {
@@ -150,15 +163,7 @@ fn routes_never_wait_at_a_signal_that_stays_red_for_minutes() {
     assert!(closed >= 10 && normal >= 2, "{closed} {normal}");
     let mut passed = 0;
     for seed in 0..200 {
-        let route = plan_route(
-            &map,
-            RouteRequest {
-                length_m: 200.0,
-                seed,
-                vclass: VehicleClass::Passenger,
-            },
-        )
-        .unwrap();
+        let route = car_route(&map, seed, 200.0);
         for s in &route.signals {
             let red_s = longest_red[&(s.signal.tls_id.clone(), s.signal.link_index)];
             assert!(
@@ -209,20 +214,10 @@ fn routes_change_lanes_before_a_junction_not_after_it() {
     use mvdata_sim::route::RoadOption;
     let _lock = sumo_lock();
     let net = shipped_net("fkk_in/ingolstadt.net.xml.gz");
-    let mut sumo = Sumo::start(&SumoConfig::new(&net, 1)).unwrap();
-    let map = mvdata_traffic::road_map::snapshot(&mut sumo).unwrap();
-    sumo.close().unwrap();
+    let map = road_map_of(&net);
     let (mut changes, mut after_junction) = (0, 0);
     for seed in 0..120 {
-        let route = plan_route(
-            &map,
-            RouteRequest {
-                length_m: 300.0,
-                seed,
-                vclass: VehicleClass::Passenger,
-            },
-        )
-        .unwrap();
+        let route = car_route(&map, seed, 300.0);
         // The lanes of the route's normal edges in order, each with its option.
         let mut lanes: Vec<(&str, RoadOption)> = Vec::new();
         for p in route.points.iter().filter(|p| !p.in_junction) {
@@ -267,14 +262,8 @@ fn routes_change_lanes_before_a_junction_not_after_it() {
 fn small_nets_take_fleets_their_size() {
     use mvdata_traffic::{DEFAULT_MAX_PER_KM, Fleet};
     let _lock = sumo_lock();
-    let map_of = |net: &std::path::Path| {
-        let mut sumo = Sumo::start(&SumoConfig::new(net, 1)).unwrap();
-        let map = mvdata_traffic::road_map::snapshot(&mut sumo).unwrap();
-        sumo.close().unwrap();
-        map
-    };
     let fleet = |net: &std::path::Path, vehicles: usize, max: f64| {
-        let fleet = Fleet::capped(&map_of(net), vehicles, 60, max);
+        let fleet = Fleet::capped(&road_map_of(net), vehicles, 60, max);
         println!("{}: {fleet:?}", net.display());
         (fleet.vehicles, fleet.pedestrians)
     };
