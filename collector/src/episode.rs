@@ -232,6 +232,7 @@ pub fn run_episode(
         let next = vehicle.state();
         timings.drive_s += drive_started.elapsed().as_secs_f64();
         let step_started = std::time::Instant::now();
+        scene.set_ego_waits_for(plan.blocker.as_deref());
         scene.step(
             Pose2 {
                 position: next.position_m,

@@ -89,8 +89,14 @@ impl Jams {
 
     /// Checks SUMO's vehicles and people, `interval_s` after the last check, and removes the
     /// background vehicles that head a jam and the people stuck on the roadway.
-    pub fn clear(&mut self, sumo: &mut Sumo, interval_s: f64) -> Result<()> {
-        self.clear_vehicles(sumo, interval_s)?;
+    /// `ego_waits_for` is the road user the ego's driver waits for, if any.
+    pub fn clear(
+        &mut self,
+        sumo: &mut Sumo,
+        interval_s: f64,
+        ego_waits_for: Option<&str>,
+    ) -> Result<()> {
+        self.clear_vehicles(sumo, interval_s, ego_waits_for)?;
         self.clear_persons(sumo, interval_s)
     }
 
@@ -119,12 +125,22 @@ impl Jams {
         Ok(())
     }
 
-    fn clear_vehicles(&mut self, sumo: &mut Sumo, interval_s: f64) -> Result<()> {
+    fn clear_vehicles(
+        &mut self,
+        sumo: &mut Sumo,
+        interval_s: f64,
+        ego_waits_for: Option<&str>,
+    ) -> Result<()> {
         let standing = sumo
             .vehicles_standing()?
             .into_iter()
             .map(|v| Standing {
-                leader: (!v.leader.is_empty()).then(|| v.leader.to_string()),
+                // The ego waits for whom its driver says, not for SUMO's leader of it.
+                leader: if v.id == EGO_ID {
+                    ego_waits_for.map(str::to_string)
+                } else {
+                    (!v.leader.is_empty()).then(|| v.leader.to_string())
+                },
                 id: v.id,
                 light_lets_go: v.light_lets_go,
             })
@@ -158,7 +174,12 @@ impl Jams {
         };
         let mut stuck_s = BTreeMap::new();
         for v in &standing {
-            if !v.id.starts_with(BACKGROUND_PREFIX) || chain(&v.id).iter().any(|c| c == EGO_ID) {
+            // Queued behind the ego, it waits for the ego, unless the ego waits for it in turn
+            // (a ring through the ego: the ego is never moved, so this one may be).
+            let ahead = chain(&v.id);
+            let behind_ego = ahead.iter().any(|c| c == EGO_ID)
+                && !chain(EGO_ID).iter().skip(1).any(|c| *c == v.id);
+            if !v.id.starts_with(BACKGROUND_PREFIX) || behind_ego {
                 continue;
             }
             let before = self.stuck_s.get(&v.id).copied().unwrap_or(0.0);
@@ -324,6 +345,23 @@ mod tests {
         let mut jams = Jams::default();
         let removed = run(&mut jams, ticks(), &ring);
         assert_eq!(removed, vec!["bg.12"]);
+    }
+
+    #[test]
+    fn a_vehicle_waiting_for_the_ego_while_the_ego_waits_for_it_is_removed() {
+        // bg.5 stands in the junction with the ego as its leader; the ego's driver waits for
+        // bg.5 (its leader here is the driver's blocker). bg.9 queues behind bg.5.
+        let ring = [
+            at(EGO_ID, Some("bg.5"), true),
+            at("bg.5", Some(EGO_ID), true),
+            at("bg.9", Some("bg.5"), true),
+        ];
+        let mut jams = Jams::default();
+        assert_eq!(run(&mut jams, ticks(), &ring), vec!["bg.5"]);
+        // Without the ego waiting for it, bg.5 is queued behind the ego: never removed.
+        let mut jams = Jams::default();
+        let queue = [at(EGO_ID, None, true), ring[1].clone(), ring[2].clone()];
+        assert!(run(&mut jams, ticks() * 3, &queue).is_empty());
     }
 
     #[test]

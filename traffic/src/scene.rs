@@ -110,6 +110,8 @@ pub struct TrafficScene {
     pedestrians: Pedestrians,
     jams: Jams,
     fleet: Fleet,
+    /// The road user the ego's driver waits for, if it said ([`TrafficScene::set_ego_waits_for`]).
+    ego_waits_for: Option<String>,
     /// The cars parked along the town's parking lanes (`mvdata_sim::parked`).
     parked_cars: Vec<NearbyActor>,
     scenarios: Scenarios,
@@ -174,6 +176,7 @@ impl TrafficScene {
             background: BackgroundTraffic::new(&mut sumo, &road_map, fleet.vehicles, config.seed)?,
             pedestrians: Pedestrians::new(&road_map, fleet.pedestrians, config.seed),
             fleet,
+            ego_waits_for: None,
             jams: Jams::new(&road_map),
             parked_cars: mvdata_sim::parked::place(&road_map, config.seed),
             scenarios: Scenarios::new(config.scenarios, config.seed),
@@ -338,6 +341,7 @@ impl TrafficScene {
             self.jams.clear(
                 &mut self.sumo,
                 BACKGROUND_UPKEEP_STEPS as f64 * mvdata_sim::STEP_LENGTH_S,
+                self.ego_waits_for.as_deref(),
             )?;
             self.background.maintain(&mut self.sumo, ego.position)?;
             self.pedestrians.maintain(&mut self.sumo, ego.position)?;
@@ -363,6 +367,15 @@ impl TrafficScene {
     /// Background vehicles that exist (driving or waiting for insertion).
     pub fn background_alive(&self) -> usize {
         self.background.alive()
+    }
+
+    /// Tells the scene which road user the ego's driver waits for now (the expert's plan
+    /// names it; `None` for none): a background vehicle that waits for the ego while the ego
+    /// waits for it is in a ring the jam clearing may break ([`crate::jams`]).
+    pub fn set_ego_waits_for(&mut self, id: Option<&str>) {
+        if self.ego_waits_for.as_deref() != id {
+            self.ego_waits_for = id.map(str::to_string);
+        }
     }
 
     /// The background fleets this net took.
