@@ -5,8 +5,6 @@ use rand::Rng;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
-use std::collections::{BTreeMap, BTreeSet};
-
 use crate::error::Result;
 use crate::sumo::{NewVehicle, Sumo, VehicleShape};
 use mvdata_sim::RoadMap;
@@ -33,9 +31,6 @@ pub struct BackgroundTraffic {
     /// Origin edges, each with a lane's centre-line (to keep new vehicles away from the ego).
     edges: Vec<(String, Vec<Vec2>)>,
     vtypes: Vec<String>,
-    /// Pairs of edges (from, to) whose every connection has a signal that stays red for
-    /// minutes: no route takes them (the ego's rule, `mvdata_sim::route::ROUTE_LONGEST_RED_S`).
-    closed: BTreeSet<(String, String)>,
 }
 
 impl BackgroundTraffic {
@@ -70,7 +65,6 @@ impl BackgroundTraffic {
             .map(|l| (l.edge_id.clone(), l.shape.clone()))
             .collect();
         Ok(BackgroundTraffic {
-            closed: closed_turns(map),
             target,
             rng: ChaCha8Rng::seed_from_u64(seed ^ 0x6261_636b_6772_6f75),
             next_id: 0,
@@ -121,11 +115,7 @@ impl BackgroundTraffic {
             return Ok(false);
         }
         let edges = sumo.find_route(from, to, vtype)?;
-        if edges.len() < 2
-            || edges
-                .windows(2)
-                .any(|w| self.closed.contains(&(w[0].clone(), w[1].clone())))
-        {
+        if edges.len() < 2 {
             return Ok(false);
         }
         let n = self.next_id;
@@ -143,32 +133,4 @@ impl BackgroundTraffic {
         })?;
         Ok(true)
     }
-}
-
-/// The turns from one edge into the next that no vehicle should be routed through: every
-/// connection between the two has a signal that stays red longer than
-/// `ROUTE_LONGEST_RED_S` at a time (SUMO's bs3d switches between programs that hold a phase
-/// for 1000 s; a background car routed there stood at its stop line for good, inside the
-/// ego's turn).
-pub fn closed_turns(map: &RoadMap) -> BTreeSet<(String, String)> {
-    let mut open: BTreeMap<(String, String), bool> = BTreeMap::new();
-    for lane in map
-        .lanes
-        .iter()
-        .filter(|l| !l.internal && l.allows(BACKGROUND_VCLASS))
-    {
-        for link in &lane.links {
-            let Some(to) = map.lane(&link.to_lane) else {
-                continue;
-            };
-            let passable = link.longest_red_s <= mvdata_sim::route::ROUTE_LONGEST_RED_S;
-            *open
-                .entry((lane.edge_id.clone(), to.edge_id.clone()))
-                .or_default() |= passable;
-        }
-    }
-    open.into_iter()
-        .filter(|(_, passable)| !passable)
-        .map(|(pair, _)| pair)
-        .collect()
 }

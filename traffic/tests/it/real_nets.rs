@@ -138,8 +138,7 @@ fn a_compressed_net_loads_as_it_is() {
 /// A game scenario's net (SUMO's bs3d: Braunschweig, imported from OpenStreetMap) switches
 /// between signal programs that hold a phase for 1000 s, so some connections are red for
 /// longer than any route lasts. Their signals are read with their programs, and routes never
-/// take them (an ego stood at one for the whole of its route's time), nor do background
-/// vehicles' (one stood at such a stop line for good, inside the ego's right turn).
+/// take them (an ego stood at one for the whole of its route's time).
 #[test]
 fn routes_never_wait_at_a_signal_that_stays_red_for_minutes() {
     use mvdata_sim::route::ROUTE_LONGEST_RED_S;
@@ -199,21 +198,6 @@ fn routes_never_wait_at_a_signal_that_stays_red_for_minutes() {
     println!(
         "the routes passed {passed} signals; without the programs read, {closed_passed} closed ones"
     );
-    // Background vehicles are never routed through such a turn either: the turns closed to
-    // them are those whose every connection stays red that long.
-    let closed_turns = mvdata_traffic::background::closed_turns(&map);
-    println!("{} turns closed to background routes", closed_turns.len());
-    assert!(!closed_turns.is_empty());
-    for (from, to) in &closed_turns {
-        for lane in map.edge_lanes_for(from, "passenger") {
-            for link in &lane.links {
-                if map.lane(&link.to_lane).is_some_and(|l| &l.edge_id == to) {
-                    assert!(link.longest_red_s > ROUTE_LONGEST_RED_S, "{from} -> {to}");
-                }
-            }
-        }
-    }
-    assert!(mvdata_traffic::background::closed_turns(&unread).is_empty());
     assert!(
         passed >= 3 && closed_passed >= 5,
         "{passed} {closed_passed}"
