@@ -167,6 +167,17 @@ void person_add_walk(rust::Str id, rust::Str vtype, const rust::Vec<rust::String
 rust::Vec<rust::String> person_ids() { return strings(libsumo::Person::getIDList()); }
 void person_remove(rust::Str id) { libsumo::Person::remove(s(id)); }
 
+rust::Vec<PersonAt> persons_standing(rust::Str prefix) {
+    const std::string p = s(prefix);
+    rust::Vec<PersonAt> out;
+    for (const auto& id : libsumo::Person::getIDList()) {
+        if (id.rfind(p, 0) != 0 || libsumo::Person::getSpeed(id) >= 0.1) continue;
+        const auto at = libsumo::Person::getPosition(id);
+        out.push_back(PersonAt{rust::String(id), XY{at.x, at.y}});
+    }
+    return out;
+}
+
 rust::Vec<VehicleReadout> persons_near(double x, double y, double radius) {
     rust::Vec<VehicleReadout> out;
     for (const auto& id : libsumo::Person::getIDList()) {

@@ -11,6 +11,7 @@ struct LinkInfo;
 struct TlsLink;
 struct TlsPhase;
 struct StandingVehicle;
+struct PersonAt;
 
 void sim_load(const rust::Vec<rust::String>& args);
 void sim_close();
@@ -50,6 +51,7 @@ void person_add_walk(rust::Str id, rust::Str vtype, const rust::Vec<rust::String
                      double depart_pos, double arrival_pos);
 rust::Vec<rust::String> person_ids();
 void person_remove(rust::Str id);
+rust::Vec<PersonAt> persons_standing(rust::Str prefix);
 rust::Vec<VehicleReadout> persons_near(double x, double y, double radius);
 
 rust::Vec<rust::String> lane_ids();

@@ -64,6 +64,13 @@ pub(crate) mod bridge {
         light_lets_go: bool,
     }
 
+    /// A person and where they are, m in SUMO's frame.
+    #[derive(Debug, Clone)]
+    struct PersonAt {
+        id: String,
+        at: XY,
+    }
+
     /// One phase of a traffic light's program.
     struct TlsPhase {
         duration_s: f64,
@@ -136,6 +143,7 @@ pub(crate) mod bridge {
         ) -> Result<()>;
         fn person_ids() -> Result<Vec<String>>;
         fn person_remove(id: &str) -> Result<()>;
+        fn persons_standing(prefix: &str) -> Result<Vec<PersonAt>>;
         fn persons_near(x: f64, y: f64, radius: f64) -> Result<Vec<VehicleReadout>>;
 
         fn lane_ids() -> Result<Vec<String>>;

@@ -101,17 +101,11 @@ impl Jams {
     }
 
     fn clear_persons(&mut self, sumo: &mut Sumo, interval_s: f64) -> Result<()> {
-        let standing: Vec<(String, Vec2)> = sumo
-            .persons_near(0.0, 0.0, f64::INFINITY)?
-            .into_iter()
-            .filter(|p| p.id.starts_with(PEDESTRIAN_PREFIX) && p.speed_mps < 0.1)
-            .map(|p| (p.id, Vec2::new(p.front_x, p.front_y)))
-            .collect();
         let mut on_road_s = BTreeMap::new();
-        for (id, at) in standing {
-            if self.roadway.contains(at) {
-                let s = self.on_road_s.get(&id).copied().unwrap_or(0.0) + interval_s;
-                on_road_s.insert(id, s);
+        for p in sumo.persons_standing(PEDESTRIAN_PREFIX)? {
+            if self.roadway.contains(Vec2::new(p.at.x, p.at.y)) {
+                let s = self.on_road_s.get(p.id.as_str()).copied().unwrap_or(0.0) + interval_s;
+                on_road_s.insert(p.id, s);
             }
         }
         let (done, waiting): (BTreeMap<_, _>, BTreeMap<_, _>) = on_road_s
@@ -172,14 +166,18 @@ impl Jams {
             }
             seen
         };
+        // Whom the ego waits for (through the vehicles it waits for, while they stand).
+        let ego_waits_for = chain(EGO_ID);
         let mut stuck_s = BTreeMap::new();
-        for v in &standing {
+        for v in standing
+            .iter()
+            .filter(|v| v.id.starts_with(BACKGROUND_PREFIX))
+        {
             // Queued behind the ego, it waits for the ego, unless the ego waits for it in turn
             // (a ring through the ego: the ego is never moved, so this one may be).
-            let ahead = chain(&v.id);
-            let behind_ego = ahead.iter().any(|c| c == EGO_ID)
-                && !chain(EGO_ID).iter().skip(1).any(|c| *c == v.id);
-            if !v.id.starts_with(BACKGROUND_PREFIX) || behind_ego {
+            let behind_ego = chain(&v.id).iter().any(|c| c == EGO_ID)
+                && !ego_waits_for.iter().skip(1).any(|c| *c == v.id);
+            if behind_ego {
                 continue;
             }
             let before = self.stuck_s.get(&v.id).copied().unwrap_or(0.0);

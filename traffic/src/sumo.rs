@@ -10,7 +10,7 @@ use crate::error::{Result, TrafficError};
 use crate::ffi::bridge as ffi;
 
 pub(crate) use crate::ffi::bridge::{
-    LinkInfo, StandingVehicle, TlsLink, TlsPhase, VehicleReadout, XY,
+    LinkInfo, PersonAt, StandingVehicle, TlsLink, TlsPhase, VehicleReadout, XY,
 };
 
 /// Whether a simulation is loaded in this process.
@@ -347,6 +347,11 @@ impl Sumo {
     /// The persons in the simulation.
     pub fn person_ids(&mut self) -> Result<Vec<String>> {
         ffi::person_ids().map_err(sumo_err("person ids"))
+    }
+
+    /// The persons whose id starts with `prefix` that stand (slower than 0.1 m/s), and where.
+    pub(crate) fn persons_standing(&mut self, prefix: &str) -> Result<Vec<PersonAt>> {
+        ffi::persons_standing(prefix).map_err(sumo_err("standing persons"))
     }
 
     pub fn remove_person(&mut self, id: &str) -> Result<()> {
