@@ -13,6 +13,9 @@ cd "$(dirname "${BASH_SOURCE[0]}")/.."
 source scripts/lib.sh
 started=$SECONDS
 setup --test
+# A clean clone's build writes many GB (target/ and fuzz/target/): a full disk fails it midway
+# (rustc: "No space left on device"), so the log says what there was.
+say "   $(df -Ph . | awk 'NR == 2 { print $4 }') free on the build disk"
 
 say "== cargo fmt --check"
 cargo fmt --all -- --check

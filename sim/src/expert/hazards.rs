@@ -3,6 +3,7 @@
 //! its own acceleration and steering, so a slow vehicle waits for longer gaps and the forecast
 //! sweeps where its body goes; and pedestrians standing or walking in its path.
 
+use super::paths::Blinker;
 use super::{Expert, STANDING_MPS};
 use crate::Pose2;
 use crate::boxes::OrientedBox;
@@ -167,7 +168,8 @@ impl Expert {
             )
         });
         let moving: Vec<OrientedBox> = std::iter::once(now).chain(ahead).collect();
-        let met = overlaps_any(&moving, &others)?;
+        let forecasts = self.forecasts(&others, moving.len());
+        let met = overlaps_any(&moving, &forecasts)?;
         if !obs.route.points[obs.progress.index].in_junction {
             return Some(met.id.clone());
         }
@@ -185,17 +187,16 @@ impl Expert {
         );
         // Driving on never drives into a road user that stands: that would not clear the
         // junction either.
-        let standing: Vec<&NearbyActor> = others
-            .iter()
-            .copied()
-            .filter(|o| o.speed_mps < STANDING_MPS)
-            .collect();
+        let (standing, moving_others): (Vec<Forecast>, Vec<Forecast>) = forecasts
+            .into_iter()
+            .partition(|f| f.actor.speed_mps < STANDING_MPS);
         if let Some(standing) = overlaps_any(&moving, &standing) {
             return Some(standing.id.clone());
         }
-        overlaps_any(&vec![stopped; moving.len()], &others)
-            .is_none()
-            .then(|| met.id.clone())
+        let stopped = vec![stopped; moving.len()];
+        (overlaps_any(&stopped, &standing).is_none()
+            && overlaps_any(&stopped, &moving_others).is_none())
+        .then(|| met.id.clone())
     }
 }
 
@@ -221,29 +222,65 @@ fn forecast_distance_m(other: &NearbyActor, t_s: f64) -> f64 {
     }
 }
 
-/// The first of `others` (rolled out along their headings) that the ego, in `ego_boxes[k]`
-/// at step k of the forecast, overlaps.
-fn overlaps_any<'a>(
-    ego_boxes: &[OrientedBox],
-    others: &[&'a NearbyActor],
-) -> Option<&'a NearbyActor> {
+/// Where a road user is forecast at each step: vehicles along their lanes when the expert
+/// knows them (`LanePaths`), everyone else straight on along their heading.
+struct Forecast<'a> {
+    actor: &'a NearbyActor,
+    /// Its box's centre pose at each step of the forecast.
+    poses: Vec<Pose2>,
+}
+
+impl Expert {
+    /// Every one of `others` forecast over `steps` steps.
+    fn forecasts<'a>(&self, others: &[&'a NearbyActor], steps: usize) -> Vec<Forecast<'a>> {
+        others
+            .iter()
+            .map(|&actor| {
+                let distances: Vec<f64> = (0..steps)
+                    .map(|k| forecast_distance_m(actor, k as f64 * FORECAST_STEP_S))
+                    .collect();
+                let along_lane = (actor.kind == ActorKind::Vehicle)
+                    .then(|| {
+                        let blinker = Blinker::of(actor.blinker_left, actor.blinker_right);
+                        self.lane_paths
+                            .roll(&actor.lane_id, actor.pose, blinker, &distances)
+                    })
+                    .flatten();
+                let poses = along_lane.unwrap_or_else(|| {
+                    let heading = Vec2::from_heading(actor.pose.yaw_rad);
+                    distances
+                        .iter()
+                        .map(|&d| Pose2 {
+                            position: actor.pose.position + heading * d,
+                            yaw_rad: actor.pose.yaw_rad,
+                        })
+                        .collect()
+                });
+                Forecast { actor, poses }
+            })
+            .collect()
+    }
+}
+
+/// The first of `others` that the ego, in `ego_boxes[k]` at step k of the forecast, overlaps.
+fn overlaps_any<'a>(ego_boxes: &[OrientedBox], others: &[Forecast<'a>]) -> Option<&'a NearbyActor> {
     ego_boxes.iter().enumerate().find_map(|(k, ego_box)| {
-        let t = k as f64 * FORECAST_STEP_S;
-        others.iter().copied().find(|other| {
-            let moved = other.pose.position
-                + Vec2::from_heading(other.pose.yaw_rad) * forecast_distance_m(other, t);
-            let margin = match other.kind {
-                ActorKind::Vehicle => 0.0,
-                ActorKind::Pedestrian => 2.0 * FORECAST_PEDESTRIAN_MARGIN_M,
-            };
-            ego_box.intersects(&OrientedBox::new(
-                Pose2 {
-                    position: moved,
-                    yaw_rad: other.pose.yaw_rad,
-                },
-                other.length_m + margin,
-                other.width_m + margin,
-            ))
-        })
+        others
+            .iter()
+            .find(|other| {
+                let o = other.actor;
+                let margin = match o.kind {
+                    ActorKind::Vehicle => 0.0,
+                    ActorKind::Pedestrian => 2.0 * FORECAST_PEDESTRIAN_MARGIN_M,
+                };
+                other.poses.get(k).is_some_and(|&pose| {
+                    ego_box.intersects(&OrientedBox::new(
+                        pose,
+                        o.length_m + margin,
+                        o.width_m + margin,
+                    ))
+                })
+            })
+            .map(|other| other.actor)
     })
 }

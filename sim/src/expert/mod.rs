@@ -13,15 +13,17 @@
 //! - Hazards: nearby vehicles and pedestrians (with a berth around them) forecast a few
 //!   seconds ahead (as the TransFuser++ expert) against the ego rolled out with its own
 //!   acceleration and steering, so a slow vehicle waits for longer gaps and the forecast sweeps
-//!   where its body goes.
+//!   where its body goes. Vehicles are forecast along their lanes (round a turn they are in).
 //! - Lane changes: the route's changes wait for a gap in the lane they go into.
 
 mod hazards;
 mod lane_change;
 mod lateral;
+mod paths;
 mod speed;
 
 use std::collections::BTreeMap;
+use std::sync::Arc;
 
 use serde::{Deserialize, Serialize};
 
@@ -36,6 +38,7 @@ use crate::road_map::RoadMap;
 use crate::route::EgoRoute;
 
 use lane_change::{LaneChangeWatch, UPSTREAM_WATCH_M, lane_changes, watch_of_lane_changes};
+use paths::LanePaths;
 use speed::{IDM_TARGET_S, curve_speeds};
 
 /// Points of the plan (the path ahead at the route spacing, with planned speeds).
@@ -103,6 +106,9 @@ pub struct Expert {
     /// The centre-line of the lane each lane change leaves, by lane id (from the road map;
     /// empty without one).
     entry_lanes: BTreeMap<String, Vec<Vec2>>,
+    /// The lanes other vehicles are forecast along (from the road map; empty without one:
+    /// then they are forecast straight on along their headings).
+    lane_paths: Arc<LanePaths>,
 }
 
 /// The deceleration a vehicle brakes with for ordinary stops, m/s²: a fixed share of its
@@ -142,6 +148,7 @@ impl Expert {
             controller: SpeedController::new(),
             watch: BTreeMap::new(),
             entry_lanes: BTreeMap::new(),
+            lane_paths: Arc::default(),
         }
     }
 
@@ -164,6 +171,7 @@ impl Expert {
         Expert {
             watch: watch_of_lane_changes(route, map, UPSTREAM_WATCH_M),
             entry_lanes,
+            lane_paths: Arc::new(LanePaths::of(map)),
             ..Expert::new(profile, route, rules)
         }
     }
