@@ -822,3 +822,112 @@ fn a_pedestrian_walking_out_of_the_path_is_let_go() {
         "inside the margin, let go"
     );
 }
+
+/// A junction at the origin: the ego's road runs east along y = 0, and an oncoming car's left
+/// turn, from the westbound lane (y = 3.5) into the road south, is a quarter circle of radius
+/// 8 m about (5, -4.5) that crosses the ego's lane at x = -1.6.
+fn oncoming_left_turn_map() -> mvdata_sim::road_map::RoadMap {
+    use mvdata_sim::road_map::{Lane, LaneLink, RoadMap, RoadParts, Turn};
+    let lane = |id: &str, internal: bool, shape: Vec<Vec2>, to: Option<&str>| Lane {
+        id: id.into(),
+        edge_id: id.trim_end_matches("_0").into(),
+        index: 0,
+        internal,
+        length_m: mvdata_sim::geometry::polyline_length(&shape),
+        shape,
+        width_m: 3.5,
+        speed_limit_mps: 13.9,
+        allowed: Vec::new(),
+        disallowed: Vec::new(),
+        links: to
+            .map(|to| LaneLink {
+                to_lane: to.into(),
+                via_lane: String::new(),
+                turn: Turn::Left,
+                signal: None,
+                longest_red_s: 0.0,
+            })
+            .into_iter()
+            .collect(),
+    };
+    let centre = Vec2::new(5.0, -4.5);
+    let arc: Vec<Vec2> = (0..=16)
+        .map(|k| {
+            let a = std::f64::consts::FRAC_PI_2 * (1.0 + k as f64 / 16.0);
+            centre + Vec2::new(a.cos(), a.sin()) * 8.0
+        })
+        .collect();
+    RoadMap::build(RoadParts {
+        boundary_min: Vec2::new(-60.0, -60.0),
+        boundary_max: Vec2::new(60.0, 10.0),
+        lanes: vec![
+            lane(
+                "east_0",
+                false,
+                vec![Vec2::new(-60.0, 0.0), Vec2::new(60.0, 0.0)],
+                None,
+            ),
+            lane(":j_0_0", true, arc, Some("south_0")),
+            lane(
+                "south_0",
+                false,
+                vec![Vec2::new(-3.0, -4.5), Vec2::new(-3.0, -60.0)],
+                None,
+            ),
+        ],
+        ..RoadParts::default()
+    })
+}
+
+/// Whether the expert, standing with its front 2 m before the turning car's path, holds for a
+/// car entering its left turn across that path at 6 m/s, still heading west (its heading, rolled
+/// straight on, passes 3.5 m beside the ego): with the road map it forecasts the car round its
+/// turn, without one straight on.
+fn holds_for_an_oncoming_left_turner(with_map: bool) -> bool {
+    let p = profile("vehicle.lincoln.mkz_2017");
+    let points: Vec<Vec2> = (-60..=60).map(|i| Vec2::new(i as f64, 0.0)).collect();
+    let mut route = route_through(&points);
+    for point in &mut route.points {
+        point.in_junction = point.position.x.abs() < 6.0;
+    }
+    let map = oncoming_left_turn_map();
+    let mut expert = if with_map {
+        Expert::on_road_map(&p, &route, &map, ExpertRules::default())
+    } else {
+        Expert::new(&p, &route, ExpertRules::default())
+    };
+    let front_x = -1.6 - 2.0;
+    let vehicle = Vehicle::new(&p, Vec2::new(front_x - p.extent.length_m / 2.0, 0.0), 0.0);
+    let state = vehicle.state();
+    let progress = RouteTracker::new().update(&route, state.position_m);
+    let other = car(
+        ":j_0_0",
+        mvdata_sim::Pose2 {
+            position: Vec2::new(5.0, 3.5),
+            yaw_rad: std::f64::consts::PI,
+        },
+        6.0,
+    );
+    let (_, plan) = expert
+        .drive(&Observation {
+            step: 0,
+            time_s: 0.0,
+            lights: None,
+            state: &state,
+            route: &route,
+            progress,
+            nearby: std::slice::from_ref(&other),
+            signals: &[],
+        })
+        .unwrap();
+    plan.vehicle_hazard && plan.blocker.as_deref() == Some("other")
+}
+
+/// Other vehicles are forecast along their lanes: a car turning left through the junction
+/// across the ego's path is forecast round its turn, and the ego waits for it (straight on
+/// along its heading, the car would pass beside the ego).
+#[test]
+fn an_oncoming_car_turning_across_the_path_is_forecast_round_its_turn() {
+    assert!(!holds_for_an_oncoming_left_turner(false));
+    assert!(holds_for_an_oncoming_left_turner(true));
+}
