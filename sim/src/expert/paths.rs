@@ -54,7 +54,8 @@ impl LanePath {
             return Some(only);
         }
         let shown = |turn: Turn| match blinker {
-            Blinker::Left => matches!(turn, Turn::Left | Turn::PartialLeft),
+            // A U-turn shows the left blinker (SUMO's nets drive on the right).
+            Blinker::Left => matches!(turn, Turn::Left | Turn::PartialLeft | Turn::TurnAround),
             Blinker::Right => matches!(turn, Turn::Right | Turn::PartialRight),
             Blinker::Off => turn == Turn::Straight,
         };
@@ -293,6 +294,62 @@ mod tests {
         // A right blinker where no turn goes right: straight on from the approach's end.
         let right = paths.roll("in_0", approach, Blinker::Right, &at).unwrap();
         assert!(right[0].position.distance(Vec2::new(at[0] - 10.0, 0.0)) < 1e-9);
+    }
+
+    #[test]
+    fn a_left_blinker_where_the_only_left_is_a_u_turn_takes_it() {
+        // An approach east whose turns are straight on and a U-turn back west, 4 m to the left.
+        let lanes = vec![
+            lane(
+                "in_0",
+                false,
+                vec![Vec2::new(-50.0, 0.0), Vec2::new(0.0, 0.0)],
+                &[(Turn::Straight, "on_0"), (Turn::TurnAround, ":j_t_0")],
+            ),
+            lane(
+                ":j_t_0",
+                true,
+                vec![
+                    Vec2::new(0.0, 0.0),
+                    Vec2::new(2.0, 2.0),
+                    Vec2::new(0.0, 4.0),
+                ],
+                &[(Turn::TurnAround, "back_0")],
+            ),
+            lane(
+                "on_0",
+                false,
+                vec![Vec2::new(0.0, 0.0), Vec2::new(50.0, 0.0)],
+                &[],
+            ),
+            lane(
+                "back_0",
+                false,
+                vec![Vec2::new(0.0, 4.0), Vec2::new(-50.0, 4.0)],
+                &[],
+            ),
+        ];
+        let paths = LanePaths::of(&RoadMap::build(RoadParts {
+            lanes,
+            ..RoadParts::default()
+        }));
+        let approach = Pose2 {
+            position: Vec2::new(-10.0, 0.0),
+            yaw_rad: 0.0,
+        };
+        let u_turn_m = 2.0 * 8f64.sqrt();
+        let back = paths
+            .roll("in_0", approach, Blinker::Left, &[10.0 + u_turn_m + 5.0])
+            .unwrap();
+        assert!(
+            back[0].position.distance(Vec2::new(-5.0, 4.0)) < 1e-9,
+            "{back:?}"
+        );
+        let on = paths.roll("in_0", approach, Blinker::Off, &[20.0]).unwrap();
+        assert!(
+            on[0].position.distance(Vec2::new(10.0, 0.0)) < 1e-9,
+            "{on:?}"
+        );
     }
 
     #[test]
