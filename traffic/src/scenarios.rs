@@ -10,9 +10,10 @@
 //! - A pedestrian steps out: from the kerb 3 s ahead of the ego (at least 15 m; from a gap
 //!   between the parked cars where the street has a parking lane), a pedestrian
 //!   walks across the ego's side of the road to just over the centre line, waits there until
-//!   the ego has passed (20 s at most), and walks back to the kerb behind it. SUMO has no such
-//!   person (its people keep to walkable lanes): it is the scene's own, and the vehicles SUMO
-//!   drives do not see it; it keeps out of the middle of their lanes.
+//!   the ego has passed (20 s at most), and walks back to the kerb (round the ego, if it stands
+//!   in the way). SUMO has no such person (its people keep to walkable lanes): it is the
+//!   scene's own, and the vehicles SUMO drives do not see it; it keeps out of the middle of
+//!   their lanes.
 //!
 //! After each event (and at the start) the scenarios wait a seeded pause: 5 s and an
 //! exponential time with a mean of `60 / rate_per_min` s. Then the next kind in a seeded
@@ -85,6 +86,8 @@ const WALKER_MIN_AHEAD_M: f64 = 15.0;
 const WALKER_BEYOND_CENTRE_M: f64 = 0.5;
 const WALKER_PASSED_M: f64 = 6.0;
 const WALKER_WAIT_S: f64 = 20.0;
+/// On its way back it keeps this far from the ego's body, m.
+const WALKER_BERTH_M: f64 = 0.5;
 
 /// What the scenarios are made in: the road map, the ego's route, the parked cars.
 #[derive(Debug, Clone, Copy)]
@@ -104,6 +107,7 @@ pub struct EgoNow {
     pub front_s_m: f64,
     pub route_index: usize,
     pub length_m: f64,
+    pub width_m: f64,
 }
 
 /// An event in progress that must be undone later.
@@ -139,6 +143,34 @@ struct Walker {
     waited_from_s: Option<f64>,
     returning: bool,
     speed_mps: f64,
+    /// The way it last walked (unit).
+    facing: Vec2,
+}
+
+impl Walker {
+    /// Where it walks next on its way back: straight across to the kerb level with it, unless
+    /// the ego's body (with `WALKER_BERTH_M` round it) is in the way, as when the ego has
+    /// stopped beside it; then along the road first, to go round the nearer end of the ego.
+    /// (It walked straight back into a Microlino that stood waiting for it: SUMO's kuehne.)
+    fn way_back(&self, ego: &EgoNow) -> Vec2 {
+        let forward = Vec2::new(self.across.y, -self.across.x);
+        let kerb_here = self.kerb + forward * (self.position - self.kerb).dot(forward);
+        let ego_forward = Vec2::from_heading(ego.pose.yaw_rad);
+        let ego_left = Vec2::new(-ego_forward.y, ego_forward.x);
+        let in_the_way = |p: Vec2| {
+            let rel = p - ego.pose.position;
+            rel.dot(ego_forward).abs() <= ego.length_m / 2.0 + WALKER_BERTH_M
+                && rel.dot(ego_left).abs() <= ego.width_m / 2.0 + WALKER_BERTH_M
+        };
+        let blocked = (0..=20).any(|k| in_the_way(self.position.lerp(kerb_here, k as f64 / 20.0)));
+        if !blocked {
+            kerb_here
+        } else if (self.position - ego.pose.position).dot(forward) >= 0.0 {
+            self.position + forward
+        } else {
+            self.position - forward
+        }
+    }
 }
 
 /// The scenarios of an episode.
@@ -201,11 +233,7 @@ impl Scenarios {
         if w.position.distance(centre) > radius_m {
             return Vec::new();
         }
-        let heading = if w.returning {
-            w.across * -1.0
-        } else {
-            w.across
-        };
+        let heading = w.facing;
         vec![NearbyActor {
             kind: ActorKind::Pedestrian,
             id: w.id.clone(),
@@ -522,6 +550,7 @@ impl Scenarios {
             waited_from_s: None,
             returning: false,
             speed_mps: WALKER_MPS,
+            facing: left,
         });
         Some((id, kerb))
     }
@@ -538,7 +567,11 @@ impl Scenarios {
         {
             w.returning = true;
         }
-        let target = if w.returning { w.kerb } else { w.turn };
+        let target = if w.returning {
+            w.way_back(&ego)
+        } else {
+            w.turn
+        };
         let to = target - w.position;
         let d = to.norm();
         let step_m = WALKER_MPS * mvdata_sim::STEP_LENGTH_S;
@@ -553,6 +586,68 @@ impl Scenarios {
         } else {
             w.position = w.position + to * (step_m / d);
             w.speed_mps = WALKER_MPS;
+            w.facing = to * (1.0 / d);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The walker, waiting over the centre line (y = 1.6) with its kerb at y = -2.5, turns back
+    /// beside a Microlino (2.4 m x 1.5 m) standing at the origin heading +x: it goes round the
+    /// ego, never within its berth, and reaches the kerb. Straight back it walked through it.
+    #[test]
+    fn the_returning_walker_goes_round_an_ego_that_stands_beside_it() {
+        for walker_x in [0.9, -0.6] {
+            let mut scenarios = Scenarios::new(ScenarioSettings::default(), 0);
+            let across = Vec2::new(0.0, 1.0);
+            scenarios.walker = Some(Walker {
+                id: "scenario.ped.0".into(),
+                kerb: Vec2::new(walker_x, -2.5),
+                turn: Vec2::new(walker_x, 1.6),
+                across,
+                position: Vec2::new(walker_x, 1.6),
+                s_m: 1000.0,
+                waited_from_s: Some(0.0),
+                returning: true,
+                speed_mps: 0.0,
+                facing: across,
+            });
+            let ego = EgoNow {
+                time_s: 30.0,
+                pose: Pose2 {
+                    position: Vec2::new(0.0, 0.0),
+                    yaw_rad: 0.0,
+                },
+                speed_mps: 0.0,
+                front_s_m: 10.0,
+                route_index: 0,
+                length_m: 2.4,
+                width_m: 1.5,
+            };
+            let mut last = Vec2::default();
+            for _ in 0..(30.0 / mvdata_sim::STEP_LENGTH_S) as usize {
+                let Some(w) = &scenarios.walker else {
+                    break;
+                };
+                last = w.position;
+                let clear = last.x.abs() > 1.2 + 0.45 || last.y.abs() > 0.75 + 0.45;
+                assert!(
+                    clear,
+                    "from x {walker_x}: at {last:?}, inside the ego's berth"
+                );
+                scenarios.walk(ego);
+            }
+            assert!(
+                scenarios.walker.is_none(),
+                "from x {walker_x}: still out, at {last:?}"
+            );
+            assert!(
+                (last.y + 2.5).abs() < 0.1,
+                "from x {walker_x}: ended at {last:?}"
+            );
         }
     }
 }

@@ -328,6 +328,7 @@ impl TrafficScene {
                 front_s_m: progress.s_m + self.ego.length_m / 2.0,
                 route_index: progress.index,
                 length_m: self.ego.length_m,
+                width_m: self.ego.width_m,
             };
             let world = crate::scenarios::World {
                 map: &self.road_map,
