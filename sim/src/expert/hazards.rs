@@ -27,6 +27,12 @@ const FORECAST_WIDTH_FACTOR: f64 = 1.1;
 /// A pedestrian is forecast with this berth on every side, m: a person may turn or step
 /// aside at any moment, and a driver passes them wide.
 const FORECAST_PEDESTRIAN_MARGIN_M: f64 = 0.75;
+/// A person standing still (slower than this, m/s) is passed with a smaller berth, at a crawl:
+/// as a driver edges past someone waiting on the centre line, instead of waiting for them to
+/// go (who may be waiting for the car: SUMO's kuehne, the scenario's pedestrian).
+const STANDING_PERSON_MPS: f64 = 0.2;
+const PASSING_BERTH_M: f64 = 0.4;
+pub(super) const PASSING_SPEED_MPS: f64 = 2.0;
 /// A pedestrian in the ego's path is a hazard this far beyond its stopping distance, m.
 const PATH_PEDESTRIAN_AHEAD_M: f64 = 6.0;
 /// A pedestrian walking away from the ego's path is let go once this far beyond its side, m.
@@ -59,15 +65,39 @@ impl Expert {
             .filter(|o| o.pose.position.distance(obs.state.position_m) <= reach_m + 10.0)
             .find(|o| {
                 let at = project(obs.route, o.pose.position, obs.progress.index, 0.0, 80.0);
-                let band = self.profile.extent.width_m / 2.0
-                    + FORECAST_PEDESTRIAN_MARGIN_M
-                    + o.width_m.max(o.length_m) / 2.0;
-                at.lateral_m.abs() < band
+                at.lateral_m.abs() < self.path_band_m(o, berth_m(o))
                     && at.s_m > front_s - self.profile.extent.length_m
                     && at.s_m < front_s + reach_m
                     && !self.walks_out_of_path(obs, o, at.index)
             })
             .map(|o| o.id.clone())
+    }
+
+    /// How near the route's centre-line a pedestrian is in the ego's path: its half width,
+    /// the berth and the pedestrian's half size, m.
+    fn path_band_m(&self, o: &NearbyActor, berth_m: f64) -> f64 {
+        self.profile.extent.width_m / 2.0 + berth_m + o.width_m.max(o.length_m) / 2.0
+    }
+
+    /// Whether the ego is about to pass a person standing within the full berth of its path
+    /// (beyond the smaller one it passes them with): then it goes by at
+    /// [`PASSING_SPEED_MPS`] at most.
+    pub(super) fn passes_a_standing_person(&self, obs: &Observation<'_>) -> bool {
+        let v = obs.state.speed_mps().max(0.0);
+        let reach_m = (v * v - PASSING_SPEED_MPS * PASSING_SPEED_MPS).max(0.0)
+            / (2.0 * self.stop_decel_mps2)
+            + PATH_PEDESTRIAN_AHEAD_M;
+        let front_s = obs.progress.s_m + self.profile.extent.length_m / 2.0;
+        obs.nearby
+            .iter()
+            .filter(|o| o.kind == ActorKind::Pedestrian && o.speed_mps < STANDING_PERSON_MPS)
+            .filter(|o| o.pose.position.distance(obs.state.position_m) <= reach_m + 10.0)
+            .any(|o| {
+                let at = project(obs.route, o.pose.position, obs.progress.index, 0.0, 80.0);
+                at.lateral_m.abs() < self.path_band_m(o, FORECAST_PEDESTRIAN_MARGIN_M)
+                    && at.s_m > front_s - self.profile.extent.length_m
+                    && at.s_m < front_s + reach_m
+            })
     }
 
     /// Whether pedestrian `o` (nearest route point `index`) is already clear of the ego's
@@ -200,6 +230,16 @@ impl Expert {
     }
 }
 
+/// The berth the ego keeps round a pedestrian: the smaller passing one round a person standing
+/// still, m.
+fn berth_m(o: &NearbyActor) -> f64 {
+    if o.speed_mps < STANDING_PERSON_MPS {
+        PASSING_BERTH_M
+    } else {
+        FORECAST_PEDESTRIAN_MARGIN_M
+    }
+}
+
 /// How far a vehicle travels in `t_s` at its current acceleration (as the TransFuser++ expert
 /// rolls others out with their current controls), never backwards and never faster than
 /// `FORECAST_MAX_SPEED_MPS` (or its current speed, if faster), m.
@@ -271,7 +311,7 @@ fn overlaps_any<'a>(ego_boxes: &[OrientedBox], others: &[Forecast<'a>]) -> Optio
                 let o = other.actor;
                 let margin = match o.kind {
                     ActorKind::Vehicle => 0.0,
-                    ActorKind::Pedestrian => 2.0 * FORECAST_PEDESTRIAN_MARGIN_M,
+                    ActorKind::Pedestrian => 2.0 * berth_m(o),
                 };
                 other.poses.get(k).is_some_and(|&pose| {
                     ego_box.intersects(&OrientedBox::new(

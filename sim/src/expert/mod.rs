@@ -236,6 +236,9 @@ impl Driver for Expert {
             .avoid_vehicles
             .then(|| self.pedestrian_in_path(obs))
             .flatten();
+        if self.rules.avoid_vehicles && self.passes_a_standing_person(obs) {
+            target_speed = target_speed.min(hazards::PASSING_SPEED_MPS);
+        }
         let walker_hazard = walker.is_some();
         if walker_hazard {
             target_speed = 0.0;

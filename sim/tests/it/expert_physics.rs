@@ -777,16 +777,17 @@ fn the_expert_yields_to_a_crossing_pedestrian() {
 
 /// A standing ego, 4 m short of a pedestrian: one who has crossed its path and walks on away
 /// from it (1.7 m beside the centre-line of a car 1.9 m wide) is let go, as drivers let go
-/// of people stepping off the far side, while the same person walking back toward its path,
-/// or standing there, holds it. (SUMO's Ingolstadt: at a busy crossing the ego waited out
-/// whole greens for people already leaving its path.)
+/// of people stepping off the far side, while the same person walking back toward its path
+/// holds it. (SUMO's Ingolstadt: at a busy crossing the ego waited out whole greens for people
+/// already leaving its path.) A person standing still there is passed at a crawl, with the
+/// smaller berth; one standing nearer than that holds it.
 #[test]
 fn a_pedestrian_walking_out_of_the_path_is_let_go() {
     let route = straight(100);
     let p = profile("vehicle.lincoln.mkz_2017");
     let front_x = 20.0 + p.extent.length_m / 2.0;
     let at = Vec2::new(front_x + 4.0, p.extent.width_m / 2.0 + 0.75);
-    let hazard = |walker: mvdata_sim::NearbyActor| {
+    let plan = |walker: mvdata_sim::NearbyActor| {
         let vehicle = Vehicle::new(&p, Vec2::new(20.0, 0.0), 0.0);
         let state = vehicle.state();
         let mut expert = Expert::new(&p, &route, ExpertRules::default());
@@ -803,23 +804,33 @@ fn a_pedestrian_walking_out_of_the_path_is_let_go() {
                 signals: &[],
             })
             .unwrap();
-        plan.walker_hazard
+        plan
     };
+    let hazard = |walker| plan(walker).walker_hazard;
     let left = std::f64::consts::FRAC_PI_2;
     assert!(!hazard(pedestrian(at, left, 1.3)), "walking away held it");
     assert!(
         hazard(pedestrian(at, -left, 1.3)),
         "walking back did not hold it"
     );
+    // Standing there: passed, at 2 m/s at most (a walker moving away is not slowed for).
+    let standing = plan(pedestrian(at, left, 0.0));
+    assert!(!standing.walker_hazard, "standing there held it");
     assert!(
-        hazard(pedestrian(at, left, 0.0)),
-        "standing there did not hold it"
+        standing.target_speed_mps <= 2.0,
+        "{}",
+        standing.target_speed_mps
     );
-    // Still inside the body's side and its margin: held, whichever way they walk.
+    assert!(plan(pedestrian(at, left, 1.3)).target_speed_mps > 2.0);
+    // Still inside the body's side and its margin: held, whichever way they walk, or standing.
     let inside = Vec2::new(at.x, p.extent.width_m / 2.0 + 0.3);
     assert!(
         hazard(pedestrian(inside, left, 1.3)),
         "inside the margin, let go"
+    );
+    assert!(
+        hazard(pedestrian(inside, left, 0.0)),
+        "standing inside the smaller berth, let go"
     );
 }
 
