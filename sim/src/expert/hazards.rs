@@ -9,7 +9,7 @@ use crate::Pose2;
 use crate::boxes::OrientedBox;
 use crate::driver::Observation;
 use crate::geometry::Vec2;
-use crate::route_tracker::project;
+use crate::route_tracker::{RouteProgress, project};
 use crate::scene::{ActorKind, NearbyActor};
 
 /// Forecast horizons (TransFuser++: 4 s in junctions, 1 s elsewhere) and their sampling.
@@ -58,25 +58,12 @@ impl Expert {
         let reach_m = v * v / (2.0 * self.stop_decel_mps2)
             + PATH_PEDESTRIAN_AHEAD_M
             + v * crate::STEP_LENGTH_S * 2.0;
-        let front_s = obs.progress.s_m + self.profile.extent.length_m / 2.0;
-        obs.nearby
-            .iter()
-            .filter(|o| o.kind == ActorKind::Pedestrian)
-            .filter(|o| o.pose.position.distance(obs.state.position_m) <= reach_m + 10.0)
-            .find(|o| {
-                let at = project(obs.route, o.pose.position, obs.progress.index, 0.0, 80.0);
+        self.pedestrians_along_path(obs, reach_m)
+            .find(|(o, at)| {
                 at.lateral_m.abs() < self.path_band_m(o, berth_m(o))
-                    && at.s_m > front_s - self.profile.extent.length_m
-                    && at.s_m < front_s + reach_m
                     && !self.walks_out_of_path(obs, o, at.index)
             })
-            .map(|o| o.id.clone())
-    }
-
-    /// How near the route's centre-line a pedestrian is in the ego's path: its half width,
-    /// the berth and the pedestrian's half size, m.
-    fn path_band_m(&self, o: &NearbyActor, berth_m: f64) -> f64 {
-        self.profile.extent.width_m / 2.0 + berth_m + o.width_m.max(o.length_m) / 2.0
+            .map(|(o, _)| o.id.clone())
     }
 
     /// Whether the ego is about to pass a person standing within the full berth of its path
@@ -87,17 +74,37 @@ impl Expert {
         let reach_m = (v * v - PASSING_SPEED_MPS * PASSING_SPEED_MPS).max(0.0)
             / (2.0 * self.stop_decel_mps2)
             + PATH_PEDESTRIAN_AHEAD_M;
+        self.pedestrians_along_path(obs, reach_m).any(|(o, at)| {
+            o.speed_mps < STANDING_PERSON_MPS
+                && at.lateral_m.abs() < self.path_band_m(o, FORECAST_PEDESTRIAN_MARGIN_M)
+        })
+    }
+
+    /// The pedestrians beside the route from the ego's rear to `reach_m` ahead of its front,
+    /// each with where it projects onto the route.
+    fn pedestrians_along_path<'a>(
+        &'a self,
+        obs: &'a Observation<'a>,
+        reach_m: f64,
+    ) -> impl Iterator<Item = (&'a NearbyActor, RouteProgress)> + 'a {
         let front_s = obs.progress.s_m + self.profile.extent.length_m / 2.0;
         obs.nearby
             .iter()
-            .filter(|o| o.kind == ActorKind::Pedestrian && o.speed_mps < STANDING_PERSON_MPS)
-            .filter(|o| o.pose.position.distance(obs.state.position_m) <= reach_m + 10.0)
-            .any(|o| {
+            .filter(|o| o.kind == ActorKind::Pedestrian)
+            .filter(move |o| o.pose.position.distance(obs.state.position_m) <= reach_m + 10.0)
+            .map(|o| {
                 let at = project(obs.route, o.pose.position, obs.progress.index, 0.0, 80.0);
-                at.lateral_m.abs() < self.path_band_m(o, FORECAST_PEDESTRIAN_MARGIN_M)
-                    && at.s_m > front_s - self.profile.extent.length_m
-                    && at.s_m < front_s + reach_m
+                (o, at)
             })
+            .filter(move |(_, at)| {
+                at.s_m > front_s - self.profile.extent.length_m && at.s_m < front_s + reach_m
+            })
+    }
+
+    /// How near the route's centre-line a pedestrian is in the ego's path: its half width,
+    /// the berth and the pedestrian's half size, m.
+    fn path_band_m(&self, o: &NearbyActor, berth_m: f64) -> f64 {
+        self.profile.extent.width_m / 2.0 + berth_m + o.width_m.max(o.length_m) / 2.0
     }
 
     /// Whether pedestrian `o` (nearest route point `index`) is already clear of the ego's

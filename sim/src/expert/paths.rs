@@ -21,7 +21,6 @@ const MAX_LANES_ON: usize = 4;
 #[derive(Debug, Clone)]
 struct LanePath {
     shape: Vec<Vec2>,
-    s_m: Vec<f64>,
     /// The lanes it leads on to (the connection's first internal lane, or the lane after
     /// it), with their turns.
     next: Vec<(Turn, String)>,
@@ -89,7 +88,6 @@ impl LanePaths {
                     })
                     .collect();
                 let path = LanePath {
-                    s_m: arc_lengths(&l.shape),
                     shape: l.shape.clone(),
                     next,
                 };
@@ -118,9 +116,8 @@ impl LanePaths {
         if !on_lane {
             return None;
         }
-        // The lanes ahead, as one polyline.
-        let start_m = lane.s_m[segment] + along_m;
-        let mut points: Vec<Vec2> = lane.shape.clone();
+        // The lanes ahead, from the vehicle's segment on, as one polyline.
+        let mut points: Vec<Vec2> = lane.shape[segment..].to_vec();
         let mut id = lane.next(blinker);
         for _ in 0..MAX_LANES_ON {
             let Some(next) = id.and_then(|i| self.lanes.get(i)) else {
@@ -138,7 +135,7 @@ impl LanePaths {
             distances_m
                 .iter()
                 .map(|&d| {
-                    let s = start_m + d.max(0.0);
+                    let s = along_m + d.max(0.0);
                     while i + 2 < points.len() && s_m[i + 1] < s {
                         i += 1;
                     }

@@ -45,6 +45,28 @@ fn route_through(points: &[Vec2]) -> EgoRoute {
     }
 }
 
+/// One step of `expert` at time 0, with `nearby` around it and no signal ahead.
+fn drive_once(
+    expert: &mut Expert,
+    route: &EgoRoute,
+    state: &mvdata_sim::dynamics::VehicleState,
+    progress: mvdata_sim::route_tracker::RouteProgress,
+    nearby: &[mvdata_sim::NearbyActor],
+) -> (Control, mvdata_sim::driver::Plan) {
+    expert
+        .drive(&Observation {
+            step: 0,
+            time_s: 0.0,
+            lights: None,
+            state,
+            route,
+            progress,
+            nearby,
+            signals: &[],
+        })
+        .unwrap()
+}
+
 fn straight(length_m: usize) -> EgoRoute {
     let points: Vec<Vec2> = (0..=length_m).map(|i| Vec2::new(i as f64, 0.0)).collect();
     route_through(&points)
@@ -425,18 +447,7 @@ fn lane_change_with_company(seconds: f64) -> (f64, f64) {
             state.speed_mps(),
         );
         let nearby = if accompanied { vec![other] } else { Vec::new() };
-        let (control, _plan) = expert
-            .drive(&Observation {
-                step: 0,
-                time_s: 0.0,
-                lights: None,
-                state: &state,
-                route: &route,
-                progress,
-                nearby: &nearby,
-                signals: &[],
-            })
-            .unwrap();
+        let (control, _plan) = drive_once(&mut expert, &route, &state, progress, &nearby);
         if accompanied {
             y_with_company = y_with_company.max(position.y);
         }
@@ -481,18 +492,8 @@ fn holds_for_a_car(s_m: f64, y_m: f64, yaw_rad: f64, behind_m: f64, other_mps: f
         },
         other_mps,
     );
-    let (_, plan) = Expert::new(&p, &route, ExpertRules::default())
-        .drive(&Observation {
-            step: 0,
-            time_s: 0.0,
-            lights: None,
-            state: &state,
-            route: &route,
-            progress,
-            nearby: &[other],
-            signals: &[],
-        })
-        .unwrap();
+    let mut expert = Expert::new(&p, &route, ExpertRules::default());
+    let (_, plan) = drive_once(&mut expert, &route, &state, progress, &[other]);
     plan.vehicle_hazard
 }
 
@@ -565,18 +566,13 @@ fn clearance_from_car_inside_turn(id: &str, radius_m: f64, inside_m: f64) -> (bo
             p.extent.width_m,
         );
         touched |= body.intersects(&other_box);
-        let (control, _plan) = expert
-            .drive(&Observation {
-                step: 0,
-                time_s: 0.0,
-                lights: None,
-                state: &state,
-                route: &route,
-                progress,
-                nearby: std::slice::from_ref(&other),
-                signals: &[],
-            })
-            .unwrap();
+        let (control, _plan) = drive_once(
+            &mut expert,
+            &route,
+            &state,
+            progress,
+            std::slice::from_ref(&other),
+        );
         vehicle.step(control, DT_S);
     }
     (touched, finished)
@@ -792,19 +788,7 @@ fn a_pedestrian_walking_out_of_the_path_is_let_go() {
         let state = vehicle.state();
         let mut expert = Expert::new(&p, &route, ExpertRules::default());
         let progress = RouteTracker::new().update(&route, state.position_m);
-        let (_, plan) = expert
-            .drive(&Observation {
-                step: 0,
-                time_s: 0.0,
-                lights: None,
-                state: &state,
-                route: &route,
-                progress,
-                nearby: std::slice::from_ref(&walker),
-                signals: &[],
-            })
-            .unwrap();
-        plan
+        drive_once(&mut expert, &route, &state, progress, &[walker]).1
     };
     let hazard = |walker| plan(walker).walker_hazard;
     let left = std::f64::consts::FRAC_PI_2;
@@ -919,18 +903,7 @@ fn holds_for_an_oncoming_left_turner(with_map: bool) -> bool {
         },
         6.0,
     );
-    let (_, plan) = expert
-        .drive(&Observation {
-            step: 0,
-            time_s: 0.0,
-            lights: None,
-            state: &state,
-            route: &route,
-            progress,
-            nearby: std::slice::from_ref(&other),
-            signals: &[],
-        })
-        .unwrap();
+    let (_, plan) = drive_once(&mut expert, &route, &state, progress, &[other]);
     plan.vehicle_hazard && plan.blocker.as_deref() == Some("other")
 }
 
