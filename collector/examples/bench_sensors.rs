@@ -22,6 +22,7 @@ fn main() {
         background_vehicles: 150,
         pedestrians: 60,
         max_per_km: mvdata_traffic::DEFAULT_MAX_PER_KM,
+        traffic_radius_m: 0.0,
         scenarios: mvdata_traffic::scenarios::ScenarioSettings { rate_per_min: 0.0 },
         route_length_m: 400.0,
         ego: EgoShape {

@@ -127,6 +127,14 @@ pub struct WorldArgs {
     /// generated town has 6 per km). 0: no cap (docs/traffic.md).
     #[arg(long, default_value_t = mvdata_traffic::DEFAULT_MAX_PER_KM)]
     pub max_per_km: f64,
+    /// Keep the background vehicles and pedestrians within this radius of the ego, as many as
+    /// --traffic and --pedestrians put there town-wide: those that fall farther away are
+    /// removed, and new ones start 100 m or more away, beyond what the sensors read. SUMO then
+    /// simulates a fraction of the town (collection 1.5x faster). 150 keeps the density the ego
+    /// sees in generated grid towns; on real nets it changes it (docs/traffic.md). 0: over the
+    /// whole town.
+    #[arg(long, default_value_t = 0.0, value_parser = traffic_radius)]
+    pub traffic_radius_m: f64,
     /// Scenario events per minute of driving (a leader braking hard, a cut-in, a red-light
     /// runner, a pedestrian stepping out; seeded, recorded on /scenario/events); 0: none.
     #[arg(long, default_value_t = 2.0)]
@@ -223,6 +231,14 @@ fn parse_policy_hz(s: &str) -> Result<u32, PolicyHzError> {
         return Err(PolicyHzError::NotADivisor(hz));
     }
     Ok(hz)
+}
+
+/// `--traffic-radius-m`: 0 or at least [`mvdata_traffic::around::MIN_RADIUS_M`].
+fn traffic_radius(s: &str) -> Result<f64, String> {
+    let radius_m: f64 = s
+        .parse()
+        .map_err(|_| format!("{s:?} is not a number of metres"))?;
+    mvdata_traffic::around::check_radius(radius_m).map_err(|e| e.to_string())
 }
 
 /// Options of the internal `mvcollect policy-worker`.
@@ -438,6 +454,7 @@ impl WorldArgs {
             traffic: self.traffic,
             pedestrians: self.pedestrians,
             max_per_km: self.max_per_km,
+            traffic_radius_m: self.traffic_radius_m,
             scenario_rate_per_min: self.scenario_rate,
             blocked_after_s: self.blocked_after_s,
             augmented_camera: !sensors.no_augmented_camera,

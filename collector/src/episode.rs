@@ -25,6 +25,8 @@ use mvdata_sim::standing::{StandingSpell, StandingWatch};
 
 /// Vehicles within this radius of the ego are read every step (the LiDAR's range), m.
 pub const PERCEPTION_RADIUS_M: f64 = 85.0;
+// Traffic kept around the ego starts out of what the recorder reads.
+const _: () = assert!(PERCEPTION_RADIUS_M < mvdata_traffic::around::CLEAR_OF_EGO_M);
 
 /// What an episode is made of.
 #[derive(Debug, Clone)]
@@ -36,6 +38,8 @@ pub struct EpisodeConfig {
     pub pedestrians: usize,
     /// Background vehicles per lane-km and pedestrians per sidewalk-km at most (0: no cap).
     pub max_per_km: f64,
+    /// Background road users live within this radius of the ego (0: over the whole town), m.
+    pub traffic_radius_m: f64,
     pub scenarios: ScenarioSettings,
     pub route_length_m: f64,
     pub limits: EpisodeLimits,
@@ -148,6 +152,7 @@ pub fn run_episode(
         background_vehicles: config.background_vehicles,
         pedestrians: config.pedestrians,
         max_per_km: config.max_per_km,
+        traffic_radius_m: config.traffic_radius_m,
         scenarios: config.scenarios,
         route_length_m: config.route_length_m,
         ego: EgoShape {

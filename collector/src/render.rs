@@ -27,6 +27,7 @@ pub fn render(args: &RenderArgs) -> Result<Vec<std::path::PathBuf>> {
         background_vehicles: args.world.traffic,
         pedestrians: args.world.pedestrians,
         max_per_km: args.world.max_per_km,
+        traffic_radius_m: args.world.traffic_radius_m,
         scenarios: mvdata_traffic::scenarios::ScenarioSettings {
             rate_per_min: args.world.scenario_rate,
         },

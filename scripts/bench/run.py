@@ -69,13 +69,13 @@ def toml_value(v):
     raise TypeError(v)
 
 
-def collect(work, name, vehicles, jobs, routes, length, traffic):
+def collect(work, name, vehicles, jobs, routes, length, traffic, extra=()):
     """One collection with `jobs` single-threaded workers (one core each)."""
     out = work / name
     report = work / f"{name}.json"
     wall, rss, _ = timed([REL / "mvcollect", "--vehicle-set", vehicles, "--out", out, "--jobs", jobs, "--threads-per-worker", 1,
                           "--routes", routes, "--route-length-m", length, "--traffic", traffic, "--seed", 0, "--quiet",
-                          "--report", report])
+                          "--report", report, *extra])
     r = json.loads(report.read_text())
     r["max_rss_mib"] = rss
     r["out"] = out
@@ -118,6 +118,16 @@ def bench(work, smoke):
         row("traffic density the ego sees: mean road users within 100 m (150 vehicles, 60 pedestrians town-wide)",
             f"{d.group(1)} vehicles, {d.group(2)} pedestrians", "-",
             "the ego moved along its route at 8 m/s, counted every 5th step (the frame rate)")
+        # Traffic around the ego (the default radius): the same density at a fraction of the cost.
+        a = re.search(r"\| density within 100(?:\.0)? m of the ego, traffic within ([\d.]+) m \| ([\d.]+) vehicles \| ([\d.]+) pedestrians", out)
+        near = [float(a.group(2)) / float(d.group(1)), float(a.group(3)) / float(d.group(2))]
+        row(f"traffic density the ego sees with traffic kept within {a.group(1)} m of it (--traffic-radius-m)",
+            f"{a.group(2)} vehicles, {a.group(3)} pedestrians ({100 * (near[0] - 1):+.0f} %, {100 * (near[1] - 1):+.0f} %)",
+            "within 10 % of town-wide", f"town-wide: {d.group(1)} vehicles, {d.group(2)} pedestrians",
+            all(abs(n - 1) <= 0.10 for n in near))
+        s = re.search(r"\| episode step, traffic within ([\d.]+) m of the ego \((\d+) vehicles read\) \| ([\d.]+) \| ([\d.]+) \|", out)
+        row(f"SUMO: whole episode step with traffic within {s.group(1)} m of the ego", f"{s.group(4)}x ({s.group(3)} ms)", "-",
+            f"bare SUMO step (150 vehicles town-wide) {bare:.3f} ms")
 
     # Sensors.
     if not smoke:
@@ -192,6 +202,14 @@ def bench(work, smoke):
         row("collection per recorded frame in bare SUMO steps (1 worker)", f"{frame_ms / bare:.1f} steps", "<= 10",
             f"frame {frame_ms:.2f} ms, bare SUMO step {bare:.3f} ms; the simulation itself needs 5 steps a frame (20 Hz state, 4 Hz sensors)",
             frame_ms / bare <= 10)
+    # The same collection with the traffic kept around the ego (--traffic-radius-m 150).
+    ca = collect(work, "around", two, 1, 1, length, traffic, ["--traffic-radius-m", 150])
+    around_ms = 1000 * ca["wall_s"] / ca["frames"]
+    row("collection per recorded frame with --traffic-radius-m 150 (1 worker)", f"{around_ms:.2f} ms ({frame_ms / around_ms:.2f}x faster)",
+        "-", f"SUMO step and readout {1000 * ca['timings']['sumo_s'] / ca['frames']:.2f} ms of it (town-wide: {1000 * t['sumo_s'] / frames:.2f} ms)")
+    if not smoke:
+        row("collection per recorded frame in bare SUMO steps, --traffic-radius-m 150 (1 worker)", f"{around_ms / bare:.1f} steps", "<= 10",
+            f"frame {around_ms:.2f} ms, bare SUMO step (150 vehicles town-wide) {bare:.3f} ms", around_ms / bare <= 10)
     mcap_mb_s = c1["bytes"] / 2**20 / max(t["record"]["mcap_s"], 1e-9)
     row("MCAP writing per core (zstd level 1 chunks)", f"{mcap_mb_s:.0f} MB/s", "-", f"{c1['bytes'] / 2**20 / frames:.2f} MB per frame written")
     row("bytes written per recorded frame (full rig; MB of 2^20 bytes, as every MB here)", f"{c1['bytes'] / 2**20 / frames:.3f} MB",

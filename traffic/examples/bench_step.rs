@@ -15,6 +15,14 @@ const READOUT_RADIUS_M: f64 = 85.0;
 /// The radius of the density figure, m.
 const DENSITY_RADIUS_M: f64 = 100.0;
 
+/// The scene with traffic over the whole town (`radius_m` 0) or around the ego.
+fn config_around(radius_m: f64) -> SceneConfig {
+    SceneConfig {
+        traffic_radius_m: radius_m,
+        ..config()
+    }
+}
+
 fn config() -> SceneConfig {
     let cache = std::env::temp_dir().join("mvdata-bench-towns");
     SceneConfig {
@@ -25,6 +33,7 @@ fn config() -> SceneConfig {
         background_vehicles: BACKGROUND,
         pedestrians: 60,
         max_per_km: mvdata_traffic::DEFAULT_MAX_PER_KM,
+        traffic_radius_m: 0.0,
         scenarios: mvdata_traffic::scenarios::ScenarioSettings { rate_per_min: 0.0 },
         route_length_m: STEPS as f64 * 0.05 * 8.0 + 20.0,
         ego: EgoShape {
@@ -50,8 +59,8 @@ fn bare() -> f64 {
 
 /// The mean number of vehicles and of pedestrians within `DENSITY_RADIUS_M` of the ego as it
 /// moves along its route, over every 5th step (a recorded frame's rate).
-fn density() -> (f64, f64) {
-    let mut scene = TrafficScene::start(&config()).unwrap();
+fn density(radius_m: f64) -> (f64, f64) {
+    let mut scene = TrafficScene::start(&config_around(radius_m)).unwrap();
     let start_s = scene.route.points[0].s_m + 2.5;
     let (mut vehicles, mut pedestrians, mut frames) = (0usize, 0usize, 0usize);
     for step in 1..=STEPS {
@@ -79,8 +88,8 @@ fn density() -> (f64, f64) {
 /// Per step: (whole loop, time inside SUMO's step alone, mean vehicles read). The rest of the
 /// loop is what the episode adds around the step: ego move, background upkeep, nearby-vehicle
 /// readout and the route's signal states.
-fn full(all_vehicles: bool) -> (f64, f64, f64) {
-    let mut scene = TrafficScene::start(&config()).unwrap();
+fn full(all_vehicles: bool, radius_m: f64) -> (f64, f64, f64) {
+    let mut scene = TrafficScene::start(&config_around(radius_m)).unwrap();
     let start_s = scene.route.points[0].s_m + 2.5;
     let mut read = 0usize;
     let radius = if all_vehicles {
@@ -102,19 +111,36 @@ fn full(all_vehicles: bool) -> (f64, f64, f64) {
 }
 
 fn main() {
+    // Traffic around the ego at these radii besides the whole town (default: the default's).
+    let radii: Vec<f64> = std::env::args()
+        .skip(1)
+        .map(|a| a.parse().expect("a radius in metres"))
+        .collect();
+    let radii = if radii.is_empty() {
+        vec![mvdata_traffic::around::GRID_TOWN_RADIUS_M]
+    } else {
+        radii
+    };
     // Alternate the variants and keep each one's best of five: the machine is shared.
     let mut best_bare = f64::INFINITY;
     let mut best_full = (f64::INFINITY, 0.0, 0.0);
     let mut best_all = (f64::INFINITY, 0.0, 0.0);
+    let mut best_around = vec![(f64::INFINITY, 0.0, 0.0); radii.len()];
     for _ in 0..5 {
         best_bare = best_bare.min(bare());
-        let f = full(false);
-        if f.0 < best_full.0 {
-            best_full = f;
+        for (best, f) in [
+            (&mut best_full, full(false, 0.0)),
+            (&mut best_all, full(true, 0.0)),
+        ] {
+            if f.0 < best.0 {
+                *best = f;
+            }
         }
-        let a = full(true);
-        if a.0 < best_all.0 {
-            best_all = a;
+        for (best, &radius_m) in best_around.iter_mut().zip(&radii) {
+            let f = full(false, radius_m);
+            if f.0 < best.0 {
+                *best = f;
+            }
         }
     }
     let ms = |s: f64| s * 1e3;
@@ -125,7 +151,7 @@ fn main() {
         "| bare SUMO step (ego not moved) | {:.3} | 1.00 | - |",
         ms(best_bare)
     );
-    for (name, (total, in_step, vehicles)) in [
+    let mut rows = vec![
         (
             format!("episode step, readout within {READOUT_RADIUS_M} m"),
             best_full,
@@ -134,7 +160,14 @@ fn main() {
             "episode step, readout of every vehicle".to_owned(),
             best_all,
         ),
-    ] {
+    ];
+    for (&radius_m, &best) in radii.iter().zip(&best_around) {
+        rows.push((
+            format!("episode step, traffic within {radius_m} m of the ego"),
+            best,
+        ));
+    }
+    for (name, (total, in_step, vehicles)) in rows {
         let added = total - in_step;
         println!(
             "| {name} ({vehicles:.0} vehicles read) | {:.3} | {:.2} | {:.3} ({:.0} %) |",
@@ -144,8 +177,14 @@ fn main() {
             100.0 * added / best_bare
         );
     }
-    let (vehicles, pedestrians) = density();
+    let (vehicles, pedestrians) = density(0.0);
     println!(
         "| density within {DENSITY_RADIUS_M} m of the ego | {vehicles:.1} vehicles | {pedestrians:.1} pedestrians | - |"
     );
+    for &radius_m in &radii {
+        let (vehicles, pedestrians) = density(radius_m);
+        println!(
+            "| density within {DENSITY_RADIUS_M} m of the ego, traffic within {radius_m} m | {vehicles:.1} vehicles | {pedestrians:.1} pedestrians | - |"
+        );
+    }
 }

@@ -49,6 +49,13 @@ pub enum TrafficError {
     /// No route could be built with the requested properties.
     #[error("no ego route: {0}")]
     NoRoute(String),
+    /// A traffic radius too small to start road users beyond what the ego's sensors read.
+    #[error(
+        "traffic radius {0} m: expected 0 (traffic over the whole town) or at least {min} m (road users start beyond {clear} m of the ego)",
+        min = crate::around::MIN_RADIUS_M,
+        clear = crate::around::CLEAR_OF_EGO_M
+    )]
+    BadTrafficRadius(f64),
     /// The simulation core found no ego route.
     #[error(transparent)]
     Route(#[from] mvdata_sim::RouteError),

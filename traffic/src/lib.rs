@@ -22,6 +22,7 @@ pub mod tools;
 pub mod town;
 mod town_cache;
 pub use town::{Town, TownSpec};
+pub mod around;
 pub mod background;
 pub mod net_check;
 pub mod parking_links;

@@ -51,6 +51,9 @@ pub struct SceneConfig {
     /// At most this many background vehicles per km of lane cars may drive and pedestrians
     /// per km of sidewalk ([`Fleet::capped`]); 0: no cap.
     pub max_per_km: f64,
+    /// The background vehicles and pedestrians live within this radius of the ego, as many as
+    /// the town's counts put there ([`crate::around`]); 0: over the whole town, m.
+    pub traffic_radius_m: f64,
     /// How often scenario events happen (`scenarios`).
     pub scenarios: ScenarioSettings,
     pub route_length_m: f64,
@@ -130,6 +133,7 @@ impl TrafficScene {
     /// Loads the town, plans the ego route, inserts the ego at the route's start and the
     /// background fleet.
     pub fn start(config: &SceneConfig) -> Result<TrafficScene> {
+        crate::around::check_radius(config.traffic_radius_m)?;
         let mut sumo = Sumo::start(&SumoConfig::new(&config.net_file, config.seed))?;
         let road_map = crate::road_map::snapshot(&mut sumo)?;
         let route = plan_route(
@@ -172,9 +176,16 @@ impl TrafficScene {
             config.pedestrians,
             config.max_per_km,
         );
+        let radius_m = (config.traffic_radius_m > 0.0).then_some(config.traffic_radius_m);
         let mut scene = TrafficScene {
-            background: BackgroundTraffic::new(&mut sumo, &road_map, fleet.vehicles, config.seed)?,
-            pedestrians: Pedestrians::new(&road_map, fleet.pedestrians, config.seed),
+            background: BackgroundTraffic::new(
+                &mut sumo,
+                &road_map,
+                fleet.vehicles,
+                config.seed,
+                radius_m,
+            )?,
+            pedestrians: Pedestrians::new(&road_map, fleet.pedestrians, config.seed, radius_m),
             fleet,
             ego_waits_for: None,
             jams: Jams::new(&road_map),

@@ -34,6 +34,10 @@ pub struct EpisodeJob {
     /// plans written before the cap: 0, none).
     #[serde(default)]
     pub max_per_km: f64,
+    /// Background road users live within this radius of the ego, m (absent in plans written
+    /// before the option: 0, over the whole town).
+    #[serde(default)]
+    pub traffic_radius_m: f64,
     /// Scenario events per minute (absent in plans written before them: none).
     #[serde(default)]
     pub scenario_rate_per_min: f64,
@@ -69,6 +73,7 @@ impl EpisodeJob {
             background_vehicles: self.traffic,
             pedestrians: self.pedestrians,
             max_per_km: self.max_per_km,
+            traffic_radius_m: self.traffic_radius_m,
             scenarios: ScenarioSettings {
                 rate_per_min: self.scenario_rate_per_min,
             },
@@ -186,6 +191,8 @@ pub struct PlanSpec {
     pub pedestrians: usize,
     /// Background vehicles per lane-km and pedestrians per sidewalk-km at most (0: no cap).
     pub max_per_km: f64,
+    /// Background road users live within this radius of the ego (0: over the whole town), m.
+    pub traffic_radius_m: f64,
     /// Scenario events per minute.
     pub scenario_rate_per_min: f64,
     pub blocked_after_s: f64,
@@ -222,6 +229,7 @@ pub fn build_plan(profiles: &[VehicleProfile], spec: &PlanSpec) -> Vec<EpisodeJo
                 traffic: spec.traffic,
                 pedestrians: spec.pedestrians,
                 max_per_km: spec.max_per_km,
+                traffic_radius_m: spec.traffic_radius_m,
                 scenario_rate_per_min: spec.scenario_rate_per_min,
                 blocked_after_s: spec.blocked_after_s,
                 augmented_camera: spec.augmented_camera,
@@ -289,6 +297,7 @@ mod tests {
             traffic: 10,
             pedestrians: 0,
             max_per_km: mvdata_traffic::DEFAULT_MAX_PER_KM,
+            traffic_radius_m: mvdata_traffic::around::GRID_TOWN_RADIUS_M,
             scenario_rate_per_min: 0.0,
             blocked_after_s: 180.0,
             augmented_camera: false,

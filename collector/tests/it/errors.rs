@@ -78,3 +78,22 @@ fn a_net_without_a_route_for_the_vehicle_is_one_error_before_any_episode() {
     assert_once(&stderr, net.to_str().unwrap(), "no through-edges");
     assert!(!stderr.contains("[1/2]"), "an episode ran: {stderr}");
 }
+
+/// A traffic radius inside what the sensors read is refused by the parser, naming the option,
+/// the value and what is expected, before anything runs.
+#[test]
+fn a_traffic_radius_inside_the_sensors_view_is_one_error() {
+    for (value, expected) in [
+        ("120", "at least 150 m"),
+        ("-5", "at least 150 m"),
+        ("wide", "not a number of metres"),
+    ] {
+        let (code, stderr) = mvcollect(&["evaluate", &format!("--traffic-radius-m={value}")]);
+        assert_eq!(code, Some(2), "{stderr}");
+        let errors: Vec<&str> = stderr.lines().filter(|l| l.starts_with("error:")).collect();
+        assert_eq!(errors.len(), 1, "one error line expected:\n{stderr}");
+        for part in ["--traffic-radius-m", value, expected] {
+            assert!(errors[0].contains(part), "{part}: {stderr}");
+        }
+    }
+}

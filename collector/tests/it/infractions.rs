@@ -40,6 +40,7 @@ fn config(seed: u64, limits: EpisodeLimits) -> EpisodeConfig {
         background_vehicles: 0,
         pedestrians: 0,
         max_per_km: mvdata_traffic::DEFAULT_MAX_PER_KM,
+        traffic_radius_m: 0.0,
         scenarios: mvdata_traffic::scenarios::ScenarioSettings { rate_per_min: 0.0 },
         route_length_m: 300.0,
         limits,
@@ -302,6 +303,7 @@ fn episodes_are_deterministic() {
         background_vehicles: 40,
         pedestrians: 0,
         max_per_km: mvdata_traffic::DEFAULT_MAX_PER_KM,
+        traffic_radius_m: 0.0,
         scenarios: mvdata_traffic::scenarios::ScenarioSettings { rate_per_min: 0.0 },
         ..config(9, EpisodeLimits::default())
     };

@@ -42,6 +42,7 @@ fn drive(net: &Path) {
             background_vehicles: 15,
             pedestrians: 0,
             max_per_km: mvdata_traffic::DEFAULT_MAX_PER_KM,
+            traffic_radius_m: 0.0,
             scenarios: mvdata_traffic::scenarios::ScenarioSettings { rate_per_min: 0.0 },
             route_length_m: 300.0,
             ego: MKZ,

@@ -1,6 +1,7 @@
 //! Tests of the traffic crate against the real SUMO (libsumo in-process). libsumo is one
 //! simulation per process, so every test takes `sumo_lock()` first.
 
+mod around;
 mod episode;
 mod errors;
 mod imports;
@@ -48,6 +49,7 @@ pub fn scene_config(seed: u64, background: usize, route_length_m: f64) -> SceneC
         background_vehicles: background,
         pedestrians: 0,
         max_per_km: mvdata_traffic::DEFAULT_MAX_PER_KM,
+        traffic_radius_m: 0.0,
         scenarios: mvdata_traffic::scenarios::ScenarioSettings { rate_per_min: 0.0 },
         route_length_m,
         ego: MKZ,
