@@ -130,7 +130,7 @@ pub struct WorldArgs {
     /// Keep the background vehicles and pedestrians within this radius of the ego, as many as
     /// --traffic and --pedestrians put there town-wide: those that fall farther away are
     /// removed, and new ones start 100 m or more away, beyond what the sensors read. SUMO then
-    /// simulates a fraction of the town (collection 1.5x faster). 150 keeps the density the ego
+    /// simulates a fraction of the town (docs/performance.md). 150 keeps the density the ego
     /// sees in generated grid towns; on real nets it changes it (docs/traffic.md). 0: over the
     /// whole town.
     #[arg(long, default_value_t = 0.0, value_parser = traffic_radius)]
