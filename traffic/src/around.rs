@@ -22,7 +22,7 @@ pub const REMOVE_MARGIN_M: f64 = 25.0;
 /// The smallest radius that leaves room to start replacements beyond [`CLEAR_OF_EGO_M`], m.
 pub const MIN_RADIUS_M: f64 = CLEAR_OF_EGO_M + 50.0;
 /// The radius measured to keep the density the ego sees in generated grid towns (within
-/// 100 m of it, 5 % under the town-wide one's over 10 seeds), m. Traffic around the ego is an
+/// 100 m of it, 9 % fewer vehicles and 6 % fewer people than town-wide over 10 seeds), m. Traffic around the ego is an
 /// option, not the default: on real nets the same process puts 20 % fewer to 70 % more
 /// vehicles round the ego than the town-wide fleet does (docs/traffic.md).
 pub const GRID_TOWN_RADIUS_M: f64 = 150.0;
