@@ -69,6 +69,16 @@ pub(crate) struct Places {
     weights: Vec<f64>,
 }
 
+/// Where starts are drawn: a ring round a centre, with each place's weight in it.
+#[derive(Debug)]
+pub(crate) struct Ring {
+    centre: Vec2,
+    clear_m: f64,
+    radius_m: f64,
+    weights: Vec<f64>,
+    total: f64,
+}
+
 /// A start: the place's index and how far along it, as a share of its length.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) struct Start {
@@ -129,15 +139,9 @@ impl Places {
         }
     }
 
-    /// A random start between `clear_m` and `radius_m` of `centre`, distributed as the places'
-    /// weight there; `None` when none reaches there.
-    pub(crate) fn pick(
-        &self,
-        rng: &mut ChaCha8Rng,
-        centre: Vec2,
-        clear_m: f64,
-        radius_m: f64,
-    ) -> Option<Start> {
+    /// The ring between `clear_m` and `radius_m` of `centre`, with each place's weight in it
+    /// (for the starts of one upkeep: the ego does not move in between).
+    pub(crate) fn ring(&self, centre: Vec2, clear_m: f64, radius_m: f64) -> Ring {
         let weights: Vec<f64> = (0..self.shapes.len())
             .map(|i| {
                 let s = &self.shapes[i];
@@ -145,7 +149,25 @@ impl Places {
                 self.weight_per_m(i) * ring_m.max(0.0)
             })
             .collect();
-        let total: f64 = weights.iter().sum();
+        Ring {
+            centre,
+            clear_m,
+            radius_m,
+            total: weights.iter().sum(),
+            weights,
+        }
+    }
+
+    /// A random start in `ring`, distributed as the places' weight there; `None` when no
+    /// place reaches into it.
+    pub(crate) fn pick(&self, ring: &Ring, rng: &mut ChaCha8Rng) -> Option<Start> {
+        let Ring {
+            centre,
+            clear_m,
+            radius_m,
+            ref weights,
+            total,
+        } = *ring;
         if total <= 0.0 {
             return None;
         }
@@ -316,10 +338,9 @@ mod tests {
         let mut rng = ChaCha8Rng::seed_from_u64(3);
         let centre = Vec2::new(0.0, 0.0);
         let mut per_place = [0usize; 3];
+        let ring = places.ring(centre, 100.0, 250.0);
         for _ in 0..400 {
-            let start = places
-                .pick(&mut rng, centre, 100.0, 250.0)
-                .expect("a start");
+            let start = places.pick(&ring, &mut rng).expect("a start");
             let shape = &places.shapes[start.index];
             let (p, _) = point_at(shape, &places.cumulative[start.index], start.share * 800.0);
             let d = p.distance(centre);
@@ -332,15 +353,19 @@ mod tests {
         assert!((places.share_within(centre, 250.0) - 1000.0 / 2400.0).abs() < 1e-9);
         // Weighted, a place that takes the whole weight takes every start.
         let places = places.weighted(vec![0.0, 1.0, 0.0]);
+        let ring = places.ring(centre, 100.0, 250.0);
         for _ in 0..50 {
-            let start = places.pick(&mut rng, centre, 100.0, 250.0).unwrap();
+            let start = places.pick(&ring, &mut rng).unwrap();
             assert_eq!(start.index, 1);
         }
         assert!((places.share_within(centre, 250.0) - 500.0 / 800.0).abs() < 1e-9);
         // Nothing reaches a ring far from every place.
         assert!(
             places
-                .pick(&mut rng, Vec2::new(5000.0, 5000.0), 100.0, 250.0)
+                .pick(
+                    &places.ring(Vec2::new(5000.0, 5000.0), 100.0, 250.0),
+                    &mut rng
+                )
                 .is_none()
         );
     }

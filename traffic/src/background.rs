@@ -6,7 +6,7 @@ use rand::Rng;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
-use crate::around::{self, OCCUPANCY_TRIPS, Places};
+use crate::around::{self, OCCUPANCY_TRIPS, Places, Ring};
 use crate::error::Result;
 use crate::sumo::{NewVehicle, Sumo, VehicleShape};
 use mvdata_sim::RoadMap;
@@ -39,8 +39,6 @@ pub struct BackgroundTraffic {
     radius_m: Option<f64>,
     /// The origin edges' centre-lines, to start vehicles around the ego from.
     places: Places,
-    /// The vehicles removed for being far from the ego so far.
-    removed_far: u64,
 }
 
 impl BackgroundTraffic {
@@ -118,7 +116,6 @@ impl BackgroundTraffic {
             edges,
             vtypes,
             radius_m,
-            removed_far: 0,
         })
     }
 
@@ -154,9 +151,10 @@ impl BackgroundTraffic {
     }
 
     /// [`BackgroundTraffic::maintain`] around the ego: removes the vehicles beyond the radius
-    /// and its margin (and those SUMO has not found room to insert since the last upkeep), then
-    /// adds vehicles until the radius holds the share of the target its lanes take, starting between
-    /// [`around::CLEAR_OF_EGO_M`] and the radius (the first fill from `SPAWN_CLEAR_OF_EGO_M`).
+    /// and its margin (and those SUMO has not found room to insert since the last upkeep),
+    /// then adds vehicles until the radius holds the share of the target its lanes take,
+    /// starting between [`around::CLEAR_OF_EGO_M`] and the radius (the first fill from
+    /// `SPAWN_CLEAR_OF_EGO_M`).
     fn maintain_around(&mut self, sumo: &mut Sumo, ego: Vec2, radius_m: f64) -> Result<()> {
         let near = sumo
             .vehicles_near(ego.x, ego.y, radius_m + around::REMOVE_MARGIN_M)?
@@ -167,7 +165,6 @@ impl BackgroundTraffic {
         for id in sumo.vehicle_ids()? {
             if id.starts_with(BACKGROUND_PREFIX) && !keep.contains(&id) {
                 sumo.remove_vehicle(&id)?;
-                self.removed_far += 1;
             }
         }
         for id in sumo.pending_ids()? {
@@ -183,9 +180,13 @@ impl BackgroundTraffic {
         } else {
             around::CLEAR_OF_EGO_M
         };
+        if within >= target {
+            return Ok(());
+        }
+        let ring = self.places.ring(ego, clear_m, radius_m);
         let mut failures = 0;
         while within < target && failures < ROUTE_TRIES && self.edges.len() > 1 {
-            if self.spawn_around(sumo, ego, clear_m, radius_m)? {
+            if self.spawn_around(sumo, &ring)? {
                 self.alive += 1;
                 within += 1;
             } else {
@@ -200,20 +201,9 @@ impl BackgroundTraffic {
         self.next_id
     }
 
-    /// Vehicles removed for being farther than the radius from the ego.
-    pub fn removed_far(&self) -> u64 {
-        self.removed_far
-    }
-
-    /// A vehicle starting between `clear_m` and `radius_m` of the ego, to a random edge.
-    fn spawn_around(
-        &mut self,
-        sumo: &mut Sumo,
-        ego: Vec2,
-        clear_m: f64,
-        radius_m: f64,
-    ) -> Result<bool> {
-        let Some(start) = self.places.pick(&mut self.rng, ego, clear_m, radius_m) else {
+    /// A vehicle starting in `ring` round the ego, to a random edge.
+    fn spawn_around(&mut self, sumo: &mut Sumo, ring: &Ring) -> Result<bool> {
+        let Some(start) = self.places.pick(ring, &mut self.rng) else {
             return Ok(false);
         };
         let to = self.rng.random_range(0..self.edges.len());

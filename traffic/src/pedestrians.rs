@@ -111,8 +111,8 @@ impl Pedestrians {
 
     /// [`Pedestrians::maintain`] around the ego: removes the pedestrians beyond the radius and
     /// its margin, then adds walks until the radius holds the share of the target its
-    /// sidewalks take, starting between [`around::CLEAR_OF_EGO_M`] and the radius (the first fill anywhere
-    /// within it).
+    /// sidewalks take, starting between [`around::CLEAR_OF_EGO_M`] and the radius (the first
+    /// fill anywhere within it).
     fn maintain_around(&mut self, sumo: &mut Sumo, ego: Vec2, radius_m: f64) -> Result<()> {
         let near = sumo
             .persons_near(ego.x, ego.y, radius_m + around::REMOVE_MARGIN_M)?
@@ -133,9 +133,13 @@ impl Pedestrians {
         } else {
             around::CLEAR_OF_EGO_M
         };
+        if within >= target {
+            return Ok(());
+        }
+        let ring = self.places.ring(ego, clear_m, radius_m);
         let mut failures = 0;
         while within < target && failures < ROUTE_TRIES && self.sidewalks.len() > 1 {
-            let spawned = match self.places.pick(&mut self.rng, ego, clear_m, radius_m) {
+            let spawned = match self.places.pick(&ring, &mut self.rng) {
                 Some(start) => {
                     let to = self.rng.random_range(0..self.sidewalks.len());
                     let arrival_share: f64 = self.rng.random_range(0.05..0.95);
