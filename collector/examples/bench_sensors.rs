@@ -1,5 +1,5 @@
-//! Benchmark (not a test): LiDAR rays per second per core, camera milliseconds per frame per
-//! core and BEV milliseconds, on the default town with its buildings, street furniture and
+//! Benchmark (not a test): LiDAR rays per second per core, camera milliseconds per frame (both
+//! views) per core and BEV milliseconds, on the default town with its buildings, street furniture and
 //! parked cars, 150 vehicles and 60 pedestrians, every one in its shape.
 //! Run: `cargo run --release -p mvdata-collector --example bench_sensors`.
 
@@ -71,17 +71,19 @@ fn main() {
     let rays = (c.lidar.columns() * c.lidar.channels) as f64;
     let (lidar_s, points) =
         one_core.install(|| best_of(5, 10, || lidar::scan(&c.lidar, &prisms, ego, 0)));
+    // A frame's two views: the front camera and TransFuser++'s augmented one (shifted and
+    // turned by the frame's draw), as the recorder draws them.
     let mut image = camera::CameraImage::new(c.camera.width, c.camera.height);
-    let (camera_s, _) = one_core.install(|| {
-        best_of(5, 10, || {
-            camera::render(&c.camera, &rig.world, &prisms, ego, &mut image)
-        })
-    });
+    let mut augmented = camera::CameraImage::new(c.camera.width, c.camera.height);
+    let shift = camera::CameraShift::draw(42, 5);
+    let mut views = || {
+        camera::render(&c.camera, &rig.world, &prisms, ego, &mut image);
+        camera::render_shifted(&c.camera, &rig.world, &prisms, ego, shift, &mut augmented);
+    };
+    let (camera_s, _) = one_core.install(|| best_of(5, 10, &mut views));
     let (bev_s, _) = best_of(5, 50, || bev::histogram(&points));
     let (two_lidar_s, _) = best_of(5, 10, || lidar::scan(&c.lidar, &prisms, ego, 0));
-    let (two_camera_s, _) = best_of(5, 10, || {
-        camera::render(&c.camera, &rig.world, &prisms, ego, &mut image)
-    });
+    let (two_camera_s, _) = best_of(5, 10, &mut views);
 
     println!(
         "| sensor | figure (1 core) | target | all cores ({}) |",
@@ -95,7 +97,7 @@ fn main() {
         rays / two_lidar_s / 1e6
     );
     println!(
-        "| camera {}x{} RGB+depth+semantic | {:.2} ms/frame | <= 4 ms | {:.2} ms |",
+        "| camera {}x{} RGB+depth+semantic, front and augmented views | {:.2} ms/frame | <= 4 ms | {:.2} ms |",
         c.camera.width,
         c.camera.height,
         camera_s * 1e3,

@@ -133,12 +133,12 @@ def bench(work, smoke):
     if not smoke:
         out = run([REL / "examples" / "bench_sensors"]).stdout
         lidar = re.search(r"\| LiDAR \((\d+) rays, (\d+) points\) \| ([\d.]+) Mrays/s", out)
-        cam = re.search(r"\| camera 1024x256 RGB\+depth\+semantic \| ([\d.]+) ms/frame", out)
+        cam = re.search(r"\| camera 1024x256 RGB\+depth\+semantic, front and augmented views \| ([\d.]+) ms/frame", out)
         bev = re.search(r"\| BEV from (\d+) points \| ([\d.]+) ms", out)
         row("LiDAR rays per second per core (150 vehicles, 60 pedestrians, parked cars, buildings and props in their shapes)",
             f"{lidar.group(3)} Mrays/s", ">= 20 Mrays/s",
             "C reference with azimuth binning: 39 Mrays/s (issue 5)", float(lidar.group(3)) >= 20)
-        row("camera RGB + depth + semantics 1024 x 256, per core", f"{cam.group(1)} ms/frame", "<= 4 ms", "-", float(cam.group(1)) <= 4)
+        row("camera RGB + depth + semantics 1024 x 256, both views (front and augmented), per core", f"{cam.group(1)} ms/frame", "<= 4 ms", "-", float(cam.group(1)) <= 4)
         row(f"BEV histogram from {bev.group(1)} points", f"{bev.group(2)} ms", "<= 0.5 ms", "-", float(bev.group(2)) <= 0.5)
 
     # The policy protocol (mvcollect evaluate --policy): a round trip with a policy that answers

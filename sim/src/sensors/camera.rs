@@ -243,18 +243,22 @@ pub fn render_shifted(
                         &scratch.ground_t,
                         max_t,
                     );
+                    // The face of the last prism hit and its shaded colour: a face covers
+                    // runs of rays.
+                    let mut face = (u32::MAX, Vec2::default(), [0u8; 3], 0u8);
                     for (v, (hit, row)) in hits.iter().zip(&rows).enumerate() {
                         let (color, d, c) = match *hit {
                             Hit::Prism { t, prism, normal } => {
-                                let p = &prisms[prism as usize];
-                                let light =
-                                    lighting.light((normal != Vec2::default()).then_some(normal));
-                                let shade = |x: u8| (x as f64 * light).min(255.0) as u8;
-                                (
-                                    [shade(p.color[0]), shade(p.color[1]), shade(p.color[2])],
-                                    (t * per_stretch) as f32,
-                                    p.class,
-                                )
+                                if (face.0, face.1) != (prism, normal) {
+                                    let p = &prisms[prism as usize];
+                                    let light = lighting
+                                        .light((normal != Vec2::default()).then_some(normal));
+                                    let shade = |x: u8| (x as f64 * light).min(255.0) as u8;
+                                    let color =
+                                        [shade(p.color[0]), shade(p.color[1]), shade(p.color[2])];
+                                    face = (prism, normal, color, p.class);
+                                }
+                                (face.2, (t * per_stretch) as f32, face.3)
                             }
                             Hit::Ground { t } => {
                                 let (color, c) =
