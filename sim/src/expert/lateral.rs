@@ -10,6 +10,11 @@ use crate::geometry::{Vec2, wrap_angle};
 use crate::route::EgoRoute;
 use crate::route_tracker::project;
 
+/// Pure pursuit aims at most this many radii of the tightest bend within its reach ahead, but
+/// never nearer than the vehicle's turning radius at its speed or `MIN_LOOKAHEAD_M`.
+const BEND_LOOKAHEAD_RADII: f64 = 0.5;
+const MIN_LOOKAHEAD_M: f64 = 2.5;
+
 impl Expert {
     /// Pure pursuit from the rear axle: steer in [-1, 1] and the aim point.
     pub(super) fn steer(&self, obs: &Observation<'_>) -> (f64, Vec2) {
@@ -39,10 +44,26 @@ impl Expert {
         let heading = Vec2::from_heading(yaw_rad);
         let wheelbase = self.params.wheelbase_m;
         let rear = position - heading * (wheelbase / 2.0);
-        let lookahead = self.lookahead_m(speed_mps);
         let rear_progress = project(route, rear, around, 10.0, 10.0);
-        let aim_s = rear_progress.s_m + lookahead;
         let points = &route.points;
+        let reach_s = rear_progress.s_m + self.lookahead_m(speed_mps);
+        let reach_index = points
+            .partition_point(|p| p.s_m < reach_s)
+            .min(points.len() - 1);
+        let max_angle =
+            self.params.max_road_wheel_angle_rad * self.profile.steer_factor_at(speed_mps);
+        // A bend within reach shortens the lookahead: aimed further than its radius, pure
+        // pursuit cuts the bend and overshoots its exit. Not below the vehicle's own turning
+        // radius: a bend tighter than the vehicle can turn (a hook in a junction's lane) is cut
+        // smoothly, not chased at full lock.
+        let tightest = self.curvature_per_m[rear_progress.index.min(reach_index)..=reach_index]
+            .iter()
+            .fold(0.0, |a: f64, &k| a.max(k));
+        let turning_radius = wheelbase / max_angle.tan();
+        let bend_lookahead = (BEND_LOOKAHEAD_RADII / tightest.max(1e-6))
+            .max(turning_radius)
+            .max(MIN_LOOKAHEAD_M);
+        let aim_s = rear_progress.s_m + self.lookahead_m(speed_mps).min(bend_lookahead);
         let aim_index = points
             .partition_point(|p| p.s_m < aim_s)
             .min(points.len() - 1);
@@ -51,8 +72,6 @@ impl Expert {
         let alpha = wrap_angle(to_aim.heading() - yaw_rad);
         let distance = to_aim.norm().max(1.0);
         let delta = (2.0 * wheelbase * alpha.sin() / distance).atan();
-        let max_angle =
-            self.params.max_road_wheel_angle_rad * self.profile.steer_factor_at(speed_mps);
         (
             (delta / max_angle).clamp(-1.0, 1.0),
             aim,

@@ -39,7 +39,7 @@ use crate::route::EgoRoute;
 
 use lane_change::{LaneChangeWatch, UPSTREAM_WATCH_M, lane_changes, watch_of_lane_changes};
 use paths::LanePaths;
-use speed::{IDM_TARGET_S, curve_speeds};
+use speed::{IDM_TARGET_S, curvatures_per_m, curve_speeds};
 
 /// Points of the plan (the path ahead at the route spacing, with planned speeds).
 pub const PLAN_POINTS: usize = 20;
@@ -89,6 +89,8 @@ pub struct Expert {
     rules: ExpertRules,
     /// Curvature-limited speed per route point.
     curve_speed_mps: Vec<f64>,
+    /// The route's curvature at each of its points, 1/m.
+    curvature_per_m: Vec<f64>,
     lateral_accel_mps2: f64,
     stop_decel_mps2: f64,
     cruise_cap_mps: f64,
@@ -133,13 +135,15 @@ impl Expert {
         let lateral_accel_mps2 = LATERAL_SHARE * capability.lateral_mps2;
         let stop_decel_mps2 = normal_decel_mps2(&capability);
         let cruise_cap_mps = cruise_cap_mps(&capability);
-        let curve_speed_mps = curve_speeds(route, lateral_accel_mps2);
+        let curvature_per_m = curvatures_per_m(route);
+        let curve_speed_mps = curve_speeds(&curvature_per_m, lateral_accel_mps2);
         Expert {
             profile: profile.clone(),
             params,
             capability,
             rules,
             curve_speed_mps,
+            curvature_per_m,
             lateral_accel_mps2,
             stop_decel_mps2,
             cruise_cap_mps,

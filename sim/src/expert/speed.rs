@@ -36,18 +36,27 @@ fn braking_curve(v_end: f64, d_m: f64, decel_mps2: f64) -> f64 {
     (v_end * v_end + 2.0 * decel_mps2 * d_m.max(0.0)).sqrt()
 }
 
-/// The speed at which each route point's curvature gives the lateral-acceleration limit.
-pub(super) fn curve_speeds(route: &EgoRoute, lateral_accel_mps2: f64) -> Vec<f64> {
+/// The curvature at each route point, 1/m (from the heading change over two points either
+/// side).
+pub(super) fn curvatures_per_m(route: &EgoRoute) -> Vec<f64> {
     let n = route.points.len();
     (0..n)
         .map(|i| {
             let (a, b) = (i.saturating_sub(2), (i + 2).min(n - 1));
             let ds = route.points[b].s_m - route.points[a].s_m;
             if ds <= 0.0 {
-                return f64::INFINITY;
+                return 0.0;
             }
-            let curvature =
-                wrap_angle(route.points[b].yaw_rad - route.points[a].yaw_rad).abs() / ds;
+            wrap_angle(route.points[b].yaw_rad - route.points[a].yaw_rad).abs() / ds
+        })
+        .collect()
+}
+
+/// The speed at which each route point's curvature gives the lateral-acceleration limit.
+pub(super) fn curve_speeds(curvatures_per_m: &[f64], lateral_accel_mps2: f64) -> Vec<f64> {
+    curvatures_per_m
+        .iter()
+        .map(|&curvature| {
             if curvature < 1e-4 {
                 f64::INFINITY
             } else {

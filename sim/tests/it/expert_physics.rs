@@ -5,7 +5,7 @@ use mvdata_schemas::{VehicleProfile, catalogue};
 use mvdata_sim::driver::{Driver, Observation};
 use mvdata_sim::dynamics::{Control, Vehicle};
 use mvdata_sim::expert::{Expert, ExpertRules};
-use mvdata_sim::geometry::{Vec2, arc_lengths};
+use mvdata_sim::geometry::{Vec2, arc_lengths, signed_offset_from_polyline};
 use mvdata_sim::road_map::SignalRef;
 use mvdata_sim::route::{EgoRoute, RoadOption, RoutePoint};
 use mvdata_sim::route_tracker::RouteTracker;
@@ -523,6 +523,43 @@ fn a_lane_change_goes_ahead_of_a_car_that_stands_behind() {
     assert!(!behind(0.0, 7.0));
     assert!(behind(2.0, 7.0));
     assert!(behind(0.0, 6.0));
+}
+
+/// Pure pursuit aims no further than half the radius of a tight bend ahead (nor nearer than the
+/// vehicle's turning radius): through a quarter circle of 6 m (a tight town corner, as SUMO's
+/// kuehne has) and out of it a car's rear axle (the point pure pursuit steers) keeps within
+/// 0.65 m of its lane's centre-line, where aiming the usual 6.4 m ahead cut the bend and
+/// overshot its exit by 0.83-0.87 m, into the oncoming lane.
+#[test]
+fn a_vehicle_keeps_to_its_lane_through_a_tight_bend() {
+    let (route, _) = left_turn(6.0);
+    let line: Vec<Vec2> = route.points.iter().map(|p| p.position).collect();
+    for id in [
+        "vehicle.lincoln.mkz_2017",
+        "vehicle.mini.cooper_s",
+        "vehicle.audi.a2",
+    ] {
+        let p = profile(id);
+        let steps = drive(&p, &route, 5.0, &[], 40.0);
+        assert!(
+            steps.last().unwrap().s_m > route.length_m() - 5.0,
+            "{id} did not get through"
+        );
+        // From 10 m before the bend (it starts at 60 m) to the route's end.
+        let worst_m = steps
+            .iter()
+            .filter(|s| s.s_m > 50.0)
+            .map(|s| {
+                let rear = s.position - Vec2::from_heading(s.yaw_rad) * (p.wheelbase_m / 2.0);
+                signed_offset_from_polyline(&line, rear).unwrap().abs()
+            })
+            .fold(0.0, f64::max);
+        println!("{id}: rear axle at most {worst_m:.2} m off the centre-line");
+        assert!(
+            worst_m < 0.65,
+            "{id}: rear axle {worst_m} m off the centre-line"
+        );
+    }
 }
 
 /// A car stopped inside a tight left turn (radius `radius_m`) along the arc, its outer corners
