@@ -138,7 +138,8 @@ def bench(work, smoke):
         row("LiDAR rays per second per core (150 vehicles, 60 pedestrians, parked cars, buildings and props in their shapes)",
             f"{lidar.group(3)} Mrays/s", ">= 20 Mrays/s",
             "C reference with azimuth binning: 39 Mrays/s (issue 5)", float(lidar.group(3)) >= 20)
-        row("camera RGB + depth + semantics 1024 x 256, both views (front and augmented), per core", f"{cam.group(1)} ms/frame", "<= 4 ms", "-", float(cam.group(1)) <= 4)
+        row("camera RGB + depth + semantics 1024 x 256, both views (front and augmented), per core",
+            f"{cam.group(1)} ms/frame", "<= 4 ms", "-", float(cam.group(1)) <= 4)
         row(f"BEV histogram from {bev.group(1)} points", f"{bev.group(2)} ms", "<= 0.5 ms", "-", float(bev.group(2)) <= 0.5)
 
     # The policy protocol (mvcollect evaluate --policy): a round trip with a policy that answers
