@@ -17,6 +17,7 @@ pub mod error;
 pub mod expert;
 pub mod geometry;
 pub mod infractions;
+pub mod lane_paths;
 pub mod parked;
 pub mod pose;
 pub mod privileged;

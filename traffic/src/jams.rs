@@ -87,6 +87,12 @@ impl Jams {
         }
     }
 
+    /// Counts background vehicles removed by another rule (a mutual wait with the ego,
+    /// `crate::yielding`).
+    pub fn count_removed_vehicles(&mut self, n: u64) {
+        self.cleared.vehicles += n;
+    }
+
     /// Checks SUMO's vehicles and people, `interval_s` after the last check, and removes the
     /// background vehicles that head a jam and the people stuck on the roadway.
     /// `ego_waits_for` is the road user the ego's driver waits for, if any.

@@ -31,4 +31,5 @@ pub mod road_map;
 pub mod scenarios;
 pub mod scene;
 pub mod walks;
+pub mod yielding;
 pub use scene::{DEFAULT_MAX_PER_KM, Fleet, SceneConfig, TrafficScene};

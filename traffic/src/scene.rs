@@ -19,6 +19,7 @@ use crate::jams::{Jams, JamsCleared};
 use crate::pedestrians::{PEDESTRIAN_PREFIX, Pedestrians};
 use crate::scenarios::{EgoNow, ScenarioSettings, Scenarios};
 use crate::sumo::{NewVehicle, Sumo, SumoConfig, VehicleShape, XyMapping};
+use crate::yielding::Yielding;
 use mvdata_sim::route_tracker::RouteProgress;
 use mvdata_sim::scene::ScenarioEvent;
 
@@ -112,6 +113,8 @@ pub struct TrafficScene {
     background: BackgroundTraffic,
     pedestrians: Pedestrians,
     jams: Jams,
+    /// Background vehicles held for the ego's body where SUMO does not see it.
+    yielding: Yielding,
     fleet: Fleet,
     /// The road user the ego's driver waits for, if it said ([`TrafficScene::set_ego_waits_for`]).
     ego_waits_for: Option<String>,
@@ -189,6 +192,7 @@ impl TrafficScene {
             fleet,
             ego_waits_for: None,
             jams: Jams::new(&road_map),
+            yielding: Yielding::new(&road_map),
             parked_cars: mvdata_sim::parked::place(&road_map, config.seed),
             scenarios: Scenarios::new(config.scenarios, config.seed),
             sumo,
@@ -326,6 +330,20 @@ impl TrafficScene {
     /// benchmarks' split of SUMO's cost from ours).
     pub fn step_timed(&mut self, ego: Pose2, speed_mps: f64) -> Result<f64> {
         self.move_ego(ego, speed_mps)?;
+        let near = self.nearby_vehicles(ego.position, crate::yielding::YIELD_RADIUS_M)?;
+        let body = crate::yielding::EgoBody {
+            pose: ego,
+            length_m: self.ego.length_m,
+            width_m: self.ego.width_m,
+        };
+        let removed = self.yielding.update(
+            &mut self.sumo,
+            body,
+            &near,
+            self.ego_waits_for.as_deref(),
+            mvdata_sim::STEP_LENGTH_S,
+        )?;
+        self.jams.count_removed_vehicles(removed);
         let started = std::time::Instant::now();
         self.sumo.step()?;
         let in_step_s = started.elapsed().as_secs_f64();

@@ -3,12 +3,12 @@
 //! its own acceleration and steering, so a slow vehicle waits for longer gaps and the forecast
 //! sweeps where its body goes; and pedestrians standing or walking in its path.
 
-use super::paths::Blinker;
 use super::{Expert, STANDING_MPS};
 use crate::Pose2;
 use crate::boxes::OrientedBox;
 use crate::driver::Observation;
 use crate::geometry::Vec2;
+use crate::lane_paths::Blinker;
 use crate::route_tracker::{RouteProgress, project};
 use crate::scene::{ActorKind, NearbyActor};
 

@@ -19,7 +19,6 @@
 mod hazards;
 mod lane_change;
 mod lateral;
-mod paths;
 mod speed;
 
 use std::collections::BTreeMap;
@@ -37,8 +36,8 @@ use crate::geometry::Vec2;
 use crate::road_map::RoadMap;
 use crate::route::EgoRoute;
 
+use crate::lane_paths::LanePaths;
 use lane_change::{LaneChangeWatch, UPSTREAM_WATCH_M, lane_changes, watch_of_lane_changes};
-use paths::LanePaths;
 use speed::{IDM_TARGET_S, curvatures_per_m, curve_speeds};
 
 /// Points of the plan (the path ahead at the route spacing, with planned speeds).

@@ -1,4 +1,5 @@
-//! Where the expert forecasts other vehicles: along the lane each one is on, and on through the
+//! Where other vehicles are forecast to go (by the expert, and by the traffic's check that
+//! SUMO's vehicles do not drive into the ego): along the lane each one is on, and on through the
 //! lane it leads to: the only one (a junction's internal lane always leads to one), or the turn
 //! its blinker shows (straight on without one), so a car turning through a junction is forecast
 //! round its turn, not straight on along its heading. A vehicle off its lane's centre-line

@@ -1,0 +1,386 @@
+//! SUMO's vehicles keep to their lanes and see the ego only in its own: SUMO has it as a box
+//! along its lane ([`crate::scene`]), with nothing in the lanes beside or across. A long ego
+//! that stands after a turn with its tail over the oncoming lane, or takes a tight curve wide,
+//! reaches where SUMO's vehicles do not look, and they drive into it (SUMO's kuehne: a 6.3 m
+//! truck swept over an ego that stood; A10KW: the fire truck was hit on a curve and after a
+//! right turn). So each step, a background vehicle whose way along its lanes, as far as it
+//! needs to stop and a few metres more, runs into the ego's body as it is now is held to a
+//! speed from which it stops short of it, as a driver stops for a truck that swings wide. It
+//! is let go once its way is clear. The road user the ego's driver waits for is held only if
+//! its way meets the body itself (no margin), and one that stands held while the ego waits
+//! for it is removed after [`MUTUAL_WAIT_S`]: each waits for the other (docs/traffic.md).
+
+use std::collections::{BTreeMap, BTreeSet};
+
+use mvdata_sim::Pose2;
+use mvdata_sim::boxes::OrientedBox;
+use mvdata_sim::geometry::{Vec2, wrap_angle};
+use mvdata_sim::lane_paths::{Blinker, LanePaths};
+use mvdata_sim::road_map::RoadMap;
+use mvdata_sim::scene::NearbyActor;
+
+use crate::background::BACKGROUND_PREFIX;
+use crate::error::{Result, TrafficError};
+use crate::sumo::Sumo;
+
+/// Background vehicles this near the ego (centre to centre) are checked, m.
+pub const YIELD_RADIUS_M: f64 = 40.0;
+/// A held vehicle plans to stop with this deceleration, m/s² (SUMO's default car brakes at
+/// 4.5 at most).
+const STOP_DECEL_MPS2: f64 = 3.0;
+/// ... this far short of the ego's body, m.
+const STOP_SHORT_M: f64 = 1.0;
+/// A vehicle's way is checked this far beyond where it can stop, m.
+const LOOK_BEYOND_M: f64 = 8.0;
+/// ... in steps of this, m.
+const STEP_M: f64 = 0.5;
+/// The ego's body is grown by this on every side for the check, m.
+const EGO_MARGIN_M: f64 = 0.3;
+/// Only vehicles heading more than this away from the ego's heading are held (oncoming), rad.
+const ONCOMING_RAD: f64 = 3.0 * std::f64::consts::FRAC_PI_4;
+/// A vehicle behind the ego heading within this of its heading follows it: SUMO's car
+/// following keeps it back (it has the ego in its lane), rad.
+const FOLLOWER_RAD: f64 = std::f64::consts::FRAC_PI_4;
+
+/// A held vehicle that stands while the ego's driver waits for it (each for the other) is
+/// removed after this long, s: a mutual wait only a jam's removal ends (kuehne seed 83: a 6.3 m
+/// truck held beside an ego that stood off its lane after a tight turn, the ego waiting for
+/// the truck, until the route timed out).
+pub const MUTUAL_WAIT_S: f64 = 10.0;
+/// Standing, for the mutual wait: slower than this, m/s.
+const STANDING_MPS: f64 = 0.1;
+
+/// The ego as the hold sees it: its box's centre pose and size.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct EgoBody {
+    pub pose: Pose2,
+    pub length_m: f64,
+    pub width_m: f64,
+}
+
+/// The vehicles held for the ego.
+#[derive(Debug)]
+pub struct Yielding {
+    paths: LanePaths,
+    held: BTreeSet<String>,
+    /// How long the held vehicle the ego waits for has stood, by id, s.
+    mutual_s: BTreeMap<String, f64>,
+}
+
+impl Yielding {
+    pub fn new(map: &RoadMap) -> Yielding {
+        Yielding {
+            paths: LanePaths::of(map),
+            held: BTreeSet::new(),
+            mutual_s: BTreeMap::new(),
+        }
+    }
+
+    /// The vehicles held now.
+    pub fn held(&self) -> &BTreeSet<String> {
+        &self.held
+    }
+
+    /// How far along its way `other` first touches `ego` (grown by the margin), within what it
+    /// needs to stop and [`LOOK_BEYOND_M`]; `None` when its way is clear or it touches already.
+    pub fn meets(&self, other: &NearbyActor, ego: &OrientedBox) -> Option<f64> {
+        let body = |pose: Pose2| OrientedBox::new(pose, other.length_m, other.width_m);
+        if body(other.pose).intersects(ego) {
+            return None;
+        }
+        let reach_m = other.speed_mps.max(0.0).powi(2) / (2.0 * STOP_DECEL_MPS2) + LOOK_BEYOND_M;
+        let distances: Vec<f64> = (1..=(reach_m / STEP_M).ceil() as usize)
+            .map(|k| k as f64 * STEP_M)
+            .collect();
+        let blinker = Blinker::of(other.blinker_left, other.blinker_right);
+        let poses = self
+            .paths
+            .roll(&other.lane_id, other.pose, blinker, &distances)
+            .unwrap_or_else(|| {
+                let heading = Vec2::from_heading(other.pose.yaw_rad);
+                distances
+                    .iter()
+                    .map(|&d| Pose2 {
+                        position: other.pose.position + heading * d,
+                        yaw_rad: other.pose.yaw_rad,
+                    })
+                    .collect()
+            });
+        distances
+            .iter()
+            .zip(poses)
+            .find(|(_, pose)| body(*pose).intersects(ego))
+            .map(|(&d, _)| d)
+    }
+
+    /// The background vehicles of `near`, but those following the ego, whose way runs into
+    /// the ego's body at `ego` (its box: centre pose, length, width), each with the speed from
+    /// which it stops [`STOP_SHORT_M`] short of it, m/s.
+    ///
+    /// The road user the ego's driver waits for (`waits_for`) is held only if its way runs into
+    /// the body itself, without the margin: held for a brush, it waited for the ego that
+    /// waited for it (kuehne seeds 52 and 83).
+    pub fn to_hold(
+        &self,
+        body_now: EgoBody,
+        near: &[NearbyActor],
+        waits_for: Option<&str>,
+    ) -> Vec<(String, f64)> {
+        let EgoBody {
+            pose: ego,
+            length_m,
+            width_m,
+        } = body_now;
+        let body = OrientedBox::new(
+            ego,
+            length_m + 2.0 * EGO_MARGIN_M,
+            width_m + 2.0 * EGO_MARGIN_M,
+        );
+        let bare = OrientedBox::new(ego, length_m, width_m);
+        let ahead = Vec2::from_heading(ego.yaw_rad);
+        let follows = |o: &NearbyActor| {
+            wrap_angle(o.pose.yaw_rad - ego.yaw_rad).abs() < FOLLOWER_RAD
+                && (ego.position - o.pose.position).dot(ahead) > 0.0
+        };
+        // Crossing traffic is SUMO's junction logic's (it has the ego on its lane there).
+        let oncoming =
+            |o: &NearbyActor| wrap_angle(o.pose.yaw_rad - ego.yaw_rad).abs() > ONCOMING_RAD;
+        near.iter()
+            .filter(|o| o.id.starts_with(BACKGROUND_PREFIX) && !follows(o) && oncoming(o))
+            .filter_map(|o| {
+                let waited_for = waits_for == Some(o.id.as_str());
+                let gap_m = (self.meets(o, if waited_for { &bare } else { &body })? - STOP_SHORT_M)
+                    .max(0.0);
+                Some((o.id.clone(), (2.0 * STOP_DECEL_MPS2 * gap_m).sqrt()))
+            })
+            .collect()
+    }
+
+    /// Holds the vehicles [`Yielding::to_hold`] names to their speeds, and lets go of those
+    /// held before that it does not name; a held vehicle in a mutual wait with the ego for
+    /// [`MUTUAL_WAIT_S`] is removed instead. Returns how many were removed (`dt_s` is the time
+    /// since the last call).
+    pub fn update(
+        &mut self,
+        sumo: &mut Sumo,
+        ego: EgoBody,
+        near: &[NearbyActor],
+        waits_for: Option<&str>,
+        dt_s: f64,
+    ) -> Result<u64> {
+        let hold = self.to_hold(ego, near, waits_for);
+        let remove = self.tick_mutual(&hold, near, waits_for, dt_s);
+        let mut now = BTreeSet::new();
+        for (id, speed_mps) in hold {
+            if remove.contains(&id) {
+                sumo.remove_vehicle(&id)?;
+            } else {
+                sumo.set_speed(&id, speed_mps)?;
+                now.insert(id);
+            }
+        }
+        for id in self.held.difference(&now) {
+            // A vehicle that is gone (arrived, removed from a jam) needs no letting go.
+            match sumo.set_speed(id, -1.0) {
+                Ok(()) | Err(TrafficError::UnknownVehicle(_)) => {}
+                Err(e) => return Err(e),
+            }
+        }
+        self.held = now;
+        Ok(remove.len() as u64)
+    }
+
+    /// Advances by `dt_s` the time each vehicle of `hold` has stood while the ego's driver
+    /// waits for it, and returns those at [`MUTUAL_WAIT_S`] (to be removed).
+    fn tick_mutual(
+        &mut self,
+        hold: &[(String, f64)],
+        near: &[NearbyActor],
+        waits_for: Option<&str>,
+        dt_s: f64,
+    ) -> BTreeSet<String> {
+        let standing = |id: &str| {
+            near.iter()
+                .any(|o| o.id == id && o.speed_mps < STANDING_MPS)
+        };
+        let mut mutual_s = BTreeMap::new();
+        let mut remove = BTreeSet::new();
+        for (id, _) in hold {
+            if waits_for == Some(id.as_str()) && standing(id) {
+                let s = self.mutual_s.get(id).copied().unwrap_or(0.0) + dt_s;
+                if s >= MUTUAL_WAIT_S - 1e-9 {
+                    remove.insert(id.clone());
+                } else {
+                    mutual_s.insert(id.clone(), s);
+                }
+            }
+        }
+        self.mutual_s = mutual_s;
+        remove
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use mvdata_sim::road_map::{Lane, RoadParts};
+
+    fn lane(id: &str, from: Vec2, to: Vec2) -> Lane {
+        Lane {
+            id: id.into(),
+            edge_id: id.trim_end_matches("_0").into(),
+            index: 0,
+            internal: false,
+            length_m: from.distance(to),
+            shape: vec![from, to],
+            width_m: 3.2,
+            speed_limit_mps: 13.9,
+            allowed: Vec::new(),
+            disallowed: Vec::new(),
+            links: Vec::new(),
+        }
+    }
+
+    /// A two-way road along x: eastbound at y = -1.6, westbound at y = +1.6.
+    fn road() -> Yielding {
+        Yielding::new(&RoadMap::build(RoadParts {
+            boundary_min: Vec2::new(-100.0, -10.0),
+            boundary_max: Vec2::new(100.0, 10.0),
+            lanes: vec![
+                lane("east_0", Vec2::new(-100.0, -1.6), Vec2::new(100.0, -1.6)),
+                lane("west_0", Vec2::new(100.0, 1.6), Vec2::new(-100.0, 1.6)),
+            ],
+            ..RoadParts::default()
+        }))
+    }
+
+    fn car(id: &str, lane_id: &str, x: f64, y: f64, yaw_rad: f64, speed_mps: f64) -> NearbyActor {
+        NearbyActor {
+            kind: mvdata_sim::scene::ActorKind::Vehicle,
+            id: id.into(),
+            type_id: "vehicle.audi.tt".into(),
+            lane_id: lane_id.into(),
+            pose: Pose2 {
+                position: Vec2::new(x, y),
+                yaw_rad,
+            },
+            speed_mps,
+            accel_mps2: 0.0,
+            length_m: 4.2,
+            width_m: 1.9,
+            height_m: 1.4,
+            braking: false,
+            blinker_left: false,
+            blinker_right: false,
+        }
+    }
+
+    const PI: f64 = std::f64::consts::PI;
+    /// The fire truck's box.
+    const TRUCK: (f64, f64) = (8.468, 2.8911);
+
+    fn truck(pose: Pose2) -> EgoBody {
+        EgoBody {
+            pose,
+            length_m: TRUCK.0,
+            width_m: TRUCK.1,
+        }
+    }
+
+    #[test]
+    fn an_oncoming_car_stops_short_of_a_truck_over_the_centre_line() {
+        let yielding = road();
+        let near = [
+            car("bg.1", "west_0", 20.0, 1.6, PI, 10.0),
+            // Behind the truck in its own lane: SUMO's car following keeps it back.
+            car("bg.2", "east_0", -15.0, -1.6, 0.0, 10.0),
+            // Far ahead on the oncoming lane, farther than it needs to stop.
+            car("bg.3", "west_0", 60.0, 1.6, PI, 5.0),
+            // Not a background vehicle (a scenario's).
+            car("scenario.car", "west_0", 20.0, 1.6, PI, 10.0),
+        ];
+        // Standing at 20 degrees across the centre line (after a turn, or wide on a curve):
+        // its front left corner reaches 2.6 m over it.
+        let wide = Pose2 {
+            position: Vec2::new(0.0, -0.3),
+            yaw_rad: 20f64.to_radians(),
+        };
+        let held = yielding.to_hold(truck(wide), &near, None);
+        assert_eq!(held.len(), 1, "{held:?}");
+        let (id, speed_mps) = &held[0];
+        assert_eq!(id, "bg.1");
+        // Its front is 17.9 m from x = 0; the truck's corner reaches to x = 4.5 or so: it may go
+        // no faster than it can stop from in what is left, less a metre.
+        assert!(*speed_mps < 10.0 && *speed_mps > 5.0, "{speed_mps}");
+        // In its own lane, the truck leaves the oncoming lane clear: nobody is held.
+        let own_lane = Pose2 {
+            position: Vec2::new(0.0, -1.6),
+            yaw_rad: 0.0,
+        };
+        assert!(yielding.to_hold(truck(own_lane), &near, None).is_empty());
+        // A metre and a bit short of the truck's corner, the car is held to a crawl.
+        let nearer = [car("bg.1", "west_0", 7.5, 1.6, PI, 3.0)];
+        let slow = yielding.to_hold(truck(wide), &nearer, None)[0].1;
+        assert!(slow < 1.5, "{slow}");
+    }
+
+    #[test]
+    fn the_car_the_ego_waits_for_is_held_only_if_its_way_meets_the_body_itself() {
+        let yielding = road();
+        let near = [car("bg.1", "west_0", 20.0, 1.6, PI, 10.0)];
+        // The truck's left side 0.2 m short of the car's right one (at y = 0.65): inside the
+        // margin, clear of the body.
+        let brushed = Pose2 {
+            position: Vec2::new(0.0, 0.45 - TRUCK.1 / 2.0),
+            yaw_rad: 0.0,
+        };
+        assert_eq!(yielding.to_hold(truck(brushed), &near, None).len(), 1);
+        assert!(
+            yielding
+                .to_hold(truck(brushed), &near, Some("bg.1"))
+                .is_empty()
+        );
+        // 0.5 m over the car's side: held, waited for or not.
+        let over = Pose2 {
+            position: Vec2::new(0.0, 1.15 - TRUCK.1 / 2.0),
+            yaw_rad: 0.0,
+        };
+        assert_eq!(yielding.to_hold(truck(over), &near, Some("bg.1")).len(), 1);
+    }
+
+    #[test]
+    fn a_held_car_the_ego_waits_for_is_removed_after_ten_seconds_of_standing() {
+        let mut yielding = road();
+        let standing = [car("bg.1", "west_0", 8.0, 1.6, PI, 0.0)];
+        let hold = vec![("bg.1".to_string(), 0.0)];
+        let ticks = (MUTUAL_WAIT_S / 0.05).round() as usize;
+        for _ in 1..ticks {
+            assert!(
+                yielding
+                    .tick_mutual(&hold, &standing, Some("bg.1"), 0.05)
+                    .is_empty()
+            );
+        }
+        assert!(
+            yielding
+                .tick_mutual(&hold, &standing, Some("bg.1"), 0.05)
+                .contains("bg.1")
+        );
+        // Not waited for, or moving: never; and the time starts afresh once the wait stops.
+        let mut other = road();
+        let moving = [car("bg.1", "west_0", 8.0, 1.6, PI, 1.0)];
+        for _ in 0..2 * ticks {
+            assert!(
+                other
+                    .tick_mutual(&hold, &standing, Some("bg.9"), 0.05)
+                    .is_empty()
+            );
+            assert!(
+                other
+                    .tick_mutual(&hold, &moving, Some("bg.1"), 0.05)
+                    .is_empty()
+            );
+            assert!(other.tick_mutual(&hold, &standing, None, 0.05).is_empty());
+        }
+    }
+}
