@@ -82,7 +82,7 @@ impl Yielding {
     }
 
     /// How far along its way `other` first touches `ego` (grown by the margin), within what it
-    /// needs to stop and [`LOOK_BEYOND_M`]; `None` when its way is clear or it touches already.
+    /// needs to stop and `LOOK_BEYOND_M`; `None` when its way is clear or it touches already.
     pub fn meets(&self, other: &NearbyActor, ego: &OrientedBox) -> Option<f64> {
         let body = |pose: Pose2| OrientedBox::new(pose, other.length_m, other.width_m);
         if body(other.pose).intersects(ego) {
@@ -115,7 +115,7 @@ impl Yielding {
 
     /// The background vehicles of `near`, but those following the ego, whose way runs into
     /// the ego's body at `ego` (its box: centre pose, length, width), each with the speed from
-    /// which it stops [`STOP_SHORT_M`] short of it, m/s.
+    /// which it stops `STOP_SHORT_M` short of it, m/s.
     ///
     /// The road user the ego's driver waits for (`waits_for`) is held only if its way runs into
     /// the body itself, without the margin: held for a brush, it waited for the ego that
