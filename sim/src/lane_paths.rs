@@ -11,6 +11,7 @@ use std::collections::BTreeMap;
 use crate::Pose2;
 use crate::geometry::{Vec2, arc_lengths, wrap_angle};
 use crate::road_map::{RoadMap, Turn};
+use crate::scene::NearbyActor;
 
 /// A vehicle farther than this from its lane's centre-line is not forecast along it, m.
 const ON_LANE_M: f64 = 1.5;
@@ -72,6 +73,18 @@ pub struct LanePaths {
     lanes: BTreeMap<String, LanePath>,
 }
 
+/// A pose moved straight on along its heading by each of `distances_m`.
+pub fn straight_on(pose: Pose2, distances_m: &[f64]) -> Vec<Pose2> {
+    let heading = Vec2::from_heading(pose.yaw_rad);
+    distances_m
+        .iter()
+        .map(|&d| Pose2 {
+            position: pose.position + heading * d,
+            yaw_rad: pose.yaw_rad,
+        })
+        .collect()
+}
+
 impl LanePaths {
     pub fn of(map: &RoadMap) -> LanePaths {
         let lanes = map
@@ -96,6 +109,14 @@ impl LanePaths {
             })
             .collect();
         LanePaths { lanes }
+    }
+
+    /// Where a vehicle is after each of `distances_m` (increasing): along its lanes as
+    /// [`LanePaths::roll`] has it, or, off the lanes this knows, straight on along its heading.
+    pub fn roll_vehicle(&self, vehicle: &NearbyActor, distances_m: &[f64]) -> Vec<Pose2> {
+        let blinker = Blinker::of(vehicle.blinker_left, vehicle.blinker_right);
+        self.roll(&vehicle.lane_id, vehicle.pose, blinker, distances_m)
+            .unwrap_or_else(|| straight_on(vehicle.pose, distances_m))
     }
 
     /// The poses of a vehicle on `lane_id` at `pose` moved on by each of `distances_m`

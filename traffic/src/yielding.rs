@@ -15,7 +15,7 @@ use std::collections::{BTreeMap, BTreeSet};
 use mvdata_sim::Pose2;
 use mvdata_sim::boxes::OrientedBox;
 use mvdata_sim::geometry::{Vec2, wrap_angle};
-use mvdata_sim::lane_paths::{Blinker, LanePaths};
+use mvdata_sim::lane_paths::LanePaths;
 use mvdata_sim::road_map::RoadMap;
 use mvdata_sim::scene::NearbyActor;
 
@@ -92,20 +92,7 @@ impl Yielding {
         let distances: Vec<f64> = (1..=(reach_m / STEP_M).ceil() as usize)
             .map(|k| k as f64 * STEP_M)
             .collect();
-        let blinker = Blinker::of(other.blinker_left, other.blinker_right);
-        let poses = self
-            .paths
-            .roll(&other.lane_id, other.pose, blinker, &distances)
-            .unwrap_or_else(|| {
-                let heading = Vec2::from_heading(other.pose.yaw_rad);
-                distances
-                    .iter()
-                    .map(|&d| Pose2 {
-                        position: other.pose.position + heading * d,
-                        yaw_rad: other.pose.yaw_rad,
-                    })
-                    .collect()
-            });
+        let poses = self.paths.roll_vehicle(other, &distances);
         distances
             .iter()
             .zip(poses)

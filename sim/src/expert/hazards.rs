@@ -8,7 +8,7 @@ use crate::Pose2;
 use crate::boxes::OrientedBox;
 use crate::driver::Observation;
 use crate::geometry::Vec2;
-use crate::lane_paths::Blinker;
+use crate::lane_paths::straight_on;
 use crate::route_tracker::{RouteProgress, project};
 use crate::scene::{ActorKind, NearbyActor};
 
@@ -286,23 +286,11 @@ impl Expert {
                 let distances: Vec<f64> = (0..steps)
                     .map(|k| forecast_distance_m(actor, k as f64 * FORECAST_STEP_S))
                     .collect();
-                let along_lane = (actor.kind == ActorKind::Vehicle)
-                    .then(|| {
-                        let blinker = Blinker::of(actor.blinker_left, actor.blinker_right);
-                        self.lane_paths
-                            .roll(&actor.lane_id, actor.pose, blinker, &distances)
-                    })
-                    .flatten();
-                let poses = along_lane.unwrap_or_else(|| {
-                    let heading = Vec2::from_heading(actor.pose.yaw_rad);
-                    distances
-                        .iter()
-                        .map(|&d| Pose2 {
-                            position: actor.pose.position + heading * d,
-                            yaw_rad: actor.pose.yaw_rad,
-                        })
-                        .collect()
-                });
+                let poses = if actor.kind == ActorKind::Vehicle {
+                    self.lane_paths.roll_vehicle(actor, &distances)
+                } else {
+                    straight_on(actor.pose, &distances)
+                };
                 Forecast { actor, poses }
             })
             .collect()
