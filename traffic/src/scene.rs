@@ -331,14 +331,10 @@ impl TrafficScene {
     pub fn step_timed(&mut self, ego: Pose2, speed_mps: f64) -> Result<f64> {
         self.move_ego(ego, speed_mps)?;
         let near = self.nearby_vehicles(ego.position, crate::yielding::YIELD_RADIUS_M)?;
-        let body = crate::yielding::EgoBody {
-            pose: ego,
-            length_m: self.ego.length_m,
-            width_m: self.ego.width_m,
-        };
+        let body = mvdata_sim::boxes::OrientedBox::new(ego, self.ego.length_m, self.ego.width_m);
         let removed = self.yielding.update(
             &mut self.sumo,
-            body,
+            &body,
             &near,
             self.ego_waits_for.as_deref(),
             mvdata_sim::STEP_LENGTH_S,

@@ -50,14 +50,6 @@ pub const MUTUAL_WAIT_S: f64 = 10.0;
 /// Standing, for the mutual wait: slower than this, m/s.
 const STANDING_MPS: f64 = 0.1;
 
-/// The ego as the hold sees it: its box's centre pose and size.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct EgoBody {
-    pub pose: Pose2,
-    pub length_m: f64,
-    pub width_m: f64,
-}
-
 /// The vehicles held for the ego.
 #[derive(Debug)]
 pub struct Yielding {
@@ -74,11 +66,6 @@ impl Yielding {
             held: BTreeSet::new(),
             mutual_s: BTreeMap::new(),
         }
-    }
-
-    /// The vehicles held now.
-    pub fn held(&self) -> &BTreeSet<String> {
-        &self.held
     }
 
     /// How far along its way `other` first touches `ego` (grown by the margin), within what it
@@ -101,7 +88,7 @@ impl Yielding {
     }
 
     /// The background vehicles of `near`, but those following the ego, whose way runs into
-    /// the ego's body at `ego` (its box: centre pose, length, width), each with the speed from
+    /// the ego's body `ego`, each with the speed from
     /// which it stops `STOP_SHORT_M` short of it, m/s.
     ///
     /// The road user the ego's driver waits for (`waits_for`) is held only if its way runs into
@@ -109,25 +96,19 @@ impl Yielding {
     /// waited for it (kuehne seeds 52 and 83).
     pub fn to_hold(
         &self,
-        body_now: EgoBody,
+        ego: &OrientedBox,
         near: &[NearbyActor],
         waits_for: Option<&str>,
     ) -> Vec<(String, f64)> {
-        let EgoBody {
-            pose: ego,
-            length_m,
-            width_m,
-        } = body_now;
-        let body = OrientedBox::new(
-            ego,
-            length_m + 2.0 * EGO_MARGIN_M,
-            width_m + 2.0 * EGO_MARGIN_M,
-        );
-        let bare = OrientedBox::new(ego, length_m, width_m);
+        let grown = OrientedBox {
+            half_length_m: ego.half_length_m + EGO_MARGIN_M,
+            half_width_m: ego.half_width_m + EGO_MARGIN_M,
+            ..*ego
+        };
         let ahead = Vec2::from_heading(ego.yaw_rad);
         let follows = |o: &NearbyActor| {
             wrap_angle(o.pose.yaw_rad - ego.yaw_rad).abs() < FOLLOWER_RAD
-                && (ego.position - o.pose.position).dot(ahead) > 0.0
+                && (ego.center - o.pose.position).dot(ahead) > 0.0
         };
         // Crossing traffic is SUMO's junction logic's (it has the ego on its lane there).
         let oncoming =
@@ -136,8 +117,8 @@ impl Yielding {
             .filter(|o| o.id.starts_with(BACKGROUND_PREFIX) && !follows(o) && oncoming(o))
             .filter_map(|o| {
                 let waited_for = waits_for == Some(o.id.as_str());
-                let gap_m = (self.meets(o, if waited_for { &bare } else { &body })? - STOP_SHORT_M)
-                    .max(0.0);
+                let gap_m =
+                    (self.meets(o, if waited_for { ego } else { &grown })? - STOP_SHORT_M).max(0.0);
                 Some((o.id.clone(), (2.0 * STOP_DECEL_MPS2 * gap_m).sqrt()))
             })
             .collect()
@@ -150,7 +131,7 @@ impl Yielding {
     pub fn update(
         &mut self,
         sumo: &mut Sumo,
-        ego: EgoBody,
+        ego: &OrientedBox,
         near: &[NearbyActor],
         waits_for: Option<&str>,
         dt_s: f64,
@@ -266,12 +247,8 @@ mod tests {
     /// The fire truck's box.
     const TRUCK: (f64, f64) = (8.468, 2.8911);
 
-    fn truck(pose: Pose2) -> EgoBody {
-        EgoBody {
-            pose,
-            length_m: TRUCK.0,
-            width_m: TRUCK.1,
-        }
+    fn truck(pose: Pose2) -> OrientedBox {
+        OrientedBox::new(pose, TRUCK.0, TRUCK.1)
     }
 
     #[test]
@@ -292,7 +269,7 @@ mod tests {
             position: Vec2::new(0.0, -0.3),
             yaw_rad: 20f64.to_radians(),
         };
-        let held = yielding.to_hold(truck(wide), &near, None);
+        let held = yielding.to_hold(&truck(wide), &near, None);
         assert_eq!(held.len(), 1, "{held:?}");
         let (id, speed_mps) = &held[0];
         assert_eq!(id, "bg.1");
@@ -304,10 +281,10 @@ mod tests {
             position: Vec2::new(0.0, -1.6),
             yaw_rad: 0.0,
         };
-        assert!(yielding.to_hold(truck(own_lane), &near, None).is_empty());
+        assert!(yielding.to_hold(&truck(own_lane), &near, None).is_empty());
         // A metre and a bit short of the truck's corner, the car is held to a crawl.
         let nearer = [car("bg.1", "west_0", 7.5, 1.6, PI, 3.0)];
-        let slow = yielding.to_hold(truck(wide), &nearer, None)[0].1;
+        let slow = yielding.to_hold(&truck(wide), &nearer, None)[0].1;
         assert!(slow < 1.5, "{slow}");
     }
 
@@ -321,10 +298,10 @@ mod tests {
             position: Vec2::new(0.0, 0.45 - TRUCK.1 / 2.0),
             yaw_rad: 0.0,
         };
-        assert_eq!(yielding.to_hold(truck(brushed), &near, None).len(), 1);
+        assert_eq!(yielding.to_hold(&truck(brushed), &near, None).len(), 1);
         assert!(
             yielding
-                .to_hold(truck(brushed), &near, Some("bg.1"))
+                .to_hold(&truck(brushed), &near, Some("bg.1"))
                 .is_empty()
         );
         // 0.5 m over the car's side: held, waited for or not.
@@ -332,7 +309,7 @@ mod tests {
             position: Vec2::new(0.0, 1.15 - TRUCK.1 / 2.0),
             yaw_rad: 0.0,
         };
-        assert_eq!(yielding.to_hold(truck(over), &near, Some("bg.1")).len(), 1);
+        assert_eq!(yielding.to_hold(&truck(over), &near, Some("bg.1")).len(), 1);
     }
 
     #[test]

@@ -46,7 +46,8 @@ impl Expert {
         let rear = position - heading * (wheelbase / 2.0);
         let rear_progress = project(route, rear, around, 10.0, 10.0);
         let points = &route.points;
-        let reach_s = rear_progress.s_m + self.lookahead_m(speed_mps);
+        let lookahead = self.lookahead_m(speed_mps);
+        let reach_s = rear_progress.s_m + lookahead;
         let reach_index = points
             .partition_point(|p| p.s_m < reach_s)
             .min(points.len() - 1);
@@ -63,7 +64,7 @@ impl Expert {
         let bend_lookahead = (BEND_LOOKAHEAD_RADII / tightest.max(1e-6))
             .max(turning_radius)
             .max(MIN_LOOKAHEAD_M);
-        let aim_s = rear_progress.s_m + self.lookahead_m(speed_mps).min(bend_lookahead);
+        let aim_s = rear_progress.s_m + lookahead.min(bend_lookahead);
         let aim_index = points
             .partition_point(|p| p.s_m < aim_s)
             .min(points.len() - 1);
