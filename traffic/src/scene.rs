@@ -335,6 +335,7 @@ impl TrafficScene {
         let removed = self.yielding.update(
             &mut self.sumo,
             &body,
+            speed_mps,
             &near,
             self.ego_waits_for.as_deref(),
             mvdata_sim::STEP_LENGTH_S,

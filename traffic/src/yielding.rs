@@ -3,18 +3,19 @@
 //! that stands after a turn with its tail over the oncoming lane, or takes a tight curve wide,
 //! reaches where SUMO's vehicles do not look, and they drive into it (SUMO's kuehne: a 6.3 m
 //! truck swept over an ego that stood; A10KW: the fire truck was hit on a curve and after a
-//! right turn). So each step, a background vehicle whose way along its lanes, as far as it
-//! needs to stop and a few metres more, runs into the ego's body as it is now is held to a
-//! speed from which it stops short of it, as a driver stops for a truck that swings wide. It
-//! is let go once its way is clear. The road user the ego's driver waits for is held only if
-//! its way meets the body itself (no margin), and one that stands held while the ego waits
-//! for it is removed after [`MUTUAL_WAIT_S`]: each waits for the other (docs/traffic.md).
+//! right turn). Inside a junction SUMO's crossing traffic sees it no better (A10KW seed 5: cars
+//! turning left swept the front of egos that stood in their turn). So each step, a background
+//! vehicle whose way along its lanes, as far as it needs to stop and a few metres more, runs
+//! into the ego's body as it is now (with a margin) is held to a speed from which it stops
+//! short of it, as a driver stops for a truck that swings wide. It is let go once its way is
+//! clear. One that stands held while the ego's driver waits for it is removed after
+//! [`MUTUAL_WAIT_S`]: each waits for the other (docs/traffic.md).
 
 use std::collections::{BTreeMap, BTreeSet};
 
 use mvdata_sim::Pose2;
 use mvdata_sim::boxes::OrientedBox;
-use mvdata_sim::geometry::{Vec2, wrap_angle};
+use mvdata_sim::geometry::wrap_angle;
 use mvdata_sim::lane_paths::LanePaths;
 use mvdata_sim::road_map::RoadMap;
 use mvdata_sim::scene::NearbyActor;
@@ -36,11 +37,10 @@ const LOOK_BEYOND_M: f64 = 8.0;
 const STEP_M: f64 = 0.5;
 /// The ego's body is grown by this on every side for the check, m.
 const EGO_MARGIN_M: f64 = 0.3;
-/// Only vehicles heading more than this away from the ego's heading are held (oncoming), rad.
-const ONCOMING_RAD: f64 = 3.0 * std::f64::consts::FRAC_PI_4;
-/// A vehicle behind the ego heading within this of its heading follows it: SUMO's car
-/// following keeps it back (it has the ego in its lane), rad.
-const FOLLOWER_RAD: f64 = std::f64::consts::FRAC_PI_4;
+/// A vehicle heading within this of the ego's heading goes its way, rad.
+const SAME_WAY_RAD: f64 = std::f64::consts::FRAC_PI_4;
+/// The ego drives, for the vehicles going its way, at this speed or faster, m/s.
+const DRIVING_MPS: f64 = 1.0;
 
 /// A held vehicle that stands while the ego's driver waits for it (each for the other) is
 /// removed after this long, s: a mutual wait only a jam's removal ends (kuehne seed 83: a 6.3 m
@@ -68,57 +68,59 @@ impl Yielding {
         }
     }
 
-    /// How far along its way `other` first touches `ego` (grown by the margin), within what it
-    /// needs to stop and `LOOK_BEYOND_M`; `None` when its way is clear or it touches already.
+    /// How far along its way `other` first reaches into the ego's body `ego` grown by the
+    /// margin, within what it needs to stop and `LOOK_BEYOND_M`: 0 when it is in the margin
+    /// already and its way goes on in it (a turning car sweeping past the ego's corner). `None`
+    /// when its way is clear, or when it touches the body itself already: it has hit the ego,
+    /// and held there the two would stay together.
     pub fn meets(&self, other: &NearbyActor, ego: &OrientedBox) -> Option<f64> {
         let body = |pose: Pose2| OrientedBox::new(pose, other.length_m, other.width_m);
         if body(other.pose).intersects(ego) {
             return None;
         }
+        let zone = OrientedBox {
+            half_length_m: ego.half_length_m + EGO_MARGIN_M,
+            half_width_m: ego.half_width_m + EGO_MARGIN_M,
+            ..*ego
+        };
         let reach_m = other.speed_mps.max(0.0).powi(2) / (2.0 * STOP_DECEL_MPS2) + LOOK_BEYOND_M;
         let distances: Vec<f64> = (1..=(reach_m / STEP_M).ceil() as usize)
             .map(|k| k as f64 * STEP_M)
             .collect();
         let poses = self.paths.roll_vehicle(other, &distances);
+        if body(other.pose).intersects(&zone) {
+            return poses
+                .first()
+                .is_some_and(|&pose| body(pose).intersects(&zone))
+                .then_some(0.0);
+        }
         distances
             .iter()
             .zip(poses)
-            .find(|(_, pose)| body(*pose).intersects(ego))
+            .find(|(_, pose)| body(*pose).intersects(&zone))
             .map(|(&d, _)| d)
     }
 
-    /// The background vehicles of `near`, but those following the ego, whose way runs into
-    /// the ego's body `ego`, each with the speed from
-    /// which it stops `STOP_SHORT_M` short of it, m/s.
+    /// The background vehicles of `near` whose way runs into the ego's body `ego`, each with
+    /// the speed from which it stops `STOP_SHORT_M` short of it (and its margin), m/s.
     ///
-    /// The road user the ego's driver waits for (`waits_for`) is held only if its way runs into
-    /// the body itself, without the margin: held for a brush, it waited for the ego that
-    /// waited for it (kuehne seeds 52 and 83).
+    /// While the ego drives (`ego_speed_mps`), vehicles going its way are left to SUMO's car
+    /// following. Once it stands they are held too: SUMO has the ego on one lane, and a
+    /// vehicle behind it in a junction may come along another that ends in the same place
+    /// (A10KW seed 5: a van drove into the back of an ego that stood at the end of a turn).
     pub fn to_hold(
         &self,
         ego: &OrientedBox,
+        ego_speed_mps: f64,
         near: &[NearbyActor],
-        waits_for: Option<&str>,
     ) -> Vec<(String, f64)> {
-        let grown = OrientedBox {
-            half_length_m: ego.half_length_m + EGO_MARGIN_M,
-            half_width_m: ego.half_width_m + EGO_MARGIN_M,
-            ..*ego
-        };
-        let ahead = Vec2::from_heading(ego.yaw_rad);
-        let follows = |o: &NearbyActor| {
-            wrap_angle(o.pose.yaw_rad - ego.yaw_rad).abs() < FOLLOWER_RAD
-                && (ego.center - o.pose.position).dot(ahead) > 0.0
-        };
-        // Crossing traffic is SUMO's junction logic's (it has the ego on its lane there).
-        let oncoming =
-            |o: &NearbyActor| wrap_angle(o.pose.yaw_rad - ego.yaw_rad).abs() > ONCOMING_RAD;
+        let goes_its_way =
+            |o: &NearbyActor| wrap_angle(o.pose.yaw_rad - ego.yaw_rad).abs() <= SAME_WAY_RAD;
+        let driving = ego_speed_mps >= DRIVING_MPS;
         near.iter()
-            .filter(|o| o.id.starts_with(BACKGROUND_PREFIX) && !follows(o) && oncoming(o))
+            .filter(|o| o.id.starts_with(BACKGROUND_PREFIX) && !(driving && goes_its_way(o)))
             .filter_map(|o| {
-                let waited_for = waits_for == Some(o.id.as_str());
-                let gap_m =
-                    (self.meets(o, if waited_for { ego } else { &grown })? - STOP_SHORT_M).max(0.0);
+                let gap_m = (self.meets(o, ego)? - STOP_SHORT_M).max(0.0);
                 Some((o.id.clone(), (2.0 * STOP_DECEL_MPS2 * gap_m).sqrt()))
             })
             .collect()
@@ -132,11 +134,12 @@ impl Yielding {
         &mut self,
         sumo: &mut Sumo,
         ego: &OrientedBox,
+        ego_speed_mps: f64,
         near: &[NearbyActor],
         waits_for: Option<&str>,
         dt_s: f64,
     ) -> Result<u64> {
-        let hold = self.to_hold(ego, near, waits_for);
+        let hold = self.to_hold(ego, ego_speed_mps, near);
         let remove = self.tick_mutual(&hold, near, waits_for, dt_s);
         let mut now = BTreeSet::new();
         for (id, speed_mps) in hold {
@@ -191,6 +194,7 @@ impl Yielding {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use mvdata_sim::geometry::Vec2;
     use mvdata_sim::road_map::{Lane, RoadParts};
 
     fn lane(id: &str, from: Vec2, to: Vec2) -> Lane {
@@ -212,11 +216,13 @@ mod tests {
     /// A two-way road along x: eastbound at y = -1.6, westbound at y = +1.6.
     fn road() -> Yielding {
         Yielding::new(&RoadMap::build(RoadParts {
-            boundary_min: Vec2::new(-100.0, -10.0),
-            boundary_max: Vec2::new(100.0, 10.0),
+            boundary_min: Vec2::new(-100.0, -100.0),
+            boundary_max: Vec2::new(100.0, 100.0),
             lanes: vec![
                 lane("east_0", Vec2::new(-100.0, -1.6), Vec2::new(100.0, -1.6)),
                 lane("west_0", Vec2::new(100.0, 1.6), Vec2::new(-100.0, 1.6)),
+                // A crossing lane northbound at x = 8.
+                lane("north_0", Vec2::new(8.0, -100.0), Vec2::new(8.0, 100.0)),
             ],
             ..RoadParts::default()
         }))
@@ -269,7 +275,7 @@ mod tests {
             position: Vec2::new(0.0, -0.3),
             yaw_rad: 20f64.to_radians(),
         };
-        let held = yielding.to_hold(&truck(wide), &near, None);
+        let held = yielding.to_hold(&truck(wide), 5.0, &near);
         assert_eq!(held.len(), 1, "{held:?}");
         let (id, speed_mps) = &held[0];
         assert_eq!(id, "bg.1");
@@ -281,35 +287,69 @@ mod tests {
             position: Vec2::new(0.0, -1.6),
             yaw_rad: 0.0,
         };
-        assert!(yielding.to_hold(&truck(own_lane), &near, None).is_empty());
+        assert!(yielding.to_hold(&truck(own_lane), 5.0, &near).is_empty());
         // A metre and a bit short of the truck's corner, the car is held to a crawl.
         let nearer = [car("bg.1", "west_0", 7.5, 1.6, PI, 3.0)];
-        let slow = yielding.to_hold(&truck(wide), &nearer, None)[0].1;
+        let slow = yielding.to_hold(&truck(wide), 5.0, &nearer)[0].1;
         assert!(slow < 1.5, "{slow}");
     }
 
     #[test]
-    fn the_car_the_ego_waits_for_is_held_only_if_its_way_meets_the_body_itself() {
+    fn a_car_crossing_where_the_truck_reaches_into_its_lane_is_held() {
         let yielding = road();
-        let near = [car("bg.1", "west_0", 20.0, 1.6, PI, 10.0)];
+        let near = [car("bg.1", "north_0", 8.0, -20.0, PI / 2.0, 10.0)];
+        // Standing in its lane with its front 1 m into the crossing lane (x = 6.4 to 9.6).
+        let into = Pose2 {
+            position: Vec2::new(7.4 - TRUCK.0 / 2.0, -1.6),
+            yaw_rad: 0.0,
+        };
+        let held = yielding.to_hold(&truck(into), 0.0, &near);
+        assert_eq!(held.len(), 1, "{held:?}");
+        assert!(held[0].1 < 10.0, "{held:?}");
+        // 2 m short of the crossing lane: SUMO's junction logic's.
+        let short = Pose2 {
+            position: Vec2::new(4.4 - TRUCK.0 / 2.0, -1.6),
+            yaw_rad: 0.0,
+        };
+        assert!(yielding.to_hold(&truck(short), 0.0, &near).is_empty());
+    }
+
+    #[test]
+    fn a_car_behind_is_held_once_the_truck_stands() {
+        let yielding = road();
+        let near = [car("bg.1", "east_0", -12.0, -1.6, 0.0, 6.0)];
+        let own_lane = Pose2 {
+            position: Vec2::new(0.0, -1.6),
+            yaw_rad: 0.0,
+        };
+        // Driving, the truck is SUMO's car following's to keep a distance from.
+        assert!(yielding.to_hold(&truck(own_lane), 5.0, &near).is_empty());
+        // Standing (where SUMO may have it on another lane than the car's), it is held.
+        assert_eq!(yielding.to_hold(&truck(own_lane), 0.0, &near).len(), 1);
+    }
+
+    #[test]
+    fn a_car_inside_the_margin_is_stopped_while_its_way_goes_on_in_it() {
+        let yielding = road();
         // The truck's left side 0.2 m short of the car's right one (at y = 0.65): inside the
         // margin, clear of the body.
         let brushed = Pose2 {
             position: Vec2::new(0.0, 0.45 - TRUCK.1 / 2.0),
             yaw_rad: 0.0,
         };
-        assert_eq!(yielding.to_hold(&truck(brushed), &near, None).len(), 1);
-        assert!(
-            yielding
-                .to_hold(&truck(brushed), &near, Some("bg.1"))
-                .is_empty()
-        );
-        // 0.5 m over the car's side: held, waited for or not.
+        // Alongside the truck's front, going on along it: stopped.
+        let alongside = [car("bg.1", "west_0", 3.0, 1.6, PI, 4.0)];
+        let held = yielding.to_hold(&truck(brushed), 0.0, &alongside);
+        assert_eq!(held, vec![("bg.1".to_string(), 0.0)]);
+        // Its rear in the margin past the truck's back, driving away: let go.
+        let past = [car("bg.1", "west_0", -6.5, 1.6, PI, 4.0)];
+        assert!(yielding.to_hold(&truck(brushed), 0.0, &past).is_empty());
+        // Already touching the body (it has hit the truck): let go.
         let over = Pose2 {
             position: Vec2::new(0.0, 1.15 - TRUCK.1 / 2.0),
             yaw_rad: 0.0,
         };
-        assert_eq!(yielding.to_hold(&truck(over), &near, Some("bg.1")).len(), 1);
+        assert!(yielding.to_hold(&truck(over), 0.0, &alongside).is_empty());
     }
 
     #[test]

@@ -160,8 +160,8 @@ impl Expert {
 
     /// Forecasts the ego along its own steering and other vehicles at their current
     /// acceleration; the id of the road user it would meet when a collision is predicted
-    /// within the horizon. Near a junction a predicted collision that the ego cannot avoid by
-    /// stopping (stopped where its brakes leave it, it would be hit, as
+    /// within the horizon. Near a junction a predicted collision that the ego can neither avoid
+    /// nor put off by stopping (stopped where its brakes leave it, it would be hit as soon, as
     /// when a turn has already taken it into crossing traffic's lane) is no reason to stop: it
     /// drives on and clears the junction, unless its way on runs into a road user that stands.
     pub(super) fn forecast_collision(
@@ -206,7 +206,7 @@ impl Expert {
         });
         let moving: Vec<OrientedBox> = std::iter::once(now).chain(ahead).collect();
         let forecasts = self.forecasts(&others, moving.len());
-        let met = overlaps_any(&moving, &forecasts)?;
+        let (met_step, met) = overlaps_any(&moving, &forecasts)?;
         if !obs.route.points[obs.progress.index].in_junction {
             return Some(met.id.clone());
         }
@@ -227,12 +227,21 @@ impl Expert {
         let (standing, moving_others): (Vec<Forecast>, Vec<Forecast>) = forecasts
             .into_iter()
             .partition(|f| f.actor.speed_mps < STANDING_MPS);
-        if let Some(standing) = overlaps_any(&moving, &standing) {
+        if let Some((_, standing)) = overlaps_any(&moving, &standing) {
             return Some(standing.id.clone());
         }
+        // Stopping helps when it avoids the collision or puts it off: standing, the ego is where
+        // the background vehicles whose way meets it stop short of (traffic's yielding).
         let stopped = vec![stopped; moving.len()];
-        (overlaps_any(&stopped, &standing).is_none()
-            && overlaps_any(&stopped, &moving_others).is_none())
+        [
+            overlaps_any(&stopped, &standing),
+            overlaps_any(&stopped, &moving_others),
+        ]
+        .into_iter()
+        .flatten()
+        .map(|(k, _)| k)
+        .min()
+        .is_none_or(|k| k > met_step)
         .then(|| met.id.clone())
     }
 }
@@ -297,8 +306,12 @@ impl Expert {
     }
 }
 
-/// The first of `others` that the ego, in `ego_boxes[k]` at step k of the forecast, overlaps.
-fn overlaps_any<'a>(ego_boxes: &[OrientedBox], others: &[Forecast<'a>]) -> Option<&'a NearbyActor> {
+/// The first of `others` that the ego, in `ego_boxes[k]` at step k of the forecast, overlaps,
+/// with that step.
+fn overlaps_any<'a>(
+    ego_boxes: &[OrientedBox],
+    others: &[Forecast<'a>],
+) -> Option<(usize, &'a NearbyActor)> {
     ego_boxes.iter().enumerate().find_map(|(k, ego_box)| {
         others
             .iter()
@@ -316,6 +329,6 @@ fn overlaps_any<'a>(ego_boxes: &[OrientedBox], others: &[Forecast<'a>]) -> Optio
                     ))
                 })
             })
-            .map(|other| other.actor)
+            .map(|other| (k, other.actor))
     })
 }
