@@ -73,7 +73,7 @@ impl Yielding {
     /// already and its way goes on in it (a turning car sweeping past the ego's corner). `None`
     /// when its way is clear, or when it touches the body itself already: it has hit the ego,
     /// and held there the two would stay together.
-    pub fn meets(&self, other: &NearbyActor, ego: &OrientedBox) -> Option<f64> {
+    fn meets(&self, other: &NearbyActor, ego: &OrientedBox) -> Option<f64> {
         let body = |pose: Pose2| OrientedBox::new(pose, other.length_m, other.width_m);
         if body(other.pose).intersects(ego) {
             return None;
@@ -108,7 +108,7 @@ impl Yielding {
     /// following. Once it stands they are held too: SUMO has the ego on one lane, and a
     /// vehicle behind it in a junction may come along another that ends in the same place
     /// (A10KW seed 5: a van drove into the back of an ego that stood at the end of a turn).
-    pub fn to_hold(
+    fn to_hold(
         &self,
         ego: &OrientedBox,
         ego_speed_mps: f64,
@@ -126,7 +126,7 @@ impl Yielding {
             .collect()
     }
 
-    /// Holds the vehicles [`Yielding::to_hold`] names to their speeds, and lets go of those
+    /// Holds the vehicles `to_hold` names to their speeds, and lets go of those
     /// held before that it does not name; a held vehicle in a mutual wait with the ego for
     /// [`MUTUAL_WAIT_S`] is removed instead. Returns how many were removed (`dt_s` is the time
     /// since the last call).
@@ -305,7 +305,10 @@ mod tests {
         };
         let held = yielding.to_hold(&truck(into), 0.0, &near);
         assert_eq!(held.len(), 1, "{held:?}");
-        assert!(held[0].1 < 10.0, "{held:?}");
+        // Its front (y = -17.9) meets the truck's side grown by the margin (y = -3.35) after
+        // 14.55 m, found at the 15 m step: it may go as fast as it stops from in 14 m.
+        let expected_mps = (2.0 * STOP_DECEL_MPS2 * 14.0f64).sqrt();
+        assert!((held[0].1 - expected_mps).abs() < 1e-9, "{held:?}");
         // 2 m short of the crossing lane: SUMO's junction logic's.
         let short = Pose2 {
             position: Vec2::new(4.4 - TRUCK.0 / 2.0, -1.6),
