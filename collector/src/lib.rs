@@ -14,3 +14,4 @@ pub mod signature;
 pub mod signature_plot;
 pub mod table;
 pub mod vehicles;
+pub mod worker_env;

@@ -99,7 +99,7 @@ fn spawn(opts: &RunOptions, job: &EpisodeJob) -> Result<Child> {
     let logs = opts.out.join("logs");
     std::fs::create_dir_all(&logs)?;
     let log = std::fs::File::create(logs.join(format!("{}.log", job.episode)))?;
-    let mut child = Command::new(&opts.worker_exe)
+    let mut child = crate::worker_env::set_worker_env(&mut Command::new(&opts.worker_exe))
         .arg("worker")
         .arg("--out")
         .arg(&opts.out)

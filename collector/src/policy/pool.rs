@@ -31,7 +31,7 @@ struct Worker {
 
 impl Worker {
     fn spawn(opts: &PoolOptions, settings: &PolicySettings, label: &str) -> Result<Worker> {
-        let mut child = Command::new(&opts.worker_exe)
+        let mut child = crate::worker_env::set_worker_env(&mut Command::new(&opts.worker_exe))
             .arg("policy-worker")
             .arg("--threads")
             .arg(opts.worker_threads.to_string())
