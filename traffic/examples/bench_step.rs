@@ -45,16 +45,17 @@ fn config() -> SceneConfig {
     }
 }
 
-/// Seconds per step of SUMO's bare step on the scene (the ego stays where it was inserted).
-fn bare() -> f64 {
+/// Seconds per step of SUMO's bare step on the scene (the ego stays where it was inserted;
+/// the fleet is kept at its size, as in an episode) and the mean number of vehicles SUMO had.
+fn bare() -> (f64, f64) {
     let mut scene = TrafficScene::start(&config()).unwrap();
-    let t = Instant::now();
+    let (mut in_step, mut vehicles) = (0.0, 0usize);
     for _ in 0..STEPS {
-        scene.sumo().step().unwrap();
+        in_step += scene.bare_step().unwrap();
+        vehicles += scene.background_driving().unwrap();
     }
-    let per_step = t.elapsed().as_secs_f64() / STEPS as f64;
     scene.close().unwrap();
-    per_step
+    (in_step / STEPS as f64, vehicles as f64 / STEPS as f64)
 }
 
 /// The mean number of vehicles and of pedestrians within `DENSITY_RADIUS_M` of the ego as it
@@ -122,12 +123,15 @@ fn main() {
         radii
     };
     // Alternate the variants and keep each one's best of five: the machine is shared.
-    let mut best_bare = f64::INFINITY;
+    let (mut best_bare, mut bare_vehicles) = (f64::INFINITY, 0.0);
     let mut best_full = (f64::INFINITY, 0.0, 0.0);
     let mut best_all = (f64::INFINITY, 0.0, 0.0);
     let mut best_around = vec![(f64::INFINITY, 0.0, 0.0); radii.len()];
     for _ in 0..5 {
-        best_bare = best_bare.min(bare());
+        let (per_step, vehicles) = bare();
+        if per_step < best_bare {
+            (best_bare, bare_vehicles) = (per_step, vehicles);
+        }
         for (best, f) in [
             (&mut best_full, full(false, 0.0)),
             (&mut best_all, full(true, 0.0)),
@@ -148,7 +152,7 @@ fn main() {
     println!("| variant | ms/step | vs bare step | added around the step (ms, vs bare) |");
     println!("| --- | --- | --- | --- |");
     println!(
-        "| bare SUMO step (ego not moved) | {:.3} | 1.00 | - |",
+        "| bare SUMO step (ego not moved; {bare_vehicles:.0} vehicles driving on average) | {:.3} | 1.00 | - |",
         ms(best_bare)
     );
     let mut rows = vec![

@@ -583,6 +583,25 @@ impl TrafficScene {
         Ok(())
     }
 
+    /// SUMO's own step and nothing of ours around it (the ego not moved, nobody held, no
+    /// scenario, no jam cleared), with the background fleets kept at their size as an episode
+    /// keeps them (outside the time measured): the benchmarks' bare SUMO step with the
+    /// configured number of vehicles. Stepped alone, SUMO's fleet shrinks as trips end (150
+    /// vehicles to 53 over 2000 steps in the benchmark scene), and so does its step's cost.
+    /// Returns the seconds inside SUMO's step.
+    pub fn bare_step(&mut self) -> Result<f64> {
+        let started = std::time::Instant::now();
+        self.sumo.step()?;
+        let in_step_s = started.elapsed().as_secs_f64();
+        self.steps += 1;
+        if self.steps.is_multiple_of(BACKGROUND_UPKEEP_STEPS) {
+            let at = self.start_pose().position;
+            self.background.maintain(&mut self.sumo, at)?;
+            self.pedestrians.maintain(&mut self.sumo, at)?;
+        }
+        Ok(in_step_s)
+    }
+
     /// Direct access for tests and benchmarks of the raw SUMO cost.
     pub fn sumo(&mut self) -> &mut Sumo {
         &mut self.sumo

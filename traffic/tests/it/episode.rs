@@ -164,3 +164,48 @@ fn same_seed_same_trajectories_other_seed_other_trajectories() {
     assert_eq!(a, b);
     assert_ne!(a.0, c.0);
 }
+
+/// The benchmarks' bare step (`TrafficScene::bare_step`) keeps the fleet at its size, as an
+/// episode does; SUMO stepped alone lets it shrink as trips end (the bare step then measured
+/// a smaller fleet than the one it is named for).
+#[test]
+fn the_bare_step_keeps_the_fleet_that_sumo_alone_lets_shrink() {
+    const FLEET: usize = 60;
+    const BARE_STEPS: usize = 1600;
+    let _lock = sumo_lock();
+    let fleet_over = |bare: bool| {
+        let mut scene = TrafficScene::start(&scene_config(11, FLEET, 300.0)).unwrap();
+        let mut driving = Vec::new();
+        let mut in_step_s = 0.0;
+        let started = std::time::Instant::now();
+        for step in 1..=BARE_STEPS {
+            if bare {
+                in_step_s += scene.bare_step().unwrap();
+            } else {
+                scene.sumo().step().unwrap();
+            }
+            if step % 100 == 0 {
+                driving.push(scene.background_driving().unwrap());
+            }
+        }
+        let wall_s = started.elapsed().as_secs_f64();
+        scene.close().unwrap();
+        // The time returned is SUMO's step alone: some of the loop, not all of it.
+        assert!(
+            !bare || (in_step_s > 0.0 && in_step_s < wall_s),
+            "{in_step_s} s of {wall_s} s"
+        );
+        driving
+    };
+    let alone = fleet_over(false);
+    let kept = fleet_over(true);
+    // After the first 10 s every sample of the bare step has at least 90 % of the fleet.
+    assert!(
+        kept[2..].iter().all(|&n| n >= FLEET * 9 / 10),
+        "the bare step's fleet: {kept:?}"
+    );
+    assert!(
+        *alone.last().unwrap() < FLEET * 8 / 10,
+        "SUMO alone kept its fleet ({alone:?}): the bare step's upkeep is not what keeps it"
+    );
+}
