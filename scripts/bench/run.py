@@ -32,12 +32,15 @@ def run(cmd, **kw):
     return subprocess.run([str(c) for c in cmd], check=True, text=True, capture_output=True, **kw)
 
 
-def timed(cmd):
-    """(wall seconds, max RSS in MiB of the command and its children, stdout)."""
+def timed(cmd, faults=None):
+    """(wall seconds, max RSS in MiB of the command and its children, stdout); the minor page
+    faults of the command and its children are appended to `faults` if given."""
     started = time.perf_counter()
-    p = run(["/usr/bin/time", "-f", "MAXRSS_KB %M"] + [str(c) for c in cmd])
+    p = run(["/usr/bin/time", "-f", "MAXRSS_KB %M MINFLT %R"] + [str(c) for c in cmd])
     wall = time.perf_counter() - started
     rss = int(re.search(r"MAXRSS_KB (\d+)", p.stderr).group(1)) / 1024
+    if faults is not None:
+        faults.append(int(re.search(r"MINFLT (\d+)", p.stderr).group(1)))
     return wall, rss, p.stdout
 
 
@@ -73,11 +76,13 @@ def collect(work, name, vehicles, jobs, routes, length, traffic, extra=()):
     """One collection with `jobs` single-threaded workers (one core each)."""
     out = work / name
     report = work / f"{name}.json"
+    faults = []
     wall, rss, _ = timed([REL / "mvcollect", "--vehicle-set", vehicles, "--out", out, "--jobs", jobs, "--threads-per-worker", 1,
                           "--routes", routes, "--route-length-m", length, "--traffic", traffic, "--seed", 0, "--quiet",
-                          "--report", report, *extra])
+                          "--report", report, *extra], faults)
     r = json.loads(report.read_text())
     r["max_rss_mib"] = rss
+    r["minor_faults"] = faults[0]
     r["out"] = out
     return r
 
@@ -109,7 +114,10 @@ def bench(work, smoke):
     # SUMO.
     if not smoke:
         out = run([REL / "examples" / "bench_step"]).stdout
-        bare = float(re.search(r"\| bare SUMO step \(ego not moved\) \| ([\d.]+)", out).group(1))
+        b = re.search(r"\| bare SUMO step \(ego not moved; (\d+) vehicles driving on average\) \| ([\d.]+)", out)
+        bare, bare_vehicles = float(b.group(2)), int(b.group(1))
+        row("SUMO: bare step, the fleet kept at its size as an episode keeps it (150 vehicles, 60 pedestrians)", f"{bare:.3f} ms", "-",
+            f"{bare_vehicles} vehicles driving on average; stepped alone, the fleet shrank to 53 over the 2000 steps and the step looked cheaper")
         m = re.search(r"\| episode step, readout within 85 m \((\d+) vehicles read\) \| ([\d.]+) \| ([\d.]+) \| ([\d.]+) \((\d+) %\)", out)
         row("SUMO: our ego move + readout + upkeep around a step (150 vehicles)", f"+{m.group(5)} % ({m.group(4)} ms)", "<= +30 %",
             f"bare SUMO step {bare:.3f} ms", int(m.group(5)) <= 30)
@@ -197,6 +205,8 @@ def bench(work, smoke):
     row("collection per recorded frame: total (1 worker)", f"{1000 * c1['wall_s'] / frames:.2f} ms", "<= 16.7 ms",
         f"{1000 * (t['total_s'] - accounted) / frames:.2f} ms outside the stages")
     frame_ms = 1000 * c1["wall_s"] / frames
+    row("collection per recorded frame: minor page faults (1 worker, the whole run's)", f"{c1['minor_faults'] / frames:.0f}", "-",
+        "before workers kept large blocks in glibc's heap (collector/src/worker_env.rs): 817 a frame (one run, 2026-12-24)")
     if not smoke:
         # The frame's cost in units of the same run's bare SUMO step (150 vehicles): the measure
         # that travels between machines whose absolute speeds differ six-fold.
