@@ -13,16 +13,16 @@ use std::ffi::{OsStr, OsString};
 use std::process::Command;
 
 /// The variable glibc reads its tunables from at a process's start.
-pub const GLIBC_TUNABLES: &str = "GLIBC_TUNABLES";
+const GLIBC_TUNABLES: &str = "GLIBC_TUNABLES";
 
 /// Blocks under 16 MiB come from the heap, and the heap is given back only when 128 MiB of
 /// its top are free.
-pub const MALLOC_TUNABLES: &str =
+const MALLOC_TUNABLES: &str =
     "glibc.malloc.mmap_threshold=16777216:glibc.malloc.trim_threshold=134217728";
 
 /// The `GLIBC_TUNABLES` a worker gets: ours, then any the user set (the user's come later and
 /// so win where both set the same tunable).
-pub fn glibc_tunables(user: Option<&OsStr>) -> OsString {
+fn glibc_tunables(user: Option<&OsStr>) -> OsString {
     let mut value = OsString::from(MALLOC_TUNABLES);
     if let Some(user) = user.filter(|u| !u.is_empty()) {
         value.push(":");

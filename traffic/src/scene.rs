@@ -370,10 +370,16 @@ impl TrafficScene {
                 BACKGROUND_UPKEEP_STEPS as f64 * mvdata_sim::STEP_LENGTH_S,
                 self.ego_waits_for.as_deref(),
             )?;
-            self.background.maintain(&mut self.sumo, ego.position)?;
-            self.pedestrians.maintain(&mut self.sumo, ego.position)?;
+            self.keep_fleets(ego.position)?;
         }
         Ok(in_step_s)
+    }
+
+    /// Tops the background vehicles and pedestrians up to their fleets' sizes around `at`
+    /// (every [`BACKGROUND_UPKEEP_STEPS`] steps of an episode, and of the bare step).
+    fn keep_fleets(&mut self, at: Vec2) -> Result<()> {
+        self.background.maintain(&mut self.sumo, at)?;
+        self.pedestrians.maintain(&mut self.sumo, at)
     }
 
     /// Simulation time, s.
@@ -595,9 +601,7 @@ impl TrafficScene {
         let in_step_s = started.elapsed().as_secs_f64();
         self.steps += 1;
         if self.steps.is_multiple_of(BACKGROUND_UPKEEP_STEPS) {
-            let at = self.start_pose().position;
-            self.background.maintain(&mut self.sumo, at)?;
-            self.pedestrians.maintain(&mut self.sumo, at)?;
+            self.keep_fleets(self.start_pose().position)?;
         }
         Ok(in_step_s)
     }

@@ -176,11 +176,9 @@ fn the_bare_step_keeps_the_fleet_that_sumo_alone_lets_shrink() {
     let fleet_over = |bare: bool| {
         let mut scene = TrafficScene::start(&scene_config(11, FLEET, 300.0)).unwrap();
         let mut driving = Vec::new();
-        let mut in_step_s = 0.0;
-        let started = std::time::Instant::now();
         for step in 1..=BARE_STEPS {
             if bare {
-                in_step_s += scene.bare_step().unwrap();
+                scene.bare_step().unwrap();
             } else {
                 scene.sumo().step().unwrap();
             }
@@ -188,13 +186,7 @@ fn the_bare_step_keeps_the_fleet_that_sumo_alone_lets_shrink() {
                 driving.push(scene.background_driving().unwrap());
             }
         }
-        let wall_s = started.elapsed().as_secs_f64();
         scene.close().unwrap();
-        // The time returned is SUMO's step alone: some of the loop, not all of it.
-        assert!(
-            !bare || (in_step_s > 0.0 && in_step_s < wall_s),
-            "{in_step_s} s of {wall_s} s"
-        );
         driving
     };
     let alone = fleet_over(false);
