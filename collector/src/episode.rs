@@ -98,6 +98,9 @@ pub struct EpisodeSummary {
 pub struct LoopTimings {
     /// SUMO: stepping, readout of nearby vehicles and signals.
     pub sumo_s: f64,
+    /// ... of which inside SUMO's own step.
+    #[serde(default)]
+    pub sumo_step_s: f64,
     /// The driver (expert) and the ego dynamics.
     pub drive_s: f64,
 }
@@ -238,7 +241,7 @@ pub fn run_episode(
         timings.drive_s += drive_started.elapsed().as_secs_f64();
         let step_started = std::time::Instant::now();
         scene.set_ego_waits_for(plan.blocker.as_deref());
-        scene.step(
+        timings.sumo_step_s += scene.step_timed(
             Pose2 {
                 position: next.position_m,
                 yaw_rad: next.yaw_rad,

@@ -87,6 +87,16 @@ def collect(work, name, vehicles, jobs, routes, length, traffic, extra=()):
     return r
 
 
+def collect_best(work, name, vehicles, jobs, routes, length, traffic, rounds, extra=()):
+    """`collect` run `rounds` times, the one of least wall time: the bare SUMO step it is divided
+    by is a best of five, and the machine swings two-fold within a minute. The runs must
+    record the same bytes (the same plan and seed)."""
+    runs = [collect(work, f"{name}.{k}", vehicles, jobs, routes, length, traffic, extra) for k in range(rounds)]
+    if len({r["bytes"] for r in runs}) != 1:
+        sys.exit(f"bench: {rounds} runs of the same collection wrote different bytes: {[r['bytes'] for r in runs]}")
+    return min(runs, key=lambda r: r["wall_s"])
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--smoke", action="store_true")
@@ -143,12 +153,15 @@ def bench(work, smoke):
         lidar = re.search(r"\| LiDAR \((\d+) rays, (\d+) points\) \| ([\d.]+) Mrays/s", out)
         cam = re.search(r"\| camera 1024x256 RGB\+depth\+semantic, front and augmented views \| ([\d.]+) ms/frame", out)
         bev = re.search(r"\| BEV from (\d+) points \| ([\d.]+) ms", out)
+        world = re.search(r"\| static world \(ground map, buildings, props\), once an episode \| ([\d.]+) ms", out)
         row("LiDAR rays per second per core (150 vehicles, 60 pedestrians, parked cars, buildings and props in their shapes)",
             f"{lidar.group(3)} Mrays/s", ">= 20 Mrays/s",
             "C reference with azimuth binning: 39 Mrays/s (issue 5)", float(lidar.group(3)) >= 20)
         row("camera RGB + depth + semantics 1024 x 256, both views (front and augmented), per core",
             f"{cam.group(1)} ms/frame", "<= 4 ms", "-", float(cam.group(1)) <= 4)
         row(f"BEV histogram from {bev.group(1)} points", f"{bev.group(2)} ms", "<= 0.5 ms", "-", float(bev.group(2)) <= 0.5)
+        row("static world (ground map, buildings, props), built once an episode before its first frame", f"{world.group(1)} ms", "-",
+            "86.5 ms before the ground map's polygons were filled row by row (one run, 2026-12-24)")
 
     # The policy protocol (mvcollect evaluate --policy): a round trip with a policy that answers
     # at once, through python/mvdata_policy.py.
@@ -184,8 +197,8 @@ def bench(work, smoke):
     two = vehicles_file(work / "two.toml", ids[:2])
     four = vehicles_file(work / "four.toml", ids)
     length, traffic = (60, 20) if smoke else (200, 150)
-    c1 = collect(work, "jobs1", two, 1, 1, length, traffic)
-    c2 = collect(work, "jobs2", four, 2, 1, length, traffic)
+    c1 = collect_best(work, "jobs1", two, 1, 1, length, traffic, 1 if smoke else 3)
+    c2 = collect_best(work, "jobs2", four, 2, 1, length, traffic, 1 if smoke else 3)
     fps1 = c1["frames"] / c1["wall_s"]
     fps2 = c2["frames"] / c2["wall_s"]
     row("collection: recorded 4 Hz frames per second, 1 worker on 1 core (full rig, 150 vehicles)", f"{fps1:.1f} frames/s",
@@ -205,16 +218,20 @@ def bench(work, smoke):
     row("collection per recorded frame: total (1 worker)", f"{1000 * c1['wall_s'] / frames:.2f} ms", "<= 16.7 ms",
         f"{1000 * (t['total_s'] - accounted) / frames:.2f} ms outside the stages")
     frame_ms = 1000 * c1["wall_s"] / frames
+    # SUMO's own step inside the collection, over every step of its episodes.
+    in_step_ms = 1000 * t["sumo_step_s"] / c1["steps"]
     row("collection per recorded frame: minor page faults (1 worker, the whole run's)", f"{c1['minor_faults'] / frames:.0f}", "-",
         "before workers kept large blocks in glibc's heap (collector/src/worker_env.rs): 817 a frame (one run, 2026-12-24)")
     if not smoke:
         # The frame's cost in units of the same run's bare SUMO step (150 vehicles): the measure
         # that travels between machines whose absolute speeds differ six-fold.
+        row("collection: SUMO's own step inside the collection (1 worker)", f"{in_step_ms:.3f} ms ({in_step_ms / bare:.2f}x the bare step)", "-",
+            "the step after a recorded frame finds the caches filled by the sensors (docs/traffic.md, Cost)")
         row("collection per recorded frame in bare SUMO steps (1 worker)", f"{frame_ms / bare:.1f} steps", "<= 10",
             f"frame {frame_ms:.2f} ms, bare SUMO step {bare:.3f} ms; the simulation itself needs 5 steps a frame (20 Hz state, 4 Hz sensors)",
             frame_ms / bare <= 10)
     # The same collection with the traffic kept around the ego (--traffic-radius-m 150).
-    ca = collect(work, "around", two, 1, 1, length, traffic, ["--traffic-radius-m", 150])
+    ca = collect_best(work, "around", two, 1, 1, length, traffic, 1 if smoke else 3, ["--traffic-radius-m", 150])
     around_ms = 1000 * ca["wall_s"] / ca["frames"]
     row("collection per recorded frame with --traffic-radius-m 150 (1 worker)", f"{around_ms:.2f} ms ({frame_ms / around_ms:.2f}x faster)",
         "-", f"SUMO step and readout {1000 * ca['timings']['sumo_s'] / ca['frames']:.2f} ms of it (town-wide: {1000 * t['sumo_s'] / frames:.2f} ms)")
@@ -327,7 +344,8 @@ def bench(work, smoke):
         f"- Collection scene: the default town (4 x 4 grid, with its parked cars and street furniture), {traffic} background",
         f"  vehicles, 60 pedestrians, scenario events at 2 a minute (the defaults), {length} m routes, seed 0, full rig",
         "  (camera RGB + depth + semantics at 1024 x 256 and the augmented camera, 64-channel LiDAR, BEV), 4 Hz sensors,",
-        "  20 Hz state.",
+        "  20 Hz state. The 1-worker, 2-worker and radius collections are each",
+        "  the best of 3 runs (the bare SUMO step is the best of 5): the machine's speed swings two-fold within a minute.",
         "",
         "| measured | figure | target | reference (same run) | meets target |",
         "| --- | --- | --- | --- | --- |",

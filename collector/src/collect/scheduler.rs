@@ -48,6 +48,8 @@ pub struct RunReport {
     pub wall_s: f64,
     /// Frames recorded by this run.
     pub frames: u64,
+    /// Simulation steps of this run's episodes.
+    pub steps: u64,
     /// Summed stage timings of this run's episodes.
     pub timings: StageTimings,
 }
@@ -216,9 +218,11 @@ pub fn run(jobs: &[EpisodeJob], opts: &RunOptions, interrupted: &AtomicBool) -> 
             let entry = match parsed {
                 Some(result) => {
                     report.frames += result.frames;
+                    report.steps += result.steps;
                     let t = &mut report.timings;
                     t.total_s += result.timings.total_s;
                     t.sumo_s += result.timings.sumo_s;
+                    t.sumo_step_s += result.timings.sumo_step_s;
                     t.drive_s += result.timings.drive_s;
                     t.record.lidar_s += result.timings.record.lidar_s;
                     t.record.camera_s += result.timings.record.camera_s;

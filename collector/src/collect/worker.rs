@@ -37,6 +37,9 @@ pub struct WorkerResult {
 pub struct StageTimings {
     pub total_s: f64,
     pub sumo_s: f64,
+    /// ... of which inside SUMO's own step.
+    #[serde(default)]
+    pub sumo_step_s: f64,
     pub drive_s: f64,
     pub record: RecordTimings,
 }
@@ -98,6 +101,7 @@ pub fn run_job(job: &EpisodeJob, out: &Path, town_cache: &Path) -> Result<Worker
         timings: StageTimings {
             total_s: started.elapsed().as_secs_f64(),
             sumo_s: loop_timings.sumo_s,
+            sumo_step_s: loop_timings.sumo_step_s,
             drive_s: loop_timings.drive_s,
             record: record_timings,
         },

@@ -152,6 +152,7 @@ fn run_jobs(
         let figures = serde_json::json!({
             "episodes": report.entries.len() - report.resumed,
             "frames": report.frames,
+            "steps": report.steps,
             "wall_s": report.wall_s,
             "workers": options.parallel,
             "threads_per_worker": options.worker_threads,
