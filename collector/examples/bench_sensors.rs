@@ -1,6 +1,7 @@
 //! Benchmark (not a test): LiDAR rays per second per core, camera milliseconds per frame (both
-//! views) per core and BEV milliseconds, on the default town with its buildings, street furniture and
-//! parked cars, 150 vehicles and 60 pedestrians, every one in its shape.
+//! views) per core, BEV milliseconds and the static world's build, on the default town with its
+//! buildings, street furniture and parked cars, 150 vehicles and 60 pedestrians, every one in
+//! its shape.
 //! Run: `cargo run --release -p mvdata-collector --example bench_sensors`.
 
 use std::time::Instant;
@@ -41,7 +42,8 @@ fn main() {
     let ego = scene.pose_on_route(62.5);
     let vehicles = scene.nearby_actors(ego.position, 1.0e6).unwrap();
     let lights = scene.traffic_light_states().unwrap();
-    let world = StaticWorld::build(&scene.road_map, 42);
+    // The world an episode builds once, before its first frame.
+    let (world_s, world) = best_of(3, 1, || StaticWorld::build(&scene.road_map, 42));
     scene.close().unwrap();
     let rig = SensorRig {
         config: RigConfig::transfuser(&profile),
@@ -107,6 +109,10 @@ fn main() {
         "| BEV from {} points | {:.3} ms | <= 0.5 ms | - |",
         points.len(),
         bev_s * 1e3
+    );
+    println!(
+        "| static world (ground map, buildings, props), once an episode | {:.1} ms | - | - |",
+        world_s * 1e3
     );
 }
 

@@ -152,7 +152,12 @@ impl GroundMap {
         }
     }
 
-    /// Paints a convex polygon (cells whose centre lies inside).
+    /// Paints a convex polygon (cells whose centre lies inside every edge's half-plane).
+    ///
+    /// Row by row: the half-planes cut the row's line of cell centres to one interval, worked
+    /// out per edge; the cells well inside it are painted at once, and only those within a cell
+    /// of its ends are tested edge by edge, as every cell of the bounding box once was (the
+    /// same cells: `tests::scanline_fills_the_cells_the_edge_test_fills`).
     pub(crate) fn fill_convex(&mut self, poly: &[Vec2], s: Surface, only_over: Option<Surface>) {
         if poly.len() < 3 {
             return;
@@ -176,14 +181,50 @@ impl GroundMap {
         let y1 = ((hi.y - self.origin.y) / GROUND_CELL_M).floor().max(0.0) as usize;
         let x1 = x1.min(self.tiles_x * TILE_CELLS - 1);
         let y1 = y1.min(self.tiles_y * TILE_CELLS - 1);
+        let inside = |px: f64, py: f64| {
+            poly.iter()
+                .zip(poly.iter().cycle().skip(1))
+                .all(|(a, b)| sign * ((b.x - a.x) * (py - a.y) - (b.y - a.y) * (px - a.x)) >= 0.0)
+        };
+        // The cell column whose centre is at or right of x (may be negative or past the map).
+        let origin = self.origin;
+        let column_at = |x: f64| ((x - origin.x) / GROUND_CELL_M - 0.5).ceil();
         for cy in y0..=y1 {
-            let py = self.origin.y + (cy as f64 + 0.5) * GROUND_CELL_M;
-            for cx in x0..=x1 {
-                let px = self.origin.x + (cx as f64 + 0.5) * GROUND_CELL_M;
-                let inside = poly.iter().zip(poly.iter().cycle().skip(1)).all(|(a, b)| {
-                    sign * ((b.x - a.x) * (py - a.y) - (b.y - a.y) * (px - a.x)) >= 0.0
-                });
-                if inside {
+            let py = origin.y + (cy as f64 + 0.5) * GROUND_CELL_M;
+            // Edge (a, b) keeps sign * ((b.x - a.x)(py - a.y) - (b.y - a.y)(px - a.x)) >= 0:
+            // px on one side of where the edge's line crosses the row, or every px or none.
+            let (mut from_x, mut to_x) = (f64::NEG_INFINITY, f64::INFINITY);
+            let mut none = false;
+            for (a, b) in poly.iter().zip(poly.iter().cycle().skip(1)) {
+                let rise = sign * (b.y - a.y);
+                let run = sign * (b.x - a.x) * (py - a.y);
+                if rise == 0.0 {
+                    none |= run < 0.0;
+                    continue;
+                }
+                let cross_x = a.x + run / rise;
+                if rise > 0.0 {
+                    to_x = to_x.min(cross_x);
+                } else {
+                    from_x = from_x.max(cross_x);
+                }
+            }
+            if none {
+                continue;
+            }
+            // Cells within a cell of either end are tested (both ends, where rounding put them
+            // the wrong way round at a vertex); those between are inside.
+            let first = column_at(from_x.min(to_x) - GROUND_CELL_M).max(x0 as f64);
+            let last = (column_at(from_x.max(to_x) + GROUND_CELL_M) - 1.0).min(x1 as f64);
+            if first > last {
+                continue;
+            }
+            let sure_from = column_at(from_x + GROUND_CELL_M);
+            let sure_to = column_at(to_x - GROUND_CELL_M) - 1.0;
+            for cx in first as usize..=last as usize {
+                let c = cx as f64;
+                let px = origin.x + (c + 0.5) * GROUND_CELL_M;
+                if (c >= sure_from && c <= sure_to) || inside(px, py) {
                     self.set(cx, cy, s, only_over);
                 }
             }
@@ -248,6 +289,80 @@ impl Prism {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The cells of the bounding box whose centre passes every edge's test.
+    fn edge_test_fill(map: &mut GroundMap, poly: &[Vec2], s: Surface) {
+        let (mut lo, mut hi) = (Vec2::new(f64::MAX, f64::MAX), Vec2::new(f64::MIN, f64::MIN));
+        for p in poly {
+            lo = Vec2::new(lo.x.min(p.x), lo.y.min(p.y));
+            hi = Vec2::new(hi.x.max(p.x), hi.y.max(p.y));
+        }
+        let area: f64 = poly
+            .iter()
+            .zip(poly.iter().cycle().skip(1))
+            .map(|(a, b)| a.x * b.y - b.x * a.y)
+            .sum();
+        let sign = if area >= 0.0 { 1.0 } else { -1.0 };
+        let (x0, y0) = map.cell(lo).or_else(|| map.cell(map.origin)).unwrap();
+        let x1 = (((hi.x - map.origin.x) / GROUND_CELL_M).floor().max(0.0) as usize)
+            .min(map.tiles_x * TILE_CELLS - 1);
+        let y1 = (((hi.y - map.origin.y) / GROUND_CELL_M).floor().max(0.0) as usize)
+            .min(map.tiles_y * TILE_CELLS - 1);
+        for cy in y0..=y1 {
+            let py = map.origin.y + (cy as f64 + 0.5) * GROUND_CELL_M;
+            for cx in x0..=x1 {
+                let px = map.origin.x + (cx as f64 + 0.5) * GROUND_CELL_M;
+                if poly.iter().zip(poly.iter().cycle().skip(1)).all(|(a, b)| {
+                    sign * ((b.x - a.x) * (py - a.y) - (b.y - a.y) * (px - a.x)) >= 0.0
+                }) {
+                    map.set(cx, cy, s, None);
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn scanline_fills_the_cells_the_edge_test_fills() {
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
+        let (min, max) = (Vec2::new(-3.0, 2.0), Vec2::new(47.0, 40.0));
+        let mut filled = 0;
+        for case in 0..3000 {
+            // Triangles and quads, some sliver-thin or self-crossing (a band's quad on a tight
+            // bend), some on cell centres exactly, some reaching off the map.
+            let n = 3 + case % 2;
+            let centre = Vec2::new(rng.random_range(-5.0..50.0), rng.random_range(0.0..42.0));
+            let reach = if case % 7 == 0 { 0.05 } else { 6.0 };
+            let poly: Vec<Vec2> = (0..n)
+                .map(|_| {
+                    let p = centre
+                        + Vec2::new(
+                            rng.random_range(-reach..reach),
+                            rng.random_range(-reach..reach),
+                        );
+                    if case % 5 == 0 {
+                        // Onto cell centres and cell edges.
+                        let snap = |v: f64, o: f64| o + (((v - o) / 0.05).round() * 0.05);
+                        Vec2::new(snap(p.x, min.x), snap(p.y, min.y))
+                    } else {
+                        p
+                    }
+                })
+                .collect();
+            let (mut fast, mut slow) = (GroundMap::new(min, max), GroundMap::new(min, max));
+            fast.fill_convex(&poly, Surface::Road, None);
+            edge_test_fill(&mut slow, &poly, Surface::Road);
+            assert_eq!(fast.tiles, slow.tiles, "polygon {poly:?}");
+            filled += fast
+                .tiles
+                .iter()
+                .flatten()
+                .map(|t| t.iter().filter(|&&c| c != 0).count())
+                .sum::<usize>();
+        }
+        // The cases paint something (not just empty maps compared).
+        assert!(filled > 100_000, "{filled} cells");
+    }
 
     #[test]
     fn every_surface_is_at_its_code_and_reads_back_from_it() {
