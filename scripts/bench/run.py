@@ -87,11 +87,22 @@ def collect(work, name, vehicles, jobs, routes, length, traffic, extra=()):
     return r
 
 
-def collect_best(work, name, vehicles, jobs, routes, length, traffic, rounds, extra=()):
-    """`collect` run `rounds` times, the one of least wall time: the bare SUMO step it is divided
-    by is a best of five, and the machine swings two-fold within a minute. The runs must
-    record the same bytes (the same plan and seed)."""
-    runs = [collect(work, f"{name}.{k}", vehicles, jobs, routes, length, traffic, extra) for k in range(rounds)]
+def bare_step_ms():
+    """The bare SUMO step with 150 vehicles (best of 3), measured now."""
+    out = run([REL / "examples" / "bench_step", "--bare"]).stdout
+    return float(re.search(r"bare SUMO step ([\d.]+) ms", out).group(1))
+
+
+def collect_best(work, name, vehicles, jobs, routes, length, traffic, rounds, extra=(), bares=None):
+    """`collect` run `rounds` times, the one of least wall time (the machine's speed swings
+    two-fold within a minute). With `bares` (a list), the bare SUMO step is measured before
+    each run and appended to it, so that the frame's best and the step's best come from the
+    same minutes. The runs must record the same bytes (the same plan and seed)."""
+    runs = []
+    for k in range(rounds):
+        if bares is not None:
+            bares.append(bare_step_ms())
+        runs.append(collect(work, f"{name}.{k}", vehicles, jobs, routes, length, traffic, extra))
     if len({r["bytes"] for r in runs}) != 1:
         sys.exit(f"bench: {rounds} runs of the same collection wrote different bytes: {[r['bytes'] for r in runs]}")
     return min(runs, key=lambda r: r["wall_s"])
@@ -197,7 +208,9 @@ def bench(work, smoke):
     two = vehicles_file(work / "two.toml", ids[:2])
     four = vehicles_file(work / "four.toml", ids)
     length, traffic = (60, 20) if smoke else (200, 150)
-    c1 = collect_best(work, "jobs1", two, 1, 1, length, traffic, 1 if smoke else 3)
+    # The bare SUMO step measured next to the 1-worker and radius collections, for their ratios.
+    bares = None if smoke else []
+    c1 = collect_best(work, "jobs1", two, 1, 1, length, traffic, 1 if smoke else 3, bares=bares)
     c2 = collect_best(work, "jobs2", four, 2, 1, length, traffic, 1 if smoke else 3)
     fps1 = c1["frames"] / c1["wall_s"]
     fps2 = c2["frames"] / c2["wall_s"]
@@ -223,21 +236,25 @@ def bench(work, smoke):
     row("collection per recorded frame: minor page faults (1 worker, the whole run's)", f"{c1['minor_faults'] / frames:.0f}", "-",
         "before workers kept large blocks in glibc's heap (collector/src/worker_env.rs): 817 a frame (one run, 2026-12-24)")
     if not smoke:
-        # The frame's cost in units of the same run's bare SUMO step (150 vehicles): the measure
-        # that travels between machines whose absolute speeds differ six-fold.
-        row("collection: SUMO's own step inside the collection (1 worker)", f"{in_step_ms:.3f} ms ({in_step_ms / bare:.2f}x the bare step)", "-",
+        # The frame's cost in units of the bare SUMO step (150 vehicles) measured between the
+        # collection's runs: the measure that travels between machines whose absolute speeds
+        # differ six-fold.
+        bare1 = min(bares)
+        row("collection: SUMO's own step inside the collection (1 worker)", f"{in_step_ms:.3f} ms ({in_step_ms / bare1:.2f}x the bare step)", "-",
             "the step after a recorded frame finds the caches filled by the sensors (docs/traffic.md, Cost)")
-        row("collection per recorded frame in bare SUMO steps (1 worker)", f"{frame_ms / bare:.1f} steps", "<= 10",
-            f"frame {frame_ms:.2f} ms, bare SUMO step {bare:.3f} ms; the simulation itself needs 5 steps a frame (20 Hz state, 4 Hz sensors)",
-            frame_ms / bare <= 10)
+        row("collection per recorded frame in bare SUMO steps (1 worker)", f"{frame_ms / bare1:.1f} steps", "<= 10",
+            f"frame {frame_ms:.2f} ms, bare SUMO step {bare1:.3f} ms (best of 3 x 3 runs between the collection's runs); "
+            "the simulation itself needs 5 steps a frame (20 Hz state, 4 Hz sensors)",
+            frame_ms / bare1 <= 10)
     # The same collection with the traffic kept around the ego (--traffic-radius-m 150).
-    ca = collect_best(work, "around", two, 1, 1, length, traffic, 1 if smoke else 3, ["--traffic-radius-m", 150])
+    ca = collect_best(work, "around", two, 1, 1, length, traffic, 1 if smoke else 3, ["--traffic-radius-m", 150], bares)
     around_ms = 1000 * ca["wall_s"] / ca["frames"]
     row("collection per recorded frame with --traffic-radius-m 150 (1 worker)", f"{around_ms:.2f} ms ({frame_ms / around_ms:.2f}x faster)",
         "-", f"SUMO step and readout {1000 * ca['timings']['sumo_s'] / ca['frames']:.2f} ms of it (town-wide: {1000 * t['sumo_s'] / frames:.2f} ms)")
     if not smoke:
-        row("collection per recorded frame in bare SUMO steps, --traffic-radius-m 150 (1 worker)", f"{around_ms / bare:.1f} steps", "<= 10",
-            f"frame {around_ms:.2f} ms, bare SUMO step (150 vehicles town-wide) {bare:.3f} ms", around_ms / bare <= 10)
+        bare_a = min(bares[-3:])
+        row("collection per recorded frame in bare SUMO steps, --traffic-radius-m 150 (1 worker)", f"{around_ms / bare_a:.1f} steps", "<= 10",
+            f"frame {around_ms:.2f} ms, bare SUMO step (150 vehicles town-wide) {bare_a:.3f} ms, measured between the runs", around_ms / bare_a <= 10)
     mcap_mb_s = c1["bytes"] / 2**20 / max(t["record"]["mcap_s"], 1e-9)
     row("MCAP writing per core (zstd level 1 chunks)", f"{mcap_mb_s:.0f} MB/s", "-", f"{c1['bytes'] / 2**20 / frames:.2f} MB per frame written")
     row("bytes written per recorded frame (full rig; MB of 2^20 bytes, as every MB here)", f"{c1['bytes'] / 2**20 / frames:.3f} MB",
@@ -345,7 +362,8 @@ def bench(work, smoke):
         f"  vehicles, 60 pedestrians, scenario events at 2 a minute (the defaults), {length} m routes, seed 0, full rig",
         "  (camera RGB + depth + semantics at 1024 x 256 and the augmented camera, 64-channel LiDAR, BEV), 4 Hz sensors,",
         "  20 Hz state. The 1-worker, 2-worker and radius collections are each",
-        "  the best of 3 runs (the bare SUMO step is the best of 5): the machine's speed swings two-fold within a minute.",
+        "  the best of 3 runs: the machine's speed swings two-fold within a minute. A frame's ratio to the bare SUMO step",
+        "  divides by the bare step measured between those runs (its best of 9: 3 x 3), so that both come from the same minutes.",
         "",
         "| measured | figure | target | reference (same run) | meets target |",
         "| --- | --- | --- | --- | --- |",

@@ -2,7 +2,8 @@
 //! the per-step work of an episode (ego move, background upkeep, nearby-vehicle readout within
 //! the LiDAR range, route signal states); and the traffic density the ego sees (the mean number
 //! of vehicles and of pedestrians within 100 m of it, over the steps). Run:
-//! `cargo run --release -p mvdata-traffic --example bench_step`.
+//! `cargo run --release -p mvdata-traffic --example bench_step`; with `--bare`, only the bare
+//! step (best of 3), to measure it next to another benchmark.
 
 use std::time::Instant;
 
@@ -112,6 +113,11 @@ fn full(all_vehicles: bool, radius_m: f64) -> (f64, f64, f64) {
 }
 
 fn main() {
+    if std::env::args().nth(1).as_deref() == Some("--bare") {
+        let best = (0..3).map(|_| bare().0).fold(f64::INFINITY, f64::min);
+        println!("bare SUMO step {:.4} ms", best * 1e3);
+        return;
+    }
     // Traffic around the ego at these radii besides the whole town (default: the default's).
     let radii: Vec<f64> = std::env::args()
         .skip(1)
