@@ -28,9 +28,8 @@ pub struct SumoConfig {
 }
 
 impl SumoConfig {
-    /// The options that suit an externally driven ego: fixed 20 Hz steps, collisions reported
-    /// but not acted on, no teleporting, the sublane model (1.75 m), junction collisions
-    /// checked, no console chatter.
+    /// The options that suit an externally driven ego: fixed 20 Hz steps, no collision
+    /// detection, no teleporting, the sublane model (1.75 m), no console chatter.
     pub fn new(net_file: impl Into<PathBuf>, seed: u64) -> Self {
         SumoConfig {
             net_file: net_file.into(),
@@ -48,9 +47,12 @@ impl SumoConfig {
             &self.step_length_s.to_string(),
             "--seed",
             &self.seed.to_string(),
+            // SUMO's collision detection only reported collisions (action `warn`, its warnings
+            // off), and nothing read them: our infraction monitor finds the ego's own. It was
+            // 12 % of SUMO's step (its junction check: every vehicle's shape against the
+            // others'), and episodes are byte-identical without it (docs/traffic.md).
             "--collision.action",
-            "warn",
-            "--collision.check-junctions",
+            "none",
             "--time-to-teleport",
             "-1",
             // SUMO's sublane model, at half a lane: a vehicle changing lanes occupies both
