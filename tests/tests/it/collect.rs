@@ -36,7 +36,12 @@ fn a_short_catalogue_run_reads_back_with_the_python_mcap_readers() {
     let dir = tempfile::tempdir().unwrap();
     let vehicles = vehicles_file(dir.path());
     let out = dir.path().join("data");
-    let (code, stdout, stderr) = collect(&vehicles, &out, &["--jobs", "2"]);
+    let report_path = dir.path().join("report.json");
+    let (code, stdout, stderr) = collect(
+        &vehicles,
+        &out,
+        &["--jobs", "2", "--report", report_path.to_str().unwrap()],
+    );
     assert_eq!(code, Some(0), "{stderr}");
     assert!(
         stdout.contains("| vehicle.carlamotors.firetruck | 1 |"),
@@ -45,6 +50,22 @@ fn a_short_catalogue_run_reads_back_with_the_python_mcap_readers() {
 
     let manifest: Vec<Value> = manifest(&out);
     assert_eq!(manifest.len(), 3);
+    // The run's report: its frames are the manifest's, a frame every 5th step of each episode
+    // (the first at step 0), and SUMO's own step is part of the SUMO stage.
+    let report: Value = serde_json::from_slice(&std::fs::read(&report_path).unwrap()).unwrap();
+    let frames: u64 = manifest.iter().map(|e| e["frames"].as_u64().unwrap()).sum();
+    assert_eq!(report["frames"], frames);
+    let steps = report["steps"].as_u64().unwrap();
+    assert!(
+        (5 * frames - 4 * 3..=5 * frames).contains(&steps),
+        "{steps} steps for {frames} frames"
+    );
+    let t = &report["timings"];
+    let (sumo_s, in_step_s) = (
+        t["sumo_s"].as_f64().unwrap(),
+        t["sumo_step_s"].as_f64().unwrap(),
+    );
+    assert!(in_step_s > 0.0 && in_step_s < sumo_s, "{t}");
     for (entry, id) in manifest.iter().zip(VEHICLES) {
         assert_eq!(entry["vehicle"], id);
         for key in [
