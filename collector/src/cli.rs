@@ -311,7 +311,8 @@ pub struct RunFlags {
     /// No progress bar.
     #[arg(long, short)]
     pub quiet: bool,
-    /// Also write the run's figures (frames, wall-clock, per-stage seconds) as JSON to FILE.
+    /// Also write the run's figures (frames, simulation steps, wall-clock, per-stage seconds,
+    /// SUMO's own step among them) as JSON to FILE.
     #[arg(long, value_name = "FILE")]
     pub report: Option<PathBuf>,
 }
