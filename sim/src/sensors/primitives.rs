@@ -152,6 +152,35 @@ impl GroundMap {
         }
     }
 
+    /// The cells of a polygon's bounding box (clamped to the map) and its orientation (1 for
+    /// counter-clockwise, so "inside" is the same side of every edge); none for fewer than three
+    /// corners.
+    fn polygon_cells(&self, poly: &[Vec2]) -> Option<PolygonCells> {
+        if poly.len() < 3 {
+            return None;
+        }
+        let (mut lo, mut hi) = (Vec2::new(f64::MAX, f64::MAX), Vec2::new(f64::MIN, f64::MIN));
+        for p in poly {
+            lo = Vec2::new(lo.x.min(p.x), lo.y.min(p.y));
+            hi = Vec2::new(hi.x.max(p.x), hi.y.max(p.y));
+        }
+        let area: f64 = poly
+            .iter()
+            .zip(poly.iter().cycle().skip(1))
+            .map(|(a, b)| a.x * b.y - b.x * a.y)
+            .sum();
+        let (x0, y0) = self.cell(lo).or_else(|| self.cell(self.origin))?;
+        let x1 = ((hi.x - self.origin.x) / GROUND_CELL_M).floor().max(0.0) as usize;
+        let y1 = ((hi.y - self.origin.y) / GROUND_CELL_M).floor().max(0.0) as usize;
+        Some(PolygonCells {
+            x0,
+            y0,
+            x1: x1.min(self.tiles_x * TILE_CELLS - 1),
+            y1: y1.min(self.tiles_y * TILE_CELLS - 1),
+            sign: if area >= 0.0 { 1.0 } else { -1.0 },
+        })
+    }
+
     /// Paints a convex polygon (cells whose centre lies inside every edge's half-plane).
     ///
     /// Row by row: the half-planes cut the row's line of cell centres to one interval, worked
@@ -159,28 +188,16 @@ impl GroundMap {
     /// of its ends are tested edge by edge, as every cell of the bounding box once was (the
     /// same cells: `tests::scanline_fills_the_cells_the_edge_test_fills`).
     pub(crate) fn fill_convex(&mut self, poly: &[Vec2], s: Surface, only_over: Option<Surface>) {
-        if poly.len() < 3 {
-            return;
-        }
-        let (mut lo, mut hi) = (Vec2::new(f64::MAX, f64::MAX), Vec2::new(f64::MIN, f64::MIN));
-        for p in poly {
-            lo = Vec2::new(lo.x.min(p.x), lo.y.min(p.y));
-            hi = Vec2::new(hi.x.max(p.x), hi.y.max(p.y));
-        }
-        // Orientation, so "inside" is the same side of every edge.
-        let area: f64 = poly
-            .iter()
-            .zip(poly.iter().cycle().skip(1))
-            .map(|(a, b)| a.x * b.y - b.x * a.y)
-            .sum();
-        let sign = if area >= 0.0 { 1.0 } else { -1.0 };
-        let Some((x0, y0)) = self.cell(lo).or_else(|| self.cell(self.origin)) else {
+        let Some(PolygonCells {
+            x0,
+            y0,
+            x1,
+            y1,
+            sign,
+        }) = self.polygon_cells(poly)
+        else {
             return;
         };
-        let x1 = ((hi.x - self.origin.x) / GROUND_CELL_M).floor().max(0.0) as usize;
-        let y1 = ((hi.y - self.origin.y) / GROUND_CELL_M).floor().max(0.0) as usize;
-        let x1 = x1.min(self.tiles_x * TILE_CELLS - 1);
-        let y1 = y1.min(self.tiles_y * TILE_CELLS - 1);
         let inside = |px: f64, py: f64| {
             poly.iter()
                 .zip(poly.iter().cycle().skip(1))
@@ -248,6 +265,15 @@ impl GroundMap {
     }
 }
 
+/// The cells a polygon may cover ([`GroundMap::polygon_cells`]).
+struct PolygonCells {
+    x0: usize,
+    y0: usize,
+    x1: usize,
+    y1: usize,
+    sign: f64,
+}
+
 /// A vertical prism: a rectangular footprint from `z0_m` to `z1_m` above the ground.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Prism {
@@ -292,22 +318,13 @@ mod tests {
 
     /// The cells of the bounding box whose centre passes every edge's test.
     fn edge_test_fill(map: &mut GroundMap, poly: &[Vec2], s: Surface) {
-        let (mut lo, mut hi) = (Vec2::new(f64::MAX, f64::MAX), Vec2::new(f64::MIN, f64::MIN));
-        for p in poly {
-            lo = Vec2::new(lo.x.min(p.x), lo.y.min(p.y));
-            hi = Vec2::new(hi.x.max(p.x), hi.y.max(p.y));
-        }
-        let area: f64 = poly
-            .iter()
-            .zip(poly.iter().cycle().skip(1))
-            .map(|(a, b)| a.x * b.y - b.x * a.y)
-            .sum();
-        let sign = if area >= 0.0 { 1.0 } else { -1.0 };
-        let (x0, y0) = map.cell(lo).or_else(|| map.cell(map.origin)).unwrap();
-        let x1 = (((hi.x - map.origin.x) / GROUND_CELL_M).floor().max(0.0) as usize)
-            .min(map.tiles_x * TILE_CELLS - 1);
-        let y1 = (((hi.y - map.origin.y) / GROUND_CELL_M).floor().max(0.0) as usize)
-            .min(map.tiles_y * TILE_CELLS - 1);
+        let PolygonCells {
+            x0,
+            y0,
+            x1,
+            y1,
+            sign,
+        } = map.polygon_cells(poly).unwrap();
         for cy in y0..=y1 {
             let py = map.origin.y + (cy as f64 + 0.5) * GROUND_CELL_M;
             for cx in x0..=x1 {
