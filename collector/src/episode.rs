@@ -99,7 +99,6 @@ pub struct LoopTimings {
     /// SUMO: stepping, readout of nearby vehicles and signals.
     pub sumo_s: f64,
     /// ... of which inside SUMO's own step.
-    #[serde(default)]
     pub sumo_step_s: f64,
     /// The driver (expert) and the ego dynamics.
     pub drive_s: f64,

@@ -38,7 +38,6 @@ pub struct StageTimings {
     pub total_s: f64,
     pub sumo_s: f64,
     /// ... of which inside SUMO's own step.
-    #[serde(default)]
     pub sumo_step_s: f64,
     pub drive_s: f64,
     pub record: RecordTimings,

@@ -198,11 +198,6 @@ impl GroundMap {
         else {
             return;
         };
-        let inside = |px: f64, py: f64| {
-            poly.iter()
-                .zip(poly.iter().cycle().skip(1))
-                .all(|(a, b)| sign * ((b.x - a.x) * (py - a.y) - (b.y - a.y) * (px - a.x)) >= 0.0)
-        };
         // The cell column whose centre is at or right of x (may be negative or past the map).
         let origin = self.origin;
         let column_at = |x: f64| ((x - origin.x) / GROUND_CELL_M - 0.5).ceil();
@@ -241,7 +236,7 @@ impl GroundMap {
             for cx in first as usize..=last as usize {
                 let c = cx as f64;
                 let px = origin.x + (c + 0.5) * GROUND_CELL_M;
-                if (c >= sure_from && c <= sure_to) || inside(px, py) {
+                if (c >= sure_from && c <= sure_to) || inside_every_edge(poly, sign, px, py) {
                     self.set(cx, cy, s, only_over);
                 }
             }
@@ -263,6 +258,14 @@ impl GroundMap {
             self.fill_convex(&[a[i], a[i + 1], b[i + 1], b[i]], s, only_over);
         }
     }
+}
+
+/// Whether (px, py) lies inside the half-plane of every edge of `poly` (`sign` is its
+/// orientation, as in `PolygonCells`).
+fn inside_every_edge(poly: &[Vec2], sign: f64, px: f64, py: f64) -> bool {
+    poly.iter()
+        .zip(poly.iter().cycle().skip(1))
+        .all(|(a, b)| sign * ((b.x - a.x) * (py - a.y) - (b.y - a.y) * (px - a.x)) >= 0.0)
 }
 
 /// The cells a polygon may cover ([`GroundMap::polygon_cells`]).
@@ -329,9 +332,7 @@ mod tests {
             let py = map.origin.y + (cy as f64 + 0.5) * GROUND_CELL_M;
             for cx in x0..=x1 {
                 let px = map.origin.x + (cx as f64 + 0.5) * GROUND_CELL_M;
-                if poly.iter().zip(poly.iter().cycle().skip(1)).all(|(a, b)| {
-                    sign * ((b.x - a.x) * (py - a.y) - (b.y - a.y) * (px - a.x)) >= 0.0
-                }) {
+                if inside_every_edge(poly, sign, px, py) {
                     map.set(cx, cy, s, None);
                 }
             }

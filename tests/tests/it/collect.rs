@@ -55,9 +55,9 @@ fn a_short_catalogue_run_reads_back_with_the_python_mcap_readers() {
     let report: Value = serde_json::from_slice(&std::fs::read(&report_path).unwrap()).unwrap();
     let frames: u64 = manifest.iter().map(|e| e["frames"].as_u64().unwrap()).sum();
     assert_eq!(report["frames"], frames);
-    let steps = report["steps"].as_u64().unwrap();
+    let (steps, episodes) = (report["steps"].as_u64().unwrap(), manifest.len() as u64);
     assert!(
-        (5 * frames - 4 * 3..=5 * frames).contains(&steps),
+        (5 * frames - 4 * episodes..=5 * frames).contains(&steps),
         "{steps} steps for {frames} frames"
     );
     let t = &report["timings"];
