@@ -256,7 +256,8 @@ def bench(work, smoke):
         row("collection per recorded frame in bare SUMO steps, --traffic-radius-m 150 (1 worker)", f"{around_ms / bare_a:.1f} steps", "<= 10",
             f"frame {around_ms:.2f} ms, bare SUMO step (150 vehicles town-wide) {bare_a:.3f} ms, measured between the runs", around_ms / bare_a <= 10)
     mcap_mb_s = c1["bytes"] / 2**20 / max(t["record"]["mcap_s"], 1e-9)
-    row("MCAP writing per core (zstd level 1 chunks)", f"{mcap_mb_s:.0f} MB/s", "-", f"{c1['bytes'] / 2**20 / frames:.2f} MB per frame written")
+    row("MCAP writing per core (zstd level 4 chunks, the point clouds eight to a chunk)", f"{mcap_mb_s:.0f} MB/s", "-",
+        f"{c1['bytes'] / 2**20 / frames:.2f} MB per frame written")
     row("bytes written per recorded frame (full rig; MB of 2^20 bytes, as every MB here)", f"{c1['bytes'] / 2**20 / frames:.3f} MB",
         "<= 0.25 MB", f"{c1['bytes'] / 2**20:.1f} MB for {frames} frames", c1["bytes"] / 2**20 / frames <= 0.25)
 

@@ -5,7 +5,8 @@ what it found: message counts per topic, schema names, the physics message, the 
 checks of the sensor payloads (JPEG magic, image and grid sizes, point stride, class ids); the
 ego's route position at the first and last step; for a policy's episode, its restarts after
 standing (`creep`); the scenario events; the pedestrians of `/scene/actors` and the LiDAR points on them (read from
-the points' ego frame into the world with `/ego/state`).
+the points' ego frame into the world with `/ego/state`); the topics of each chunk and its
+message count per topic (from the message indexes).
 
     python read_episodes.py OUT
 """
@@ -19,6 +20,8 @@ from pathlib import Path
 import numpy
 from google.protobuf.json_format import MessageToDict
 from mcap.reader import make_reader
+from mcap.records import Chunk, MessageIndex
+from mcap.stream_reader import StreamReader
 from mcap_protobuf.decoder import DecoderFactory
 
 
@@ -100,9 +103,23 @@ def read_episode(path):
         out["pedestrian_ids"] = sorted(pedestrian_ids)
         out["lidar_points_on_pedestrians"] = points_on_cubes(reader, ego_poses, pedestrian_cubes)
     out["counts"] = dict(counts)
+    out["chunks"] = chunk_topics(path, summary)
     out["schemas"] = schemas
     out["semantic_classes"] = sorted(semantic_classes)
     return out
+
+
+def chunk_topics(path, summary):
+    """Each chunk's messages per topic, in file order (the message index records that follow a
+    chunk count its messages per channel; the chunks are not decompressed)."""
+    chunks = []
+    with open(path, "rb") as f:
+        for record in StreamReader(f, emit_chunks=True).records:
+            if isinstance(record, Chunk):
+                chunks.append({})
+            elif isinstance(record, MessageIndex) and record.records:
+                chunks[-1][summary.channels[record.channel_id].topic] = len(record.records)
+    return chunks
 
 
 def cloud_xyz(cloud):

@@ -463,9 +463,10 @@ impl Recorder {
         let palette = rig.world.look.vehicle_palette;
         let actors = m::scene_update(t, (view.nearby, palette), &lamps, &stop_lines);
         let encoded = Instant::now();
-        // The light topics go with the state of the surrounding steps; depth, semantics and the
-        // point cloud (most of the bytes) get a chunk of their own, which readers that need only
-        // the other topics skip without decompressing.
+        // The light topics go with the state of the surrounding steps; depth and semantics get
+        // a chunk of their own, and the point cloud is held for a chunk of eight sweeps (they
+        // are most of the bytes), which readers that need only the other topics skip without
+        // decompressing.
         if let Some((rgb, _, _, calibration)) = &front {
             self.writer.write_foxglove(CAMERA_RGB, t, rgb)?;
             self.writer
@@ -485,13 +486,13 @@ impl Recorder {
             self.writer.write_foxglove(CAMERA_DEPTH, t, depth)?;
             self.writer.write_foxglove(CAMERA_SEMANTIC, t, semantic)?;
         }
-        self.writer.write_foxglove(LIDAR_POINTS, t, &cloud)?;
         if let Some(a) = &augmented {
             self.writer.write_foxglove(CAMERA_AUG_DEPTH, t, &a.depth)?;
             self.writer
                 .write_foxglove(CAMERA_AUG_SEMANTIC, t, &a.semantic)?;
         }
         self.writer.end_chunk()?;
+        self.writer.hold_foxglove(LIDAR_POINTS, t, &cloud)?;
         let written = Instant::now();
         self.timings.lidar_s += (lidar_done - started).as_secs_f64();
         self.timings.camera_s += (camera_done - lidar_done).as_secs_f64();

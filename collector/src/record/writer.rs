@@ -16,9 +16,15 @@ use mvdata_schemas::proto::{FoxgloveEncode, MV_DESCRIPTOR_SET};
 
 /// MCAP chunk size, bytes.
 const CHUNK_SIZE: u64 = 4 << 20;
-/// zstd level of the chunks: 1 compresses the sensor payloads nearly as well as 3 (JPEG is
-/// already compressed, depth and points barely compress) at about half the time.
-const ZSTD_LEVEL: u32 = 1;
+/// zstd level of the chunks. Level 1 finds almost none of the repeats between the sweeps held
+/// in a chunk, level 3 most of them, level 4 more: 157, 109 and 97 KiB a frame of points, for
+/// about 1-2 ms more a frame than level 1 (docs/data-format.md).
+const ZSTD_LEVEL: u32 = 4;
+/// Messages held back by [`EpisodeWriter::hold_foxglove`] and written together in one chunk:
+/// eight LiDAR sweeps (about 3 MiB, under the chunk size). Consecutive sweeps repeat much of
+/// each other in the ego's frame (rays that hit the ground, or a wall the ego passes slowly,
+/// land about where they landed a frame before), which zstd finds only within a chunk.
+pub const HELD_PER_CHUNK: usize = 8;
 
 /// Errors while writing an episode file.
 #[derive(Debug, thiserror::Error)]
@@ -62,6 +68,17 @@ pub struct EpisodeWriter {
     mv_schemas: BTreeMap<String, u16>,
     /// The encoding buffer, reused from message to message (sensor messages are megabytes).
     buf: Vec<u8>,
+    /// Messages held for a chunk of their own; the first `held_len` are in use (the buffers
+    /// are kept from chunk to chunk).
+    held: Vec<Held>,
+    held_len: usize,
+}
+
+/// A message held back by [`EpisodeWriter::hold_foxglove`], encoded.
+struct Held {
+    topic: &'static str,
+    log_time_ns: u64,
+    data: Vec<u8>,
 }
 
 impl std::fmt::Debug for EpisodeWriter {
@@ -109,6 +126,8 @@ impl EpisodeWriter {
             channels: BTreeMap::new(),
             mv_schemas: BTreeMap::new(),
             buf: Vec::new(),
+            held: Vec::new(),
+            held_len: 0,
         })
     }
 
@@ -158,6 +177,63 @@ impl EpisodeWriter {
         log_time_ns: u64,
         msg: &T,
     ) -> Result<(), WriteError> {
+        self.add_foxglove_channel::<T>(topic)?;
+        self.write_encoded(topic, log_time_ns, |buf| {
+            msg.encode(buf).expect("a Vec grows as needed")
+        })
+    }
+
+    /// Holds a Foxglove message back, to be written with the next ones held in a chunk of
+    /// their own: when [`HELD_PER_CHUNK`] are held, and at [`EpisodeWriter::finish`]. The
+    /// file then has the messages of a topic in log-time order, but not in log-time order
+    /// with the other topics' (indexed readers order them by the chunk and message indexes).
+    pub fn hold_foxglove<T: FoxgloveEncode>(
+        &mut self,
+        topic: &'static str,
+        log_time_ns: u64,
+        msg: &T,
+    ) -> Result<(), WriteError> {
+        self.add_foxglove_channel::<T>(topic)?;
+        if self.held_len == self.held.len() {
+            self.held.push(Held {
+                topic,
+                log_time_ns,
+                data: Vec::new(),
+            });
+        }
+        let held = &mut self.held[self.held_len];
+        held.topic = topic;
+        held.log_time_ns = log_time_ns;
+        held.data.clear();
+        msg.encode(&mut held.data).expect("a Vec grows as needed");
+        self.held_len += 1;
+        if self.held_len == HELD_PER_CHUNK {
+            self.write_held()?;
+        }
+        Ok(())
+    }
+
+    /// Writes the messages held, in a chunk of their own.
+    fn write_held(&mut self) -> Result<(), WriteError> {
+        if self.held_len == 0 {
+            return Ok(());
+        }
+        self.end_chunk()?;
+        let held = std::mem::take(&mut self.held);
+        let written = held[..self.held_len]
+            .iter()
+            .try_for_each(|m| self.write_raw(m.topic, m.log_time_ns, &m.data));
+        self.held = held;
+        self.held_len = 0;
+        written?;
+        self.end_chunk()
+    }
+
+    /// Registers a Foxglove message's schema and its topic's channel on first use.
+    fn add_foxglove_channel<T: FoxgloveEncode>(
+        &mut self,
+        topic: &'static str,
+    ) -> Result<(), WriteError> {
         if !self.channels.contains_key(topic) {
             let schema = T::get_schema().expect("Foxglove messages have schemas");
             let tmp = self.tmp.clone();
@@ -179,9 +255,7 @@ impl EpisodeWriter {
                 .map_err(err)?;
             self.channels.insert(topic, (channel, 0));
         }
-        self.write_encoded(topic, log_time_ns, |buf| {
-            msg.encode(buf).expect("a Vec grows as needed")
-        })
+        Ok(())
     }
 
     /// Writes an `mv.*` message on a topic; its schema is named after the type (`mv.EgoState`).
@@ -276,8 +350,9 @@ impl EpisodeWriter {
             .map_err(|source| WriteError::Mcap { path: tmp, source })
     }
 
-    /// Finishes the file (summary, indexes), syncs it and renames it into place.
+    /// Writes the messages still held, finishes the file (summary, indexes), syncs it and renames it into place.
     pub fn finish(mut self) -> Result<WrittenFile, WriteError> {
+        self.write_held()?;
         let mut writer = self.writer.take().expect("finish once");
         let err = self.mcap_err();
         writer.finish().map_err(&err)?;
@@ -339,4 +414,79 @@ pub fn hash_file(path: &Path) -> std::io::Result<(u64, String)> {
     }
     let digest = hasher.finalize();
     Ok((bytes, digest.iter().map(|b| format!("{b:02x}")).collect()))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use mvdata_schemas::proto::foxglove_messages as fg;
+
+    /// A message whose bytes name its time.
+    fn log(t: u64) -> fg::Log {
+        fg::Log {
+            message: format!("at {t}"),
+            ..Default::default()
+        }
+    }
+
+    #[test]
+    fn held_messages_are_written_in_chunks_of_their_own_in_their_order() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("e.mcap");
+        let mut w = EpisodeWriter::create(&path).unwrap();
+        let held = 2 * HELD_PER_CHUNK + 3;
+        for t in 0..held as u64 {
+            w.write_foxglove("/light", t, &log(t)).unwrap();
+            w.hold_foxglove("/held", t, &log(t)).unwrap();
+        }
+        let written = w.finish().unwrap();
+        let bytes = std::fs::read(&written.path).unwrap();
+        let summary = mcap::Summary::read(&bytes).unwrap().unwrap();
+        // Each chunk's messages: (topic, log time), in the chunk's order.
+        let chunks: Vec<Vec<(String, u64)>> = summary
+            .chunk_indexes
+            .iter()
+            .map(|c| {
+                summary
+                    .stream_chunk(&bytes, c)
+                    .unwrap()
+                    .map(|m| {
+                        let m = m.unwrap();
+                        (m.channel.topic.clone(), m.log_time)
+                    })
+                    .collect()
+            })
+            .collect();
+        let held_chunks: Vec<Vec<u64>> = chunks
+            .iter()
+            .filter(|c| c.iter().any(|(topic, _)| topic == "/held"))
+            .map(|c| {
+                assert!(c.iter().all(|(topic, _)| topic == "/held"), "{c:?}");
+                c.iter().map(|(_, t)| *t).collect()
+            })
+            .collect();
+        let full = |from: u64| (from..from + HELD_PER_CHUNK as u64).collect::<Vec<_>>();
+        let last = (2 * HELD_PER_CHUNK as u64..held as u64).collect::<Vec<_>>();
+        assert_eq!(
+            held_chunks,
+            vec![full(0), full(HELD_PER_CHUNK as u64), last]
+        );
+        // Every message is in the file once, the held ones byte for byte as written.
+        let mut messages: Vec<(String, u64, Vec<u8>)> = mcap::MessageStream::new(&bytes)
+            .unwrap()
+            .map(|m| {
+                let m = m.unwrap();
+                (m.channel.topic.clone(), m.log_time, m.data.to_vec())
+            })
+            .collect();
+        messages.sort();
+        let mut expected: Vec<(String, u64, Vec<u8>)> = ["/held", "/light"]
+            .iter()
+            .flat_map(|topic| {
+                (0..held as u64).map(move |t| (topic.to_string(), t, log(t).encode_to_vec()))
+            })
+            .collect();
+        expected.sort();
+        assert_eq!(messages, expected);
+    }
 }

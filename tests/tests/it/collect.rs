@@ -157,6 +157,26 @@ fn a_short_catalogue_run_reads_back_with_the_python_mcap_readers() {
         }
         assert_eq!(counts["/vehicle/physics"], 1);
         assert_eq!(counts["/episode/summary"], 1);
+        // The large payloads are in chunks of their own: each frame's depth and semantics, and
+        // the point clouds of 8 frames at a time (the last chunk has the rest).
+        let mut sweeps_per_chunk = Vec::new();
+        for chunk in episode["chunks"].as_array().unwrap() {
+            let chunk = chunk.as_object().unwrap();
+            let heavy = |topic: &str| {
+                topic.starts_with("/camera/")
+                    && (topic.ends_with("/depth") || topic.ends_with("/semantic"))
+            };
+            if let Some(sweeps) = chunk.get("/lidar/points") {
+                assert_eq!(chunk.len(), 1, "{chunk:?}");
+                sweeps_per_chunk.push(sweeps.as_u64().unwrap());
+            } else if chunk.keys().any(|topic| heavy(topic)) {
+                assert!(chunk.keys().all(|topic| heavy(topic)), "{chunk:?}");
+            }
+        }
+        let full = (frames / 8) as usize;
+        let mut expected = vec![8; full];
+        expected.extend((frames % 8 > 0).then_some(frames % 8));
+        assert_eq!(sweeps_per_chunk, expected);
         let schemas = &episode["schemas"];
         assert_eq!(schemas["/camera/front/rgb"], "foxglove.CompressedImage");
         assert_eq!(schemas["/lidar/points"], "foxglove.PointCloud");
