@@ -143,17 +143,18 @@ def bench(work, smoke):
         row("SUMO: our ego move + readout + upkeep around a step (150 vehicles)", f"+{m.group(5)} % ({m.group(4)} ms)", "<= +30 %",
             f"bare SUMO step {bare:.3f} ms", int(m.group(5)) <= 30)
         row("SUMO: whole episode step vs bare step", f"{m.group(3)}x ({m.group(2)} ms)", "-", f"bare SUMO step {bare:.3f} ms")
-        d = re.search(r"\| density within 100(?:\.0)? m of the ego \| ([\d.]+) vehicles \| ([\d.]+) pedestrians", out)
+        d = re.search(r"\| density within 100(?:\.0)? m of the ego \| ([\d.]+) vehicles \| ([\d.]+) pedestrians \| mean of seeds ([\d-]+)", out)
         row("traffic density the ego sees: mean road users within 100 m (150 vehicles, 60 pedestrians town-wide)",
             f"{d.group(1)} vehicles, {d.group(2)} pedestrians", "-",
-            "the ego moved along its route at 8 m/s, counted every 5th step (the frame rate)")
+            f"the ego moved along its route at 8 m/s, counted every 5th step (the frame rate); the mean of seeds {d.group(3)}")
         # Traffic around the ego (the default radius): the same density at a fraction of the cost.
-        a = re.search(r"\| density within 100(?:\.0)? m of the ego, traffic within ([\d.]+) m \| ([\d.]+) vehicles \| ([\d.]+) pedestrians", out)
+        a = re.search(r"\| density within 100(?:\.0)? m of the ego, traffic within ([\d.]+) m \| ([\d.]+) vehicles \| ([\d.]+) pedestrians"
+                      r" \| mean of seeds [\d-]+; one seed against its own town-wide drive: (vehicles [^,]+), (pedestrians [^|]+) \|", out)
         near = [float(a.group(2)) / float(d.group(1)), float(a.group(3)) / float(d.group(2))]
         row(f"traffic density the ego sees with traffic kept within {a.group(1)} m of it (--traffic-radius-m)",
             f"{a.group(2)} vehicles, {a.group(3)} pedestrians ({100 * (near[0] - 1):+.0f} %, {100 * (near[1] - 1):+.0f} %)",
-            "within 10 % of town-wide", f"town-wide: {d.group(1)} vehicles, {d.group(2)} pedestrians",
-            all(abs(n - 1) <= 0.10 for n in near))
+            "within 10 % of town-wide", f"town-wide: {d.group(1)} vehicles, {d.group(2)} pedestrians (the same seeds); one seed against"
+            f" its own town-wide drive: {a.group(4)}, {a.group(5).strip()}", all(abs(n - 1) <= 0.10 for n in near))
         s = re.search(r"\| episode step, traffic within ([\d.]+) m of the ego \((\d+) vehicles read\) \| ([\d.]+) \| ([\d.]+) \|", out)
         row(f"SUMO: whole episode step with traffic within {s.group(1)} m of the ego", f"{s.group(4)}x ({s.group(3)} ms)", "-",
             f"bare SUMO step (150 vehicles town-wide) {bare:.3f} ms")

@@ -1,7 +1,8 @@
 //! Benchmark (not a test): time per SUMO step with 150 background vehicles, bare versus with
 //! the per-step work of an episode (ego move, background upkeep, nearby-vehicle readout within
 //! the LiDAR range, route signal states); and the traffic density the ego sees (the mean number
-//! of vehicles and of pedestrians within 100 m of it, over the steps). Run:
+//! of vehicles and of pedestrians within 100 m of it, over the steps, the mean of ten seeds'
+//! traffic). Run:
 //! `cargo run --release -p mvdata-traffic --example bench_step`; with `--bare`, only the bare
 //! step (best of 3), to measure it next to another benchmark.
 
@@ -15,6 +16,12 @@ const BACKGROUND: usize = 150;
 const READOUT_RADIUS_M: f64 = 85.0;
 /// The radius of the density figure, m.
 const DENSITY_RADIUS_M: f64 = 100.0;
+/// The seeds the density is the mean of: the scene's own and the nine after it. One seed's
+/// traffic puts 20 % more or fewer road users round the ego than another's, so one seed alone
+/// cannot tell a 10 % change in the density.
+const DENSITY_SEEDS: std::ops::RangeInclusive<u64> = SEED..=SEED + 9;
+/// The scene's seed.
+const SEED: u64 = 42;
 
 /// The scene with traffic over the whole town (`radius_m` 0) or around the ego.
 fn config_around(radius_m: f64) -> SceneConfig {
@@ -25,12 +32,16 @@ fn config_around(radius_m: f64) -> SceneConfig {
 }
 
 fn config() -> SceneConfig {
+    config_seeded(SEED)
+}
+
+fn config_seeded(seed: u64) -> SceneConfig {
     let cache = std::env::temp_dir().join("mvdata-bench-towns");
     SceneConfig {
         net_file: Town::Generated(TownSpec::default())
             .net_file(&cache)
             .unwrap(),
-        seed: 42,
+        seed,
         background_vehicles: BACKGROUND,
         pedestrians: 60,
         max_per_km: mvdata_traffic::DEFAULT_MAX_PER_KM,
@@ -60,9 +71,13 @@ fn bare() -> (f64, f64) {
 }
 
 /// The mean number of vehicles and of pedestrians within `DENSITY_RADIUS_M` of the ego as it
-/// moves along its route, over every 5th step (a recorded frame's rate).
-fn density(radius_m: f64) -> (f64, f64) {
-    let mut scene = TrafficScene::start(&config_around(radius_m)).unwrap();
+/// moves along its route, over every 5th step (a recorded frame's rate), with `seed`'s traffic.
+fn density(radius_m: f64, seed: u64) -> (f64, f64) {
+    let config = SceneConfig {
+        traffic_radius_m: radius_m,
+        ..config_seeded(seed)
+    };
+    let mut scene = TrafficScene::start(&config).unwrap();
     let start_s = scene.route.points[0].s_m + 2.5;
     let (mut vehicles, mut pedestrians, mut frames) = (0usize, 0usize, 0usize);
     for step in 1..=STEPS {
@@ -187,14 +202,41 @@ fn main() {
             100.0 * added / best_bare
         );
     }
-    let (vehicles, pedestrians) = density(0.0);
+    // The density: each seed's town-wide and around-the-ego drives, and their means.
+    let town: Vec<(f64, f64)> = DENSITY_SEEDS.map(|seed| density(0.0, seed)).collect();
+    let mean = |d: &[(f64, f64)]| {
+        let n = d.len() as f64;
+        (
+            d.iter().map(|x| x.0).sum::<f64>() / n,
+            d.iter().map(|x| x.1).sum::<f64>() / n,
+        )
+    };
+    let (vehicles, pedestrians) = mean(&town);
+    let seeds = format!("{}-{}", DENSITY_SEEDS.start(), DENSITY_SEEDS.end());
     println!(
-        "| density within {DENSITY_RADIUS_M} m of the ego | {vehicles:.1} vehicles | {pedestrians:.1} pedestrians | - |"
+        "| density within {DENSITY_RADIUS_M} m of the ego | {vehicles:.1} vehicles | {pedestrians:.1} pedestrians | mean of seeds {seeds} |"
     );
     for &radius_m in &radii {
-        let (vehicles, pedestrians) = density(radius_m);
+        let around: Vec<(f64, f64)> = DENSITY_SEEDS.map(|seed| density(radius_m, seed)).collect();
+        let (vehicles, pedestrians) = mean(&around);
+        // Each seed's change against its own town-wide drive: the spread one seed has.
+        let change = |pick: fn(&(f64, f64)) -> f64| {
+            let changes: Vec<f64> = around
+                .iter()
+                .zip(&town)
+                .map(|(a, t)| 100.0 * (pick(a) / pick(t) - 1.0))
+                .collect();
+            let (lo, hi) = changes
+                .iter()
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), c| {
+                    (lo.min(*c), hi.max(*c))
+                });
+            format!("{lo:+.0} to {hi:+.0} %")
+        };
         println!(
-            "| density within {DENSITY_RADIUS_M} m of the ego, traffic within {radius_m} m | {vehicles:.1} vehicles | {pedestrians:.1} pedestrians | - |"
+            "| density within {DENSITY_RADIUS_M} m of the ego, traffic within {radius_m} m | {vehicles:.1} vehicles | {pedestrians:.1} pedestrians | mean of seeds {seeds}; one seed against its own town-wide drive: vehicles {}, pedestrians {} |",
+            change(|x| x.0),
+            change(|x| x.1)
         );
     }
 }

@@ -49,6 +49,8 @@ pub struct Pedestrians {
     radius_m: Option<f64>,
     /// The sidewalks' centre-lines, to start walks around the ego from.
     places: Places,
+    /// The ego's position at the last upkeep.
+    last_ego: Option<Vec2>,
 }
 
 impl Pedestrians {
@@ -79,6 +81,7 @@ impl Pedestrians {
             sidewalks,
             network: WalkNetwork::new(map),
             radius_m,
+            last_ego: None,
         }
     }
 
@@ -114,6 +117,7 @@ impl Pedestrians {
     /// sidewalks take, starting between [`around::CLEAR_OF_EGO_M`] and the radius (the first
     /// fill anywhere within it).
     fn maintain_around(&mut self, sumo: &mut Sumo, ego: Vec2, radius_m: f64) -> Result<()> {
+        let last_ego = self.last_ego.replace(ego);
         let near = sumo
             .persons_near(ego.x, ego.y, radius_m + around::REMOVE_MARGIN_M)?
             .into_iter()
@@ -137,9 +141,12 @@ impl Pedestrians {
             return Ok(());
         }
         let ring = self.places.ring(ego, clear_m, radius_m);
+        // People stand about still: a moving ego meets those ahead and leaves those behind.
+        let motion = last_ego.map_or(Vec2::new(0.0, 0.0), |last| ego - last);
         let mut failures = 0;
         while within < target && failures < ROUTE_TRIES && self.sidewalks.len() > 1 {
-            let spawned = match self.places.pick(&ring, &mut self.rng) {
+            let start = self.places.pick_ahead(&ring, motion, &mut self.rng);
+            let spawned = match start {
                 Some(start) => {
                     let to = self.rng.random_range(0..self.sidewalks.len());
                     let arrival_share: f64 = self.rng.random_range(0.05..0.95);
