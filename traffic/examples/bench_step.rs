@@ -24,18 +24,14 @@ const DENSITY_SEEDS: std::ops::RangeInclusive<u64> = SEED..=SEED + 9;
 const SEED: u64 = 42;
 
 /// The scene with traffic over the whole town (`radius_m` 0) or around the ego.
-fn config_around(radius_m: f64) -> SceneConfig {
+fn config_around(radius_m: f64, seed: u64) -> SceneConfig {
     SceneConfig {
         traffic_radius_m: radius_m,
-        ..config()
+        ..config(seed)
     }
 }
 
-fn config() -> SceneConfig {
-    config_seeded(SEED)
-}
-
-fn config_seeded(seed: u64) -> SceneConfig {
+fn config(seed: u64) -> SceneConfig {
     let cache = std::env::temp_dir().join("mvdata-bench-towns");
     SceneConfig {
         net_file: Town::Generated(TownSpec::default())
@@ -60,7 +56,7 @@ fn config_seeded(seed: u64) -> SceneConfig {
 /// Seconds per step of SUMO's bare step on the scene (the ego stays where it was inserted;
 /// the fleet is kept at its size, as in an episode) and the mean number of vehicles SUMO had.
 fn bare() -> (f64, f64) {
-    let mut scene = TrafficScene::start(&config()).unwrap();
+    let mut scene = TrafficScene::start(&config(SEED)).unwrap();
     let (mut in_step, mut vehicles) = (0.0, 0usize);
     for _ in 0..STEPS {
         in_step += scene.bare_step().unwrap();
@@ -73,11 +69,7 @@ fn bare() -> (f64, f64) {
 /// The mean number of vehicles and of pedestrians within `DENSITY_RADIUS_M` of the ego as it
 /// moves along its route, over every 5th step (a recorded frame's rate), with `seed`'s traffic.
 fn density(radius_m: f64, seed: u64) -> (f64, f64) {
-    let config = SceneConfig {
-        traffic_radius_m: radius_m,
-        ..config_seeded(seed)
-    };
-    let mut scene = TrafficScene::start(&config).unwrap();
+    let mut scene = TrafficScene::start(&config_around(radius_m, seed)).unwrap();
     let start_s = scene.route.points[0].s_m + 2.5;
     let (mut vehicles, mut pedestrians, mut frames) = (0usize, 0usize, 0usize);
     for step in 1..=STEPS {
@@ -106,7 +98,7 @@ fn density(radius_m: f64, seed: u64) -> (f64, f64) {
 /// loop is what the episode adds around the step: ego move, background upkeep, nearby-vehicle
 /// readout and the route's signal states.
 fn full(all_vehicles: bool, radius_m: f64) -> (f64, f64, f64) {
-    let mut scene = TrafficScene::start(&config_around(radius_m)).unwrap();
+    let mut scene = TrafficScene::start(&config_around(radius_m, SEED)).unwrap();
     let start_s = scene.route.points[0].s_m + 2.5;
     let mut read = 0usize;
     let radius = if all_vehicles {

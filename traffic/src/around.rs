@@ -23,8 +23,9 @@ pub const REMOVE_MARGIN_M: f64 = 25.0;
 pub const MIN_RADIUS_M: f64 = CLEAR_OF_EGO_M + 50.0;
 /// The radius measured to keep the density the ego sees in generated grid towns (within
 /// 100 m of it, over seeds 300-309 in 100 s drives, 8.5 % fewer vehicles and 4.1 % fewer
-/// people than town-wide), m. Traffic around the ego is an option, not the default: on real nets the same process puts 20 % fewer to 70 % more
-/// vehicles round the ego than the town-wide fleet does (docs/traffic.md).
+/// people than town-wide), m. Traffic around the ego is an option, not the default: on real
+/// nets the same process puts 20 % fewer to 70 % more vehicles round the ego than the
+/// town-wide fleet does (docs/traffic.md).
 pub const GRID_TOWN_RADIUS_M: f64 = 150.0;
 /// `radius_m` if it is 0 (the whole town) or at least [`MIN_RADIUS_M`].
 pub fn check_radius(radius_m: f64) -> crate::Result<f64> {

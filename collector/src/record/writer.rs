@@ -350,7 +350,8 @@ impl EpisodeWriter {
             .map_err(|source| WriteError::Mcap { path: tmp, source })
     }
 
-    /// Writes the messages still held, finishes the file (summary, indexes), syncs it and renames it into place.
+    /// Writes the messages still held, finishes the file (summary, indexes), syncs it and
+    /// renames it into place.
     pub fn finish(mut self) -> Result<WrittenFile, WriteError> {
         self.write_held()?;
         let mut writer = self.writer.take().expect("finish once");
