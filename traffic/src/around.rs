@@ -22,7 +22,7 @@ pub const REMOVE_MARGIN_M: f64 = 25.0;
 /// The smallest radius that leaves room to start replacements beyond [`CLEAR_OF_EGO_M`], m.
 pub const MIN_RADIUS_M: f64 = CLEAR_OF_EGO_M + 50.0;
 /// The radius measured to keep the density the ego sees in generated grid towns (within
-/// 100 m of it, over seeds 300-309 in 100 s drives, 8.5 % fewer vehicles and 4.1 % fewer
+/// 100 m of it, over seeds 300-309 in 100 s drives, 8.5 % fewer vehicles and 7.4 % more
 /// people than town-wide), m. Traffic around the ego is an option, not the default: on real
 /// nets the same process puts 20 % fewer to 70 % more vehicles round the ego than the
 /// town-wide fleet does (docs/traffic.md).
@@ -159,43 +159,9 @@ impl Places {
         }
     }
 
-    /// Where a start lies.
-    pub(crate) fn position(&self, start: Start) -> Vec2 {
-        let cumulative = &self.cumulative[start.index];
-        let length_m = cumulative.last().copied().unwrap_or(0.0);
-        mvdata_sim::geometry::point_at(
-            &self.shapes[start.index],
-            cumulative,
-            start.share * length_m,
-        )
-        .0
-    }
-
-    /// A random start in `ring`, distributed as the places' weight there times (1 + cos a) / 2,
-    /// where a is the angle between the start's direction from the centre and `motion` (the
-    /// ego's since the last upkeep; under a metre: every direction alike); `None` when no
-    /// place reaches into it. For road users that stand about still, as people do: those
-    /// started ahead of a moving ego are met, those behind left. Started evenly round the
-    /// ring, the ego's view held 12 % fewer people than town-wide over 2-minute drives.
-    pub(crate) fn pick_ahead(
-        &self,
-        ring: &Ring,
-        motion: Vec2,
-        rng: &mut ChaCha8Rng,
-    ) -> Option<Start> {
-        if motion.norm() < 1.0 {
-            return self.pick(ring, rng);
-        }
-        // Rejection: the acceptance averages a half, so 32 draws all fail about never.
-        for _ in 0..32 {
-            let start = self.pick(ring, rng)?;
-            let to = self.position(start) - ring.centre;
-            let cos = to.dot(motion) / (to.norm() * motion.norm()).max(1e-9);
-            if rng.random_range(0.0..1.0) < (1.0 + cos) / 2.0 {
-                return Some(start);
-            }
-        }
-        None
+    /// The point `at_m` along place `index`.
+    pub(crate) fn point(&self, index: usize, at_m: f64) -> Vec2 {
+        mvdata_sim::geometry::point_at(&self.shapes[index], &self.cumulative[index], at_m).0
     }
 
     /// A random start in `ring`, distributed as the places' weight there; `None` when no
@@ -408,42 +374,6 @@ mod tests {
                 )
                 .is_none()
         );
-    }
-
-    #[test]
-    fn starts_ahead_of_a_moving_ego_are_taken_as_one_plus_their_cosine() {
-        // Sidewalks round the ego, 125 m out, in 72 arcs of 5 deg: every direction has as
-        // much of them (the arcs' ends, where no start is, are spread evenly too).
-        let arc = |k: usize| -> Vec<Vec2> {
-            (0..=10)
-                .map(|i| Vec2::from_heading((k as f64 * 5.0 + i as f64 * 0.5).to_radians()) * 125.0)
-                .collect()
-        };
-        let places = Places::new((0..72).map(arc).collect());
-        let centre = Vec2::new(0.0, 0.0);
-        let ring = places.ring(centre, 100.0, 150.0);
-        let mut rng = ChaCha8Rng::seed_from_u64(9);
-        let draws = 4000;
-        // (share of starts ahead, mean cosine to the motion) over the draws.
-        let mut spread = |motion: Vec2| {
-            let (mut ahead, mut cos) = (0.0, 0.0);
-            for _ in 0..draws {
-                let start = places.pick_ahead(&ring, motion, &mut rng).expect("a start");
-                let to = places.position(start) - centre;
-                assert!((100.0..=150.0).contains(&to.norm()), "{to:?}");
-                ahead += f64::from(u8::from(to.x > 0.0)) / draws as f64;
-                cos += to.x / to.norm() / draws as f64;
-            }
-            (ahead, cos)
-        };
-        // Moving along +x: ahead (pi + 2) / (2 pi) of the time, mean cosine 1/2.
-        let (ahead, cos) = spread(Vec2::new(4.0, 0.0));
-        assert!((ahead - 0.818).abs() < 0.03, "{ahead}");
-        assert!((cos - 0.5).abs() < 0.03, "{cos}");
-        // Standing (under a metre since the last upkeep): every direction alike.
-        let (ahead, cos) = spread(Vec2::new(0.5, 0.0));
-        assert!((ahead - 0.5).abs() < 0.03, "{ahead}");
-        assert!(cos.abs() < 0.03, "{cos}");
     }
 }
 

@@ -24,6 +24,7 @@ mod town_cache;
 pub use town::{Town, TownSpec};
 pub mod around;
 pub mod background;
+mod drift;
 pub mod net_check;
 pub mod parking_links;
 pub mod pedestrians;

@@ -4,11 +4,14 @@
 //! count holds; or, with a radius, only around the ego ([`crate::around`]). A network without
 //! sidewalks has none.
 
+use std::collections::HashMap;
+
 use rand::Rng;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
 use crate::around::{self, Places};
+use crate::drift::{DRIFT_WALKS, Drift, Walk};
 use crate::error::Result;
 use crate::sumo::Sumo;
 use crate::walks::WalkNetwork;
@@ -49,8 +52,14 @@ pub struct Pedestrians {
     radius_m: Option<f64>,
     /// The sidewalks' centre-lines, to start walks around the ego from.
     places: Places,
-    /// The ego's position at the last upkeep.
-    last_ego: Option<Vec2>,
+    /// With a radius: how a town-wide crowd would spread as it walks (sampled at the first
+    /// upkeep), how far along its sidewalks it has walked, m, at what pace, m/s, and the last
+    /// upkeep's time, s.
+    drift: Option<Drift>,
+    walked_m: f64,
+    pace_mps: f64,
+    last_upkeep_s: f64,
+    seed: u64,
 }
 
 impl Pedestrians {
@@ -74,14 +83,17 @@ impl Pedestrians {
             next_id: 0,
             alive: 0,
             // A town-wide crowd starts evenly over the sidewalks (each as likely, wherever
-            // along), and in an episode's minutes walks a few hundred metres at most: it is
-            // about where it started, so the crowd around the ego is spread the same way.
+            // along); as it walks it gathers where its walks cross, which `drift` follows.
             places: Places::new(sidewalks.iter().map(|s| s.shape.clone()).collect())
                 .weighted(vec![1.0; sidewalks.len()]),
             sidewalks,
             network: WalkNetwork::new(map),
             radius_m,
-            last_ego: None,
+            drift: None,
+            walked_m: 0.0,
+            pace_mps: 0.0,
+            last_upkeep_s: 0.0,
+            seed,
         }
     }
 
@@ -113,15 +125,36 @@ impl Pedestrians {
     }
 
     /// [`Pedestrians::maintain`] around the ego: removes the pedestrians beyond the radius and
-    /// its margin, then adds walks until the radius holds the share of the target its
-    /// sidewalks take, starting between [`around::CLEAR_OF_EGO_M`] and the radius (the first
-    /// fill anywhere within it).
+    /// its margin, then adds walks until the radius holds the share of the target that a
+    /// town-wide crowd would have there by now ([`Drift`]), starting between
+    /// [`around::CLEAR_OF_EGO_M`] and the radius (the first fill anywhere within it).
     fn maintain_around(&mut self, sumo: &mut Sumo, ego: Vec2, radius_m: f64) -> Result<()> {
-        let last_ego = self.last_ego.replace(ego);
-        let near = sumo
+        let near: Vec<_> = sumo
             .persons_near(ego.x, ego.y, radius_m + around::REMOVE_MARGIN_M)?
             .into_iter()
             .filter(|r| r.id.starts_with(PEDESTRIAN_PREFIX))
+            .collect();
+        // The walks of a town-wide crowd are followed at the pace the people here keep along
+        // sidewalks (the last pace seen while nobody is here): standing at crossings and
+        // walking over them and the walking areas take their time too (town-wide in the grid
+        // town, 0.86 m/s of a 1.39 m/s walking speed).
+        let now_s = sumo.time_s()?;
+        if self.drift.is_none() {
+            self.drift = Some(self.sample_drift(sumo)?);
+        } else {
+            if !near.is_empty() {
+                let on_sidewalks_mps: f64 = near
+                    .iter()
+                    .filter(|r| !r.lane_id.starts_with(':'))
+                    .map(|r| r.speed_mps)
+                    .sum();
+                self.pace_mps = on_sidewalks_mps / near.len() as f64;
+            }
+            self.walked_m += self.pace_mps * (now_s - self.last_upkeep_s);
+        }
+        self.last_upkeep_s = now_s;
+        let near = near
+            .into_iter()
             .map(|r| (r.id, Vec2::new(r.front_x, r.front_y)));
         let (keep, mut within) = around::keep_near(near, ego, radius_m);
         for id in sumo.person_ids()? {
@@ -130,8 +163,13 @@ impl Pedestrians {
             }
         }
         self.alive = keep.len();
-        let target =
-            (self.target as f64 * self.places.share_within(ego, radius_m)).round() as usize;
+        // The crowd gathers where its walks cross: the radius holds the share of it that a
+        // town-wide crowd would have there now.
+        let even_share = self.places.share_within(ego, radius_m);
+        let share = self.drift.as_ref().map_or(even_share, |drift| {
+            drift.share_within(&self.places, ego, radius_m, self.walked_m, even_share)
+        });
+        let target = (self.target as f64 * share).round() as usize;
         let clear_m = if self.next_id == 0 {
             0.0
         } else {
@@ -141,11 +179,9 @@ impl Pedestrians {
             return Ok(());
         }
         let ring = self.places.ring(ego, clear_m, radius_m);
-        // People stand about still: a moving ego meets those ahead and leaves those behind.
-        let motion = last_ego.map_or(Vec2::new(0.0, 0.0), |last| ego - last);
         let mut failures = 0;
         while within < target && failures < ROUTE_TRIES && self.sidewalks.len() > 1 {
-            let start = self.places.pick_ahead(&ring, motion, &mut self.rng);
+            let start = self.places.pick(&ring, &mut self.rng);
             let spawned = match start {
                 Some(start) => {
                     let to = self.rng.random_range(0..self.sidewalks.len());
@@ -162,6 +198,62 @@ impl Pedestrians {
             }
         }
         Ok(())
+    }
+
+    /// Walks of a town-wide crowd, drawn as [`Pedestrians::spawn`] draws them (anywhere: the
+    /// crowd's first fill), to follow how it spreads ([`Drift`]). A walk's sidewalks too short
+    /// to start from are passed over.
+    fn sample_drift(&self, sumo: &mut Sumo) -> Result<Drift> {
+        let n = self.sidewalks.len();
+        let index: HashMap<&str, usize> = self
+            .sidewalks
+            .iter()
+            .enumerate()
+            .map(|(i, s)| (s.edge_id.as_str(), i))
+            .collect();
+        let ends = |i: usize| {
+            let s = &self.sidewalks[i];
+            let last = s.shape.last().copied().unwrap_or_default();
+            (
+                i,
+                [s.shape.first().copied().unwrap_or_default(), last],
+                s.length_m,
+            )
+        };
+        let mut rng = ChaCha8Rng::seed_from_u64(self.seed ^ 0x6472_6966_7477_616b);
+        let mut walks = Vec::with_capacity(DRIFT_WALKS);
+        // Walks that cannot be walked are drawn again, as the crowd's are; a net where few
+        // can be is given up on after as many failures as walks.
+        let mut failures = 0;
+        while n > 1 && walks.len() < DRIFT_WALKS && failures < DRIFT_WALKS {
+            let (from, to) = (rng.random_range(0..n), rng.random_range(0..n));
+            let (from_share, to_share): (f64, f64) =
+                (rng.random_range(0.05..0.95), rng.random_range(0.05..0.95));
+            // No walk from a sidewalk to itself (as the crowd's): no edges, none walkable.
+            let edges = if from == to {
+                Vec::new()
+            } else {
+                sumo.find_walk(&self.sidewalks[from].edge_id, &self.sidewalks[to].edge_id)?
+            };
+            if !self.network.can_walk(&edges) {
+                failures += 1;
+                continue;
+            }
+            let places: Vec<_> = edges
+                .iter()
+                .filter_map(|e| index.get(e.as_str()).map(|&i| ends(i)))
+                .collect();
+            let walk = Walk::through(
+                &places,
+                from_share * self.sidewalks[from].length_m,
+                to_share * self.sidewalks[to].length_m,
+            );
+            match walk {
+                Some(walk) => walks.push(walk),
+                None => failures += 1,
+            }
+        }
+        Ok(Drift::new(walks))
     }
 
     fn spawn(&mut self, sumo: &mut Sumo, ego: Vec2, clear_m: f64) -> Result<bool> {
