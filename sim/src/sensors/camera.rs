@@ -220,12 +220,11 @@ pub fn render_shifted(
                     let per_stretch = 1.0 / stretch;
                     let dir = (forward - left * a) * per_stretch;
                     column_spans(
-                        origin,
                         dir,
                         DRAW_DISTANCE_M,
                         bins.candidates(dir.heading()),
                         prisms,
-                        bins.axes(),
+                        bins.frames(),
                         &mut scratch.spans,
                     );
                     scratch.slopes.clear();

@@ -48,13 +48,22 @@ impl Hit {
 /// Prisms sorted into azimuth bins as seen from an origin, so a column only tests the prisms
 /// whose bounding circle covers its direction. The bins are one list (bin `b` is
 /// `items[starts[b]..starts[b + 1]]`, in prism order): a few allocations a frame, not one per
-/// bin. It also keeps the forward axis of every prism in range, worked out once for all the
-/// columns that pass it.
+/// bin. It also keeps every prism in range's frame as seen from the origin, worked out once
+/// for all the columns that pass it.
 #[derive(Debug, Clone)]
 pub struct AzimuthBins {
     starts: Vec<u32>,
     items: Vec<u32>,
-    axes: Vec<Vec2>,
+    frames: Vec<PrismFrame>,
+}
+
+/// A prism's forward axis (unit; zero for a prism out of range) and the origin of the columns
+/// in its frame (along that axis and to its left), m.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct PrismFrame {
+    pub forward: Vec2,
+    pub origin_forward_m: f64,
+    pub origin_left_m: f64,
 }
 
 impl AzimuthBins {
@@ -102,21 +111,24 @@ impl AzimuthBins {
                 next[b] += 1;
             }
         }
-        let axes = prisms
+        let frames = prisms
             .iter()
             .zip(&ranges)
-            .map(|(p, range)| range.map_or(Vec2::default(), |_| Vec2::from_heading(p.pose.yaw_rad)))
+            .map(|(p, range)| match range {
+                Some(_) => PrismFrame::of(p, origin),
+                None => PrismFrame::default(),
+            })
             .collect();
         AzimuthBins {
             starts,
             items,
-            axes,
+            frames,
         }
     }
 
-    /// The forward axis of every prism (unit; zero for a prism out of range).
-    pub fn axes(&self) -> &[Vec2] {
-        &self.axes
+    /// Every prism's frame as seen from the origin (zero for a prism out of range).
+    pub fn frames(&self) -> &[PrismFrame] {
+        &self.frames
     }
 
     /// The prisms that may lie in a world-frame direction (radians CCW from +x).
@@ -130,26 +142,39 @@ impl AzimuthBins {
     }
 }
 
-/// The spans of a column: origin and unit horizontal direction in the world frame, the
-/// candidate prisms and every prism's forward axis (`AzimuthBins::axes`). Spans beyond
-/// `max_t` are dropped; the result is sorted by `t_in`.
+impl PrismFrame {
+    /// The frame of `prism` seen from `origin`.
+    pub fn of(prism: &Prism, origin: Vec2) -> PrismFrame {
+        let forward = Vec2::from_heading(prism.pose.yaw_rad);
+        let left = Vec2::new(-forward.y, forward.x);
+        let rel = origin - prism.pose.position;
+        PrismFrame {
+            forward,
+            origin_forward_m: dot(rel, forward),
+            origin_left_m: dot(rel, left),
+        }
+    }
+}
+
+/// The spans of a column: unit horizontal direction in the world frame, the candidate prisms
+/// and every prism's frame as seen from the column's origin (`AzimuthBins::frames`). Spans
+/// beyond `max_t` are dropped; the result is sorted by `t_in`.
 pub fn column_spans(
-    origin: Vec2,
     dir: Vec2,
     max_t: f64,
     candidates: &[u32],
     prisms: &[Prism],
-    axes: &[Vec2],
+    frames: &[PrismFrame],
     out: &mut Vec<Span>,
 ) {
     out.clear();
     for &i in candidates {
         let p = &prisms[i as usize];
-        let forward = axes[i as usize];
+        let frame = &frames[i as usize];
+        let forward = frame.forward;
         let left = Vec2::new(-forward.y, forward.x);
-        let rel = origin - p.pose.position;
         // Ray in the prism's frame.
-        let (ox, oy) = (dot(rel, forward), dot(rel, left));
+        let (ox, oy) = (frame.origin_forward_m, frame.origin_left_m);
         let (dx, dy) = (dot(dir, forward), dot(dir, left));
         let (mut t_in, mut t_out) = (f64::NEG_INFINITY, f64::INFINITY);
         let mut normal = Vec2::default();
@@ -370,10 +395,10 @@ mod tests {
     use super::*;
     use crate::Pose2;
 
-    fn axes_of(prisms: &[Prism]) -> Vec<Vec2> {
+    fn frames_of(prisms: &[Prism]) -> Vec<PrismFrame> {
         prisms
             .iter()
-            .map(|p| Vec2::from_heading(p.pose.yaw_rad))
+            .map(|p| PrismFrame::of(p, Vec2::default()))
             .collect()
     }
 
@@ -396,12 +421,11 @@ mod tests {
         let prisms = [cube_at(10.0, 0.0), cube_at(20.0, 0.0)];
         let mut spans = Vec::new();
         column_spans(
-            Vec2::default(),
             Vec2::new(1.0, 0.0),
             100.0,
             &[0, 1],
             &prisms,
-            &axes_of(&prisms),
+            &frames_of(&prisms),
             &mut spans,
         );
         assert_eq!(spans.len(), 2);
@@ -470,22 +494,14 @@ mod tests {
             })
             .collect();
         let all: Vec<u32> = (0..prisms.len() as u32).collect();
-        let axes = axes_of(&prisms);
+        let frames = frames_of(&prisms);
         let mut spans = Vec::new();
         let mut column = ColumnHits::default();
         let mut prism_hits = 0;
         for c in 0..720 {
             let dir = Vec2::from_heading(c as f64 * 0.5f64.to_radians());
             let stretch = 1.0 + (c % 7) as f64 * 0.1;
-            column_spans(
-                Vec2::default(),
-                dir,
-                400.0,
-                &all,
-                &prisms,
-                &axes,
-                &mut spans,
-            );
+            column_spans(dir, 400.0, &all, &prisms, &frames, &mut spans);
             let slopes: Vec<f64> = (0..256)
                 .map(|v| -(v as f64 + 0.5 - 128.0) / 358.5 / stretch)
                 .collect();

@@ -206,12 +206,11 @@ fn scan_prisms(config: &LidarConfig, prisms: &[Prism], ego: Pose2, seed: u64) ->
             let azimuth_world = ego.yaw_rad + azimuth_ego;
             let dir = Vec2::from_heading(azimuth_world);
             column_spans(
-                origin,
                 dir,
                 config.range_m,
                 bins.candidates(azimuth_world),
                 prisms,
-                bins.axes(),
+                bins.frames(),
                 spans,
             );
             for (k, (&(slope, cos_e), slot)) in slopes.iter().zip(column.iter_mut()).enumerate() {
