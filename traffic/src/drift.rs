@@ -104,8 +104,35 @@ impl Walk {
     }
 }
 
+/// How far a crowd has walked along its sidewalks since a time, m, at the pace last seen.
+#[derive(Debug)]
+pub(crate) struct Walked {
+    pub m: f64,
+    pace_mps: f64,
+    last_s: f64,
+}
+
+impl Walked {
+    pub(crate) fn since(start_s: f64) -> Walked {
+        Walked {
+            m: 0.0,
+            pace_mps: 0.0,
+            last_s: start_s,
+        }
+    }
+
+    /// Walks on to `now_s` at `pace_mps` if one is seen, else at the last pace seen.
+    pub(crate) fn advance(&mut self, now_s: f64, pace_mps: Option<f64>) {
+        if let Some(pace_mps) = pace_mps {
+            self.pace_mps = pace_mps;
+        }
+        self.m += self.pace_mps * (now_s - self.last_s);
+        self.last_s = now_s;
+    }
+}
+
 /// A town-wide crowd followed through sampled walks.
-#[derive(Debug, Default)]
+#[derive(Debug)]
 pub(crate) struct Drift {
     walks: Vec<Walk>,
 }
@@ -133,6 +160,7 @@ impl Drift {
         if self.walks.is_empty() {
             return even_share;
         }
+        // Per walk and upkeep: two points along its legs.
         let within = |(place, at_m): (usize, f64)| {
             f64::from(u8::from(
                 places.point(place, at_m).distance(centre) <= radius_m,
@@ -212,6 +240,18 @@ mod tests {
         let back = Walk::through(&[ends(&places, 0)], 60.0, 20.0).unwrap();
         assert_eq!(back.after(30.0), Some((0, 30.0)));
         assert_eq!(back.after(41.0), None);
+    }
+
+    #[test]
+    fn a_crowd_walks_on_at_the_last_pace_seen() {
+        let mut walked = Walked::since(10.0);
+        walked.advance(12.0, Some(1.5));
+        assert!((walked.m - 3.0).abs() < 1e-12);
+        // Nobody seen: the last pace.
+        walked.advance(14.0, None);
+        assert!((walked.m - 6.0).abs() < 1e-12);
+        walked.advance(15.0, Some(0.5));
+        assert!((walked.m - 6.5).abs() < 1e-12);
     }
 
     #[test]

@@ -11,7 +11,7 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
 use crate::around::{self, Places};
-use crate::drift::{DRIFT_WALKS, Drift, Walk};
+use crate::drift::{DRIFT_WALKS, Drift, Walk, Walked};
 use crate::error::Result;
 use crate::sumo::Sumo;
 use crate::walks::WalkNetwork;
@@ -53,12 +53,8 @@ pub struct Pedestrians {
     /// The sidewalks' centre-lines, to start walks around the ego from.
     places: Places,
     /// With a radius: how a town-wide crowd would spread as it walks (sampled at the first
-    /// upkeep), how far along its sidewalks it has walked, m, at what pace, m/s, and the last
-    /// upkeep's time, s.
-    drift: Option<Drift>,
-    walked_m: f64,
-    pace_mps: f64,
-    last_upkeep_s: f64,
+    /// upkeep) and how far along its sidewalks it has walked since.
+    drift: Option<(Drift, Walked)>,
     seed: u64,
 }
 
@@ -90,9 +86,6 @@ impl Pedestrians {
             network: WalkNetwork::new(map),
             radius_m,
             drift: None,
-            walked_m: 0.0,
-            pace_mps: 0.0,
-            last_upkeep_s: 0.0,
             seed,
         }
     }
@@ -139,20 +132,17 @@ impl Pedestrians {
         // walking over them and the walking areas take their time too (town-wide in the grid
         // town, 0.86 m/s of a 1.39 m/s walking speed).
         let now_s = sumo.time_s()?;
-        if self.drift.is_none() {
-            self.drift = Some(self.sample_drift(sumo)?);
+        if let Some((_, walked)) = &mut self.drift {
+            let on_sidewalks_mps: f64 = near
+                .iter()
+                .filter(|r| !r.lane_id.starts_with(':'))
+                .map(|r| r.speed_mps)
+                .sum();
+            let pace_mps = (!near.is_empty()).then(|| on_sidewalks_mps / near.len() as f64);
+            walked.advance(now_s, pace_mps);
         } else {
-            if !near.is_empty() {
-                let on_sidewalks_mps: f64 = near
-                    .iter()
-                    .filter(|r| !r.lane_id.starts_with(':'))
-                    .map(|r| r.speed_mps)
-                    .sum();
-                self.pace_mps = on_sidewalks_mps / near.len() as f64;
-            }
-            self.walked_m += self.pace_mps * (now_s - self.last_upkeep_s);
+            self.drift = Some((self.sample_drift(sumo)?, Walked::since(now_s)));
         }
-        self.last_upkeep_s = now_s;
         let near = near
             .into_iter()
             .map(|r| (r.id, Vec2::new(r.front_x, r.front_y)));
@@ -166,8 +156,8 @@ impl Pedestrians {
         // The crowd gathers where its walks cross: the radius holds the share of it that a
         // town-wide crowd would have there now.
         let even_share = self.places.share_within(ego, radius_m);
-        let share = self.drift.as_ref().map_or(even_share, |drift| {
-            drift.share_within(&self.places, ego, radius_m, self.walked_m, even_share)
+        let share = self.drift.as_ref().map_or(even_share, |(drift, walked)| {
+            drift.share_within(&self.places, ego, radius_m, walked.m, even_share)
         });
         let target = (self.target as f64 * share).round() as usize;
         let clear_m = if self.next_id == 0 {
@@ -226,19 +216,11 @@ impl Pedestrians {
         // can be is given up on after as many failures as walks.
         let mut failures = 0;
         while n > 1 && walks.len() < DRIFT_WALKS && failures < DRIFT_WALKS {
-            let (from, to) = (rng.random_range(0..n), rng.random_range(0..n));
-            let (from_share, to_share): (f64, f64) =
-                (rng.random_range(0.05..0.95), rng.random_range(0.05..0.95));
-            // No walk from a sidewalk to itself (as the crowd's): no edges, none walkable.
-            let edges = if from == to {
-                Vec::new()
-            } else {
-                sumo.find_walk(&self.sidewalks[from].edge_id, &self.sidewalks[to].edge_id)?
-            };
-            if !self.network.can_walk(&edges) {
+            let (from, to, from_share, to_share) = draw_walk(&mut rng, n);
+            let Some(edges) = self.walkable(sumo, from, to)? else {
                 failures += 1;
                 continue;
-            }
+            };
             let places: Vec<_> = edges
                 .iter()
                 .filter_map(|e| index.get(e.as_str()).map(|&i| ends(i)))
@@ -257,14 +239,22 @@ impl Pedestrians {
     }
 
     fn spawn(&mut self, sumo: &mut Sumo, ego: Vec2, clear_m: f64) -> Result<bool> {
-        let n = self.sidewalks.len();
-        let (from, to) = (self.rng.random_range(0..n), self.rng.random_range(0..n));
-        let depart_share: f64 = self.rng.random_range(0.05..0.95);
-        let arrival_share: f64 = self.rng.random_range(0.05..0.95);
+        let (from, to, depart_share, arrival_share) =
+            draw_walk(&mut self.rng, self.sidewalks.len());
         if from == to || distance_to_polyline(&self.sidewalks[from].shape, ego) < clear_m {
             return Ok(false);
         }
         self.add(sumo, from, depart_share, to, arrival_share)
+    }
+
+    /// The edges of a walk from sidewalk `from` to sidewalk `to`; `None` when they are one or
+    /// SUMO's pedestrian model cannot walk between them (crate::walks).
+    fn walkable(&self, sumo: &mut Sumo, from: usize, to: usize) -> Result<Option<Vec<String>>> {
+        if from == to {
+            return Ok(None);
+        }
+        let edges = sumo.find_walk(&self.sidewalks[from].edge_id, &self.sidewalks[to].edge_id)?;
+        Ok(self.network.can_walk(&edges).then_some(edges))
     }
 
     /// Adds a walk from sidewalk `from` (at `depart_share` of its length) to sidewalk `to`;
@@ -277,15 +267,10 @@ impl Pedestrians {
         to: usize,
         arrival_share: f64,
     ) -> Result<bool> {
+        let Some(edges) = self.walkable(sumo, from, to)? else {
+            return Ok(false);
+        };
         let (origin, destination) = (&self.sidewalks[from], &self.sidewalks[to]);
-        if from == to {
-            return Ok(false);
-        }
-        // Only a walk on sidewalks that SUMO's pedestrian model can walk (crate::walks).
-        let edges = sumo.find_walk(&origin.edge_id, &destination.edge_id)?;
-        if !self.network.can_walk(&edges) {
-            return Ok(false);
-        }
         let id = format!("{PEDESTRIAN_PREFIX}{}", self.next_id);
         self.next_id += 1;
         sumo.add_walking_person(
@@ -297,4 +282,16 @@ impl Pedestrians {
         )?;
         Ok(true)
     }
+}
+
+/// A walk's start and end among `n` sidewalks and where along each, as shares of its length:
+/// (from, to, departure share, arrival share), each sidewalk as likely.
+fn draw_walk(rng: &mut ChaCha8Rng, n: usize) -> (usize, usize, f64, f64) {
+    let (from, to) = (rng.random_range(0..n), rng.random_range(0..n));
+    (
+        from,
+        to,
+        rng.random_range(0.05..0.95),
+        rng.random_range(0.05..0.95),
+    )
 }
