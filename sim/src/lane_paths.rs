@@ -121,7 +121,10 @@ impl LanePaths {
 
     /// The poses of a vehicle on `lane_id` at `pose` moved on by each of `distances_m`
     /// (increasing) along its lanes (turning where `blinker` says), keeping its offset from the
-    /// centre-line; `None` when the lane is unknown or the vehicle is not on it.
+    /// centre-line and heading along them; `None` when the lane is unknown or the vehicle is not
+    /// on it. Not moved on (a distance of 0), a vehicle is where it is, heading as it heads: one
+    /// standing at an angle to its lane (stopped in the middle of a lane change) keeps the
+    /// corner it puts into the next lane.
     pub fn roll(
         &self,
         lane_id: &str,
@@ -157,7 +160,10 @@ impl LanePaths {
             distances_m
                 .iter()
                 .map(|&d| {
-                    let s = along_m + d.max(0.0);
+                    if d <= 0.0 {
+                        return pose;
+                    }
+                    let s = along_m + d;
                     while i + 2 < points.len() && s_m[i + 1] < s {
                         i += 1;
                     }
@@ -291,6 +297,24 @@ mod tests {
             poses[2]
         );
         assert!((poses[2].yaw_rad - std::f64::consts::FRAC_PI_2).abs() < 1e-9);
+    }
+
+    #[test]
+    fn a_vehicle_not_moved_on_is_where_and_as_it_stands() {
+        let paths = left_turn();
+        // 0.5 m left of the approach's centre-line, turned 0.17 rad across it (a lane change
+        // stopped halfway).
+        let across = Pose2 {
+            position: Vec2::new(-20.0, 0.5),
+            yaw_rad: 0.17,
+        };
+        let poses = paths
+            .roll("in_0", across, Blinker::Off, &[0.0, 0.0, 5.0])
+            .unwrap();
+        assert_eq!(&poses[..2], &[across, across]);
+        // Moved on, along the lane at the same offset.
+        assert!(poses[2].position.distance(Vec2::new(-15.0, 0.5)) < 1e-9);
+        assert!(poses[2].yaw_rad.abs() < 1e-12);
     }
 
     #[test]

@@ -627,6 +627,117 @@ fn the_forecast_sees_a_car_inside_a_turn_the_body_would_cut() {
     }
 }
 
+/// A straight road east with two lanes 3.5 m apart: the ego's `r_0` along y = 0 and `r_1`
+/// along y = -3.5, on its right.
+fn two_lane_map() -> mvdata_sim::road_map::RoadMap {
+    use mvdata_sim::road_map::{Lane, RoadMap, RoadParts};
+    let lane = |index: usize, y: f64| {
+        let shape = vec![Vec2::new(-100.0, y), Vec2::new(200.0, y)];
+        Lane {
+            id: format!("r_{index}"),
+            edge_id: "r".into(),
+            index,
+            internal: false,
+            length_m: mvdata_sim::geometry::polyline_length(&shape),
+            shape,
+            width_m: 3.5,
+            speed_limit_mps: 13.9,
+            allowed: Vec::new(),
+            disallowed: Vec::new(),
+            links: Vec::new(),
+        }
+    };
+    RoadMap::build(RoadParts {
+        boundary_min: Vec2::new(-100.0, -10.0),
+        boundary_max: Vec2::new(200.0, 10.0),
+        lanes: vec![lane(0, 0.0), lane(1, -3.5)],
+        ..RoadParts::default()
+    })
+}
+
+/// The MKZ driving east along the middle of `r_0` from x = -40 at 8 m/s, for 20 s, past a car
+/// that stands in `r_1` at `other_pose`: whether its body touched the car, how far it got
+/// (its centre's x) and whether a plan named the car as its blocker.
+fn drive_past_a_standing_car(other_pose: mvdata_sim::Pose2) -> (bool, f64, bool) {
+    use mvdata_sim::boxes::OrientedBox;
+    let p = profile("vehicle.lincoln.mkz_2017");
+    let points: Vec<Vec2> = (-60..=190).map(|i| Vec2::new(i as f64, 0.0)).collect();
+    let mut route = route_through(&points);
+    for point in &mut route.points {
+        point.lane_id = "r_0".into();
+    }
+    let map = two_lane_map();
+    let mut expert = Expert::on_road_map(&p, &route, &map, ExpertRules::default());
+    let other = car("r_1", other_pose, 0.0);
+    let other_box = OrientedBox::new(other_pose, other.length_m, other.width_m);
+    let mut vehicle = Vehicle::new(&p, Vec2::new(-40.0, 0.0), 0.0);
+    vehicle.set_speed(8.0);
+    let mut tracker = RouteTracker::new();
+    let (mut touched, mut blocked) = (false, false);
+    for _ in 0..(20.0 / DT_S) as usize {
+        let state = vehicle.state();
+        let progress = tracker.update(&route, state.position_m);
+        let body = OrientedBox::new(
+            mvdata_sim::Pose2 {
+                position: state.position_m,
+                yaw_rad: state.yaw_rad,
+            },
+            p.extent.length_m,
+            p.extent.width_m,
+        );
+        touched |= body.intersects(&other_box);
+        let (control, plan) = drive_once(
+            &mut expert,
+            &route,
+            &state,
+            progress,
+            std::slice::from_ref(&other),
+        );
+        blocked |= plan.blocker.as_deref() == Some("other");
+        vehicle.step(control, DT_S);
+    }
+    (touched, vehicle.state().position_m.x, blocked)
+}
+
+/// A car standing at an angle to its lane, as one stopped in the middle of a lane change, is
+/// forecast where it stands: its rear corner 1.03 m from the middle of the ego's lane reaches
+/// into the MKZ's path (half its width is 1.05 m), and the ego stops short of it. (Forecast
+/// along its lane's heading, its box kept 1.34 m off: the ego drove into the corner; a cut-in
+/// car stopped so in SUMO's traffic was hit by the MKZ and the Wrangler, seed 0, 2026-12-25.)
+/// The same car standing along its lane, clear of the path, is passed.
+#[test]
+fn a_car_standing_across_its_lane_is_forecast_as_it_stands() {
+    let across = mvdata_sim::Pose2 {
+        position: Vec2::new(10.0, -2.3),
+        yaw_rad: -0.17,
+    };
+    let (touched, reached_x, blocked) = drive_past_a_standing_car(across);
+    println!("across its lane: touched {touched}, reached x {reached_x:.1}, blocked {blocked}");
+    assert!(!touched, "drove into the corner of the car across its lane");
+    assert!(
+        blocked,
+        "the car across its lane was never the plan's blocker"
+    );
+    assert!(
+        reached_x < 10.0,
+        "passed the car across its lane: x {reached_x}"
+    );
+    let along = mvdata_sim::Pose2 {
+        position: Vec2::new(10.0, -3.5),
+        yaw_rad: 0.0,
+    };
+    let (touched, reached_x, blocked) = drive_past_a_standing_car(along);
+    println!("along its lane: touched {touched}, reached x {reached_x:.1}, blocked {blocked}");
+    assert!(
+        !touched && !blocked,
+        "stopped for or touched a car in the next lane"
+    );
+    assert!(
+        reached_x > 60.0,
+        "did not drive past the car along its lane: x {reached_x}"
+    );
+}
+
 /// A pedestrian (SUMO's 0.215 m x 0.478 m x 1.72 m) at `position` walking along `yaw_rad`.
 fn pedestrian(position: Vec2, yaw_rad: f64, speed_mps: f64) -> mvdata_sim::NearbyActor {
     mvdata_sim::NearbyActor {
