@@ -184,19 +184,22 @@ def bench(work, smoke):
 
     # Closed loop at the policy's cost: the same episodes driven by the expert (in-process, no
     # sensor), by a route follower that reads only the route (no sensor drawn) and by the same
-    # follower reading every field (camera and LiDAR drawn), one worker; ms per simulated step.
+    # follower reading every field (camera and LiDAR drawn), one worker; ms per simulated step,
+    # each the best of 3 rounds that alternate the three (the machine's speed swings within a
+    # minute, and one run of each put the same binaries 1.3x to 2.1x apart).
     closed = {}
     world = ["--routes", 1 if smoke else 2, "--route-length-m", 60 if smoke else 200, "--traffic", 20 if smoke else 80,
              "--seed", 5, "--town-cache", work / "towns", "--json"]
     follower = f"{PY} {ROOT / 'python' / 'examples' / 'route_policy.py'}"
-    for name, extra in (("expert", []), ("privileged", ["--jobs", 1, "--policy", follower]),
-                        ("camera", ["--jobs", 1, "--policy", follower + " --reads-everything"])):
-        started = time.perf_counter()
-        out = run([REL / "mvcollect", "evaluate", "--vehicle-set", "ids:vehicle.lincoln.mkz_2017,vehicle.toyota.prius",
-                   *world, *extra]).stdout
-        wall = time.perf_counter() - started
-        steps = sum((r.get("summary") or r)["steps"] for r in json.loads(out))
-        closed[name] = 1000 * wall / steps
+    for _ in range(1 if smoke else 3):
+        for name, extra in (("expert", []), ("privileged", ["--jobs", 1, "--policy", follower]),
+                            ("camera", ["--jobs", 1, "--policy", follower + " --reads-everything"])):
+            started = time.perf_counter()
+            out = run([REL / "mvcollect", "evaluate", "--vehicle-set", "ids:vehicle.lincoln.mkz_2017,vehicle.toyota.prius",
+                       *world, *extra]).stdout
+            wall = time.perf_counter() - started
+            steps = sum((r.get("summary") or r)["steps"] for r in json.loads(out))
+            closed[name] = min(closed.get(name, float("inf")), 1000 * wall / steps)
     row("closed loop: a privileged policy's step (reads the route: no sensor drawn), 1 worker",
         f"{closed['privileged']:.2f} ms ({closed['privileged'] / closed['expert']:.2f}x the expert's)", "<= 1.5x the expert's",
         f"the expert's sensor-free step {closed['expert']:.2f} ms", closed["privileged"] <= 1.5 * closed["expert"])
