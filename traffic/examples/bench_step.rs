@@ -4,8 +4,10 @@
 //! of vehicles and of pedestrians within 100 m of it, over the steps, the mean of ten seeds'
 //! traffic). Run:
 //! `cargo run --release -p mvdata-traffic --example bench_step`; with `--bare`, only the bare
-//! step (best of 3), to measure it next to another benchmark.
+//! step (best of 3), to measure it next to another benchmark; with `--net FILE [RADIUS ...]`,
+//! only the density, on that net with 80 background vehicles (the command's default).
 
+use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use mvdata_sim::scene::EgoShape;
@@ -13,6 +15,8 @@ use mvdata_traffic::{SceneConfig, Town, TownSpec, TrafficScene};
 
 const STEPS: usize = 2000;
 const BACKGROUND: usize = 150;
+/// Background vehicles on a net given with `--net` (mvcollect's default).
+const NET_BACKGROUND: usize = 80;
 const READOUT_RADIUS_M: f64 = 85.0;
 /// The radius of the density figure, m.
 const DENSITY_RADIUS_M: f64 = 100.0;
@@ -23,11 +27,19 @@ const DENSITY_SEEDS: std::ops::RangeInclusive<u64> = SEED..=SEED + 9;
 /// The scene's seed.
 const SEED: u64 = 42;
 
-/// The scene with traffic over the whole town (`radius_m` 0) or around the ego.
-fn config_around(radius_m: f64, seed: u64) -> SceneConfig {
+/// The scene with traffic over the whole town (`radius_m` 0) or around the ego, on the default
+/// town or on `net` (with its own fleet size).
+fn config_around(net: Option<&Path>, radius_m: f64, seed: u64) -> SceneConfig {
+    let base = config(seed);
+    let (net_file, background_vehicles) = match net {
+        Some(net) => (net.to_owned(), NET_BACKGROUND),
+        None => (base.net_file.clone(), base.background_vehicles),
+    };
     SceneConfig {
+        net_file,
+        background_vehicles,
         traffic_radius_m: radius_m,
-        ..config(seed)
+        ..base
     }
 }
 
@@ -68,8 +80,8 @@ fn bare() -> (f64, f64) {
 
 /// The mean number of vehicles and of pedestrians within `DENSITY_RADIUS_M` of the ego as it
 /// moves along its route, over every 5th step (a recorded frame's rate), with `seed`'s traffic.
-fn density(radius_m: f64, seed: u64) -> (f64, f64) {
-    let mut scene = TrafficScene::start(&config_around(radius_m, seed)).unwrap();
+fn density(net: Option<&Path>, radius_m: f64, seed: u64) -> (f64, f64) {
+    let mut scene = TrafficScene::start(&config_around(net, radius_m, seed)).unwrap();
     let start_s = scene.route.points[0].s_m + 2.5;
     let (mut vehicles, mut pedestrians, mut frames) = (0usize, 0usize, 0usize);
     for step in 1..=STEPS {
@@ -98,7 +110,7 @@ fn density(radius_m: f64, seed: u64) -> (f64, f64) {
 /// loop is what the episode adds around the step: ego move, background upkeep, nearby-vehicle
 /// readout and the route's signal states.
 fn full(all_vehicles: bool, radius_m: f64) -> (f64, f64, f64) {
-    let mut scene = TrafficScene::start(&config_around(radius_m, SEED)).unwrap();
+    let mut scene = TrafficScene::start(&config_around(None, radius_m, SEED)).unwrap();
     let start_s = scene.route.points[0].s_m + 2.5;
     let mut read = 0usize;
     let radius = if all_vehicles {
@@ -125,9 +137,16 @@ fn main() {
         println!("bare SUMO step {:.4} ms", best * 1e3);
         return;
     }
-    // Traffic around the ego at these radii besides the whole town (default: the default's).
-    let radii: Vec<f64> = std::env::args()
-        .skip(1)
+    // Traffic around the ego at these radii besides the whole town (default: the default's),
+    // on the default town or only the density on a net of the user's.
+    let mut args: Vec<String> = std::env::args().skip(1).collect();
+    let net = (args.first().map(String::as_str) == Some("--net")).then(|| {
+        let net = PathBuf::from(args.get(1).expect("--net FILE"));
+        args.drain(..2);
+        net
+    });
+    let radii: Vec<f64> = args
+        .iter()
         .map(|a| a.parse().expect("a radius in metres"))
         .collect();
     let radii = if radii.is_empty() {
@@ -135,6 +154,10 @@ fn main() {
     } else {
         radii
     };
+    if let Some(net) = &net {
+        print_density(Some(net), &radii);
+        return;
+    }
     // Alternate the variants and keep each one's best of five: the machine is shared.
     let (mut best_bare, mut bare_vehicles) = (f64::INFINITY, 0.0);
     let mut best_full = (f64::INFINITY, 0.0, 0.0);
@@ -194,8 +217,13 @@ fn main() {
             100.0 * added / best_bare
         );
     }
-    // The density: each seed's town-wide and around-the-ego drives, and their means.
-    let town: Vec<(f64, f64)> = DENSITY_SEEDS.map(|seed| density(0.0, seed)).collect();
+    print_density(None, &radii);
+}
+
+/// The density on the default town or `net`: each seed's town-wide and around-the-ego drives,
+/// and their means.
+fn print_density(net: Option<&Path>, radii: &[f64]) {
+    let town: Vec<(f64, f64)> = DENSITY_SEEDS.map(|seed| density(net, 0.0, seed)).collect();
     let mean = |d: &[(f64, f64)]| {
         let n = d.len() as f64;
         (
@@ -208,16 +236,23 @@ fn main() {
     println!(
         "| density within {DENSITY_RADIUS_M} m of the ego | {vehicles:.1} vehicles | {pedestrians:.1} pedestrians | mean of seeds {seeds} |"
     );
-    for &radius_m in &radii {
-        let around: Vec<(f64, f64)> = DENSITY_SEEDS.map(|seed| density(radius_m, seed)).collect();
+    for &radius_m in radii {
+        let around: Vec<(f64, f64)> = DENSITY_SEEDS
+            .map(|seed| density(net, radius_m, seed))
+            .collect();
         let (vehicles, pedestrians) = mean(&around);
         // Each seed's change against its own town-wide drive: the spread one seed has.
         let change = |pick: fn(&(f64, f64)) -> f64| {
+            // (Seeds with nobody within the density radius town-wide have no change.)
             let changes: Vec<f64> = around
                 .iter()
                 .zip(&town)
+                .filter(|(_, t)| pick(t) > 0.0)
                 .map(|(a, t)| 100.0 * (pick(a) / pick(t) - 1.0))
                 .collect();
+            if changes.is_empty() {
+                return "-".to_owned();
+            }
             let (lo, hi) = changes
                 .iter()
                 .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), c| {
