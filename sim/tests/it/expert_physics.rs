@@ -379,6 +379,45 @@ fn each_road_limit_is_followed() {
     assert!(top_slow * 3.6 < 31.0, "{}", top_slow * 3.6);
 }
 
+/// The body of a vehicle of profile `p` in `state`.
+fn body(
+    p: &VehicleProfile,
+    state: &mvdata_sim::dynamics::VehicleState,
+) -> mvdata_sim::boxes::OrientedBox {
+    mvdata_sim::boxes::OrientedBox::new(
+        mvdata_sim::Pose2 {
+            position: state.position_m,
+            yaw_rad: state.yaw_rad,
+        },
+        p.extent.length_m,
+        p.extent.width_m,
+    )
+}
+
+/// A lane of a synthetic road map: 3.5 m wide, 50 km/h, open to every class.
+fn lane(
+    id: &str,
+    edge_id: &str,
+    index: usize,
+    internal: bool,
+    shape: Vec<Vec2>,
+    links: Vec<mvdata_sim::road_map::LaneLink>,
+) -> mvdata_sim::road_map::Lane {
+    mvdata_sim::road_map::Lane {
+        id: id.into(),
+        edge_id: edge_id.into(),
+        index,
+        internal,
+        length_m: mvdata_sim::geometry::polyline_length(&shape),
+        shape,
+        width_m: 3.5,
+        speed_limit_mps: 13.9,
+        allowed: Vec::new(),
+        disallowed: Vec::new(),
+        links,
+    }
+}
+
 /// Another car, 4.5 m x 1.8 m, in `lane_id` at `pose`, at a steady `speed_mps`.
 fn car(lane_id: &str, pose: mvdata_sim::Pose2, speed_mps: f64) -> mvdata_sim::NearbyActor {
     mvdata_sim::NearbyActor {
@@ -594,15 +633,7 @@ fn clearance_from_car_inside_turn(id: &str, radius_m: f64, inside_m: f64) -> (bo
             finished = true;
             break;
         }
-        let body = OrientedBox::new(
-            mvdata_sim::Pose2 {
-                position,
-                yaw_rad: state.yaw_rad,
-            },
-            p.extent.length_m,
-            p.extent.width_m,
-        );
-        touched |= body.intersects(&other_box);
+        touched |= body(&p, &state).intersects(&other_box);
         let (control, _plan) = drive_once(
             &mut expert,
             &route,
@@ -630,27 +661,15 @@ fn the_forecast_sees_a_car_inside_a_turn_the_body_would_cut() {
 /// A straight road east with two lanes 3.5 m apart: the ego's `r_0` along y = 0 and `r_1`
 /// along y = -3.5, on its right.
 fn two_lane_map() -> mvdata_sim::road_map::RoadMap {
-    use mvdata_sim::road_map::{Lane, RoadMap, RoadParts};
-    let lane = |index: usize, y: f64| {
+    use mvdata_sim::road_map::{RoadMap, RoadParts};
+    let straight = |index: usize, y: f64| {
         let shape = vec![Vec2::new(-100.0, y), Vec2::new(200.0, y)];
-        Lane {
-            id: format!("r_{index}"),
-            edge_id: "r".into(),
-            index,
-            internal: false,
-            length_m: mvdata_sim::geometry::polyline_length(&shape),
-            shape,
-            width_m: 3.5,
-            speed_limit_mps: 13.9,
-            allowed: Vec::new(),
-            disallowed: Vec::new(),
-            links: Vec::new(),
-        }
+        lane(&format!("r_{index}"), "r", index, false, shape, Vec::new())
     };
     RoadMap::build(RoadParts {
         boundary_min: Vec2::new(-100.0, -10.0),
         boundary_max: Vec2::new(200.0, 10.0),
-        lanes: vec![lane(0, 0.0), lane(1, -3.5)],
+        lanes: vec![straight(0, 0.0), straight(1, -3.5)],
         ..RoadParts::default()
     })
 }
@@ -677,15 +696,7 @@ fn drive_past_a_standing_car(other_pose: mvdata_sim::Pose2) -> (bool, f64, bool)
     for _ in 0..(20.0 / DT_S) as usize {
         let state = vehicle.state();
         let progress = tracker.update(&route, state.position_m);
-        let body = OrientedBox::new(
-            mvdata_sim::Pose2 {
-                position: state.position_m,
-                yaw_rad: state.yaw_rad,
-            },
-            p.extent.length_m,
-            p.extent.width_m,
-        );
-        touched |= body.intersects(&other_box);
+        touched |= body(&p, &state).intersects(&other_box);
         let (control, plan) = drive_once(
             &mut expert,
             &route,
@@ -817,14 +828,7 @@ fn pass_a_pedestrian(id: &str, from: Vec2, yaw_rad: f64) -> PedestrianPass {
             out.reached_150_m_s = Some(time_s);
             break;
         }
-        let body = OrientedBox::new(
-            mvdata_sim::Pose2 {
-                position: state.position_m,
-                yaw_rad: state.yaw_rad,
-            },
-            p.extent.length_m,
-            p.extent.width_m,
-        );
+        let body = body(&p, &state);
         out.touched |= body.intersects(&OrientedBox::new(
             walker.pose,
             walker.length_m,
@@ -970,19 +974,9 @@ fn a_pedestrian_walking_out_of_the_path_is_let_go() {
 /// turn, from the westbound lane (y = 3.5) into the road south, is a quarter circle of radius
 /// 8 m about (5, -4.5) that crosses the ego's lane at x = -1.6.
 fn oncoming_left_turn_map() -> mvdata_sim::road_map::RoadMap {
-    use mvdata_sim::road_map::{Lane, LaneLink, RoadMap, RoadParts, Turn};
-    let lane = |id: &str, internal: bool, shape: Vec<Vec2>, to: Option<&str>| Lane {
-        id: id.into(),
-        edge_id: id.trim_end_matches("_0").into(),
-        index: 0,
-        internal,
-        length_m: mvdata_sim::geometry::polyline_length(&shape),
-        shape,
-        width_m: 3.5,
-        speed_limit_mps: 13.9,
-        allowed: Vec::new(),
-        disallowed: Vec::new(),
-        links: to
+    use mvdata_sim::road_map::{LaneLink, RoadMap, RoadParts, Turn};
+    let lane = |id: &str, internal: bool, shape: Vec<Vec2>, to: Option<&str>| {
+        let links = to
             .map(|to| LaneLink {
                 to_lane: to.into(),
                 via_lane: String::new(),
@@ -991,7 +985,8 @@ fn oncoming_left_turn_map() -> mvdata_sim::road_map::RoadMap {
                 longest_red_s: 0.0,
             })
             .into_iter()
-            .collect(),
+            .collect();
+        lane(id, id.trim_end_matches("_0"), 0, internal, shape, links)
     };
     let centre = Vec2::new(5.0, -4.5);
     let arc: Vec<Vec2> = (0..=16)
