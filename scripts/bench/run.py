@@ -186,7 +186,8 @@ def bench(work, smoke):
     # sensor), by a route follower that reads only the route (no sensor drawn) and by the same
     # follower reading every field (camera and LiDAR drawn), one worker; ms per simulated step,
     # each the best of 3 rounds that alternate the three (the machine's speed swings within a
-    # minute, and one run of each put the same binaries 1.3x to 2.1x apart).
+    # minute: three rounds of the same binaries gave the follower 2.6-4.6 ms a step, the expert
+    # 1.3-1.7 ms; the follower's step waits on its process's answer every step).
     closed = {}
     world = ["--routes", 1 if smoke else 2, "--route-length-m", 60 if smoke else 200, "--traffic", 20 if smoke else 80,
              "--seed", 5, "--town-cache", work / "towns", "--json"]

@@ -164,6 +164,17 @@ impl Places {
         mvdata_sim::geometry::point_at(&self.shapes[index], &self.cumulative[index], at_m).0
     }
 
+    /// Place `index` as a walk takes it ([`crate::drift::Walk::through`]): its index, its two
+    /// ends and its length, m.
+    pub(crate) fn ends(&self, index: usize) -> (usize, [Vec2; 2], f64) {
+        let length_m = self.cumulative[index].last().copied().unwrap_or(0.0);
+        (
+            index,
+            [self.point(index, 0.0), self.point(index, length_m)],
+            length_m,
+        )
+    }
+
     /// A random start in `ring`, distributed as the places' weight there; `None` when no
     /// place reaches into it.
     pub(crate) fn pick(&self, ring: &Ring, rng: &mut ChaCha8Rng) -> Option<Start> {

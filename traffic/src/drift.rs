@@ -187,15 +187,6 @@ mod tests {
         vec![Vec2::new(from.0, from.1), Vec2::new(to.0, to.1)]
     }
 
-    fn ends(places: &Places, i: usize) -> (usize, [Vec2; 2], f64) {
-        let length_m = places.lengths_m()[i];
-        (
-            i,
-            [places.point(i, 0.0), places.point(i, length_m)],
-            length_m,
-        )
-    }
-
     #[test]
     fn a_walk_leaves_each_place_at_the_end_that_meets_the_next() {
         // Place 0 runs east to (100, 0); place 1 runs from (100, 50) south to it; place 2
@@ -206,7 +197,7 @@ mod tests {
             line((100.0, 50.0), (200.0, 50.0)),
         ]);
         let walk = Walk::through(
-            &[ends(&places, 0), ends(&places, 1), ends(&places, 2)],
+            &[places.ends(0), places.ends(1), places.ends(2)],
             30.0,
             40.0,
         )
@@ -237,7 +228,7 @@ mod tests {
         assert_eq!(walk.after(130.0), Some((2, 10.0)));
         assert_eq!(walk.after(161.0), None);
         // A walk within one place goes from its start to its end either way.
-        let back = Walk::through(&[ends(&places, 0)], 60.0, 20.0).unwrap();
+        let back = Walk::through(&[places.ends(0)], 60.0, 20.0).unwrap();
         assert_eq!(back.after(30.0), Some((0, 30.0)));
         assert_eq!(back.after(41.0), None);
     }
@@ -260,8 +251,8 @@ mod tests {
         // walks: one from 100 m to 600 m, one from 450 m to 900 m.
         let places = Places::new(vec![line((0.0, 0.0), (1000.0, 0.0))]);
         let walks = vec![
-            Walk::through(&[ends(&places, 0)], 100.0, 600.0).unwrap(),
-            Walk::through(&[ends(&places, 0)], 450.0, 900.0).unwrap(),
+            Walk::through(&[places.ends(0)], 100.0, 600.0).unwrap(),
+            Walk::through(&[places.ends(0)], 450.0, 900.0).unwrap(),
         ];
         let drift = Drift::new(walks);
         let centre = Vec2::new(500.0, 0.0);
@@ -296,7 +287,7 @@ mod tests {
                 } else {
                     (to..=from).rev().collect()
                 };
-                let through: Vec<_> = route.iter().map(|&i| ends(&places, i)).collect();
+                let through: Vec<_> = route.iter().map(|&i| places.ends(i)).collect();
                 Walk::through(
                     &through,
                     rng.random_range(5.0..95.0),

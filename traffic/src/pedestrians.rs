@@ -201,15 +201,6 @@ impl Pedestrians {
             .enumerate()
             .map(|(i, s)| (s.edge_id.as_str(), i))
             .collect();
-        let ends = |i: usize| {
-            let s = &self.sidewalks[i];
-            let last = s.shape.last().copied().unwrap_or_default();
-            (
-                i,
-                [s.shape.first().copied().unwrap_or_default(), last],
-                s.length_m,
-            )
-        };
         let mut rng = ChaCha8Rng::seed_from_u64(self.seed ^ 0x6472_6966_7477_616b);
         let mut walks = Vec::with_capacity(DRIFT_WALKS);
         // Walks that cannot be walked are drawn again, as the crowd's are; a net where few
@@ -223,12 +214,14 @@ impl Pedestrians {
             };
             let places: Vec<_> = edges
                 .iter()
-                .filter_map(|e| index.get(e.as_str()).map(|&i| ends(i)))
+                .filter_map(|e| index.get(e.as_str()).map(|&i| self.places.ends(i)))
                 .collect();
+            // Along the sidewalks' centre-lines, as the walks are followed.
+            let length_m = |i: usize| self.places.ends(i).2;
             let walk = Walk::through(
                 &places,
-                from_share * self.sidewalks[from].length_m,
-                to_share * self.sidewalks[to].length_m,
+                from_share * length_m(from),
+                to_share * length_m(to),
             );
             match walk {
                 Some(walk) => walks.push(walk),
