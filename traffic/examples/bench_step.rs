@@ -4,8 +4,9 @@
 //! of vehicles and of pedestrians within 100 m of it, over the steps, the mean of ten seeds'
 //! traffic). Run:
 //! `cargo run --release -p mvdata-traffic --example bench_step`; with `--bare`, only the bare
-//! step (best of 3), to measure it next to another benchmark; with `--net FILE [RADIUS ...]`,
-//! only the density, on that net with 80 background vehicles (the command's default).
+//! step (best of 3), to measure it next to another benchmark; with `--density [RADIUS ...]`,
+//! only the density on the default town; with `--net FILE [RADIUS ...]`, only the density, on
+//! that net with 80 background vehicles (the command's default).
 
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -140,6 +141,10 @@ fn main() {
     // Traffic around the ego at these radii besides the whole town (default: the default's),
     // on the default town or only the density on a net of the user's.
     let mut args: Vec<String> = std::env::args().skip(1).collect();
+    let density_only = args.first().map(String::as_str) == Some("--density");
+    if density_only {
+        args.remove(0);
+    }
     let net = (args.first().map(String::as_str) == Some("--net")).then(|| {
         let net = PathBuf::from(args.get(1).expect("--net FILE"));
         args.drain(..2);
@@ -154,8 +159,8 @@ fn main() {
     } else {
         radii
     };
-    if let Some(net) = &net {
-        print_density(Some(net), &radii);
+    if net.is_some() || density_only {
+        print_density(net.as_deref(), &radii);
         return;
     }
     // Alternate the variants and keep each one's best of five: the machine is shared.
