@@ -260,6 +260,21 @@ def bench(work, smoke):
         bare_a = min(bares[-3:])
         row("collection per recorded frame in bare SUMO steps, --traffic-radius-m 150 (1 worker)", f"{around_ms / bare_a:.1f} steps", "<= 10",
             f"frame {around_ms:.2f} ms, bare SUMO step (150 vehicles town-wide) {bare_a:.3f} ms, measured between the runs", around_ms / bare_a <= 10)
+    # What the frame costs but for the camera (its drawing, encoding and compression): the same
+    # collection with --no-camera. The 10-step target has to hold the camera within the rest.
+    cn = collect_best(work, "around-nocam", two, 1, 1, length, traffic, 1 if smoke else 3,
+                      ["--traffic-radius-m", 150, "--no-camera"], bares)
+    nocam_ms = 1000 * cn["wall_s"] / cn["frames"]
+    rec = cn["timings"]["record"]
+    row("collection per recorded frame with --traffic-radius-m 150 --no-camera (1 worker): the frame but for the camera",
+        f"{nocam_ms:.2f} ms", "-", f"SUMO step and readout {1000 * cn['timings']['sumo_s'] / cn['frames']:.2f} ms, LiDAR + BEV "
+        f"{1000 * rec['lidar_s'] / cn['frames']:.2f} ms, MCAP writing {1000 * rec['mcap_s'] / cn['frames']:.2f} ms; "
+        f"{cn['bytes'] / 2**20 / cn['frames']:.3f} MB a frame")
+    if not smoke:
+        bare_n = min(bares[-3:])
+        row("the same in bare SUMO steps, and the camera's share of the radius's frame (drawn, encoded, compressed)",
+            f"{nocam_ms / bare_n:.1f} steps; the camera {around_ms / bare_a - nocam_ms / bare_n:.1f} steps", "-",
+            f"bare SUMO step {bare_n:.3f} ms, measured between the runs; the radius's frame {around_ms / bare_a:.1f} steps")
     mcap_mb_s = c1["bytes"] / 2**20 / max(t["record"]["mcap_s"], 1e-9)
     row("MCAP writing per core (zstd level 4 chunks, the point clouds eight to a chunk)", f"{mcap_mb_s:.0f} MB/s", "-",
         f"{c1['bytes'] / 2**20 / frames:.2f} MB per frame written")
