@@ -93,19 +93,23 @@ def bare_step_ms():
     return float(re.search(r"bare SUMO step ([\d.]+) ms", out).group(1))
 
 
-def collect_best(work, name, vehicles, jobs, routes, length, traffic, rounds, extra=(), bares=None):
-    """`collect` run `rounds` times, the one of least wall time (the machine's speed swings
-    two-fold within a minute). With `bares` (a list), the bare SUMO step is measured before
-    each run and appended to it, so that the frame's best and the step's best come from the
-    same minutes. The runs must record the same bytes (the same plan and seed)."""
-    runs = []
+def collect_alternated(work, specs, routes, length, traffic, rounds):
+    """Collections (name, vehicles, jobs, extra, bares), each run `rounds` times, the rounds
+    alternating them so that a ratio between them does not straddle a swing of the machine's
+    speed (two-fold within a minute); each one's run of least wall time. With `bares` (a list),
+    the bare SUMO step is measured before each of that collection's runs and appended to it, so
+    that its best frame and the step's best come from the same minutes. A collection's runs
+    must record the same bytes (the same plan and seed)."""
+    runs = [[] for _ in specs]
     for k in range(rounds):
-        if bares is not None:
-            bares.append(bare_step_ms())
-        runs.append(collect(work, f"{name}.{k}", vehicles, jobs, routes, length, traffic, extra))
-    if len({r["bytes"] for r in runs}) != 1:
-        sys.exit(f"bench: {rounds} runs of the same collection wrote different bytes: {[r['bytes'] for r in runs]}")
-    return min(runs, key=lambda r: r["wall_s"])
+        for (name, vehicles, jobs, extra, bares), done in zip(specs, runs):
+            if bares is not None:
+                bares.append(bare_step_ms())
+            done.append(collect(work, f"{name}.{k}", vehicles, jobs, routes, length, traffic, extra))
+    for (name, *_), done in zip(specs, runs):
+        if len({r["bytes"] for r in done}) != 1:
+            sys.exit(f"bench: {rounds} runs of the collection {name} wrote different bytes: {[r['bytes'] for r in done]}")
+    return [min(done, key=lambda r: r["wall_s"]) for done in runs]
 
 
 def main():
@@ -215,8 +219,8 @@ def bench(work, smoke):
     length, traffic = (60, 20) if smoke else (200, 150)
     # The bare SUMO step measured next to the 1-worker and radius collections, for their ratios.
     bares = None if smoke else []
-    c1 = collect_best(work, "jobs1", two, 1, 1, length, traffic, 1 if smoke else 3, bares=bares)
-    c2 = collect_best(work, "jobs2", four, 2, 1, length, traffic, 1 if smoke else 3)
+    c1, c2 = collect_alternated(work, [("jobs1", two, 1, (), bares), ("jobs2", four, 2, (), None)], 1, length, traffic,
+                                1 if smoke else 3)
     fps1 = c1["frames"] / c1["wall_s"]
     fps2 = c2["frames"] / c2["wall_s"]
     row("collection: recorded 4 Hz frames per second, 1 worker on 1 core (full rig, 150 vehicles)", f"{fps1:.1f} frames/s",
@@ -251,19 +255,21 @@ def bench(work, smoke):
             f"frame {frame_ms:.2f} ms, bare SUMO step {bare1:.3f} ms (best of 3 x 3 runs between the collection's runs); "
             "the simulation itself needs 5 steps a frame (20 Hz state, 4 Hz sensors)",
             frame_ms / bare1 <= 10)
-    # The same collection with the traffic kept around the ego (--traffic-radius-m 150).
-    ca = collect_best(work, "around", two, 1, 1, length, traffic, 1 if smoke else 3, ["--traffic-radius-m", 150], bares)
+    # The same collection with the traffic kept around the ego (--traffic-radius-m 150), and
+    # that with --no-camera: what the frame costs but for the camera (its drawing, encoding and
+    # compression). The two alternated, each with the bare step measured before its runs.
+    bares_a = None if smoke else []
+    bares_n = None if smoke else []
+    ca, cn = collect_alternated(work, [("around", two, 1, ["--traffic-radius-m", 150], bares_a),
+                                       ("around-nocam", two, 1, ["--traffic-radius-m", 150, "--no-camera"], bares_n)],
+                                1, length, traffic, 1 if smoke else 3)
     around_ms = 1000 * ca["wall_s"] / ca["frames"]
     row("collection per recorded frame with --traffic-radius-m 150 (1 worker)", f"{around_ms:.2f} ms ({frame_ms / around_ms:.2f}x faster)",
         "-", f"SUMO step and readout {1000 * ca['timings']['sumo_s'] / ca['frames']:.2f} ms of it (town-wide: {1000 * t['sumo_s'] / frames:.2f} ms)")
     if not smoke:
-        bare_a = min(bares[-3:])
+        bare_a = min(bares_a)
         row("collection per recorded frame in bare SUMO steps, --traffic-radius-m 150 (1 worker)", f"{around_ms / bare_a:.1f} steps", "<= 10",
             f"frame {around_ms:.2f} ms, bare SUMO step (150 vehicles town-wide) {bare_a:.3f} ms, measured between the runs", around_ms / bare_a <= 10)
-    # What the frame costs but for the camera (its drawing, encoding and compression): the same
-    # collection with --no-camera. The 10-step target has to hold the camera within the rest.
-    cn = collect_best(work, "around-nocam", two, 1, 1, length, traffic, 1 if smoke else 3,
-                      ["--traffic-radius-m", 150, "--no-camera"], bares)
     nocam_ms = 1000 * cn["wall_s"] / cn["frames"]
     rec = cn["timings"]["record"]
     row("collection per recorded frame with --traffic-radius-m 150 --no-camera (1 worker): the frame but for the camera",
@@ -271,7 +277,7 @@ def bench(work, smoke):
         f"{1000 * rec['lidar_s'] / cn['frames']:.2f} ms, MCAP writing {1000 * rec['mcap_s'] / cn['frames']:.2f} ms; "
         f"{cn['bytes'] / 2**20 / cn['frames']:.3f} MB a frame")
     if not smoke:
-        bare_n = min(bares[-3:])
+        bare_n = min(bares_n)
         row("the same in bare SUMO steps, and the camera's share of the radius's frame (drawn, encoded, compressed)",
             f"{nocam_ms / bare_n:.1f} steps; the camera {around_ms / bare_a - nocam_ms / bare_n:.1f} steps", "-",
             f"bare SUMO step {bare_n:.3f} ms, measured between the runs; the radius's frame {around_ms / bare_a:.1f} steps")
@@ -382,9 +388,10 @@ def bench(work, smoke):
         f"- Collection scene: the default town (4 x 4 grid, with its parked cars and street furniture), {traffic} background",
         f"  vehicles, 60 pedestrians, scenario events at 2 a minute (the defaults), {length} m routes, seed 0, full rig",
         "  (camera RGB + depth + semantics at 1024 x 256 and the augmented camera, 64-channel LiDAR, BEV), 4 Hz sensors,",
-        "  20 Hz state. The 1-worker, 2-worker and radius collections are each",
-        "  the best of 3 runs: the machine's speed swings two-fold within a minute. A frame's ratio to the bare SUMO step",
-        "  divides by the bare step measured between those runs (its best of 9: 3 x 3), so that both come from the same minutes.",
+        "  20 Hz state. The 1-worker, 2-worker, radius and radius-without-camera collections are each the best of 3 runs,",
+        "  1 and 2 workers alternated round by round, and the radius with and without the camera: the machine's speed",
+        "  swings two-fold within a minute. A frame's ratio to the bare SUMO step divides by the bare step measured before",
+        "  that collection's runs (its best of 9: 3 x 3), so that both come from the same minutes.",
         "",
         "| measured | figure | target | reference (same run) | meets target |",
         "| --- | --- | --- | --- | --- |",
