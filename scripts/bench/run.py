@@ -193,7 +193,7 @@ def bench(work, smoke):
     # minute: three rounds of the same binaries gave the follower 2.6-4.6 ms a step, the expert
     # 1.3-1.7 ms; the follower's step waits on its process's answer every step).
     closed = {}
-    world = ["--routes", 1 if smoke else 2, "--route-length-m", 60 if smoke else 200, "--traffic", 20 if smoke else 80,
+    world = ["--traffic-radius-m", 0, "--routes", 1 if smoke else 2, "--route-length-m", 60 if smoke else 200, "--traffic", 20 if smoke else 80,
              "--seed", 5, "--town-cache", work / "towns", "--json"]
     follower = f"{PY} {ROOT / 'python' / 'examples' / 'route_policy.py'}"
     for _ in range(1 if smoke else 3):
@@ -219,7 +219,9 @@ def bench(work, smoke):
     length, traffic = (60, 20) if smoke else (200, 150)
     # The bare SUMO step measured next to the 1-worker and radius collections, for their ratios.
     bares = None if smoke else []
-    c1, c2 = collect_alternated(work, [("jobs1", two, 1, (), bares), ("jobs2", four, 2, (), None)], 1, length, traffic,
+    # Over the whole town (the generated towns' default keeps the traffic around the ego: below).
+    town_wide = ["--traffic-radius-m", 0]
+    c1, c2 = collect_alternated(work, [("jobs1", two, 1, town_wide, bares), ("jobs2", four, 2, town_wide, None)], 1, length, traffic,
                                 1 if smoke else 3)
     fps1 = c1["frames"] / c1["wall_s"]
     fps2 = c2["frames"] / c2["wall_s"]
@@ -366,7 +368,7 @@ def bench(work, smoke):
         f"max RSS {rr_rss:.0f} MiB")
 
     # Memory: a dataset 4x larger.
-    c4 = collect(work, "jobs2x4", four, 2, 1 if smoke else 4, length, traffic)
+    c4 = collect(work, "jobs2x4", four, 2, 1 if smoke else 4, length, traffic, town_wide)
     fps4 = c4["frames"] / c4["wall_s"]
     row(f"collection: frames per second per core, every core busy (2 workers, {c4['episodes']} episodes)", f"{fps4 / 2:.1f} frames/s",
         ">= 60 frames/s per core", f"1M frames in {1e6 / fps4 / 3600:.2f} h on this machine", fps4 / 2 >= 60)
@@ -386,7 +388,8 @@ def bench(work, smoke):
         "",
         f"- Machine: {os.cpu_count()} cores, {cpu}; {time.strftime('%Y-%m-%d')}.",
         f"- Collection scene: the default town (4 x 4 grid, with its parked cars and street furniture), {traffic} background",
-        f"  vehicles, 60 pedestrians, scenario events at 2 a minute (the defaults), {length} m routes, seed 0, full rig",
+        "  vehicles, 60 pedestrians over the whole town (--traffic-radius-m 0, where a row does not say otherwise), scenario",
+        f"  events at 2 a minute (the defaults), {length} m routes, seed 0, full rig",
         "  (camera RGB + depth + semantics at 1024 x 256 and the augmented camera, 64-channel LiDAR, BEV), 4 Hz sensors,",
         "  20 Hz state. The 1-worker, 2-worker, radius and radius-without-camera collections are each the best of 3 runs,",
         "  1 and 2 workers alternated round by round, and the radius with and without the camera: the machine's speed",
