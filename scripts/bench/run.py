@@ -219,7 +219,7 @@ def bench(work, smoke):
     length, traffic = (60, 20) if smoke else (200, 150)
     # The bare SUMO step measured next to the 1-worker and radius collections, for their ratios.
     bares = None if smoke else []
-    # Over the whole town (the generated towns' default keeps the traffic around the ego: below).
+    # Over the whole town, said explicitly (the default; the radius's collections are below).
     town_wide = ["--traffic-radius-m", 0]
     c1, c2 = collect_alternated(work, [("jobs1", two, 1, town_wide, bares), ("jobs2", four, 2, town_wide, None)], 1, length, traffic,
                                 1 if smoke else 3)
