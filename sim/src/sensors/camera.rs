@@ -14,9 +14,10 @@ use serde::{Deserialize, Serialize};
 use crate::Pose2;
 use crate::geometry::Vec2;
 
-use super::cast::{AzimuthBins, ColumnHits, Hit, Span, column_spans};
-use super::look::Look;
-use super::primitives::{Prism, Surface};
+use super::cast::{AzimuthBins, Span, column_spans};
+use super::column_hits::{ColumnHits, ColumnRows, RayEnd};
+use super::look::{Lighting, Look};
+use super::primitives::{GroundMap, Prism, Surface};
 use super::world::StaticWorld;
 use mvdata_schemas::carla::class;
 
@@ -179,20 +180,29 @@ pub fn render_shifted(
     let origin = ego.position + ego_forward * mx + ego_left * (my + shift.left_m);
     let forward = Vec2::from_heading(ego.yaw_rad + shift.yaw_rad);
     let left = Vec2::new(-forward.y, forward.x);
-    let bins = AzimuthBins::new(origin, prisms, DRAW_DISTANCE_M, 2048);
+    // The columns' directions lie within the half field of view of the view's heading.
+    let half_fov_rad = (cx / f).atan() + 1e-3;
+    let bins = AzimuthBins::sector(
+        origin,
+        prisms,
+        DRAW_DISTANCE_M,
+        w / 2,
+        forward.heading(),
+        half_fov_rad,
+    );
     let look = &world.look;
-    let lighting = look.lighting();
-    // The colour and class of each ground surface, by its code.
-    let ground_px = Surface::ALL.map(|s| (surface_color(look, s), s.class()));
-    // Per row: its rays' rise per unit of depth, where a ray of unit rise meets the ground
-    // (infinite above the horizon) and the sky's colour.
-    let rows: Vec<(f64, f64, [u8; 3])> = (0..h)
-        .map(|v| {
-            let k = -(v as f64 + 0.5 - cy) / f;
-            let ground = if k < 0.0 { -mz / k } else { f64::INFINITY };
-            (k, ground, look.sky(1.0 - v as f64 / cy.max(1.0)))
-        })
-        .collect();
+    let palette = Palette {
+        lighting: look.lighting(),
+        ground_px: Surface::ALL.map(|s| (surface_color(look, s), s.class())),
+        sky: (0..h)
+            .map(|v| look.sky(1.0 - v as f64 / cy.max(1.0)))
+            .collect(),
+        ground: &world.ground,
+        prisms,
+    };
+    // Per row: its rays' rise per metre of depth.
+    let rise: Vec<f64> = (0..h).map(|v| -(v as f64 + 0.5 - cy) / f).collect();
+    let rows = ColumnRows::new(rise, mz, f64::from(SKY_DEPTH_M));
 
     // Blocks of columns, each cast column by column (a column's spans stay in cache while its
     // rays are cast) into buffers laid out block by block, row-major within a block; then
@@ -227,50 +237,16 @@ pub fn render_shifted(
                         bins.frames(),
                         &mut scratch.spans,
                     );
-                    scratch.slopes.clear();
-                    scratch
-                        .slopes
-                        .extend(rows.iter().map(|r| r.0 * per_stretch));
-                    scratch.ground_t.clear();
-                    scratch.ground_t.extend(rows.iter().map(|r| r.1 * stretch));
-                    let max_t = f64::from(SKY_DEPTH_M) * stretch;
-                    let hits = scratch.hits.cast(
-                        &scratch.spans,
-                        prisms,
-                        mz,
-                        &scratch.slopes,
-                        &scratch.ground_t,
-                        max_t,
-                    );
-                    // The face of the last prism hit and its shaded colour: a face covers
-                    // runs of rays.
-                    let mut face = (u32::MAX, Vec2::default(), [0u8; 3], 0u8);
-                    for (v, (hit, row)) in hits.iter().zip(&rows).enumerate() {
-                        let (color, d, c) = match *hit {
-                            Hit::Prism { t, prism, normal } => {
-                                if (face.0, face.1) != (prism, normal) {
-                                    let p = &prisms[prism as usize];
-                                    let light = lighting
-                                        .light((normal != Vec2::default()).then_some(normal));
-                                    let shade = |x: u8| (x as f64 * light).min(255.0) as u8;
-                                    let color =
-                                        [shade(p.color[0]), shade(p.color[1]), shade(p.color[2])];
-                                    face = (prism, normal, color, p.class);
-                                }
-                                (face.2, (t * per_stretch) as f32, face.3)
-                            }
-                            Hit::Ground { t } => {
-                                let (color, c) =
-                                    ground_px[world.ground.surface_code(origin + dir * t) as usize];
-                                (color, (t * per_stretch) as f32, c)
-                            }
-                            Hit::Nothing => (row.2, SKY_DEPTH_M, class::SKY),
-                        };
-                        let i = v * width + du;
-                        rgb[3 * i..3 * i + 3].copy_from_slice(&color);
-                        depth[i] = d;
-                        semantic[i] = c;
-                    }
+                    let hits = &mut scratch.hits;
+                    hits.cast(&rows, &scratch.spans, prisms, mz, stretch);
+                    let column = BlockColumn {
+                        rgb,
+                        depth,
+                        semantic,
+                        column: du,
+                        width,
+                    };
+                    palette.draw(column, &scratch.spans, hits, origin, dir, per_stretch);
                 }
             },
         );
@@ -284,13 +260,109 @@ pub fn render_shifted(
             for u0 in (0..w).step_by(BLOCK_COLUMNS) {
                 let width = BLOCK_COLUMNS.min(w - u0);
                 let from = u0 * h + v * width;
-                rgb[3 * u0..3 * (u0 + width)]
-                    .copy_from_slice(&blocks.rgb[3 * from..3 * (from + width)]);
-                depth[u0..u0 + width].copy_from_slice(&blocks.depth_m[from..from + width]);
-                semantic[u0..u0 + width].copy_from_slice(&blocks.semantic[from..from + width]);
+                copy_run::<_, { 3 * BLOCK_COLUMNS }>(
+                    &mut rgb[3 * u0..3 * (u0 + width)],
+                    &blocks.rgb[3 * from..3 * (from + width)],
+                );
+                copy_run::<_, BLOCK_COLUMNS>(
+                    &mut depth[u0..u0 + width],
+                    &blocks.depth_m[from..from + width],
+                );
+                copy_run::<_, BLOCK_COLUMNS>(
+                    &mut semantic[u0..u0 + width],
+                    &blocks.semantic[from..from + width],
+                );
             }
         });
     BLOCKS.set(blocks);
+}
+
+/// What a view's pixels are drawn with, worked out once a view.
+struct Palette<'a> {
+    lighting: Lighting,
+    /// The colour and class of each ground surface, by its code.
+    ground_px: [([u8; 3], u8); Surface::ALL.len()],
+    /// The sky's colour in each row.
+    sky: Vec<[u8; 3]>,
+    ground: &'a GroundMap,
+    prisms: &'a [Prism],
+}
+
+/// One column of a block of the image's buffers (row-major within the block).
+struct BlockColumn<'a> {
+    rgb: &'a mut [u8],
+    depth: &'a mut [f32],
+    semantic: &'a mut [u8],
+    column: usize,
+    width: usize,
+}
+
+impl Palette<'_> {
+    /// Draws a column's hits, run by run of rays that ended on the same face (one colour and
+    /// class, worked out once), on the ground (looked up pixel by pixel) or on nothing.
+    fn draw(
+        &self,
+        out: BlockColumn,
+        spans: &[Span],
+        hits: &ColumnHits,
+        origin: Vec2,
+        dir: Vec2,
+        per_stretch: f64,
+    ) {
+        let BlockColumn {
+            rgb,
+            depth,
+            semantic,
+            column,
+            width,
+        } = out;
+        let (t, ends) = (&hits.t[..], &hits.end[..]);
+        let mut put = |v: usize, color: [u8; 3], d: f32, c: u8| {
+            let i = v * width + column;
+            rgb[3 * i..3 * i + 3].copy_from_slice(&color);
+            depth[i] = d;
+            semantic[i] = c;
+        };
+        let mut start = 0;
+        while start < ends.len() {
+            let end = ends[start];
+            let stop = ends[start..]
+                .iter()
+                .position(|&e| e != end)
+                .map_or(ends.len(), |n| start + n);
+            if let Some((span, side)) = end.span() {
+                let span = &spans[span];
+                let p = &self.prisms[span.prism as usize];
+                let light = self.lighting.light(side.then_some(span.normal));
+                let shade = |x: u8| (x as f64 * light).min(255.0) as u8;
+                let color = [shade(p.color[0]), shade(p.color[1]), shade(p.color[2])];
+                for (v, &t) in (start..stop).zip(&t[start..stop]) {
+                    put(v, color, (t * per_stretch) as f32, p.class);
+                }
+            } else if end == RayEnd::GROUND {
+                for (v, &t) in (start..stop).zip(&t[start..stop]) {
+                    let (color, c) =
+                        self.ground_px[self.ground.surface_code(origin + dir * t) as usize];
+                    put(v, color, (t * per_stretch) as f32, c);
+                }
+            } else {
+                for v in start..stop {
+                    put(v, self.sky[v], SKY_DEPTH_M, class::SKY);
+                }
+            }
+            start = stop;
+        }
+    }
+}
+
+/// Copies a block's row out: `N` values at once for a whole block's width (moves the
+/// compiler writes in place, not a call to `memcpy` for a few dozen bytes).
+#[inline]
+fn copy_run<T: Copy, const N: usize>(to: &mut [T], from: &[T]) {
+    match (<&mut [T; N]>::try_from(&mut *to), <&[T; N]>::try_from(from)) {
+        (Ok(to), Ok(from)) => *to = *from,
+        _ => to.copy_from_slice(from),
+    }
 }
 
 /// Columns cast together into one block of the buffers (a block's rows are short runs the
@@ -314,8 +386,6 @@ thread_local! {
 #[derive(Default)]
 struct ColumnScratch {
     spans: Vec<Span>,
-    slopes: Vec<f64>,
-    ground_t: Vec<f64>,
     hits: ColumnHits,
 }
 

@@ -4,7 +4,7 @@
 //! with height z(t) = z_origin + slope * t over the horizontal distance t, then only compares
 //! heights against the sorted spans.
 
-use crate::geometry::Vec2;
+use crate::geometry::{Vec2, wrap_angle};
 
 use super::primitives::Prism;
 
@@ -46,15 +46,21 @@ impl Hit {
 }
 
 /// Prisms sorted into azimuth bins as seen from an origin, so a column only tests the prisms
-/// whose bounding circle covers its direction. The bins are one list (bin `b` is
-/// `items[starts[b]..starts[b + 1]]`, in prism order): a few allocations a frame, not one per
-/// bin. It also keeps every prism in range's frame as seen from the origin, worked out once
-/// for all the columns that pass it.
+/// whose bounding circle covers its direction. The bins cover the whole circle or, for a
+/// camera, only the sector it sees (finer, and nothing behind it is binned). The bins are one
+/// list (bin `b` is `items[starts[b]..starts[b + 1]]`, nearest first): a few allocations a
+/// frame, not one per bin. It also keeps every prism in range's frame as seen from the origin,
+/// worked out once for all the columns that pass it.
 #[derive(Debug, Clone)]
 pub struct AzimuthBins {
     starts: Vec<u32>,
     items: Vec<u32>,
     frames: Vec<PrismFrame>,
+    /// The azimuth of the bins' start and their number per radian.
+    start_rad: f64,
+    per_rad: f64,
+    /// Whether the bins go round the whole circle (else a sector narrower than a half-turn).
+    whole_circle: bool,
 }
 
 /// A prism's forward axis (unit; zero for a prism out of range) and the origin of the columns
@@ -67,10 +73,42 @@ pub struct PrismFrame {
 }
 
 impl AzimuthBins {
-    /// Bins every prism within `max_range_m` of `origin` (plus its radius).
+    /// Bins every prism within `max_range_m` of `origin` (plus its radius), all round.
     pub fn new(origin: Vec2, prisms: &[Prism], max_range_m: f64, bin_count: usize) -> AzimuthBins {
-        let per_rad = bin_count as f64 / std::f64::consts::TAU;
-        // Each prism's bins, first to last (wrapping round); none when out of range.
+        AzimuthBins::build(origin, prisms, max_range_m, bin_count, None)
+    }
+
+    /// Bins the prisms in range that may lie within `half_width_rad` of the direction
+    /// `center_rad` (radians CCW from +x); a sector as wide as a half-turn or wider is the
+    /// whole circle. Only directions within the sector may be asked for.
+    pub fn sector(
+        origin: Vec2,
+        prisms: &[Prism],
+        max_range_m: f64,
+        bin_count: usize,
+        center_rad: f64,
+        half_width_rad: f64,
+    ) -> AzimuthBins {
+        let sector =
+            (half_width_rad < 0.49 * std::f64::consts::PI).then_some((center_rad, half_width_rad));
+        AzimuthBins::build(origin, prisms, max_range_m, bin_count, sector)
+    }
+
+    fn build(
+        origin: Vec2,
+        prisms: &[Prism],
+        max_range_m: f64,
+        bin_count: usize,
+        sector: Option<(f64, f64)>,
+    ) -> AzimuthBins {
+        use std::f64::consts::TAU;
+        let (start_rad, per_rad) = match sector {
+            None => (0.0, bin_count as f64 / TAU),
+            Some((center, half)) => (center - half, bin_count as f64 / (2.0 * half)),
+        };
+        let last_bin = bin_count as i64 - 1;
+        // Each prism's bins, first to last (round the circle: wrapping round); none when out
+        // of range or of the sector.
         let ranges: Vec<Option<(i64, i64)>> = prisms
             .iter()
             .map(|prism| {
@@ -78,21 +116,36 @@ impl AzimuthBins {
                 let distance = rel.norm();
                 let radius = prism.radius_m();
                 if distance - radius > max_range_m {
-                    None
-                } else if distance <= radius {
-                    Some((0, bin_count as i64 - 1))
-                } else {
-                    let center = rel.heading();
-                    let half = (radius / distance).asin();
-                    Some((
-                        ((center - half) * per_rad).floor() as i64,
-                        ((center + half) * per_rad).floor() as i64,
-                    ))
+                    return None;
+                }
+                if distance <= radius {
+                    return Some((0, last_bin));
+                }
+                let half = (radius / distance).asin();
+                let center = match sector {
+                    None => rel.heading(),
+                    // Within a half-turn of the sector's start plus a half-turn: the prism's
+                    // directions (a quarter-turn either side at most) meet the sector only
+                    // there, never a turn round.
+                    Some((center, _)) => center + wrap_angle(rel.heading() - center),
+                };
+                let first = ((center - half - start_rad) * per_rad).floor() as i64;
+                let last = ((center + half - start_rad) * per_rad).floor() as i64;
+                match sector {
+                    None => Some((first, last)),
+                    Some(_) => (last >= 0 && first <= last_bin)
+                        .then_some((first.max(0), last.min(last_bin))),
                 }
             })
             .collect();
+        // The bins from first to last, wrapping round (one remainder a prism, not one a bin).
         let bins_of = |(first, last): (i64, i64)| {
-            (first..=last).map(move |b| b.rem_euclid(bin_count as i64) as usize)
+            let count = (last - first + 1).clamp(0, bin_count as i64) as usize;
+            let first = first.rem_euclid(bin_count as i64) as usize;
+            (0..count).map(move |k| {
+                let b = first + k;
+                if b >= bin_count { b - bin_count } else { b }
+            })
         };
         let mut starts = vec![0u32; bin_count + 1];
         for &range in ranges.iter().flatten() {
@@ -103,11 +156,24 @@ impl AzimuthBins {
         for b in 0..bin_count {
             starts[b + 1] += starts[b];
         }
+        // Each bin's prisms nearest first (by the nearest point of their bounding circle), so
+        // a column's spans come nearly in the order they are sorted into.
+        let mut order: Vec<(i64, u32)> = ranges
+            .iter()
+            .zip(prisms)
+            .enumerate()
+            .filter(|(_, (range, _))| range.is_some())
+            .map(|(i, (_, p))| {
+                let near_m = (p.pose.position - origin).norm() - p.radius_m();
+                (total_order_key(near_m), i as u32)
+            })
+            .collect();
+        order.sort_unstable();
         let mut next = starts.clone();
         let mut items = vec![0u32; starts[bin_count] as usize];
-        for (i, range) in ranges.iter().enumerate() {
-            for b in range.iter().flat_map(|&r| bins_of(r)) {
-                items[next[b] as usize] = i as u32;
+        for &(_, i) in &order {
+            for b in ranges[i as usize].iter().flat_map(|&r| bins_of(r)) {
+                items[next[b] as usize] = i;
                 next[b] += 1;
             }
         }
@@ -123,6 +189,9 @@ impl AzimuthBins {
             starts,
             items,
             frames,
+            start_rad,
+            per_rad,
+            whole_circle: sector.is_none(),
         }
     }
 
@@ -135,9 +204,12 @@ impl AzimuthBins {
     #[inline]
     pub fn candidates(&self, azimuth_rad: f64) -> &[u32] {
         let n = self.starts.len() - 1;
-        let b = (azimuth_rad.rem_euclid(std::f64::consts::TAU) / std::f64::consts::TAU * n as f64)
-            as usize;
-        let b = b.min(n - 1);
+        let from_start = if self.whole_circle {
+            azimuth_rad.rem_euclid(std::f64::consts::TAU)
+        } else {
+            wrap_angle(azimuth_rad - self.start_rad)
+        };
+        let b = ((from_start * self.per_rad) as usize).min(n - 1);
         &self.items[self.starts[b] as usize..self.starts[b + 1] as usize]
     }
 }
@@ -209,7 +281,9 @@ pub fn column_spans(
             top_from_here_m: p.z1_m,
         });
     }
-    out.sort_by(|a, b| a.t_in.total_cmp(&b.t_in).then(a.prism.cmp(&b.prism)));
+    // A prism is a column's candidate once, so no two spans have the same key and the
+    // unstable sort's order is the stable one's.
+    out.sort_unstable_by_key(|s| (total_order_key(s.t_in), s.prism));
     let mut top = f64::NEG_INFINITY;
     for span in out.iter_mut().rev() {
         top = top.max(span.top_from_here_m);
@@ -236,153 +310,43 @@ pub fn first_hit(spans: &[Span], prisms: &[Prism], z_origin: f64, slope: f64, ma
         if span.t_in >= best_t || (slope >= 0.0 && z_in > span.top_from_here_m) {
             break;
         }
-        if let Some((t, normal)) = span_hit(span, &prisms[span.prism as usize], z_origin, slope)
+        if let Some((t, side)) = span_hit(span, &prisms[span.prism as usize], z_origin, slope)
             && t < best_t
         {
             best_t = t;
             best = Hit::Prism {
                 t,
                 prism: span.prism,
-                normal,
+                normal: if side { span.normal } else { Vec2::default() },
             };
         }
     }
     best
 }
 
-/// Where a ray meets the prism of one of its column's spans, if it does: its side face at
-/// `t_in` (with the span's normal), or its top or bottom within the span (normal zero).
+/// Where a ray meets the prism of one of its column's spans, if it does, and whether on its
+/// side face (at `t_in`, through the span's normal) or on its top or bottom within the span.
 #[inline]
-fn span_hit(span: &Span, p: &Prism, z_origin: f64, slope: f64) -> Option<(f64, Vec2)> {
+pub(super) fn span_hit(span: &Span, p: &Prism, z_origin: f64, slope: f64) -> Option<(f64, bool)> {
     let z_in = z_origin + slope * span.t_in;
     if z_in >= p.z0_m && z_in <= p.z1_m {
-        Some((span.t_in, span.normal))
+        Some((span.t_in, true))
     } else if z_in > p.z1_m && slope < 0.0 {
         let t = (p.z1_m - z_origin) / slope;
-        (t <= span.t_out).then_some((t, Vec2::default()))
+        (t <= span.t_out).then_some((t, false))
     } else if z_in < p.z0_m && slope > 0.0 {
         let t = (p.z0_m - z_origin) / slope;
-        (t <= span.t_out).then_some((t, Vec2::default()))
+        (t <= span.t_out).then_some((t, false))
     } else {
         None
     }
 }
 
-/// The first hits of all the rays of a column at once, with buffers kept between columns.
-#[derive(Debug, Default)]
-pub struct ColumnHits {
-    hits: Vec<Hit>,
-    best_t: Vec<f64>,
-}
-
-impl ColumnHits {
-    /// The hit of every ray of a column, `slopes` sorted from the top ray down (decreasing),
-    /// `ground_t` where each meets the ground (`-z_origin / slope` for a falling ray, worked
-    /// out by the caller; infinite for the others): the same as `first_hit` for each, found span
-    /// by span. Each span is tested only against the rays that can meet its prism (found by
-    /// `SlopeSearch`), so a ray no longer walks every span in front of the ground it meets.
-    pub fn cast(
-        &mut self,
-        spans: &[Span],
-        prisms: &[Prism],
-        z_origin: f64,
-        slopes: &[f64],
-        ground_t: &[f64],
-        max_t: f64,
-    ) -> &[Hit] {
-        debug_assert!(slopes.windows(2).all(|w| w[0] >= w[1]), "slopes decrease");
-        self.hits.clear();
-        self.hits.extend(ground_t.iter().map(|&t| {
-            if t <= max_t {
-                Hit::Ground { t }
-            } else {
-                Hit::Nothing
-            }
-        }));
-        self.best_t.clear();
-        self.best_t
-            .extend(self.hits.iter().map(|hit| hit.t().unwrap_or(max_t)));
-        let search = SlopeSearch::new(slopes);
-        for span in spans {
-            let p = &prisms[span.prism as usize];
-            // The slopes that can meet the prism between entering and leaving it (a superset:
-            // `span_hit` decides), widened by a ray on each side against rounding.
-            let rays = if span.t_in > 0.0 {
-                let (low, high) = (p.z0_m - z_origin, p.z1_m - z_origin);
-                let lo = (low / span.t_in).min(low / span.t_out);
-                let hi = (high / span.t_in).max(high / span.t_out);
-                let first = search.count_above(slopes, hi, false).saturating_sub(1);
-                let last = (search.count_above(slopes, lo, true) + 1).min(slopes.len());
-                first..last
-            } else {
-                0..slopes.len()
-            };
-            for v in rays {
-                // As `first_hit`: nothing entered from here on is nearer.
-                if span.t_in >= self.best_t[v] {
-                    continue;
-                }
-                if let Some((t, normal)) = span_hit(span, p, z_origin, slopes[v])
-                    && t < self.best_t[v]
-                {
-                    self.best_t[v] = t;
-                    self.hits[v] = Hit::Prism {
-                        t,
-                        prism: span.prism,
-                        normal,
-                    };
-                }
-            }
-        }
-        &self.hits
-    }
-}
-
-/// Where a value falls among decreasing slopes: guessed as if they were evenly spaced (a level
-/// camera's rows are, nearly), then walked to the exact place, so any decreasing slopes give the
-/// binary search's answer.
-struct SlopeSearch {
-    /// Rays per unit of slope (zero with fewer than two rays or no spread).
-    per_slope: f64,
-}
-
-impl SlopeSearch {
-    fn new(slopes: &[f64]) -> SlopeSearch {
-        let spread = match slopes {
-            [first, .., last] => first - last,
-            _ => 0.0,
-        };
-        SlopeSearch {
-            per_slope: if spread > 0.0 {
-                (slopes.len() - 1) as f64 / spread
-            } else {
-                0.0
-            },
-        }
-    }
-
-    /// The number of slopes above `x` (at or above it when `or_equal`): the index of the first
-    /// one below it, as `partition_point` gives.
-    #[inline]
-    fn count_above(&self, slopes: &[f64], x: f64, or_equal: bool) -> usize {
-        let above = |s: f64| s > x || (or_equal && s == x);
-        let Some(&first) = slopes.first() else {
-            return 0;
-        };
-        let guess = ((first - x) * self.per_slope).ceil();
-        let mut i = if guess > 0.0 {
-            (guess as usize).min(slopes.len())
-        } else {
-            0
-        };
-        while i > 0 && !above(slopes[i - 1]) {
-            i -= 1;
-        }
-        while i < slopes.len() && above(slopes[i]) {
-            i += 1;
-        }
-        i
-    }
+/// An integer in the order of `f64::total_cmp` (as it works it out).
+#[inline]
+fn total_order_key(x: f64) -> i64 {
+    let bits = x.to_bits() as i64;
+    bits ^ ((((bits >> 63) as u64) >> 1) as i64)
 }
 
 #[inline]
@@ -462,97 +426,6 @@ mod tests {
         assert_eq!(first_hit(&spans, &prisms, 3.0, 0.5, 100.0), Hit::Nothing);
         // Beyond range.
         assert_eq!(first_hit(&spans, &prisms, 1.0, 0.0, 5.0), Hit::Nothing);
-    }
-
-    #[test]
-    fn a_column_cast_at_once_hits_what_each_ray_hits() {
-        use rand::{Rng, SeedableRng};
-        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5);
-        // Overlapping boxes of every size and height, turned every way, some around the
-        // origin; rays from 1.7 m, level camera rows of a 256-row image.
-        let prisms: Vec<Prism> = (0..400)
-            .map(|_| {
-                let z0 = if rng.random_bool(0.7) {
-                    0.0
-                } else {
-                    rng.random_range(0.0..4.0)
-                };
-                Prism::new(
-                    Pose2 {
-                        position: Vec2::new(
-                            rng.random_range(-80.0..80.0),
-                            rng.random_range(-80.0..80.0),
-                        ),
-                        yaw_rad: rng.random_range(-3.2..3.2),
-                    },
-                    rng.random_range(0.2..30.0),
-                    rng.random_range(0.2..12.0),
-                    (z0, z0 + rng.random_range(0.1..25.0)),
-                    10,
-                    [0, 0, 0],
-                )
-            })
-            .collect();
-        let all: Vec<u32> = (0..prisms.len() as u32).collect();
-        let frames = frames_of(&prisms);
-        let mut spans = Vec::new();
-        let mut column = ColumnHits::default();
-        let mut prism_hits = 0;
-        for c in 0..720 {
-            let dir = Vec2::from_heading(c as f64 * 0.5f64.to_radians());
-            let stretch = 1.0 + (c % 7) as f64 * 0.1;
-            column_spans(dir, 400.0, &all, &prisms, &frames, &mut spans);
-            let slopes: Vec<f64> = (0..256)
-                .map(|v| -(v as f64 + 0.5 - 128.0) / 358.5 / stretch)
-                .collect();
-            let ground_t: Vec<f64> = slopes
-                .iter()
-                .map(|&s| if s < 0.0 { -1.7 / s } else { f64::INFINITY })
-                .collect();
-            let hits = column.cast(&spans, &prisms, 1.7, &slopes, &ground_t, 1000.0 * stretch);
-            for (v, &slope) in slopes.iter().enumerate() {
-                assert_eq!(
-                    hits[v],
-                    first_hit(&spans, &prisms, 1.7, slope, 1000.0 * stretch),
-                    "column {c} ray {v}"
-                );
-            }
-            prism_hits += hits
-                .iter()
-                .filter(|h| matches!(h, Hit::Prism { .. }))
-                .count();
-        }
-        // Most rays meet a box, the rest the ground or the sky.
-        assert!(prism_hits > 720 * 256 / 2, "{prism_hits}");
-    }
-
-    #[test]
-    fn the_slope_search_finds_the_binary_searchs_place_for_any_decreasing_slopes() {
-        use rand::{Rng, SeedableRng};
-        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(9);
-        let even: Vec<f64> = (0..256)
-            .map(|v| -(v as f64 + 0.5 - 128.0) / 358.5)
-            .collect();
-        let mut uneven: Vec<f64> = (0..64).map(|_| rng.random_range(-0.5..0.3)).collect();
-        uneven.sort_by(|a, b| b.total_cmp(a));
-        uneven[10] = uneven[11];
-        for slopes in [even, uneven, vec![0.1], vec![], vec![0.2, 0.2, 0.2]] {
-            let search = SlopeSearch::new(&slopes);
-            let mut probes: Vec<f64> = (0..500).map(|_| rng.random_range(-1.0..1.0)).collect();
-            probes.extend(slopes.iter().copied());
-            for x in probes {
-                assert_eq!(
-                    search.count_above(&slopes, x, false),
-                    slopes.partition_point(|&s| s > x),
-                    "{x} in {slopes:?}"
-                );
-                assert_eq!(
-                    search.count_above(&slopes, x, true),
-                    slopes.partition_point(|&s| s >= x),
-                    "{x} in {slopes:?}"
-                );
-            }
-        }
     }
 
     #[test]

@@ -94,6 +94,10 @@ pub struct GroundMap {
     origin: Vec2,
     tiles_x: usize,
     tiles_y: usize,
+    /// The map's size in cells, as floats (a point is compared with it before its cell is
+    /// worked out).
+    cells_x: f64,
+    cells_y: f64,
     tiles: Vec<Option<Box<[u8]>>>,
 }
 
@@ -106,6 +110,8 @@ impl GroundMap {
             origin: min,
             tiles_x,
             tiles_y,
+            cells_x: (tiles_x * TILE_CELLS) as f64,
+            cells_y: (tiles_y * TILE_CELLS) as f64,
             tiles: vec![None; tiles_x * tiles_y],
         }
     }
@@ -114,12 +120,11 @@ impl GroundMap {
     fn cell(&self, p: Vec2) -> Option<(usize, usize)> {
         let cx = (p.x - self.origin.x) * (1.0 / GROUND_CELL_M);
         let cy = (p.y - self.origin.y) * (1.0 / GROUND_CELL_M);
-        // Truncation equals floor once negatives are excluded (and avoids a libm call).
-        if !(cx >= 0.0 && cy >= 0.0) {
-            return None;
-        }
-        let (cx, cy) = (cx as usize, cy as usize);
-        (cx < self.tiles_x * TILE_CELLS && cy < self.tiles_y * TILE_CELLS).then_some((cx, cy))
+        // Within the map (never for NaN), truncation equals floor (and avoids a libm call),
+        // and the cell fits in a `u32`, whose conversion is a few instructions where a
+        // `usize`'s is a dozen.
+        (cx >= 0.0 && cy >= 0.0 && cx < self.cells_x && cy < self.cells_y)
+            .then_some((cx as u32 as usize, cy as u32 as usize))
     }
 
     /// The surface at a point (ground outside the map).

@@ -1,0 +1,317 @@
+//! All the rays of one camera column cast at once. The rows of a level camera are the same for
+//! every column up to a factor: a ray of row `v` rises `rise[v]` per metre of depth (along the
+//! optical axis), so per metre of horizontal distance `rise[v] / stretch` in a column whose
+//! direction is `stretch` times longer than its depth. The rows are worked out once a view
+//! (`ColumnRows`); a column then only casts its spans against them (`ColumnHits::cast`) and
+//! keeps, per ray, the distance of its hit and what it ended on (`RayEnd`), not a `Hit`.
+
+use super::cast::{Span, span_hit};
+use super::primitives::Prism;
+
+/// What a ray of a column ended on: a face of one of the column's spans (its side, or its top
+/// or bottom), the ground or nothing.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct RayEnd(u32);
+
+impl RayEnd {
+    pub const GROUND: RayEnd = RayEnd(u32::MAX - 1);
+    pub const NOTHING: RayEnd = RayEnd(u32::MAX);
+
+    fn on_span(index: usize, side: bool) -> RayEnd {
+        RayEnd((index as u32) << 1 | u32::from(!side))
+    }
+
+    /// The index of the span among the column's and whether the ray met its side (not its
+    /// top or bottom); none for the ground and nothing.
+    #[inline]
+    pub fn span(self) -> Option<(usize, bool)> {
+        (self.0 < RayEnd::GROUND.0).then_some(((self.0 >> 1) as usize, self.0 & 1 == 0))
+    }
+
+    /// A code that differs between faces (and from the ground and nothing).
+    #[inline]
+    pub fn code(self) -> u32 {
+        self.0
+    }
+}
+
+/// The rows of a view's columns, top row first.
+#[derive(Debug, Clone)]
+pub struct ColumnRows {
+    /// Rise per metre of depth (decreasing).
+    rise: Vec<f64>,
+    /// Where each ray ends without a prism, as a depth (the ground's or the far plane's), and
+    /// on what.
+    start: Vec<(f64, RayEnd)>,
+    search: SlopeSearch,
+}
+
+impl ColumnRows {
+    /// Rows of rises per metre of depth (decreasing), from `z_origin` above the ground, with
+    /// nothing beyond `max_depth_m`.
+    pub fn new(rise: Vec<f64>, z_origin: f64, max_depth_m: f64) -> ColumnRows {
+        debug_assert!(rise.windows(2).all(|w| w[0] >= w[1]), "rises decrease");
+        let start = rise
+            .iter()
+            .map(|&k| {
+                let ground = if k < 0.0 {
+                    -z_origin / k
+                } else {
+                    f64::INFINITY
+                };
+                if ground <= max_depth_m {
+                    (ground, RayEnd::GROUND)
+                } else {
+                    (max_depth_m, RayEnd::NOTHING)
+                }
+            })
+            .collect();
+        let search = SlopeSearch::new(&rise);
+        ColumnRows {
+            rise,
+            start,
+            search,
+        }
+    }
+
+    pub fn len(&self) -> usize {
+        self.rise.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.rise.is_empty()
+    }
+}
+
+/// The hits of a column's rays, with buffers kept between columns: per ray the horizontal
+/// distance to its hit (the far plane's for nothing) and what it ended on.
+#[derive(Debug, Default)]
+pub struct ColumnHits {
+    pub t: Vec<f64>,
+    pub end: Vec<RayEnd>,
+}
+
+impl ColumnHits {
+    /// Casts every row's ray of a column whose direction is `stretch` times its depth (`>= 1`)
+    /// from `z_origin`: the same hit as `first_hit` with slope `rise / stretch` for each ray,
+    /// found span by span. Each span is tested only against the rays that can meet its prism
+    /// (found by `SlopeSearch`), so a ray does not walk every span in front of the ground it
+    /// meets.
+    pub fn cast(
+        &mut self,
+        rows: &ColumnRows,
+        spans: &[Span],
+        prisms: &[Prism],
+        z_origin: f64,
+        stretch: f64,
+    ) {
+        let per_stretch = 1.0 / stretch;
+        self.t.clear();
+        self.end.clear();
+        self.t.extend(rows.start.iter().map(|&(d, _)| d * stretch));
+        self.end.extend(rows.start.iter().map(|&(_, end)| end));
+        let (t_best, end) = (&mut self.t[..], &mut self.end[..]);
+        let rise = &rows.rise[..t_best.len()];
+        for (index, span) in spans.iter().enumerate() {
+            let p = &prisms[span.prism as usize];
+            // The rays that can meet the prism between entering and leaving it (a superset:
+            // `span_hit` decides), widened by a ray on each side against rounding. Slopes are
+            // rises over the stretch, so a slope `x` is the rise `x * stretch`.
+            let rays = if span.t_in > 0.0 {
+                let (low, high) = (p.z0_m - z_origin, p.z1_m - z_origin);
+                let lo = (low / span.t_in).min(low / span.t_out) * stretch;
+                let hi = (high / span.t_in).max(high / span.t_out) * stretch;
+                let first = rows.search.count_above(rise, hi, false).saturating_sub(1);
+                let last = (rows.search.count_above(rise, lo, true) + 1).min(rise.len());
+                first..last
+            } else {
+                0..rise.len()
+            };
+            for v in rays {
+                let best = t_best[v];
+                // As `first_hit`: nothing entered from here on is nearer.
+                if span.t_in >= best {
+                    continue;
+                }
+                if let Some((t, side)) = span_hit(span, p, z_origin, rise[v] * per_stretch)
+                    && t < best
+                {
+                    t_best[v] = t;
+                    end[v] = RayEnd::on_span(index, side);
+                }
+            }
+        }
+    }
+}
+
+/// Where a value falls among decreasing slopes: guessed as if they were evenly spaced (a level
+/// camera's rows are, nearly), then walked to the exact place, so any decreasing slopes give the
+/// binary search's answer.
+#[derive(Debug, Clone)]
+struct SlopeSearch {
+    /// Rays per unit of slope (zero with fewer than two rays or no spread).
+    per_slope: f64,
+}
+
+impl SlopeSearch {
+    fn new(slopes: &[f64]) -> SlopeSearch {
+        let spread = match slopes {
+            [first, .., last] => first - last,
+            _ => 0.0,
+        };
+        SlopeSearch {
+            per_slope: if spread > 0.0 {
+                (slopes.len() - 1) as f64 / spread
+            } else {
+                0.0
+            },
+        }
+    }
+
+    /// The number of slopes above `x` (at or above it when `or_equal`): the index of the first
+    /// one below it, as `partition_point` gives.
+    #[inline]
+    fn count_above(&self, slopes: &[f64], x: f64, or_equal: bool) -> usize {
+        let above = |s: f64| s > x || (or_equal && s == x);
+        let Some(&first) = slopes.first() else {
+            return 0;
+        };
+        // Truncated, not rounded up: the walks below find the place from either (and `ceil`
+        // is a libm call); a negative or NaN guess is zero, a huge one the end.
+        let guess = (first - x) * self.per_slope;
+        let mut i = (guess as u32 as usize).min(slopes.len());
+        while i > 0 && !above(slopes[i - 1]) {
+            i -= 1;
+        }
+        while i < slopes.len() && above(slopes[i]) {
+            i += 1;
+        }
+        i
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::cast::{Hit, PrismFrame, column_spans, first_hit};
+    use super::*;
+    use crate::Pose2;
+    use crate::geometry::Vec2;
+
+    #[test]
+    fn a_column_cast_at_once_hits_what_each_ray_hits() {
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5);
+        // Overlapping boxes of every size and height, turned every way, some around the
+        // origin; rays from 1.7 m, level camera rows of a 256-row image.
+        let prisms: Vec<Prism> = (0..400)
+            .map(|_| {
+                let z0 = if rng.random_bool(0.7) {
+                    0.0
+                } else {
+                    rng.random_range(0.0..4.0)
+                };
+                Prism::new(
+                    Pose2 {
+                        position: Vec2::new(
+                            rng.random_range(-80.0..80.0),
+                            rng.random_range(-80.0..80.0),
+                        ),
+                        yaw_rad: rng.random_range(-3.2..3.2),
+                    },
+                    rng.random_range(0.2..30.0),
+                    rng.random_range(0.2..12.0),
+                    (z0, z0 + rng.random_range(0.1..25.0)),
+                    10,
+                    [0, 0, 0],
+                )
+            })
+            .collect();
+        let all: Vec<u32> = (0..prisms.len() as u32).collect();
+        let frames: Vec<PrismFrame> = prisms
+            .iter()
+            .map(|p| PrismFrame::of(p, Vec2::default()))
+            .collect();
+        let rise: Vec<f64> = (0..256)
+            .map(|v| -(v as f64 + 0.5 - 128.0) / 358.5)
+            .collect();
+        let rows = ColumnRows::new(rise.clone(), 1.7, 1000.0);
+        let mut spans = Vec::new();
+        let mut column = ColumnHits::default();
+        let mut ends = [0; 3];
+        for c in 0..720 {
+            let dir = Vec2::from_heading(c as f64 * 0.5f64.to_radians());
+            let stretch = 1.0 + (c % 7) as f64 * 0.1;
+            column_spans(dir, 400.0, &all, &prisms, &frames, &mut spans);
+            column.cast(&rows, &spans, &prisms, 1.7, stretch);
+            for (v, &k) in rise.iter().enumerate() {
+                let slope = k * (1.0 / stretch);
+                let expected = first_hit(&spans, &prisms, 1.7, slope, 1000.0 * stretch);
+                let got = match column.end[v].span() {
+                    Some((i, side)) => Hit::Prism {
+                        t: column.t[v],
+                        prism: spans[i].prism,
+                        normal: if side {
+                            spans[i].normal
+                        } else {
+                            Vec2::default()
+                        },
+                    },
+                    None if column.end[v] == RayEnd::GROUND => Hit::Ground { t: column.t[v] },
+                    None => Hit::Nothing,
+                };
+                // The same hit; the ground's distance is worked out from the row's depth
+                // (as the camera does), so it may differ in the last bit.
+                let same = match (got, expected) {
+                    (Hit::Ground { t: a }, Hit::Ground { t: b }) => (a - b).abs() <= 1e-12 * b,
+                    (a, b) => a == b,
+                };
+                assert!(same, "column {c} ray {v}: {got:?} against {expected:?}");
+                ends[match got {
+                    Hit::Prism { .. } => 0,
+                    Hit::Ground { .. } => 1,
+                    Hit::Nothing => 2,
+                }] += 1;
+            }
+        }
+        // Most rays meet a box, the rest the ground or the sky.
+        assert!(ends[0] > 720 * 256 / 2, "{ends:?}");
+        assert!(ends[1] > 0, "{ends:?}");
+        // With nothing in the way: the sky above the horizon and in the first row below it
+        // (the ground 1.7 / (0.5 / 358.5) = 1219 m away, beyond the far plane), the ground
+        // below.
+        column.cast(&rows, &[], &prisms, 1.7, 1.3);
+        assert_eq!(column.end[..129], [RayEnd::NOTHING; 129]);
+        assert_eq!(column.end[129..], [RayEnd::GROUND; 127]);
+        assert_eq!(column.t[0], 1000.0 * 1.3);
+        assert!((column.t[255] - 1.7 / (127.5 / 358.5) * 1.3).abs() < 1e-12);
+    }
+
+    #[test]
+    fn the_slope_search_finds_the_binary_searchs_place_for_any_decreasing_slopes() {
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(9);
+        let even: Vec<f64> = (0..256)
+            .map(|v| -(v as f64 + 0.5 - 128.0) / 358.5)
+            .collect();
+        let mut uneven: Vec<f64> = (0..64).map(|_| rng.random_range(-0.5..0.3)).collect();
+        uneven.sort_by(|a, b| b.total_cmp(a));
+        uneven[10] = uneven[11];
+        for slopes in [even, uneven, vec![0.1], vec![], vec![0.2, 0.2, 0.2]] {
+            let search = SlopeSearch::new(&slopes);
+            let mut probes: Vec<f64> = (0..500).map(|_| rng.random_range(-1.0..1.0)).collect();
+            probes.extend(slopes.iter().copied());
+            for x in probes {
+                assert_eq!(
+                    search.count_above(&slopes, x, false),
+                    slopes.partition_point(|&s| s > x),
+                    "{x} in {slopes:?}"
+                );
+                assert_eq!(
+                    search.count_above(&slopes, x, true),
+                    slopes.partition_point(|&s| s >= x),
+                    "{x} in {slopes:?}"
+                );
+            }
+        }
+    }
+}
