@@ -248,31 +248,24 @@ pub fn column_spans(
         // Ray in the prism's frame.
         let (ox, oy) = (frame.origin_forward_m, frame.origin_left_m);
         let (dx, dy) = (dot(dir, forward), dot(dir, left));
-        let (mut t_in, mut t_out) = (f64::NEG_INFINITY, f64::INFINITY);
-        let mut normal = Vec2::default();
-        let mut hit = true;
-        for (o, d, half, axis) in [
-            (ox, dx, p.half_length_m, forward),
-            (oy, dy, p.half_width_m, left),
-        ] {
-            if d.abs() < 1e-12 {
-                if o.abs() > half {
-                    hit = false;
-                }
-                continue;
-            }
-            let (a, b) = ((-half - o) / d, (half - o) / d);
-            let (near, far) = if a < b { (a, b) } else { (b, a) };
-            if near > t_in {
-                t_in = near;
-                // Entering through the face whose outward normal points against the ray.
-                normal = if d > 0.0 { axis * -1.0 } else { axis };
-            }
-            t_out = t_out.min(far);
-        }
-        if !hit || t_in > t_out || t_out < 0.0 || t_in > max_t {
+        let (Some((x_in, x_out)), Some((y_in, y_out))) =
+            (slab(ox, dx, p.half_length_m), slab(oy, dy, p.half_width_m))
+        else {
+            continue;
+        };
+        let (t_in, t_out) = (x_in.max(y_in), x_out.min(y_out));
+        if t_in > t_out || t_out < 0.0 || t_in > max_t {
             continue;
         }
+        // Entering through the face whose outward normal points against the ray: across the
+        // slab entered last.
+        let normal = if y_in > x_in {
+            if dy > 0.0 { left * -1.0 } else { left }
+        } else if dx > 0.0 {
+            forward * -1.0
+        } else {
+            forward
+        };
         out.push(Span {
             t_in: t_in.max(0.0),
             t_out,
@@ -322,6 +315,19 @@ pub fn first_hit(spans: &[Span], prisms: &[Prism], z_origin: f64, slope: f64, ma
         }
     }
     best
+}
+
+/// Where a ray `o + d t` (along one of a prism's axes) is within `half` of the axis: its
+/// entry and exit, the whole ray when it runs along the slab inside it, none outside it.
+#[inline]
+fn slab(o: f64, d: f64, half: f64) -> Option<(f64, f64)> {
+    if d.abs() < 1e-12 {
+        return (o.abs() <= half).then_some((f64::NEG_INFINITY, f64::INFINITY));
+    }
+    // One division, not two.
+    let per_d = 1.0 / d;
+    let (a, b) = ((-half - o) * per_d, (half - o) * per_d);
+    Some(if a < b { (a, b) } else { (b, a) })
 }
 
 /// Where a ray meets the prism of one of its column's spans, if it does, and whether on its

@@ -5,7 +5,7 @@
 //! (`ColumnRows`); a column then only casts its spans against them (`ColumnHits::cast`) and
 //! keeps, per ray, the distance of its hit and what it ended on (`RayEnd`), not a `Hit`.
 
-use super::cast::{Span, span_hit};
+use super::cast::Span;
 use super::primitives::Prism;
 
 /// What a ray of a column ended on: a face of one of the column's spans (its side, or its top
@@ -112,41 +112,65 @@ impl ColumnHits {
         self.end.extend(rows.start.iter().map(|&(_, end)| end));
         let (t_best, end) = (&mut self.t[..], &mut self.end[..]);
         let rise = &rows.rise[..t_best.len()];
+        let slope = |v: usize| rise[v] * per_stretch;
+        let search = &rows.search;
         for (index, span) in spans.iter().enumerate() {
             let p = &prisms[span.prism as usize];
-            // The rays that can meet the prism between entering and leaving it (a superset:
-            // `span_hit` decides), widened by a ray on each side against rounding. Slopes are
-            // rises over the stretch, so a slope `x` is the rise `x * stretch`.
-            let rays = if span.t_in > 0.0 {
-                let (low, high) = (p.z0_m - z_origin, p.z1_m - z_origin);
-                let lo = (low / span.t_in).min(low / span.t_out) * stretch;
-                let hi = (high / span.t_in).max(high / span.t_out) * stretch;
-                let first = rows.search.count_above(rise, hi, false).saturating_sub(1);
-                let last = (rows.search.count_above(rise, lo, true) + 1).min(rise.len());
-                first..last
+            let (t_in, t_out) = (span.t_in, span.t_out);
+            // The rows whose rays meet the prism, worked out with `span_hit`'s own arithmetic
+            // (so the same rays, bit for bit): a ray's height where it enters the footprint
+            // falls row by row, so its side face is met by one run of rows, those above it
+            // pass over the top (and meet it if they come down on it before leaving), those
+            // below pass under the bottom. Rises are slopes times the stretch.
+            let z_in = |v: usize| z_origin + slope(v) * t_in;
+            let (low, high) = (p.z0_m - z_origin, p.z1_m - z_origin);
+            let side_from = search.first_row(rise, high / t_in * stretch, |v| z_in(v) <= p.z1_m);
+            let side_to = search
+                .first_row(rise, low / t_in * stretch, |v| z_in(v) < p.z0_m)
+                .max(side_from);
+            // A top is seen only from above it, a bottom only from below it.
+            let top_from = if high < 0.0 {
+                let onto_top = |v: usize| slope(v) < 0.0 && high / slope(v) <= t_out;
+                search.first_row(rise, high / t_out * stretch, onto_top)
             } else {
-                0..rise.len()
+                side_from
             };
-            for v in rays {
-                let best = t_best[v];
-                // As `first_hit`: nothing entered from here on is nearer.
-                if span.t_in >= best {
-                    continue;
-                }
-                if let Some((t, side)) = span_hit(span, p, z_origin, rise[v] * per_stretch)
-                    && t < best
-                {
+            let bottom_to = if low > 0.0 {
+                let onto_bottom = |v: usize| slope(v) > 0.0 && low / slope(v) <= t_out;
+                search
+                    .first_row(rise, low / t_out * stretch, |v| !onto_bottom(v))
+                    .max(side_to)
+            } else {
+                side_to
+            };
+            let side = RayEnd::on_span(index, true);
+            let cap = RayEnd::on_span(index, false);
+            for v in top_from.min(side_from)..side_from {
+                let t = high / slope(v);
+                if t < t_best[v] {
                     t_best[v] = t;
-                    end[v] = RayEnd::on_span(index, side);
+                    end[v] = cap;
+                }
+            }
+            for v in side_from..side_to {
+                if t_in < t_best[v] {
+                    t_best[v] = t_in;
+                    end[v] = side;
+                }
+            }
+            for v in side_to..bottom_to {
+                let t = low / slope(v);
+                if t < t_best[v] {
+                    t_best[v] = t;
+                    end[v] = cap;
                 }
             }
         }
     }
 }
 
-/// Where a value falls among decreasing slopes: guessed as if they were evenly spaced (a level
-/// camera's rows are, nearly), then walked to the exact place, so any decreasing slopes give the
-/// binary search's answer.
+/// Where a run of rows starts among decreasing rises (a level camera's rows are nearly evenly
+/// spaced in rise).
 #[derive(Debug, Clone)]
 struct SlopeSearch {
     /// Rays per unit of slope (zero with fewer than two rays or no spread).
@@ -168,22 +192,23 @@ impl SlopeSearch {
         }
     }
 
-    /// The number of slopes above `x` (at or above it when `or_equal`): the index of the first
-    /// one below it, as `partition_point` gives.
+    /// The first row from which `below(v)` holds (it holds for no row before it and every
+    /// row from it on), guessed from the rise `near` where it starts as if the rows were
+    /// evenly spaced in rise, then walked to the exact place: for any decreasing rises and any
+    /// such `below`, the binary search's answer.
     #[inline]
-    fn count_above(&self, slopes: &[f64], x: f64, or_equal: bool) -> usize {
-        let above = |s: f64| s > x || (or_equal && s == x);
-        let Some(&first) = slopes.first() else {
+    fn first_row(&self, rise: &[f64], near: f64, below: impl Fn(usize) -> bool) -> usize {
+        let Some(&first) = rise.first() else {
             return 0;
         };
         // Truncated, not rounded up: the walks below find the place from either (and `ceil`
         // is a libm call); a negative or NaN guess is zero, a huge one the end.
-        let guess = (first - x) * self.per_slope;
-        let mut i = (guess as u32 as usize).min(slopes.len());
-        while i > 0 && !above(slopes[i - 1]) {
+        let guess = (first - near) * self.per_slope;
+        let mut i = (guess as u32 as usize).min(rise.len());
+        while i > 0 && below(i - 1) {
             i -= 1;
         }
-        while i < slopes.len() && above(slopes[i]) {
+        while i < rise.len() && !below(i) {
             i += 1;
         }
         i
@@ -301,16 +326,19 @@ mod tests {
             let mut probes: Vec<f64> = (0..500).map(|_| rng.random_range(-1.0..1.0)).collect();
             probes.extend(slopes.iter().copied());
             for x in probes {
-                assert_eq!(
-                    search.count_above(&slopes, x, false),
-                    slopes.partition_point(|&s| s > x),
-                    "{x} in {slopes:?}"
-                );
-                assert_eq!(
-                    search.count_above(&slopes, x, true),
-                    slopes.partition_point(|&s| s >= x),
-                    "{x} in {slopes:?}"
-                );
+                // Guessed from the value itself and from a wrong one.
+                for near in [x, x + 0.3, f64::NAN] {
+                    assert_eq!(
+                        search.first_row(&slopes, near, |v| slopes[v] <= x),
+                        slopes.partition_point(|&s| s > x),
+                        "{x} in {slopes:?}"
+                    );
+                    assert_eq!(
+                        search.first_row(&slopes, near, |v| slopes[v] < x),
+                        slopes.partition_point(|&s| s >= x),
+                        "{x} in {slopes:?}"
+                    );
+                }
             }
         }
     }
