@@ -3,6 +3,10 @@
 //! buildings, street furniture and parked cars, 150 vehicles and 60 pedestrians, every one in
 //! its shape.
 //! Run: `cargo run --release -p mvdata-collector --example bench_sensors`.
+//! `-- --camera-only ROUNDS` times only the camera (the best of ROUNDS means of 20 frames, on
+//! one core) and `-- --dump DIR` also writes the two views' last pictures to `DIR/front.bin`
+//! and `DIR/augmented.bin` (RGB, then depth as little-endian `f32`, then the semantic ids;
+//! `scripts/bench/compare_pictures.py` compares two such files).
 
 use std::time::Instant;
 
@@ -13,6 +17,18 @@ use mvdata_sim::sensors::{bev, camera, lidar};
 use mvdata_traffic::{SceneConfig, Town, TownSpec, TrafficScene};
 
 fn main() {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let value_of = |flag: &str| {
+        args.iter().position(|a| a == flag).map(|i| {
+            args.get(i + 1)
+                .unwrap_or_else(|| panic!("{flag} needs a value"))
+        })
+    };
+    let camera_rounds: Option<usize> = value_of("--camera-only").map(|n| {
+        n.parse()
+            .unwrap_or_else(|_| panic!("--camera-only {n}: not a count"))
+    });
+    let dump_dir = value_of("--dump").map(std::path::PathBuf::from);
     let cache = std::env::temp_dir().join("mvdata-bench-towns");
     let profile = mvdata_schemas::catalogue()[0].clone();
     let mut scene = TrafficScene::start(&SceneConfig {
@@ -82,6 +98,21 @@ fn main() {
         camera::render(&c.camera, &rig.world, &prisms, ego, &mut image);
         camera::render_shifted(&c.camera, &rig.world, &prisms, ego, shift, &mut augmented);
     };
+    if camera_rounds.is_some() || dump_dir.is_some() {
+        let (camera_s, _) =
+            one_core.install(|| best_of(camera_rounds.unwrap_or(1), 20, &mut views));
+        println!("camera, both views, 1 core: {:.3} ms/frame", camera_s * 1e3);
+        if let Some(dir) = dump_dir {
+            std::fs::create_dir_all(&dir).unwrap();
+            for (name, view) in [("front.bin", &image), ("augmented.bin", &augmented)] {
+                let mut bytes = view.rgb.clone();
+                bytes.extend(view.depth_m.iter().flat_map(|d| d.to_le_bytes()));
+                bytes.extend(&view.semantic);
+                std::fs::write(dir.join(name), bytes).unwrap();
+            }
+        }
+        return;
+    }
     let (camera_s, _) = one_core.install(|| best_of(5, 10, &mut views));
     let (bev_s, _) = best_of(5, 50, || bev::histogram(&points));
     let (two_lidar_s, _) = best_of(5, 10, || lidar::scan(&c.lidar, &prisms, ego, 0));

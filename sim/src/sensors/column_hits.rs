@@ -89,6 +89,23 @@ impl ColumnRows {
 pub struct ColumnHits {
     pub t: Vec<f64>,
     pub end: Vec<RayEnd>,
+    /// Runs of rows closed by a side face, in order, apart (`from..to`).
+    closed: Vec<(usize, usize)>,
+}
+
+/// Adds the rows `from..to` to the closed runs, merging those it meets or touches.
+fn close(closed: &mut Vec<(usize, usize)>, from: usize, to: usize) {
+    if from >= to {
+        return;
+    }
+    let first = closed.partition_point(|&(_, end)| end < from);
+    let last = closed.partition_point(|&(start, _)| start <= to);
+    let merged = if first < last {
+        (from.min(closed[first].0), to.max(closed[last - 1].1))
+    } else {
+        (from, to)
+    };
+    closed.splice(first..last, [merged]);
 }
 
 impl ColumnHits {
@@ -114,6 +131,12 @@ impl ColumnHits {
         let rise = &rows.rise[..t_best.len()];
         let slope = |v: usize| rise[v] * per_stretch;
         let search = &rows.search;
+        debug_assert!(
+            spans.windows(2).all(|w| w[0].t_in <= w[1].t_in),
+            "spans by t_in"
+        );
+        let closed = &mut self.closed;
+        closed.clear();
         for (index, span) in spans.iter().enumerate() {
             let p = &prisms[span.prism as usize];
             let (t_in, t_out) = (span.t_in, span.t_out);
@@ -152,12 +175,28 @@ impl ColumnHits {
                     end[v] = cap;
                 }
             }
-            for v in side_from..side_to {
+            // A side face closes its rows: every later span enters at least as far, so
+            // nothing later is nearer there. Only the rows still open are tested.
+            let mut v = side_from;
+            for &(from, to) in closed.iter() {
+                if v >= side_to || from >= side_to {
+                    break;
+                }
+                for v in v..from.max(v) {
+                    if t_in < t_best[v] {
+                        t_best[v] = t_in;
+                        end[v] = side;
+                    }
+                }
+                v = v.max(to);
+            }
+            for v in v..side_to.max(v) {
                 if t_in < t_best[v] {
                     t_best[v] = t_in;
                     end[v] = side;
                 }
             }
+            close(closed, side_from, side_to);
             for v in side_to..bottom_to {
                 let t = low / slope(v);
                 if t < t_best[v] {
