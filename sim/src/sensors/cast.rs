@@ -109,17 +109,19 @@ impl AzimuthBins {
         let last_bin = bin_count as i64 - 1;
         // Each prism's bins, first to last (round the circle: wrapping round); none when out
         // of range or of the sector.
-        let ranges: Vec<Option<(i64, i64)>> = prisms
+        // With each, the distance to the nearest point of its bounding circle.
+        let (ranges, near_m): (Vec<Option<(i64, i64)>>, Vec<f64>) = prisms
             .iter()
             .map(|prism| {
                 let rel = prism.pose.position - origin;
                 let distance = rel.norm();
                 let radius = prism.radius_m();
-                if distance - radius > max_range_m {
-                    return None;
+                let near_m = distance - radius;
+                if near_m > max_range_m {
+                    return (None, near_m);
                 }
                 if distance <= radius {
-                    return Some((0, last_bin));
+                    return (Some((0, last_bin)), near_m);
                 }
                 let half = (radius / distance).asin();
                 let center = match sector {
@@ -131,13 +133,14 @@ impl AzimuthBins {
                 };
                 let first = ((center - half - start_rad) * per_rad).floor() as i64;
                 let last = ((center + half - start_rad) * per_rad).floor() as i64;
-                match sector {
+                let range = match sector {
                     None => Some((first, last)),
                     Some(_) => (last >= 0 && first <= last_bin)
                         .then_some((first.max(0), last.min(last_bin))),
-                }
+                };
+                (range, near_m)
             })
-            .collect();
+            .unzip();
         // The bins from first to last, wrapping round (one remainder a prism, not one a bin).
         let bins_of = |(first, last): (i64, i64)| {
             let count = (last - first + 1).clamp(0, bin_count as i64) as usize;
@@ -160,13 +163,10 @@ impl AzimuthBins {
         // a column's spans come nearly in the order they are sorted into.
         let mut order: Vec<(i64, u32)> = ranges
             .iter()
-            .zip(prisms)
+            .zip(&near_m)
             .enumerate()
             .filter(|(_, (range, _))| range.is_some())
-            .map(|(i, (_, p))| {
-                let near_m = (p.pose.position - origin).norm() - p.radius_m();
-                (total_order_key(near_m), i as u32)
-            })
+            .map(|(i, (_, &near_m))| (total_order_key(near_m), i as u32))
             .collect();
         order.sort_unstable();
         let mut next = starts.clone();
