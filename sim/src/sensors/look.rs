@@ -141,12 +141,23 @@ impl Look {
     pub fn expose(&self, rgb: &mut [u8], seed: u64, frame: u64) {
         let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0x6e6f_6973_6500_0002);
         rng.set_stream(frame);
-        for px in rgb.iter_mut() {
-            // Uniform noise with the standard deviation asked for (sqrt(12) wide).
-            let noise = (rng.random::<f64>() - 0.5) * self.noise_sigma * 12f64.sqrt();
-            *px = (*px as f64 * self.exposure + noise)
-                .round()
-                .clamp(0.0, 255.0) as u8;
+        // Uniform noise with the standard deviation asked for (sqrt(12) wide) in 256 steps,
+        // eight a random `u64`, and the arithmetic in 1/65536 levels (an `f64` a value and
+        // `round`, a libm call, made this 7 ms a view, three times this).
+        const ONE: f64 = 65536.0;
+        let gain = (self.exposure * ONE).round() as i32;
+        let width = self.noise_sigma * 12f64.sqrt();
+        let noise: [i32; 256] = std::array::from_fn(|b| {
+            (((b as f64 + 0.5) / 256.0 - 0.5) * width * ONE).round() as i32
+        });
+        for chunk in rgb.chunks_mut(8) {
+            let mut bits: u64 = rng.random();
+            for px in chunk {
+                // Rounded to the nearest level (halves up), within the levels.
+                let x = (i32::from(*px) * gain + noise[(bits & 0xff) as usize] + 32768) >> 16;
+                *px = x.clamp(0, 255) as u8;
+                bits >>= 8;
+            }
         }
     }
 }
