@@ -351,6 +351,38 @@ mod tests {
     }
 
     #[test]
+    fn closed_runs_merge_what_they_meet_or_touch_and_stay_in_order() {
+        let mut closed = Vec::new();
+        for (from, to) in [
+            (10, 20),
+            (40, 50),
+            (30, 35),
+            (5, 5),
+            (20, 25),
+            (34, 41),
+            (0, 2),
+        ] {
+            close(&mut closed, from, to);
+        }
+        assert_eq!(closed, [(0, 2), (10, 25), (30, 50)]);
+        // Against a row-by-row set on random runs.
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
+        let (mut closed, mut rows) = (Vec::new(), [false; 256]);
+        for _ in 0..60 {
+            let from = rng.random_range(0..256);
+            let to = rng.random_range(from..=256.min(from + 30));
+            close(&mut closed, from, to);
+            rows[from..to].fill(true);
+            let expected: Vec<bool> = (0..256)
+                .map(|v| closed.iter().any(|&(a, b)| (a..b).contains(&v)))
+                .collect();
+            assert_eq!(expected, rows);
+            assert!(closed.windows(2).all(|w| w[0].1 < w[1].0), "{closed:?}");
+        }
+    }
+
+    #[test]
     fn the_slope_search_finds_the_binary_searchs_place_for_any_decreasing_slopes() {
         use rand::{Rng, SeedableRng};
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(9);
