@@ -107,9 +107,8 @@ impl AzimuthBins {
             Some((center, half)) => (center - half, bin_count as f64 / (2.0 * half)),
         };
         let last_bin = bin_count as i64 - 1;
-        // Each prism's bins, first to last (round the circle: wrapping round); none when out
-        // of range or of the sector.
-        // With each, the distance to the nearest point of its bounding circle.
+        // Each prism's bins, first to last (round the circle: wrapping round; none when out of
+        // range or of the sector), and the distance to its bounding circle's nearest point.
         let (ranges, near_m): (Vec<Option<(i64, i64)>>, Vec<f64>) = prisms
             .iter()
             .map(|prism| {
@@ -432,6 +431,69 @@ mod tests {
         assert_eq!(first_hit(&spans, &prisms, 3.0, 0.5, 100.0), Hit::Nothing);
         // Beyond range.
         assert_eq!(first_hit(&spans, &prisms, 1.0, 0.0, 5.0), Hit::Nothing);
+    }
+
+    #[test]
+    fn a_sectors_bins_give_every_prism_a_direction_in_it_meets() {
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
+        let prisms: Vec<Prism> = (0..300)
+            .map(|_| {
+                Prism::new(
+                    Pose2 {
+                        position: Vec2::new(
+                            rng.random_range(-60.0..60.0),
+                            rng.random_range(-60.0..60.0),
+                        ),
+                        yaw_rad: rng.random_range(-3.2..3.2),
+                    },
+                    rng.random_range(0.2..20.0),
+                    rng.random_range(0.2..8.0),
+                    (0.0, 2.0),
+                    10,
+                    [0, 0, 0],
+                )
+            })
+            .collect();
+        let origin = Vec2::new(1.0, -2.0);
+        let all: Vec<u32> = (0..prisms.len() as u32).collect();
+        // Every prism's own frame, not the bins' (which leave out what they do not bin).
+        let all_frames: Vec<PrismFrame> =
+            prisms.iter().map(|p| PrismFrame::of(p, origin)).collect();
+        // Sectors facing every way, one across the half-turn (+-pi), and one as wide as a
+        // half-turn (binned all round).
+        for (center, half) in [(0.3, 0.96), (3.1, 0.96), (-2.0, 0.2), (1.0, 1.6)] {
+            let bins = AzimuthBins::sector(origin, &prisms, 50.0, 300, center, half);
+            let frames = bins.frames().to_vec();
+            let (mut from_bins, mut from_all) = (Vec::new(), Vec::new());
+            for k in 0..=400 {
+                let heading = center - half + 2.0 * half * k as f64 / 400.0;
+                let dir = Vec2::from_heading(heading);
+                column_spans(
+                    dir,
+                    50.0,
+                    bins.candidates(heading),
+                    &prisms,
+                    &frames,
+                    &mut from_bins,
+                );
+                column_spans(dir, 50.0, &all, &prisms, &all_frames, &mut from_all);
+                assert!(!from_all.is_empty(), "heading {heading}");
+                assert_eq!(
+                    from_bins, from_all,
+                    "sector ({center}, {half}), heading {heading}"
+                );
+            }
+            // Fewer candidates than prisms in range: the bins cull.
+            let mean = (0..=400)
+                .map(|k| {
+                    bins.candidates(center - half + 2.0 * half * k as f64 / 400.0)
+                        .len()
+                })
+                .sum::<usize>()
+                / 401;
+            assert!(mean * 4 < prisms.len(), "{mean}");
+        }
     }
 
     #[test]

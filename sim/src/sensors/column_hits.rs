@@ -27,12 +27,6 @@ impl RayEnd {
     pub fn span(self) -> Option<(usize, bool)> {
         (self.0 < RayEnd::GROUND.0).then_some(((self.0 >> 1) as usize, self.0 & 1 == 0))
     }
-
-    /// A code that differs between faces (and from the ground and nothing).
-    #[inline]
-    pub fn code(self) -> u32 {
-        self.0
-    }
 }
 
 /// The rows of a view's columns, top row first.
@@ -72,14 +66,6 @@ impl ColumnRows {
             start,
             search,
         }
-    }
-
-    pub fn len(&self) -> usize {
-        self.rise.len()
-    }
-
-    pub fn is_empty(&self) -> bool {
-        self.rise.is_empty()
     }
 }
 
