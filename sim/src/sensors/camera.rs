@@ -193,7 +193,10 @@ pub fn render_shifted(
     let look = &world.look;
     let palette = Palette {
         lighting: look.lighting(),
-        ground_px: Surface::ALL.map(|s| (surface_color(look, s), s.class())),
+        ground_px: std::array::from_fn(|code| {
+            let s = Surface::from_code(code as u8);
+            (surface_color(look, s), s.class())
+        }),
         sky: (0..h)
             .map(|v| look.sky(1.0 - v as f64 / cy.max(1.0)))
             .collect(),
@@ -206,13 +209,15 @@ pub fn render_shifted(
 
     // Blocks of columns, each cast column by column (a column's spans stay in cache while its
     // rays are cast) into buffers laid out block by block, row-major within a block; then
-    // copied out row by row. The buffers are taken from this thread's store, not borrowed: a
-    // render this thread runs meanwhile (rayon steals work while it waits) finds it empty and
-    // allocates its own.
+    // copied out row by row. Every block is `BLOCK_COLUMNS` wide (the last one's columns
+    // beyond the image are not drawn), so a block's rows are walked with no division. The
+    // buffers are taken from this thread's store, not borrowed: a render this thread runs
+    // meanwhile (rayon steals work while it waits) finds it empty and allocates its own.
+    let block_pixels = w.div_ceil(BLOCK_COLUMNS) * BLOCK_COLUMNS * h;
     let mut blocks = BLOCKS.take();
-    blocks.rgb.resize(w * h * 3, 0);
-    blocks.depth_m.resize(w * h, 0.0);
-    blocks.semantic.resize(w * h, 0);
+    blocks.rgb.resize(block_pixels * 3, 0);
+    blocks.depth_m.resize(block_pixels, 0.0);
+    blocks.semantic.resize(block_pixels, 0);
     blocks
         .rgb
         .par_chunks_mut(BLOCK_COLUMNS * h * 3)
@@ -222,8 +227,7 @@ pub fn render_shifted(
         .for_each_init(
             ColumnScratch::default,
             |scratch, (block, ((rgb, depth), semantic))| {
-                let width = depth.len() / h;
-                for du in 0..width {
+                for du in 0..BLOCK_COLUMNS.min(w - block * BLOCK_COLUMNS) {
                     let u = block * BLOCK_COLUMNS + du;
                     let a = (u as f64 + 0.5 - cx) / f;
                     let stretch = (1.0 + a * a).sqrt();
@@ -244,7 +248,6 @@ pub fn render_shifted(
                         depth,
                         semantic,
                         column: du,
-                        width,
                     };
                     palette.draw(column, &scratch.spans, hits, origin, dir, per_stretch);
                 }
@@ -259,7 +262,7 @@ pub fn render_shifted(
         .for_each(|(v, ((rgb, depth), semantic))| {
             for u0 in (0..w).step_by(BLOCK_COLUMNS) {
                 let width = BLOCK_COLUMNS.min(w - u0);
-                let from = u0 * h + v * width;
+                let from = u0 * h + v * BLOCK_COLUMNS;
                 copy_run::<_, { 3 * BLOCK_COLUMNS }>(
                     &mut rgb[3 * u0..3 * (u0 + width)],
                     &blocks.rgb[3 * from..3 * (from + width)],
@@ -280,8 +283,9 @@ pub fn render_shifted(
 /// What a view's pixels are drawn with, worked out once a view.
 struct Palette<'a> {
     lighting: Lighting,
-    /// The colour and class of each ground surface, by its code.
-    ground_px: [([u8; 3], u8); Surface::ALL.len()],
+    /// The colour and class of each ground surface, by its code (every `u8`: no bounds
+    /// check).
+    ground_px: [([u8; 3], u8); 256],
     /// The sky's colour in each row.
     sky: Vec<[u8; 3]>,
     ground: &'a GroundMap,
@@ -294,61 +298,69 @@ struct BlockColumn<'a> {
     depth: &'a mut [f32],
     semantic: &'a mut [u8],
     column: usize,
-    width: usize,
 }
+
+impl BlockColumn<'_> {
+    /// Writes the pixels of the rows from `from` on, one an item of `items` (a ray's distance,
+    /// or a row's sky): `pixel(item)` gives each its colour, depth and class. The block's rows
+    /// are walked as chunks of its width, so the column's three writes need no bounds check
+    /// each (and the zipped slices are walked by one index).
+    #[inline]
+    fn put_run<T: Copy>(&mut self, from: usize, items: &[T], mut pixel: impl FnMut(T) -> Pixel) {
+        const W: usize = BLOCK_COLUMNS;
+        let column = self.column;
+        assert!(column < W, "column {column} in a block of {W}");
+        let to = from + items.len();
+        let rgb = self.rgb[3 * W * from..3 * W * to].chunks_exact_mut(3 * W);
+        let depth = self.depth[W * from..W * to].chunks_exact_mut(W);
+        let semantic = self.semantic[W * from..W * to].chunks_exact_mut(W);
+        for (((rgb, depth), semantic), &item) in rgb.zip(depth).zip(semantic).zip(items) {
+            let (color, d, c) = pixel(item);
+            rgb[3 * column..3 * column + 3].copy_from_slice(&color);
+            depth[column] = d;
+            semantic[column] = c;
+        }
+    }
+}
+
+/// A pixel's colour, depth (m) and class.
+type Pixel = ([u8; 3], f32, u8);
 
 impl Palette<'_> {
     /// Draws a column's hits, run by run of rays that ended on the same face (one colour and
     /// class, worked out once), on the ground (looked up pixel by pixel) or on nothing.
     fn draw(
         &self,
-        out: BlockColumn,
+        mut out: BlockColumn,
         spans: &[Span],
         hits: &ColumnHits,
         origin: Vec2,
         dir: Vec2,
         per_stretch: f64,
     ) {
-        let BlockColumn {
-            rgb,
-            depth,
-            semantic,
-            column,
-            width,
-        } = out;
         let (t, ends) = (&hits.t[..], &hits.end[..]);
-        let mut put = |v: usize, color: [u8; 3], d: f32, c: u8| {
-            let i = v * width + column;
-            rgb[3 * i..3 * i + 3].copy_from_slice(&color);
-            depth[i] = d;
-            semantic[i] = c;
-        };
         let mut start = 0;
         while start < ends.len() {
             let end = ends[start];
-            let stop = ends[start..]
-                .iter()
-                .position(|&e| e != end)
-                .map_or(ends.len(), |n| start + n);
+            let stop = start + 1 + ends[start + 1..].iter().take_while(|&&e| e == end).count();
+            let t = &t[start..stop];
             if let Some((span, side)) = end.span() {
                 let span = &spans[span];
                 let p = &self.prisms[span.prism as usize];
                 let light = self.lighting.light(side.then_some(span.normal));
                 let shade = |x: u8| (x as f64 * light).min(255.0) as u8;
                 let color = [shade(p.color[0]), shade(p.color[1]), shade(p.color[2])];
-                for (v, &t) in (start..stop).zip(&t[start..stop]) {
-                    put(v, color, (t * per_stretch) as f32, p.class);
-                }
+                out.put_run(start, t, |t| (color, (t * per_stretch) as f32, p.class));
             } else if end == RayEnd::GROUND {
-                for (v, &t) in (start..stop).zip(&t[start..stop]) {
-                    let (color, c) =
-                        self.ground_px[self.ground.surface_code(origin + dir * t) as usize];
-                    put(v, color, (t * per_stretch) as f32, c);
-                }
+                let ground = self.ground.ray(origin, dir);
+                out.put_run(start, t, |t| {
+                    let (color, c) = self.ground_px[usize::from(ground.surface_code(t))];
+                    (color, (t * per_stretch) as f32, c)
+                });
             } else {
-                for v in start..stop {
-                    put(v, self.sky[v], SKY_DEPTH_M, class::SKY);
-                }
+                out.put_run(start, &self.sky[start..stop], |sky| {
+                    (sky, SKY_DEPTH_M, class::SKY)
+                });
             }
             start = stop;
         }

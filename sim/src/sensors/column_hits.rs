@@ -91,7 +91,13 @@ fn close(closed: &mut Vec<(usize, usize)>, from: usize, to: usize) {
     } else {
         (from, to)
     };
-    closed.splice(first..last, [merged]);
+    // Not `splice`: its general machinery costs more than the few runs it moves here.
+    if first == last {
+        closed.insert(first, merged);
+    } else {
+        closed[first] = merged;
+        closed.drain(first + 1..last);
+    }
 }
 
 impl ColumnHits {

@@ -12,6 +12,8 @@ use mvdata_schemas::carla::class;
 pub const GROUND_CELL_M: f64 = 0.1;
 /// Ground-map tile side in cells (a tile is 25.6 m square).
 const TILE_CELLS: usize = 256;
+/// A tile's cells, row by row.
+type Tile = Box<[u8; TILE_CELLS * TILE_CELLS]>;
 
 /// What covers a ground cell.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -47,7 +49,7 @@ impl Surface {
         Surface::Crosswalk,
     ];
 
-    fn from_code(c: u8) -> Surface {
+    pub fn from_code(c: u8) -> Surface {
         match c {
             1 => Surface::Road,
             2 => Surface::Sidewalk,
@@ -98,7 +100,25 @@ pub struct GroundMap {
     /// worked out).
     cells_x: f64,
     cells_y: f64,
-    tiles: Vec<Option<Box<[u8]>>>,
+    tiles: Vec<Option<Tile>>,
+}
+
+/// A ray's points on the ground map (`GroundMap::ray`).
+#[derive(Debug, Clone, Copy)]
+pub struct GroundRay<'a> {
+    map: &'a GroundMap,
+    /// The ray's origin and its step per metre, in cells from the map's corner.
+    from: Vec2,
+    step: Vec2,
+}
+
+impl GroundRay<'_> {
+    /// The code of the surface `t` metres along the ray (`GroundMap::surface_code`).
+    #[inline]
+    pub fn surface_code(&self, t: f64) -> u8 {
+        let at = self.from + self.step * t;
+        self.map.code_of(self.map.cell_of(at.x, at.y))
+    }
 }
 
 impl GroundMap {
@@ -118,8 +138,15 @@ impl GroundMap {
 
     #[inline]
     fn cell(&self, p: Vec2) -> Option<(usize, usize)> {
-        let cx = (p.x - self.origin.x) * (1.0 / GROUND_CELL_M);
-        let cy = (p.y - self.origin.y) * (1.0 / GROUND_CELL_M);
+        self.cell_of(
+            (p.x - self.origin.x) * (1.0 / GROUND_CELL_M),
+            (p.y - self.origin.y) * (1.0 / GROUND_CELL_M),
+        )
+    }
+
+    /// The cell a point lies in, from its place in cells from the map's corner.
+    #[inline]
+    fn cell_of(&self, cx: f64, cy: f64) -> Option<(usize, usize)> {
         // Within the map (never for NaN), truncation equals floor (and avoids a libm call),
         // and the cell fits in a `u32`, whose conversion is a few instructions where a
         // `usize`'s is a dozen.
@@ -137,7 +164,25 @@ impl GroundMap {
     /// the tables the sensors build from it).
     #[inline]
     pub fn surface_code(&self, p: Vec2) -> u8 {
-        let Some((cx, cy)) = self.cell(p) else {
+        self.code_of(self.cell(p))
+    }
+
+    /// The surface codes along a ray from `origin` in direction `dir`: the ray's points are
+    /// worked out in cells from the map's corner (its origin and direction scaled once), not
+    /// each in the world's frame and then moved (the same cells but where a point lies within
+    /// a rounding error of a cell's edge).
+    pub fn ray(&self, origin: Vec2, dir: Vec2) -> GroundRay<'_> {
+        let per_cell = 1.0 / GROUND_CELL_M;
+        GroundRay {
+            map: self,
+            from: (origin - self.origin) * per_cell,
+            step: dir * per_cell,
+        }
+    }
+
+    #[inline]
+    fn code_of(&self, cell: Option<(usize, usize)>) -> u8 {
+        let Some((cx, cy)) = cell else {
             return Surface::Ground as u8;
         };
         let tile = (cy / TILE_CELLS) * self.tiles_x + cx / TILE_CELLS;
@@ -149,8 +194,8 @@ impl GroundMap {
 
     pub(crate) fn set(&mut self, cx: usize, cy: usize, s: Surface, only_over: Option<Surface>) {
         let tile = (cy / TILE_CELLS) * self.tiles_x + cx / TILE_CELLS;
-        let cells = self.tiles[tile]
-            .get_or_insert_with(|| vec![0u8; TILE_CELLS * TILE_CELLS].into_boxed_slice());
+        let cells =
+            self.tiles[tile].get_or_insert_with(|| Box::new([0u8; TILE_CELLS * TILE_CELLS]));
         let cell = &mut cells[(cy % TILE_CELLS) * TILE_CELLS + cx % TILE_CELLS];
         if only_over.is_none_or(|o| *cell == o as u8) {
             *cell = s as u8;
@@ -385,6 +430,57 @@ mod tests {
         }
         // The cases paint something (not just empty maps compared).
         assert!(filled > 100_000, "{filled} cells");
+    }
+
+    #[test]
+    fn a_rays_lookups_find_the_surface_at_each_of_its_points() {
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
+        // A map of two tiles by two with every surface painted in small squares, some tiles
+        // left empty; rays from on and off the map in every direction, out beyond its edges.
+        let (min, max) = (Vec2::new(-30.0, 12.0), Vec2::new(21.0, 63.0));
+        let mut map = GroundMap::new(min, max);
+        for _ in 0..400 {
+            let c = Vec2::new(rng.random_range(-30.0..-5.0), rng.random_range(12.0..63.0));
+            let s = Surface::ALL[rng.random_range(1..Surface::ALL.len())];
+            let r = rng.random_range(0.05..2.0);
+            let square = [
+                c + Vec2::new(-r, -r),
+                c + Vec2::new(r, -r),
+                c + Vec2::new(r, r),
+                c + Vec2::new(-r, r),
+            ];
+            map.fill_convex(&square, s, None);
+        }
+        let (mut painted, mut off_map, mut edges) = (0, 0, 0);
+        for _ in 0..2000 {
+            let origin = Vec2::new(rng.random_range(-40.0..30.0), rng.random_range(0.0..75.0));
+            let dir = Vec2::from_heading(rng.random_range(-3.2..3.2));
+            let ray = map.ray(origin, dir);
+            for _ in 0..50 {
+                let t = rng.random_range(0.0..80.0);
+                let p = origin + dir * t;
+                let (code, at) = (ray.surface_code(t), map.surface_code(p));
+                // The two may part only where the point is within a rounding error of a
+                // cell's edge (the ray's points are worked out from the map's corner).
+                let cell = (p - min) * (1.0 / GROUND_CELL_M);
+                let near_edge = [cell.x, cell.y]
+                    .iter()
+                    .any(|c| (c - c.round()).abs() < 1e-9);
+                if code != at {
+                    assert!(near_edge, "ray {origin:?} {dir:?} at {t}: {code} vs {at}");
+                    edges += 1;
+                }
+                painted += usize::from(at != Surface::Ground as u8);
+                off_map += usize::from(map.cell(p).is_none());
+            }
+        }
+        // The cases meet painted cells and points off the map, and agree all but at edges.
+        assert!(
+            painted > 1000 && off_map > 10_000,
+            "{painted} painted, {off_map} off"
+        );
+        assert!(edges < 5, "{edges} lookups parted at cell edges");
     }
 
     #[test]
