@@ -106,7 +106,11 @@ pub struct GroundMap {
 /// A ray's points on the ground map (`GroundMap::ray`).
 #[derive(Debug, Clone, Copy)]
 pub struct GroundRay<'a> {
-    map: &'a GroundMap,
+    /// The map's tiles, tiles a row and size in cells (copied out of the map: kept in
+    /// registers along a column's lookups).
+    tiles: &'a [Option<Tile>],
+    tiles_x: usize,
+    cells: Vec2,
     /// The ray's origin and its step per metre, in cells from the map's corner.
     from: Vec2,
     step: Vec2,
@@ -117,7 +121,22 @@ impl GroundRay<'_> {
     #[inline]
     pub fn surface_code(&self, t: f64) -> u8 {
         let at = self.from + self.step * t;
-        self.map.code_of(self.map.cell_of(at.x, at.y))
+        // Within the map (never for NaN; `&`, not `&&`: the four comparisons at once).
+        if !((at.x >= 0.0) & (at.y >= 0.0) & (at.x < self.cells.x) & (at.y < self.cells.y)) {
+            return Surface::Ground as u8;
+        }
+        tile_cell(self.tiles, self.tiles_x, at.x as u32 as usize, at.y as u32 as usize)
+    }
+}
+
+/// The code of a cell of the map (a tile of `tiles`, `tiles_x` a row), ground in a tile that
+/// was never painted.
+#[inline]
+fn tile_cell(tiles: &[Option<Tile>], tiles_x: usize, cx: usize, cy: usize) -> u8 {
+    let tile = (cy / TILE_CELLS) * tiles_x + cx / TILE_CELLS;
+    match &tiles[tile] {
+        Some(cells) => cells[(cy % TILE_CELLS) * TILE_CELLS + cx % TILE_CELLS],
+        None => Surface::Ground as u8,
     }
 }
 
@@ -138,15 +157,8 @@ impl GroundMap {
 
     #[inline]
     fn cell(&self, p: Vec2) -> Option<(usize, usize)> {
-        self.cell_of(
-            (p.x - self.origin.x) * (1.0 / GROUND_CELL_M),
-            (p.y - self.origin.y) * (1.0 / GROUND_CELL_M),
-        )
-    }
-
-    /// The cell a point lies in, from its place in cells from the map's corner.
-    #[inline]
-    fn cell_of(&self, cx: f64, cy: f64) -> Option<(usize, usize)> {
+        let cx = (p.x - self.origin.x) * (1.0 / GROUND_CELL_M);
+        let cy = (p.y - self.origin.y) * (1.0 / GROUND_CELL_M);
         // Within the map (never for NaN), truncation equals floor (and avoids a libm call),
         // and the cell fits in a `u32`, whose conversion is a few instructions where a
         // `usize`'s is a dozen.
@@ -164,7 +176,10 @@ impl GroundMap {
     /// the tables the sensors build from it).
     #[inline]
     pub fn surface_code(&self, p: Vec2) -> u8 {
-        self.code_of(self.cell(p))
+        match self.cell(p) {
+            Some((cx, cy)) => tile_cell(&self.tiles, self.tiles_x, cx, cy),
+            None => Surface::Ground as u8,
+        }
     }
 
     /// The surface codes along a ray from `origin` in direction `dir`: the ray's points are
@@ -174,23 +189,14 @@ impl GroundMap {
     pub fn ray(&self, origin: Vec2, dir: Vec2) -> GroundRay<'_> {
         let per_cell = 1.0 / GROUND_CELL_M;
         GroundRay {
-            map: self,
+            tiles: &self.tiles,
+            tiles_x: self.tiles_x,
+            cells: Vec2::new(self.cells_x, self.cells_y),
             from: (origin - self.origin) * per_cell,
             step: dir * per_cell,
         }
     }
 
-    #[inline]
-    fn code_of(&self, cell: Option<(usize, usize)>) -> u8 {
-        let Some((cx, cy)) = cell else {
-            return Surface::Ground as u8;
-        };
-        let tile = (cy / TILE_CELLS) * self.tiles_x + cx / TILE_CELLS;
-        match &self.tiles[tile] {
-            Some(cells) => cells[(cy % TILE_CELLS) * TILE_CELLS + cx % TILE_CELLS],
-            None => Surface::Ground as u8,
-        }
-    }
 
     pub(crate) fn set(&mut self, cx: usize, cy: usize, s: Surface, only_over: Option<Surface>) {
         let tile = (cy / TILE_CELLS) * self.tiles_x + cx / TILE_CELLS;
