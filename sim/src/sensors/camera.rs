@@ -14,7 +14,8 @@ use serde::{Deserialize, Serialize};
 use crate::Pose2;
 use crate::geometry::Vec2;
 
-use super::cast::{AzimuthBins, Span, column_spans};
+use super::cast::{Span, column_spans};
+use super::column_bins::{ColumnBins, ColumnView};
 use super::column_hits::{ColumnHits, ColumnRows, RayEnd};
 use super::look::{Lighting, Look};
 use super::primitives::{GroundMap, Prism, Surface};
@@ -180,16 +181,13 @@ pub fn render_shifted(
     let origin = ego.position + ego_forward * mx + ego_left * (my + shift.left_m);
     let forward = Vec2::from_heading(ego.yaw_rad + shift.yaw_rad);
     let left = Vec2::new(-forward.y, forward.x);
-    // The columns' directions lie within the half field of view of the view's heading.
-    let half_fov_rad = (cx / f).atan() + 1e-3;
-    let bins = AzimuthBins::sector(
+    let view = ColumnView {
         origin,
-        prisms,
-        DRAW_DISTANCE_M,
-        w / 2,
-        forward.heading(),
-        half_fov_rad,
-    );
+        forward,
+        focal_px: f,
+        width: w,
+    };
+    let bins = ColumnBins::new(&view, prisms, DRAW_DISTANCE_M);
     let look = &world.look;
     let palette = Palette {
         lighting: look.lighting(),
@@ -236,7 +234,7 @@ pub fn render_shifted(
                     column_spans(
                         dir,
                         DRAW_DISTANCE_M,
-                        bins.candidates(dir.heading()),
+                        bins.candidates(u),
                         prisms,
                         bins.frames(),
                         &mut scratch.spans,

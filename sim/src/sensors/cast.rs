@@ -4,7 +4,7 @@
 //! with height z(t) = z_origin + slope * t over the horizontal distance t, then only compares
 //! heights against the sorted spans.
 
-use crate::geometry::{Vec2, wrap_angle};
+use crate::geometry::Vec2;
 
 use super::primitives::Prism;
 
@@ -45,22 +45,18 @@ impl Hit {
     }
 }
 
-/// Prisms sorted into azimuth bins as seen from an origin, so a column only tests the prisms
-/// whose bounding circle covers its direction. The bins cover the whole circle or, for a
-/// camera, only the sector it sees (finer, and nothing behind it is binned). The bins are one
-/// list (bin `b` is `items[starts[b]..starts[b + 1]]`, nearest first): a few allocations a
-/// frame, not one per bin. It also keeps every prism in range's frame as seen from the origin,
-/// worked out once for all the columns that pass it.
+/// Prisms sorted into azimuth bins round an origin (the LiDAR's; the camera bins by image
+/// column, `column_bins`), so a column only tests the prisms whose bounding circle covers its
+/// direction. The bins are one list (bin `b` is `items[starts[b]..starts[b + 1]]`, nearest
+/// first): a few allocations a frame, not one per bin. It also keeps every prism in range's
+/// frame as seen from the origin, worked out once for all the columns that pass it.
 #[derive(Debug, Clone)]
 pub struct AzimuthBins {
     starts: Vec<u32>,
     items: Vec<u32>,
     frames: Vec<PrismFrame>,
-    /// The azimuth of the bins' start and their number per radian.
-    start_rad: f64,
+    /// The bins per radian (from +x).
     per_rad: f64,
-    /// Whether the bins go round the whole circle (else a sector narrower than a half-turn).
-    whole_circle: bool,
 }
 
 /// A prism's forward axis (unit; zero for a prism out of range) and the origin of the columns
@@ -75,40 +71,10 @@ pub struct PrismFrame {
 impl AzimuthBins {
     /// Bins every prism within `max_range_m` of `origin` (plus its radius), all round.
     pub fn new(origin: Vec2, prisms: &[Prism], max_range_m: f64, bin_count: usize) -> AzimuthBins {
-        AzimuthBins::build(origin, prisms, max_range_m, bin_count, None)
-    }
-
-    /// Bins the prisms in range that may lie within `half_width_rad` of the direction
-    /// `center_rad` (radians CCW from +x); a sector as wide as a half-turn or wider is the
-    /// whole circle. Only directions within the sector may be asked for.
-    pub fn sector(
-        origin: Vec2,
-        prisms: &[Prism],
-        max_range_m: f64,
-        bin_count: usize,
-        center_rad: f64,
-        half_width_rad: f64,
-    ) -> AzimuthBins {
-        let sector =
-            (half_width_rad < 0.49 * std::f64::consts::PI).then_some((center_rad, half_width_rad));
-        AzimuthBins::build(origin, prisms, max_range_m, bin_count, sector)
-    }
-
-    fn build(
-        origin: Vec2,
-        prisms: &[Prism],
-        max_range_m: f64,
-        bin_count: usize,
-        sector: Option<(f64, f64)>,
-    ) -> AzimuthBins {
-        use std::f64::consts::TAU;
-        let (start_rad, per_rad) = match sector {
-            None => (0.0, bin_count as f64 / TAU),
-            Some((center, half)) => (center - half, bin_count as f64 / (2.0 * half)),
-        };
+        let per_rad = bin_count as f64 / std::f64::consts::TAU;
         let last_bin = bin_count as i64 - 1;
-        // Each prism's bins, first to last (round the circle: wrapping round; none when out of
-        // range or of the sector), and the distance to its bounding circle's nearest point.
+        // Each prism's bins, first to last (wrapping round; none when out of range), and the
+        // distance to its bounding circle's nearest point.
         let (ranges, near_m): (Vec<Option<(i64, i64)>>, Vec<f64>) = prisms
             .iter()
             .map(|prism| {
@@ -123,21 +89,10 @@ impl AzimuthBins {
                     return (Some((0, last_bin)), near_m);
                 }
                 let half = (radius / distance).asin();
-                let center = match sector {
-                    None => rel.heading(),
-                    // Within a half-turn of the sector's start plus a half-turn: the prism's
-                    // directions (a quarter-turn either side at most) meet the sector only
-                    // there, never a turn round.
-                    Some((center, _)) => center + wrap_angle(rel.heading() - center),
-                };
-                let first = ((center - half - start_rad) * per_rad).floor() as i64;
-                let last = ((center + half - start_rad) * per_rad).floor() as i64;
-                let range = match sector {
-                    None => Some((first, last)),
-                    Some(_) => (last >= 0 && first <= last_bin)
-                        .then_some((first.max(0), last.min(last_bin))),
-                };
-                (range, near_m)
+                let center = rel.heading();
+                let first = ((center - half) * per_rad).floor() as i64;
+                let last = ((center + half) * per_rad).floor() as i64;
+                (Some((first, last)), near_m)
             })
             .unzip();
         // The bins from first to last, wrapping round (one remainder a prism, not one a bin).
@@ -188,9 +143,7 @@ impl AzimuthBins {
             starts,
             items,
             frames,
-            start_rad,
             per_rad,
-            whole_circle: sector.is_none(),
         }
     }
 
@@ -203,11 +156,7 @@ impl AzimuthBins {
     #[inline]
     pub fn candidates(&self, azimuth_rad: f64) -> &[u32] {
         let n = self.starts.len() - 1;
-        let from_start = if self.whole_circle {
-            azimuth_rad.rem_euclid(std::f64::consts::TAU)
-        } else {
-            wrap_angle(azimuth_rad - self.start_rad)
-        };
+        let from_start = azimuth_rad.rem_euclid(std::f64::consts::TAU);
         let b = ((from_start * self.per_rad) as usize).min(n - 1);
         &self.items[self.starts[b] as usize..self.starts[b + 1] as usize]
     }
@@ -355,7 +304,7 @@ fn total_order_key(x: f64) -> i64 {
 }
 
 #[inline]
-fn dot(a: Vec2, b: Vec2) -> f64 {
+pub(super) fn dot(a: Vec2, b: Vec2) -> f64 {
     a.x * b.x + a.y * b.y
 }
 
@@ -431,69 +380,6 @@ mod tests {
         assert_eq!(first_hit(&spans, &prisms, 3.0, 0.5, 100.0), Hit::Nothing);
         // Beyond range.
         assert_eq!(first_hit(&spans, &prisms, 1.0, 0.0, 5.0), Hit::Nothing);
-    }
-
-    #[test]
-    fn a_sectors_bins_give_every_prism_a_direction_in_it_meets() {
-        use rand::{Rng, SeedableRng};
-        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
-        let prisms: Vec<Prism> = (0..300)
-            .map(|_| {
-                Prism::new(
-                    Pose2 {
-                        position: Vec2::new(
-                            rng.random_range(-60.0..60.0),
-                            rng.random_range(-60.0..60.0),
-                        ),
-                        yaw_rad: rng.random_range(-3.2..3.2),
-                    },
-                    rng.random_range(0.2..20.0),
-                    rng.random_range(0.2..8.0),
-                    (0.0, 2.0),
-                    10,
-                    [0, 0, 0],
-                )
-            })
-            .collect();
-        let origin = Vec2::new(1.0, -2.0);
-        let all: Vec<u32> = (0..prisms.len() as u32).collect();
-        // Every prism's own frame, not the bins' (which leave out what they do not bin).
-        let all_frames: Vec<PrismFrame> =
-            prisms.iter().map(|p| PrismFrame::of(p, origin)).collect();
-        // Sectors facing every way, one across the half-turn (+-pi), and one as wide as a
-        // half-turn (binned all round).
-        for (center, half) in [(0.3, 0.96), (3.1, 0.96), (-2.0, 0.2), (1.0, 1.6)] {
-            let bins = AzimuthBins::sector(origin, &prisms, 50.0, 300, center, half);
-            let frames = bins.frames().to_vec();
-            let (mut from_bins, mut from_all) = (Vec::new(), Vec::new());
-            for k in 0..=400 {
-                let heading = center - half + 2.0 * half * k as f64 / 400.0;
-                let dir = Vec2::from_heading(heading);
-                column_spans(
-                    dir,
-                    50.0,
-                    bins.candidates(heading),
-                    &prisms,
-                    &frames,
-                    &mut from_bins,
-                );
-                column_spans(dir, 50.0, &all, &prisms, &all_frames, &mut from_all);
-                assert!(!from_all.is_empty(), "heading {heading}");
-                assert_eq!(
-                    from_bins, from_all,
-                    "sector ({center}, {half}), heading {heading}"
-                );
-            }
-            // Fewer candidates than prisms in range: the bins cull.
-            let mean = (0..=400)
-                .map(|k| {
-                    bins.candidates(center - half + 2.0 * half * k as f64 / 400.0)
-                        .len()
-                })
-                .sum::<usize>()
-                / 401;
-            assert!(mean * 4 < prisms.len(), "{mean}");
-        }
     }
 
     #[test]

@@ -1,6 +1,8 @@
 //! Sensors: the scene they see (`world`, made of the `primitives`: ground cells and prisms,
 //! with its street furniture from `props`), the shared
-//! 2.5D column ray caster (`cast`, with a camera column's rays cast at once in `column_hits`), the spinning LiDAR (`lidar`), the TransFuser++ BEV
+//! 2.5D column ray caster (`cast`, with a camera column's rays cast at once in `column_hits`
+//! and the camera's prisms binned by image column in `column_bins`), the spinning LiDAR
+//! (`lidar`), the TransFuser++ BEV
 //! histogram (`bev`), its BEV semantic label (`bev_semantic`), the camera (`camera`), the
 //! shapes road users are drawn with (`shapes`) and the episode's sun, sky and palettes
 //! (`look`).
@@ -15,6 +17,7 @@ pub mod bev;
 pub mod bev_semantic;
 pub mod camera;
 pub mod cast;
+pub mod column_bins;
 pub mod column_hits;
 pub mod lidar;
 pub mod look;

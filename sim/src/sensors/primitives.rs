@@ -125,7 +125,12 @@ impl GroundRay<'_> {
         if !((at.x >= 0.0) & (at.y >= 0.0) & (at.x < self.cells.x) & (at.y < self.cells.y)) {
             return Surface::Ground as u8;
         }
-        tile_cell(self.tiles, self.tiles_x, at.x as u32 as usize, at.y as u32 as usize)
+        tile_cell(
+            self.tiles,
+            self.tiles_x,
+            at.x as u32 as usize,
+            at.y as u32 as usize,
+        )
     }
 }
 
@@ -196,7 +201,6 @@ impl GroundMap {
             step: dir * per_cell,
         }
     }
-
 
     pub(crate) fn set(&mut self, cx: usize, cy: usize, s: Surface, only_over: Option<Surface>) {
         let tile = (cy / TILE_CELLS) * self.tiles_x + cx / TILE_CELLS;
