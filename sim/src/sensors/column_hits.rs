@@ -35,8 +35,9 @@ pub struct ColumnRows {
     /// Rise per metre of depth (decreasing).
     rise: Vec<f64>,
     /// Where each ray ends without a prism, as a depth (the ground's or the far plane's), and
-    /// on what.
-    start: Vec<(f64, RayEnd)>,
+    /// on what (two lists: a column starts from copies of them).
+    start_depth: Vec<f64>,
+    start_end: Vec<RayEnd>,
     search: SlopeSearch,
 }
 
@@ -45,7 +46,7 @@ impl ColumnRows {
     /// nothing beyond `max_depth_m`.
     pub fn new(rise: Vec<f64>, z_origin: f64, max_depth_m: f64) -> ColumnRows {
         debug_assert!(rise.windows(2).all(|w| w[0] >= w[1]), "rises decrease");
-        let start = rise
+        let (start_depth, start_end) = rise
             .iter()
             .map(|&k| {
                 let ground = if k < 0.0 {
@@ -59,11 +60,12 @@ impl ColumnRows {
                     (max_depth_m, RayEnd::NOTHING)
                 }
             })
-            .collect();
+            .unzip();
         let search = SlopeSearch::new(&rise);
         ColumnRows {
             rise,
-            start,
+            start_depth,
+            start_end,
             search,
         }
     }
@@ -117,8 +119,8 @@ impl ColumnHits {
         let per_stretch = 1.0 / stretch;
         self.t.clear();
         self.end.clear();
-        self.t.extend(rows.start.iter().map(|&(d, _)| d * stretch));
-        self.end.extend(rows.start.iter().map(|&(_, end)| end));
+        self.t.extend(rows.start_depth.iter().map(|&d| d * stretch));
+        self.end.extend_from_slice(&rows.start_end);
         let (t_best, end) = (&mut self.t[..], &mut self.end[..]);
         let rise = &rows.rise[..t_best.len()];
         let slope = |v: usize| rise[v] * per_stretch;
