@@ -141,6 +141,23 @@ impl ColumnHits {
             // below pass under the bottom. Rises are slopes times the stretch.
             let z_in = |v: usize| z_origin + slope(v) * t_in;
             let (low, high) = (p.z0_m - z_origin, p.z1_m - z_origin);
+            // Most spans lie behind nearer side faces: one whose rows all lie in a closed run
+            // is skipped before its rows are searched. Its rays rise (per metre of depth)
+            // from the bottom's at the far edge (or the near one, seen from below it) to the
+            // top's at the near edge (or the far one, seen from above it).
+            if t_in > 0.0 && !closed.is_empty() {
+                let rise_top = stretch
+                    * if high < 0.0 {
+                        high / t_out
+                    } else {
+                        high / t_in
+                    };
+                let rise_bottom = stretch * if low > 0.0 { low / t_out } else { low / t_in };
+                let rows = search.rows_between(rise, rise_top, rise_bottom);
+                if is_closed(closed, rows) {
+                    continue;
+                }
+            }
             let side_from = search.first_row(rise, high / t_in * stretch, |v| z_in(v) <= p.z1_m);
             let side_to = search
                 .first_row(rise, low / t_in * stretch, |v| z_in(v) < p.z0_m)
@@ -202,12 +219,23 @@ impl ColumnHits {
     }
 }
 
+/// Whether the rows `from..to` all lie in one of the closed runs.
+fn is_closed(closed: &[(usize, usize)], (from, to): (usize, usize)) -> bool {
+    let run = closed.partition_point(|&(_, end)| end <= from);
+    closed
+        .get(run)
+        .is_some_and(|&(start, end)| start <= from && to <= end)
+}
+
 /// Where a run of rows starts among decreasing rises (a level camera's rows are nearly evenly
 /// spaced in rise).
 #[derive(Debug, Clone)]
 struct SlopeSearch {
     /// Rays per unit of slope (zero with fewer than two rays or no spread).
     per_slope: f64,
+    /// How many rows a guess may be off by at most, and two more (two for a level camera,
+    /// whose rows are evenly spaced; every row when the guesses mean nothing).
+    margin_rows: f64,
 }
 
 impl SlopeSearch {
@@ -216,13 +244,45 @@ impl SlopeSearch {
             [first, .., last] => first - last,
             _ => 0.0,
         };
+        let per_slope = if spread > 0.0 {
+            (slopes.len() - 1) as f64 / spread
+        } else {
+            0.0
+        };
+        let off_rows = slopes
+            .iter()
+            .enumerate()
+            .map(|(v, &k)| ((slopes[0] - k) * per_slope - v as f64).abs())
+            .fold(0.0, f64::max);
         SlopeSearch {
-            per_slope: if spread > 0.0 {
-                (slopes.len() - 1) as f64 / spread
+            per_slope,
+            margin_rows: if per_slope > 0.0 && off_rows.is_finite() {
+                off_rows.ceil() + 2.0
             } else {
-                0.0
+                f64::INFINITY
             },
         }
+    }
+
+    /// Rows around every row whose rise is from `top` down to `bottom`: the guesses of
+    /// `first_row` widened by the most a guess is off by and two rows (a superset of the rows
+    /// the exact searches find between the two). A NaN bound gives every row.
+    #[inline]
+    fn rows_between(&self, rise: &[f64], top: f64, bottom: f64) -> (usize, usize) {
+        let Some(&first) = rise.first() else {
+            return (0, 0);
+        };
+        let (from, to) = (
+            (first - top) * self.per_slope,
+            (first - bottom) * self.per_slope,
+        );
+        if from.is_nan() || to.is_nan() {
+            return (0, rise.len());
+        }
+        // Truncated after the margin is taken off (negative is zero, huge is the end).
+        let from = ((from - self.margin_rows) as u32 as usize).min(rise.len());
+        let to = ((to + self.margin_rows) as u32 as usize).min(rise.len());
+        (from, to)
     }
 
     /// The first row from which `below(v)` holds (it holds for no row before it and every
@@ -289,18 +349,30 @@ mod tests {
             .iter()
             .map(|p| PrismFrame::of(p, Vec2::default()))
             .collect();
+        // A level camera's rows (evenly spaced in rise) and rows spaced unevenly (closer
+        // towards the bottom), which the skipping of hidden spans must allow for.
         let rise: Vec<f64> = (0..256)
             .map(|v| -(v as f64 + 0.5 - 128.0) / 358.5)
             .collect();
+        let uneven: Vec<f64> = (0..256)
+            .map(|v| 0.4 - 1.2 * (v as f64 / 255.0).powi(3))
+            .collect();
         let rows = ColumnRows::new(rise.clone(), 1.7, 1000.0);
+        let uneven_rows = ColumnRows::new(uneven.clone(), 1.7, 1000.0);
+        assert!(uneven_rows.search.margin_rows > 10.0);
         let mut spans = Vec::new();
         let mut column = ColumnHits::default();
         let mut ends = [0; 3];
-        for c in 0..720 {
-            let dir = Vec2::from_heading(c as f64 * 0.5f64.to_radians());
+        for c in 0..1440 {
+            let (rows, rise) = if c % 2 == 0 {
+                (&rows, &rise)
+            } else {
+                (&uneven_rows, &uneven)
+            };
+            let dir = Vec2::from_heading((c / 2) as f64 * 0.5f64.to_radians());
             let stretch = 1.0 + (c % 7) as f64 * 0.1;
             column_spans(dir, 400.0, &all, &prisms, &frames, &mut spans);
-            column.cast(&rows, &spans, &prisms, 1.7, stretch);
+            column.cast(rows, &spans, &prisms, 1.7, stretch);
             for (v, &k) in rise.iter().enumerate() {
                 let slope = k * (1.0 / stretch);
                 let expected = first_hit(&spans, &prisms, 1.7, slope, 1000.0 * stretch);
@@ -332,7 +404,7 @@ mod tests {
             }
         }
         // Most rays meet a box, the rest the ground or the sky.
-        assert!(ends[0] > 720 * 256 / 2, "{ends:?}");
+        assert!(ends[0] > 1440 * 256 / 2, "{ends:?}");
         assert!(ends[1] > 0, "{ends:?}");
         // With nothing in the way: the sky above the horizon and in the first row below it
         // (the ground 1.7 / (0.5 / 358.5) = 1219 m away, beyond the far plane), the ground
