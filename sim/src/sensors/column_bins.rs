@@ -13,9 +13,10 @@ const COLUMNS_PER_BIN: usize = 2;
 /// Depth in front of the camera a footprint is clipped at, m (a point nearer is seen in no
 /// column but at the image's edges, which the clipped polygon's edge reaches).
 const NEAR_M: f64 = 1e-9;
-/// Columns a prism's projection is widened by on either side (its corners are projected in
-/// floating point; a column's ray is tested exactly against the prism later).
-const MARGIN_COLUMNS: f64 = 1.0;
+/// Columns a prism's projection is widened by on either side: its corners are projected in
+/// floating point, far within this (a column's ray is tested exactly against the prism later;
+/// a whole column's margin costs a hundredth more instructions).
+const MARGIN_COLUMNS: f64 = 0.01;
 
 /// A level pinhole camera's horizontal geometry: the columns' rays leave `origin`, column `u`'s
 /// at `(u + 0.5 - width / 2) / focal_px` to the right of `forward` per metre along it.
@@ -256,9 +257,9 @@ mod tests {
             )
         };
         // A 90 degree camera of 100 columns looking along +x: the cube 10 m ahead spans
-        // 50 -+ 50 / 9 (its near face), so the rays of columns 44 to 55 meet it; with a
-        // column's margin each side and bins of two columns it is a candidate from column 42
-        // to 57. Nothing behind is seen; the cube round the camera is in every column.
+        // 50 -+ 50 / 9 (its near face), so the rays of columns 44 to 55 meet it; in bins of
+        // two columns it is a candidate from column 42 to 55. Nothing behind is seen; the
+        // cube round the camera is in every column.
         let prisms = [cube(10.0, 0.0), cube(-10.0, 0.0), cube(0.0, 0.0)];
         let view = ColumnView {
             origin: Vec2::default(),
@@ -268,7 +269,7 @@ mod tests {
         };
         let bins = ColumnBins::new(&view, &prisms, 100.0);
         for u in 0..100 {
-            let expected: &[u32] = if (42..=57).contains(&u) {
+            let expected: &[u32] = if (42..=55).contains(&u) {
                 &[2, 0]
             } else {
                 &[2]
