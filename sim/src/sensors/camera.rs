@@ -258,21 +258,19 @@ pub fn render_shifted(
         .zip(out.semantic.par_chunks_mut(w))
         .enumerate()
         .for_each(|(v, ((rgb, depth), semantic))| {
-            for u0 in (0..w).step_by(BLOCK_COLUMNS) {
-                let width = BLOCK_COLUMNS.min(w - u0);
-                let from = u0 * h + v * BLOCK_COLUMNS;
-                copy_run::<_, { 3 * BLOCK_COLUMNS }>(
-                    &mut rgb[3 * u0..3 * (u0 + width)],
-                    &blocks.rgb[3 * from..3 * (from + width)],
-                );
-                copy_run::<_, BLOCK_COLUMNS>(
-                    &mut depth[u0..u0 + width],
-                    &blocks.depth_m[from..from + width],
-                );
-                copy_run::<_, BLOCK_COLUMNS>(
-                    &mut semantic[u0..u0 + width],
-                    &blocks.semantic[from..from + width],
-                );
+            // Row `v` of each block, one block after another.
+            const N: usize = BLOCK_COLUMNS;
+            let blocks_rgb = blocks.rgb[3 * N * v..].chunks(3 * N * h);
+            for (to, from) in rgb.chunks_mut(3 * N).zip(blocks_rgb) {
+                copy_run::<_, { 3 * N }>(to, &from[..to.len()]);
+            }
+            let blocks_depth = blocks.depth_m[N * v..].chunks(N * h);
+            for (to, from) in depth.chunks_mut(N).zip(blocks_depth) {
+                copy_run::<_, N>(to, &from[..to.len()]);
+            }
+            let blocks_semantic = blocks.semantic[N * v..].chunks(N * h);
+            for (to, from) in semantic.chunks_mut(N).zip(blocks_semantic) {
+                copy_run::<_, N>(to, &from[..to.len()]);
             }
         });
     BLOCKS.set(blocks);
