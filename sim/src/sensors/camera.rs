@@ -338,7 +338,7 @@ impl Palette<'_> {
         let mut start = 0;
         while start < ends.len() {
             let end = ends[start];
-            let stop = start + 1 + ends[start + 1..].iter().take_while(|&&e| e == end).count();
+            let stop = start + 1 + run_length(&ends[start + 1..], end);
             let t = &t[start..stop];
             if let Some((span, side)) = end.span() {
                 let span = &spans[span];
@@ -361,6 +361,21 @@ impl Palette<'_> {
             start = stop;
         }
     }
+}
+
+/// How many of `ends` from the first on are `end`: eight compared at once (vector
+/// comparisons), then one by one.
+#[inline]
+fn run_length(ends: &[RayEnd], end: RayEnd) -> usize {
+    let quads = ends.chunks_exact(8);
+    let mut n = 0;
+    for quad in quads {
+        if quad != [end; 8] {
+            break;
+        }
+        n += 8;
+    }
+    n + ends[n..].iter().take_while(|&&e| e == end).count()
 }
 
 /// Copies a block's row out: `N` values at once for a whole block's width (moves the
@@ -400,6 +415,27 @@ struct ColumnScratch {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_run_is_as_long_as_its_ends_are_the_same() {
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
+        for _ in 0..2000 {
+            // Runs of every length against every kind of end, up to a column's length.
+            let len = rng.random_range(0..40);
+            let pick = |rng: &mut rand_chacha::ChaCha8Rng| match rng.random_range(0..3) {
+                0 => RayEnd::GROUND,
+                1 => RayEnd::NOTHING,
+                _ => RayEnd::on_span(rng.random_range(0..2), rng.random_bool(0.5)),
+            };
+            let end = pick(&mut rng);
+            let same = rng.random_range(0..=len);
+            let mut ends = vec![end; same];
+            ends.extend((same..len).map(|_| pick(&mut rng)));
+            let naive = ends.iter().take_while(|&&e| e == end).count();
+            assert_eq!(run_length(&ends, end), naive, "{ends:?}");
+        }
+    }
 
     #[test]
     fn shifts_are_seeded_within_transfusers_ranges_and_move_the_pose_sideways() {

@@ -17,7 +17,7 @@ impl RayEnd {
     pub const GROUND: RayEnd = RayEnd(u32::MAX - 1);
     pub const NOTHING: RayEnd = RayEnd(u32::MAX);
 
-    fn on_span(index: usize, side: bool) -> RayEnd {
+    pub(super) fn on_span(index: usize, side: bool) -> RayEnd {
         RayEnd((index as u32) << 1 | u32::from(!side))
     }
 
