@@ -310,28 +310,14 @@ pub(super) fn dot(a: Vec2, b: Vec2) -> f64 {
 
 #[cfg(test)]
 mod tests {
+    use super::super::primitives::cube_at;
     use super::*;
-    use crate::Pose2;
 
     fn frames_of(prisms: &[Prism]) -> Vec<PrismFrame> {
         prisms
             .iter()
             .map(|p| PrismFrame::of(p, Vec2::default()))
             .collect()
-    }
-
-    fn cube_at(x: f64, y: f64) -> Prism {
-        Prism::new(
-            Pose2 {
-                position: Vec2::new(x, y),
-                yaw_rad: 0.0,
-            },
-            2.0,
-            2.0,
-            (0.0, 2.0),
-            10,
-            [0, 0, 0],
-        )
     }
 
     #[test]

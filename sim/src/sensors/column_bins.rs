@@ -165,6 +165,7 @@ fn clipped_columns(corners: &[(f64, f64)], center_px: f64, focal_px: f64) -> Opt
 #[cfg(test)]
 mod tests {
     use super::super::cast::column_spans;
+    use super::super::primitives::cube_at;
     use super::*;
     use crate::Pose2;
 
@@ -243,24 +244,11 @@ mod tests {
 
     #[test]
     fn a_box_ahead_is_binned_in_its_columns_and_one_behind_in_none() {
-        let cube = |x: f64, y: f64| {
-            Prism::new(
-                Pose2 {
-                    position: Vec2::new(x, y),
-                    yaw_rad: 0.0,
-                },
-                2.0,
-                2.0,
-                (0.0, 2.0),
-                10,
-                [0, 0, 0],
-            )
-        };
         // A 90 degree camera of 100 columns looking along +x: the cube 10 m ahead spans
         // 50 -+ 50 / 9 (its near face), so the rays of columns 44 to 55 meet it; in bins of
         // two columns it is a candidate from column 42 to 55. Nothing behind is seen; the
         // cube round the camera is in every column.
-        let prisms = [cube(10.0, 0.0), cube(-10.0, 0.0), cube(0.0, 0.0)];
+        let prisms = [cube_at(10.0, 0.0), cube_at(-10.0, 0.0), cube_at(0.0, 0.0)];
         let view = ColumnView {
             origin: Vec2::default(),
             forward: Vec2::new(1.0, 0.0),

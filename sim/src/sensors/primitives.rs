@@ -375,6 +375,22 @@ impl Prism {
     }
 }
 
+/// A 2 m cube standing at a point, class 10 (the sensors' tests).
+#[cfg(test)]
+pub(crate) fn cube_at(x: f64, y: f64) -> Prism {
+    Prism::new(
+        Pose2 {
+            position: Vec2::new(x, y),
+            yaw_rad: 0.0,
+        },
+        2.0,
+        2.0,
+        (0.0, 2.0),
+        10,
+        [0, 0, 0],
+    )
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
