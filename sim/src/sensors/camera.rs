@@ -367,10 +367,10 @@ impl Palette<'_> {
 /// comparisons), then one by one.
 #[inline]
 fn run_length(ends: &[RayEnd], end: RayEnd) -> usize {
-    let quads = ends.chunks_exact(8);
+    let eights = ends.chunks_exact(8);
     let mut n = 0;
-    for quad in quads {
-        if quad != [end; 8] {
+    for eight in eights {
+        if eight != [end; 8] {
             break;
         }
         n += 8;

@@ -49,6 +49,7 @@ impl Surface {
         Surface::Crosswalk,
     ];
 
+    /// The surface of a code (`Surface as u8`): ground for a code no surface has.
     pub fn from_code(c: u8) -> Surface {
         match c {
             1 => Surface::Road,
