@@ -104,15 +104,6 @@ impl AzimuthBins {
                 if b >= bin_count { b - bin_count } else { b }
             })
         };
-        let mut starts = vec![0u32; bin_count + 1];
-        for &range in ranges.iter().flatten() {
-            for b in bins_of(range) {
-                starts[b + 1] += 1;
-            }
-        }
-        for b in 0..bin_count {
-            starts[b + 1] += starts[b];
-        }
         // Each bin's prisms nearest first (by the nearest point of their bounding circle), so
         // a column's spans come nearly in the order they are sorted into.
         let mut order: Vec<(i64, u32)> = ranges
@@ -123,14 +114,12 @@ impl AzimuthBins {
             .map(|(i, (_, &near_m))| (total_order_key(near_m), i as u32))
             .collect();
         order.sort_unstable();
-        let mut next = starts.clone();
-        let mut items = vec![0u32; starts[bin_count] as usize];
-        for &(_, i) in &order {
-            for b in ranges[i as usize].iter().flat_map(|&r| bins_of(r)) {
-                items[next[b] as usize] = i;
-                next[b] += 1;
-            }
-        }
+        let (starts, items) = bin_lists(
+            bin_count,
+            order
+                .iter()
+                .map(|&(_, i)| (i, ranges[i as usize].into_iter().flat_map(bins_of))),
+        );
         let frames = prisms
             .iter()
             .zip(&ranges)
@@ -232,6 +221,32 @@ pub fn column_spans(
     }
 }
 
+/// Bins as one list (bin `b` is `items[starts[b]..starts[b + 1]]`): each prism with its bins,
+/// placed in the order given (so each bin keeps that order). Returns `(starts, items)`.
+pub(super) fn bin_lists<B: Iterator<Item = usize>>(
+    bin_count: usize,
+    prisms: impl Iterator<Item = (u32, B)> + Clone,
+) -> (Vec<u32>, Vec<u32>) {
+    let mut starts = vec![0u32; bin_count + 1];
+    for (_, bins) in prisms.clone() {
+        for b in bins {
+            starts[b + 1] += 1;
+        }
+    }
+    for b in 0..bin_count {
+        starts[b + 1] += starts[b];
+    }
+    let mut next = starts.clone();
+    let mut items = vec![0u32; starts[bin_count] as usize];
+    for (prism, bins) in prisms {
+        for b in bins {
+            items[next[b] as usize] = prism;
+            next[b] += 1;
+        }
+    }
+    (starts, items)
+}
+
 /// The first thing a ray of the column hits within `max_t`.
 #[inline]
 pub fn first_hit(spans: &[Span], prisms: &[Prism], z_origin: f64, slope: f64, max_t: f64) -> Hit {
@@ -304,7 +319,7 @@ fn total_order_key(x: f64) -> i64 {
 }
 
 #[inline]
-pub(super) fn dot(a: Vec2, b: Vec2) -> f64 {
+fn dot(a: Vec2, b: Vec2) -> f64 {
     a.x * b.x + a.y * b.y
 }
 

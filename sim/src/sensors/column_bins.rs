@@ -5,7 +5,7 @@
 
 use crate::geometry::Vec2;
 
-use super::cast::{PrismFrame, dot};
+use super::cast::{PrismFrame, bin_lists};
 use super::primitives::Prism;
 
 /// Columns a bin covers.
@@ -53,8 +53,9 @@ impl ColumnBins {
         for (i, p) in prisms.iter().enumerate() {
             let rel = p.pose.position - view.origin;
             let radius = p.radius_m();
+            // Not `norm` (a libm `hypot`): the cull has a metre's slack.
             let near_m = (rel.x * rel.x + rel.y * rel.y).sqrt() - radius;
-            let depth_m = dot(rel, forward);
+            let depth_m = rel.dot(forward);
             // Out of range (a metre's slack: spans beyond the range are dropped anyway), or
             // wholly behind the camera.
             if near_m > max_range_m + 1.0 || depth_m + radius < 0.0 {
@@ -70,7 +71,7 @@ impl ColumnBins {
                 rel - along - across,
                 rel + along - across,
             ]
-            .map(|c| (dot(c, forward), dot(c, left)));
+            .map(|c| (c.dot(forward), c.dot(left)));
             let Some((u_min, u_max)) = clipped_columns(&corners, center_px, view.focal_px) else {
                 continue;
             };
@@ -101,24 +102,13 @@ impl ColumnBins {
             order[*at as usize] = k as u32;
             *at += 1;
         }
-        let mut starts = vec![0u32; bin_count + 1];
-        for &(_, first, last, _) in &binned {
-            for b in first..=last {
-                starts[b + 1] += 1;
-            }
-        }
-        for b in 0..bin_count {
-            starts[b + 1] += starts[b];
-        }
-        let mut next = starts.clone();
-        let mut items = vec![0u32; starts[bin_count] as usize];
-        for &k in &order {
-            let (prism, first, last, _) = binned[k as usize];
-            for b in first..=last {
-                items[next[b] as usize] = prism;
-                next[b] += 1;
-            }
-        }
+        let (starts, items) = bin_lists(
+            bin_count,
+            order.iter().map(|&k| {
+                let (prism, first, last, _) = binned[k as usize];
+                (prism, first..=last)
+            }),
+        );
         ColumnBins {
             starts,
             items,

@@ -233,8 +233,9 @@ fn is_closed(closed: &[(usize, usize)], (from, to): (usize, usize)) -> bool {
 struct SlopeSearch {
     /// Rays per unit of slope (zero with fewer than two rays or no spread).
     per_slope: f64,
-    /// How many rows a guess may be off by at most, and two more (two for a level camera,
-    /// whose rows are evenly spaced; every row when the guesses mean nothing).
+    /// How many rows a guess may be off by at most (rounded up), and two more: three for a
+    /// level camera, whose guesses are off by rounding alone; every row when the guesses mean
+    /// nothing.
     margin_rows: f64,
 }
 

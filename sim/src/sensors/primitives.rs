@@ -121,18 +121,21 @@ impl GroundRay<'_> {
     /// The code of the surface `t` metres along the ray (`GroundMap::surface_code`).
     #[inline]
     pub fn surface_code(&self, t: f64) -> u8 {
-        let at = self.from + self.step * t;
-        // Within the map (never for NaN; `&`, not `&&`: the four comparisons at once).
-        if !((at.x >= 0.0) & (at.y >= 0.0) & (at.x < self.cells.x) & (at.y < self.cells.y)) {
-            return Surface::Ground as u8;
+        match cell_at(self.from + self.step * t, self.cells) {
+            Some((cx, cy)) => tile_cell(self.tiles, self.tiles_x, cx, cy),
+            None => Surface::Ground as u8,
         }
-        tile_cell(
-            self.tiles,
-            self.tiles_x,
-            at.x as u32 as usize,
-            at.y as u32 as usize,
-        )
     }
+}
+
+/// The cell a point lies in, from its place in cells from the map's corner, if within the
+/// map's `cells` (never for NaN; `&`, not `&&`: the four comparisons at once). Within the map
+/// truncation equals floor (and avoids a libm call), and the cell fits in a `u32`, whose
+/// conversion is a few instructions where a `usize`'s is a dozen.
+#[inline]
+fn cell_at(at: Vec2, cells: Vec2) -> Option<(usize, usize)> {
+    ((at.x >= 0.0) & (at.y >= 0.0) & (at.x < cells.x) & (at.y < cells.y))
+        .then_some((at.x as u32 as usize, at.y as u32 as usize))
 }
 
 /// The code of a cell of the map (a tile of `tiles`, `tiles_x` a row), ground in a tile that
@@ -163,13 +166,10 @@ impl GroundMap {
 
     #[inline]
     fn cell(&self, p: Vec2) -> Option<(usize, usize)> {
-        let cx = (p.x - self.origin.x) * (1.0 / GROUND_CELL_M);
-        let cy = (p.y - self.origin.y) * (1.0 / GROUND_CELL_M);
-        // Within the map (never for NaN), truncation equals floor (and avoids a libm call),
-        // and the cell fits in a `u32`, whose conversion is a few instructions where a
-        // `usize`'s is a dozen.
-        (cx >= 0.0 && cy >= 0.0 && cx < self.cells_x && cy < self.cells_y)
-            .then_some((cx as u32 as usize, cy as u32 as usize))
+        cell_at(
+            (p - self.origin) * (1.0 / GROUND_CELL_M),
+            Vec2::new(self.cells_x, self.cells_y),
+        )
     }
 
     /// The surface at a point (ground outside the map).
